@@ -1,0 +1,681 @@
+"""The paper's algorithm in one module: action fragments, random motion, Algorithm A / A' / Random.
+
+Source: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 2 (eqs 1-19) and Table 1.
+
+This module speaks only sensor integers and actuator arrays: it knows no physics and imports
+nothing but numpy and the standard library. Time is counted in steps (1 step = 0.02 s in the
+paper's simulation). ``experiment.py`` joins it to the world like this::
+
+    explorer.start_episode(world.reset())          # after every reset
+    while explorer.episode_step < 50_000:
+        piece = explorer.next_piece()               # one g(j) of eq 17
+        sensors = world.run(piece.actions[:steps_left])
+        explorer.observe(sensors)                    # histogram, extraction, credit, discard
+
+Map of the paper onto the code
+------------------------------
+eqs 1-13   ``ActionFragment``: ``F_A + F_B`` (eqs 10-12) and ``F[ts:te]`` (eq 13).
+eq 14      ``f_rnd``: a random Fourier signal per actuator.
+eqs 15-17  ``Explorer.next_piece``: a random fragment or an extracted one, piece by piece.
+sec 2.4    ``Explorer.observe``: histogram D_m, undiscovered values, extraction of I_i into U_I.
+eqs 18-19  ``Explorer.observe``: credit v_i, use u_i, discard criterion w_i = v_i / u_i.
+
+Decisions the paper leaves open (the project's choices)
+-------------------------------------------------------
+Step indexing (eq 13, sec 2.4).
+    The action of step t produces the sensor value s(t) read after that step. A discovery at
+    step t extracts I_i = the l_u actions ending with step t (steps t-l_u+1 .. t inclusive);
+    this is how we read the paper's F[t - l_u : t].
+eq 14 time base and coefficients.
+    a_j(tau) = b_j + sum_{k=1..n_k} c_kj cos(k t) + d_kj sin(k t) with t = 2 pi tau / l,
+    tau = 0 .. l-1, so every fragment holds whole periods. n_k = 3 by default; b, c, d are
+    drawn from U(-1, 1) afresh for every fragment, and the sum is clipped to [-1, 1] (the
+    actuator range).
+eqs 15-16 length l of F_p.
+    F'_p is never built in advance: pieces g(j) are drawn lazily, one after the other, as the
+    last one ends. The reset every 50,000 steps is the cut F'_p[0 : l] of eq 16; the world
+    plays just a prefix of a piece that would run past it and the rest is dropped.
+eq 17 when U_I is empty.
+    f_rnd(l_g) is used (also whenever extraction is switched off). l_g is uniform on the
+    integers l_min .. l_max inclusive; I_k is chosen uniformly from U_I.
+Algorithm Random (sec 2.3, 3.1).
+    The same explorer with r_r = 1, no extraction and no discard (``preset("random")``).
+Histogram D_m (sec 2.4).
+    One bin per sensor value; values are integers 1 .. n_values, bin index
+    (s_1 - 1) n_values^(m-1) + ... + (s_m - 1). The value right after a reset is counted in D_m
+    (so it is part of n_d, eq 20) but is never a discovery and extracts nothing. A bin seen
+    twice within one piece is one discovery, at its first step.
+Extraction window (sec 2.4).
+    Clipped to the current episode: within l_u steps of a reset I_i is shorter (all steps since
+    the reset). I_i holds the actions actually played, whatever piece they came from, and it
+    joins U_I at once (usable from the next piece). Only the actuator part of I_i is kept,
+    since generation (eq 17) replays actuator signals only.
+Credit v_i (eq 18).
+    At a discovery at step t, every step in t-l_u+1 .. t (clipped to the episode) that was
+    played as part of a copy of some I_i is credited to that I_i, but each played step is
+    credited at most once in the whole trial. So 0 <= v_i <= u_i and 0 <= w_i <= 1. u_i counts
+    every played step of I_i, including prefixes cut by a reset.
+Discard rule (eq 18, "discard when w_i < w", w = 0 in Table 1).
+    Read literally with w = 0 nothing is ever discarded and A equals A', against the paper's
+    results. ``ExplorerParams.discard`` picks a reading:
+
+    never         nothing is discarded: Algorithm A'.
+    literal       after each play of I_i, discard if w_i < w (with w = 0: never, i.e. A').
+    after_window  (default) a play of I_i is judged once its credit window has closed, i.e.
+                  once no later discovery can credit its last step: l_u - 1 further steps
+                  observed, or the episode ended. Then discard if w_i <= w.
+    after_plays   as after_window, but only once I_i has at least ``grace_plays`` judged plays.
+    birth_credit  u_i = v_i = len(I_i) at birth (the extracted occurrence counts as used and
+                  credited); judged as after_window, discard if w_i < w (meant with w > 0).
+
+    A play is judged at the end of the first ``observe()`` call by which its window has
+    closed. Discarding happens between pieces, so a copy being played is never cut; a
+    discarded I_i may still receive credit for steps it already played. The default
+    "after_window" is the project's working reading; a prototype (DESIGN.md) found that in a
+    poor world every reading empties U_I, so the default is to be confirmed on the final world.
+
+Plumbing worth knowing
+----------------------
+Per-episode buffers (actions, source id and credited flag of every step, and its bin) are
+preallocated for ``max_episode_steps`` and reused. The histogram counts of the running episode
+are folded in at the next reset (or when ``histogram`` is read); discovery only needs the
+boolean "seen" array, so the common case of a piece with nothing new costs a few numpy calls.
+``Explorer.fragments`` returns frozen snapshots, so nobody can change the counters from outside.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from collections import deque
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+__all__ = [
+    "DISCARD_READINGS",
+    "PRESETS",
+    "ActionFragment",
+    "Explorer",
+    "ExplorerParams",
+    "ExtractedFragment",
+    "Piece",
+    "bin_index",
+    "f_rnd",
+    "preset",
+]
+
+DISCARD_READINGS = ("never", "literal", "after_window", "after_plays", "birth_credit")
+PRESETS = ("random", "A", "A'")
+_PRESET_ALIASES = MappingProxyType({
+    "random": "random", "Random": "random",
+    "A": "A", "a": "A",
+    "A'": "A'", "a'": "A'", "A_prime": "A'", "Aprime": "A'",
+})
+_MAX_BINS = 100_000_000
+
+
+# --------------------------------------------------------------------------- parameters
+
+def _show(value) -> str:
+    return str(value) if isinstance(value, numbers.Number) else repr(value)
+
+
+def _check_int(name: str, value, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise ValueError(f"{name} must be an integer >= {low}, got {_show(value)}")
+
+
+def _check_unit(name: str, value) -> None:
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 <= value <= 1
+    if not ok:  # also catches nan
+        raise ValueError(f"{name} must be in [0, 1], got {_show(value)}")
+
+
+@dataclass(frozen=True)
+class ExplorerParams:
+    """Parameters of Algorithm A / A' / Random; defaults are Table 1 of the paper.
+
+    l_u: action fragment extraction length, steps (I_i = last l_u actions, sec 2.4).
+    r_r: action generation random rate, probability of f_rnd in eq 17, in [0, 1].
+    w: discard criterion threshold of eq 18, in [0, 1].
+    l_min, l_max: shortest / longest random fragment f_rnd(l_g), steps, inclusive (eq 17).
+    n_k: number of Fourier terms in eq 14.
+    extract: False switches extraction off: Algorithm Random.
+    discard: reading of the discard rule, one of DISCARD_READINGS ("never" = Algorithm A').
+    grace_plays: judged plays before a fragment may be discarded ("after_plays" only).
+    """
+
+    l_u: int = 50
+    r_r: float = 0.3
+    w: float = 0.0
+    l_min: int = 10
+    l_max: int = 50
+    n_k: int = 3
+    extract: bool = True
+    discard: str = "after_window"
+    grace_plays: int = 3
+
+    def __post_init__(self) -> None:
+        _check_int("l_u", self.l_u, 1)
+        _check_unit("r_r", self.r_r)
+        _check_unit("w", self.w)
+        _check_int("l_min", self.l_min, 1)
+        _check_int("l_max", self.l_max, 1)
+        if self.l_min > self.l_max:
+            raise ValueError(f"l_min must be <= l_max (got l_min={self.l_min}, l_max={self.l_max})")
+        _check_int("n_k", self.n_k, 0)
+        if not isinstance(self.extract, (bool, np.bool_)):
+            raise ValueError(f"extract must be True or False, got {_show(self.extract)}")
+        if self.discard not in DISCARD_READINGS:
+            raise ValueError(f"discard must be one of {', '.join(DISCARD_READINGS)}, "
+                             f"got {self.discard!r}")
+        _check_int("grace_plays", self.grace_plays, 1)
+        # store plain Python numbers (numpy scalars would not survive json.dumps)
+        for name, kind in (("l_u", int), ("r_r", float), ("w", float), ("l_min", int),
+                           ("l_max", int), ("n_k", int), ("extract", bool), ("grace_plays", int)):
+            object.__setattr__(self, name, kind(getattr(self, name)))
+
+    def to_dict(self) -> dict:
+        """Plain JSON-able dict of the fields."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> ExplorerParams:
+        """Inverse of ``to_dict``; missing keys take their defaults, unknown keys are an error."""
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ValueError(f"unknown ExplorerParams field(s) {unknown}; "
+                             f"allowed: {', '.join(sorted(known))}")
+        return cls(**d)
+
+
+def preset(name: str, **overrides) -> ExplorerParams:
+    """Parameters of the paper's three algorithms (sec 3.1), with optional field overrides.
+
+    "A": Table 1 with the default discard reading; "A'": the same without discard;
+    "random": r_r = 1, no extraction, no discard. Aliases: "a", "a'", "Random", "A_prime",
+    "Aprime". Example: ``preset("A", r_r=0.5)``.
+    """
+    canonical = _PRESET_ALIASES.get(name) if isinstance(name, str) else None
+    if canonical is None:
+        raise ValueError(f"algorithm must be one of {', '.join(PRESETS)}, got {name!r}")
+    base = {
+        "A": ExplorerParams(),
+        "A'": ExplorerParams(discard="never"),
+        "random": ExplorerParams(r_r=1.0, extract=False, discard="never"),
+    }[canonical]
+    unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(ExplorerParams)})
+    if unknown:
+        raise ValueError(f"unknown ExplorerParams field(s) {unknown}")
+    return dataclasses.replace(base, **overrides)
+
+
+# --------------------------------------------------------------------------- eqs 1-13
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class ActionFragment:
+    """Action fragment F = [s_1 .. s_m | a_1 .. a_n]^T of length l (eqs 1-3).
+
+    sensors: int array (l, m), row t is s(t) = (s_1(t) .. s_m(t)).
+    actions: float array (l, n), row t is (a_1(t) .. a_n(t)).
+    The arrays are copied and made read-only, so a fragment never changes.
+    """
+
+    sensors: np.ndarray
+    actions: np.ndarray
+
+    def __post_init__(self) -> None:
+        s = np.array(self.sensors, dtype=np.int64)
+        a = np.array(self.actions, dtype=np.float64)
+        if s.ndim != 2 or a.ndim != 2:
+            raise ValueError(f"sensors and actions must be 2-D (l, m) and (l, n), "
+                             f"got shapes {s.shape} and {a.shape}")
+        if len(s) != len(a):
+            raise ValueError(f"sensors and actions must have the same length l, "
+                             f"got {len(s)} and {len(a)}")
+        object.__setattr__(self, "sensors", _frozen(s))
+        object.__setattr__(self, "actions", _frozen(a))
+
+    @classmethod
+    def empty(cls, m: int, n: int) -> ActionFragment:
+        """The fragment of length 0 with m sensors and n actuators (neutral for +)."""
+        return cls(np.zeros((0, m), dtype=np.int64), np.zeros((0, n)))
+
+    @property
+    def l(self) -> int:  # noqa: E743 - the paper's symbol
+        """Data length l, steps."""
+        return len(self.actions)
+
+    @property
+    def m(self) -> int:
+        """Number of sensors."""
+        return self.sensors.shape[1]
+
+    @property
+    def n(self) -> int:
+        """Number of actuators."""
+        return self.actions.shape[1]
+
+    def __len__(self) -> int:
+        return self.l
+
+    def __add__(self, other: ActionFragment) -> ActionFragment:
+        """F_C = F_A + F_B (eq 10): F_B follows F_A in time (eqs 11-12)."""
+        if not isinstance(other, ActionFragment):
+            return NotImplemented
+        if (self.m, self.n) != (other.m, other.n):
+            raise ValueError(f"cannot join fragments with (m, n) = {(self.m, self.n)} "
+                             f"and {(other.m, other.n)}: sensors and actuators must match")
+        return ActionFragment(np.concatenate([self.sensors, other.sensors]),
+                              np.concatenate([self.actions, other.actions]))
+
+    def __getitem__(self, span: slice) -> ActionFragment:
+        """Sub action fragment F[ts:te] (eq 13), Python slice semantics (te excluded)."""
+        if not isinstance(span, slice):
+            raise TypeError("index a fragment with a slice F[ts:te] (eq 13)")
+        return ActionFragment(self.sensors[span], self.actions[span])
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, ActionFragment):
+            return NotImplemented
+        return (np.array_equal(self.sensors, other.sensors)
+                and np.array_equal(self.actions, other.actions)
+                and (self.m, self.n) == (other.m, other.n))
+
+    __hash__ = None
+
+
+# --------------------------------------------------------------------------- eq 14
+
+def _fourier_basis(l: int, n_k: int) -> np.ndarray:  # noqa: E741 - the paper's symbol
+    """Columns [1, cos(k t) for k = 1..n_k, sin(k t) for k = 1..n_k], t = 2 pi tau / l."""
+    t = 2.0 * np.pi * np.arange(l) / l
+    kt = np.outer(t, np.arange(1, n_k + 1))
+    return np.hstack([np.ones((l, 1)), np.cos(kt), np.sin(kt)])
+
+
+def _fourier_signal(basis: np.ndarray, rng: np.random.Generator, n_actuators: int) -> np.ndarray:
+    """Eq 14 on a precomputed basis: rows of coeffs are b, c_1..c_nk, d_1..d_nk, all U(-1, 1)."""
+    coeffs = rng.uniform(-1.0, 1.0, size=(basis.shape[1], n_actuators))
+    signal = basis @ coeffs
+    return np.clip(signal, -1.0, 1.0, out=signal)
+
+
+def f_rnd(l: int, rng: np.random.Generator,  # noqa: E741 - the paper's symbol
+          n_actuators: int = 2, n_k: int = 3) -> np.ndarray:
+    """Random action fragment f_rnd(l) of eq 14: (l, n_actuators) signals in [-1, 1].
+
+    a_j(tau) = b_j + sum_{k=1..n_k} (c_kj cos(k t) + d_kj sin(k t)), t = 2 pi tau / l,
+    tau = 0 .. l-1 (whole periods over the fragment). b, c, d ~ U(-1, 1) are drawn afresh on
+    every call (one ``rng.uniform`` call); the sum is clipped to the actuator range [-1, 1].
+    """
+    _check_int("l", l, 1)
+    _check_int("n_actuators", n_actuators, 1)
+    _check_int("n_k", n_k, 0)
+    return _fourier_signal(_fourier_basis(l, n_k), rng, n_actuators)
+
+
+# --------------------------------------------------------------------------- histogram bins
+
+def _place_values(m: int, n_values: int) -> np.ndarray:
+    """Weights n_values^(m-1) .. n_values^0 of s_1 .. s_m in the bin index."""
+    return n_values ** np.arange(m - 1, -1, -1, dtype=np.int64)
+
+
+def bin_index(sensors: np.ndarray, n_values: int):
+    """Bin of D_m for sensor values in 1 .. n_values: (s_1-1) n_values^(m-1) + ... + (s_m-1).
+
+    sensors: shape (m,) gives one integer; shape (k, m) gives an int array of shape (k,).
+    """
+    s = np.asarray(sensors)
+    if s.ndim not in (1, 2) or s.shape[-1] == 0:
+        raise ValueError(f"sensors must have shape (m,) or (k, m) with m >= 1, got {s.shape}")
+    if s.dtype.kind not in "iu":
+        raise ValueError(f"sensor values must be integers, got dtype {s.dtype}")
+    if s.size and (s.min() < 1 or s.max() > n_values):
+        raise ValueError(f"sensor values must be integers in [1, {n_values}]")
+    return (s.astype(np.int64) - 1) @ _place_values(s.shape[-1], n_values)
+
+
+# --------------------------------------------------------------------------- eqs 15-19
+
+@dataclass(frozen=True, eq=False)
+class Piece:
+    """One g(j) of eq 17, handed to the world.
+
+    actions: (l, n_actuators) float64 actuator signals, read-only.
+    source: -1 for a random fragment f_rnd(l_g), else the id of the ExtractedFragment played.
+    """
+
+    actions: np.ndarray
+    source: int
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+@dataclass(frozen=True, eq=False)
+class ExtractedFragment:
+    """Snapshot of one extracted action fragment I_i (sec 2.4-2.5).
+
+    id: unique, increasing in extraction order, never reused within a trial.
+    actions: (l_i, n) actuator part of I_i, read-only; l_i <= l_u.
+    born_step: total step index (over the trial) of the discovery that extracted it.
+    u: u_i, steps of I_i played so far (eq 18).
+    v: v_i, of those, steps credited to a discovery's window (eq 18).
+    plays: number of plays (a prefix cut by a reset counts as a play).
+    judged: plays whose credit window has closed and that were judged.
+    discarded_step: total step at which it left U_I, -1 while it is in U_I.
+    """
+
+    id: int
+    actions: np.ndarray
+    born_step: int
+    u: int
+    v: int
+    plays: int
+    judged: int
+    discarded_step: int
+
+    @property
+    def w(self) -> float:
+        """w_i = v_i / u_i (eqs 18-19), an estimate of P(discovery | I_i); nan if u_i = 0."""
+        return self.v / self.u if self.u else math.nan
+
+
+class _Record:
+    """The explorer's working, mutable copy of an ExtractedFragment."""
+
+    __slots__ = ("id", "actions", "born_step", "u", "v", "plays", "judged", "discarded_step")
+
+    def __init__(self, id_: int, actions: np.ndarray, born_step: int, u: int, v: int) -> None:
+        self.id, self.actions, self.born_step = id_, actions, born_step
+        self.u, self.v = u, v
+        self.plays = self.judged = 0
+        self.discarded_step = -1
+
+    def snapshot(self) -> ExtractedFragment:
+        return ExtractedFragment(self.id, self.actions, self.born_step, self.u, self.v,
+                                 self.plays, self.judged, self.discarded_step)
+
+
+class Explorer:
+    """Algorithm A / A' / Random (sections 2.4-2.5, Fig 3). Hands out one piece at a time.
+
+    n_sensors: m; n_values: values per sensor (1 .. n_values, 9 regions in the paper);
+    n_actuators: n; max_episode_steps: steps between resets (50,000 in the paper).
+    The only randomness is ``rng``, used by ``next_piece``.
+
+    Protocol: ``start_episode(s0)`` after every reset, then repeatedly ``next_piece()`` and
+    ``observe(sensors)`` with the sensor values after each step played of that piece.
+    """
+
+    def __init__(self, params: ExplorerParams, n_sensors: int, n_values: int,
+                 rng: np.random.Generator, n_actuators: int = 2,
+                 max_episode_steps: int = 50_000) -> None:
+        if not isinstance(params, ExplorerParams):
+            raise TypeError(f"params must be an ExplorerParams, got {type(params).__name__}")
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
+        _check_int("n_sensors", n_sensors, 1)
+        _check_int("n_values", n_values, 1)
+        _check_int("n_actuators", n_actuators, 1)
+        _check_int("max_episode_steps", max_episode_steps, 1)
+        n_bins = n_values ** n_sensors
+        if n_bins > _MAX_BINS:
+            raise ValueError(f"n_values ** n_sensors must be <= {_MAX_BINS:,}, got {n_bins:,}")
+        self._p = params
+        self._rng = rng
+        self.n_sensors, self.n_values, self.n_actuators = n_sensors, n_values, n_actuators
+        self.max_episode_steps = max_episode_steps
+        self._n_bins = n_bins
+
+        # D_m: counts of closed episodes + the bins of the running one; seen[b] <=> n_b > 0.
+        self._place = _place_values(n_sensors, n_values)
+        self._offset = int(self._place.sum())         # subtracts 1 from every s_i
+        self._counts = np.zeros(n_bins, dtype=np.int64)
+        self._seen = np.zeros(n_bins, dtype=bool)
+        self._n_d = 0
+
+        # per-episode step buffers, reused across episodes
+        self._ep_bins = np.zeros(max_episode_steps, dtype=np.int64)
+        self._ep_actions = np.zeros((max_episode_steps, n_actuators))
+        self._ep_source = np.full(max_episode_steps, -1, dtype=np.int64)
+        self._ep_credited = np.zeros(max_episode_steps, dtype=bool)
+        self._ep_step = 0
+        self._total_steps = 0
+        self._n_episodes = 0
+
+        # eq 14 basis for every random length l_g, computed once
+        self._basis = {length: _fourier_basis(length, params.n_k)
+                       for length in range(params.l_min, params.l_max + 1)}
+
+        self._records: list[_Record] = []      # every I_i ever extracted, index = id
+        self._pool: list[_Record] = []         # U_I
+        self._discarded: list[_Record] = []
+        self._waiting: deque[tuple[int, _Record]] = deque()  # (window closes at, play)
+        self._piece: Piece | None = None
+        self._no_offsets = _frozen(np.zeros(0, dtype=np.intp))
+
+    # ----------------------------------------------------------------- read-only state
+    @property
+    def params(self) -> ExplorerParams:
+        return self._p
+
+    @property
+    def n_bins(self) -> int:
+        """n_bin of eq 20: n_values ** n_sensors."""
+        return self._n_bins
+
+    @property
+    def n_discovered(self) -> int:
+        """n_d of eq 20: bins with n_b > 0 (the reset state's bin included)."""
+        return self._n_d
+
+    @property
+    def cover_rate(self) -> float:
+        """Sensor cover rate r_s = n_d / n_bin (eq 20)."""
+        return self._n_d / self._n_bins
+
+    @property
+    def histogram(self) -> np.ndarray:
+        """Copy of D_m: n_b of every bin, shape (n_bins,)."""
+        return self._counts + np.bincount(self._ep_bins[:self._ep_step], minlength=self._n_bins)
+
+    @property
+    def fragments(self) -> list[ExtractedFragment]:
+        """U_I now, as snapshots, in extraction order."""
+        return [r.snapshot() for r in self._pool]
+
+    @property
+    def n_fragments(self) -> int:
+        """n(U_I), cheaper than len(fragments)."""
+        return len(self._pool)
+
+    @property
+    def discarded(self) -> list[ExtractedFragment]:
+        """Fragments that have left U_I, as snapshots, in discard order."""
+        return [r.snapshot() for r in self._discarded]
+
+    @property
+    def episode_step(self) -> int:
+        """Steps played in the current episode."""
+        return self._ep_step
+
+    @property
+    def total_steps(self) -> int:
+        """Steps played in the whole trial."""
+        return self._total_steps
+
+    @property
+    def n_episodes(self) -> int:
+        """Number of start_episode calls so far."""
+        return self._n_episodes
+
+    # ----------------------------------------------------------------- episodes
+    def start_episode(self, sensors0: np.ndarray) -> None:
+        """Begin an episode after a reset; sensors0 (shape (m,)) is the value right after it.
+
+        It is counted in D_m but is never a discovery. The last episode's plays are judged
+        (their credit windows cannot reach into the new episode), and the step buffers restart.
+        """
+        s0 = np.asarray(sensors0)
+        if s0.shape != (self.n_sensors,):
+            raise ValueError(f"sensors0 must have shape ({self.n_sensors},), got {s0.shape}")
+        b0 = int(bin_index(s0, self.n_values))
+
+        self._piece = None
+        while self._waiting:                       # the old episode is over: windows closed
+            self._judge(self._waiting.popleft()[1])
+        used = self._ep_step
+        self._counts += np.bincount(self._ep_bins[:used], minlength=self._n_bins)
+        self._ep_credited[:used] = False
+        self._ep_step = 0
+        self._n_episodes += 1
+        self._counts[b0] += 1
+        if not self._seen[b0]:
+            self._seen[b0] = True
+            self._n_d += 1
+
+    # ----------------------------------------------------------------- eqs 15-17
+    def next_piece(self) -> Piece:
+        """Draw the next g(j) of eq 17 (a piece not observed is dropped, as by eq 16).
+
+        With probability r_r, or always if U_I is empty or extraction is off: f_rnd(l_g) with
+        l_g uniform in [l_min, l_max]. Otherwise an I_k chosen uniformly from U_I.
+        """
+        if self._n_episodes == 0:
+            raise RuntimeError("call start_episode(sensors0) before next_piece()")
+        p, rng = self._p, self._rng
+        if p.extract and self._pool and rng.random() >= p.r_r:
+            record = self._pool[rng.integers(len(self._pool))]
+            piece = Piece(record.actions, record.id)
+        else:
+            l_g = int(rng.integers(p.l_min, p.l_max + 1))
+            piece = Piece(_frozen(_fourier_signal(self._basis[l_g], rng, self.n_actuators)), -1)
+        self._piece = piece
+        return piece
+
+    # ----------------------------------------------------------------- sec 2.4-2.5
+    def observe(self, sensors: np.ndarray) -> np.ndarray:
+        """Take the sensor values after the first k steps of the last piece; int array (k, m).
+
+        Updates D_m, extracts I_i at each discovery, credits v_i, counts u_i and judges plays.
+        Returns the offsets (0 .. k-1) within the piece that were discoveries: s(t) fell in a
+        bin with n_b = 0 in D_m(t-1); a bin new twice in the piece counts once, at its first
+        step.
+        """
+        piece = self._piece
+        if piece is None:
+            raise RuntimeError("observe() needs a piece: call next_piece() first "
+                               "(each piece is observed once)")
+        s = np.asarray(sensors)
+        if s.ndim != 2 or s.shape[1] != self.n_sensors or s.dtype.kind not in "iu":
+            raise ValueError(f"sensors must be an int array of shape (k, {self.n_sensors}), "
+                             f"got {s.dtype} {s.shape}")
+        k = len(s)
+        start, end = self._ep_step, self._ep_step + k
+        if k > len(piece):
+            raise ValueError(f"got {k} sensor rows for a piece of {len(piece)} steps")
+        if end > self.max_episode_steps:
+            raise ValueError(f"episode would reach {end} steps > max_episode_steps="
+                             f"{self.max_episode_steps}; call start_episode() after a reset")
+        if k and (s.min() < 1 or s.max() > self.n_values):
+            raise ValueError(f"sensor values must be integers in [1, {self.n_values}]")
+        self._piece = None
+        if k == 0:
+            return self._no_offsets
+
+        # record the steps of this piece
+        bins = s @ self._place - self._offset
+        self._ep_bins[start:end] = bins
+        self._ep_actions[start:end] = piece.actions[:k]
+        self._ep_source[start:end] = piece.source
+        step0 = self._total_steps
+        self._ep_step, self._total_steps = end, step0 + k
+        record = None
+        if piece.source >= 0:                     # u_i: every played step of I_i
+            record = self._records[piece.source]
+            record.u += k
+            record.plays += 1
+
+        if self._seen[bins].all():                 # the common case: nothing new
+            found = self._no_offsets
+        else:
+            found = self._discover(bins, start, step0)
+
+        if record is not None:                    # judge this play now, or when its window closes
+            if self._p.discard == "literal":
+                self._judge(record)
+            elif self._p.discard != "never":
+                self._waiting.append((end + self._p.l_u - 1, record))
+        while self._waiting and self._waiting[0][0] <= end:
+            self._judge(self._waiting.popleft()[1])
+        return found
+
+    def _discover(self, bins: np.ndarray, start: int, step0: int) -> np.ndarray:
+        """Find the discoveries in a piece whose bins start at episode step ``start``."""
+        found = []
+        for offset in np.flatnonzero(~self._seen[bins]).tolist():
+            b = bins[offset]
+            if self._seen[b]:                      # new earlier in this same piece
+                continue
+            self._seen[b] = True
+            self._n_d += 1
+            found.append(offset)
+            if self._p.extract:
+                t = start + offset
+                self._credit(t)
+                self._extract(t, step0 + offset)
+        return np.array(found, dtype=np.intp)
+
+    def _credit(self, t: int) -> None:
+        """v_i (eq 18): credit the uncredited I_i steps in the window t-l_u+1 .. t."""
+        lo = max(0, t - self._p.l_u + 1)
+        source = self._ep_source[lo:t + 1]
+        credited = self._ep_credited[lo:t + 1]
+        fresh = source[(source >= 0) & ~credited]
+        credited[:] = True                         # each step is credited at most once
+        if fresh.size:
+            ids, counts = np.unique(fresh, return_counts=True)
+            for i, c in zip(ids.tolist(), counts.tolist()):
+                self._records[i].v += c
+
+    def _extract(self, t: int, global_step: int) -> None:
+        """I_i = F[t - l_u : t]: the l_u actions ending with step t, clipped to the episode."""
+        lo = max(0, t - self._p.l_u + 1)
+        actions = _frozen(self._ep_actions[lo:t + 1].copy())
+        credit = len(actions) if self._p.discard == "birth_credit" else 0
+        record = _Record(len(self._records), actions, global_step, u=credit, v=credit)
+        self._records.append(record)
+        self._pool.append(record)                  # usable from the next piece
+
+    def _judge(self, record: _Record) -> None:
+        """Apply the discard reading of eq 18 to one finished play of I_i."""
+        if record.discarded_step >= 0:
+            return
+        record.judged += 1
+        p = self._p
+        w_i = record.v / record.u
+        if p.discard in ("literal", "birth_credit"):
+            drop = w_i < p.w
+        elif p.discard == "after_window":
+            drop = w_i <= p.w
+        elif p.discard == "after_plays":
+            drop = record.judged >= p.grace_plays and w_i <= p.w
+        else:  # "never"
+            drop = False
+        if drop:
+            self._pool.remove(record)
+            record.discarded_step = self._total_steps
+            self._discarded.append(record)

@@ -1,0 +1,89 @@
+"""Command line: ``python -m sandbox {demo, run, bench} ...``. Parsing only; the work is elsewhere.
+
+A mistake on the command line ends with exit code 2 and one line naming the parameter and
+its allowed range, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .algorithm import DISCARD_READINGS, PRESETS
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line: ``sandbox run: error: ...``."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _build_parser() -> _Parser:
+    parser = _Parser(prog="sandbox", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    demo = sub.add_parser("demo", help="about a minute: cover rate of Random vs A")
+    demo.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+
+    run = sub.add_parser("run", help="run trials of one algorithm and save them")
+    run.add_argument("--algorithm", required=True, choices=PRESETS)
+    run.add_argument("--rr", type=float, help="r_r, random rate of eq 17, in [0, 1] (default 0.3)")
+    run.add_argument("--lu", type=int, help="l_u, extraction length in steps, >= 1 (default 50)")
+    run.add_argument("--w", type=float, help="w, discard threshold of eq 18, in [0, 1] (default 0)")
+    run.add_argument("--lmin", type=int, help="l_min, shortest f_rnd fragment in steps (default 10)")
+    run.add_argument("--lmax", type=int, help="l_max, longest f_rnd fragment in steps (default 50)")
+    run.add_argument("--discard", choices=DISCARD_READINGS, help="reading of the discard rule")
+    run.add_argument("--resets", type=int, default=200, help="episodes per trial, >= 1 (paper: 200)")
+    run.add_argument("--steps-per-reset", type=int, default=50_000,
+                     help="steps of 0.02 s per episode, >= 1 (paper: 50,000)")
+    run.add_argument("--trials", type=int, default=1, help="number of trials (seeds), >= 1")
+    run.add_argument("--seed", type=int, default=0, help="seed of the first trial; trial k uses seed + k")
+    run.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    run.add_argument("--out", required=True, type=Path, help="folder for the results")
+
+    bench = sub.add_parser("bench", help="speed benchmark")
+    bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
+    return parser
+
+
+def _explorer_overrides(args) -> dict:
+    names = {"rr": "r_r", "lu": "l_u", "w": "w", "lmin": "l_min", "lmax": "l_max", "discard": "discard"}
+    return {field: getattr(args, opt) for opt, field in names.items() if getattr(args, opt) is not None}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _build_parser().parse_args(argv)
+    if getattr(args, "workers", None) is not None and args.workers < 1:
+        return _usage_error(args, f"workers must be >= 1, got {args.workers}")
+    try:
+        if args.command == "demo":
+            from .reproduce import demo
+            demo(workers=args.workers)
+        elif args.command == "run":
+            from .reproduce import execute_run, plan_run
+            try:
+                plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
+                                steps_per_reset=args.steps_per_reset, trials=args.trials,
+                                seed=args.seed, workers=args.workers, out=args.out)
+            except ValueError as error:
+                return _usage_error(args, str(error))
+            execute_run(plan)
+        elif args.command == "bench":
+            from .bench import main as bench_main
+            bench_main(as_json=args.json, quick=args.quick)
+    except KeyboardInterrupt:
+        print(f"sandbox {args.command}: interrupted; finished trials are saved", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _usage_error(args, message: str) -> int:
+    print(f"sandbox {args.command}: error: {message}", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

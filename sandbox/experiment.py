@@ -1,0 +1,326 @@
+"""The trial loop of section 3.1: the explorer (algorithm.py) drives the world (world.py).
+
+One trial = ``resets`` episodes of ``steps_per_reset`` physics steps (the paper: 200 x 50,000
+steps of 0.02 s, so 200 x 1000 s). The world and the boxes go back to the start at every
+reset; the histogram D_m and the extracted set U_I are kept for the whole trial.
+
+Data flow (DESIGN.md): the explorer hands out a whole piece (one f_rnd fragment or one I_k),
+the world plays it and returns the sensor value after every step, and the explorer looks at
+the whole piece at once. This is exact, since the paper chooses the next piece only when the
+last one ends.
+
+Trials run in worker processes, or on any ``concurrent.futures.Executor``; a trial depends
+only on its config and seed, so results are bit-identical whatever the number of workers.
+Results are saved as ``.npz`` (arrays) + ``.json`` (metadata), written atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from .algorithm import Explorer, ExplorerParams, bin_index, preset
+from .world import World, WorldParams
+
+__all__ = ["Config", "TrialResult", "run_trial", "run_trials", "as_config",
+           "validate_run_size", "SAMPLE_EVERY"]
+
+SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
+
+
+@dataclass(frozen=True)
+class Config:
+    """What a trial runs: the algorithm's parameters and the world's constants."""
+
+    explorer: ExplorerParams = field(default_factory=lambda: preset("A"))
+    world: WorldParams = field(default_factory=WorldParams)
+    name: str = ""  # a label for tables and plots, e.g. "A" or "A r_r=0.5"
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "explorer": self.explorer.to_dict(), "world": self.world.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Config":
+        return cls(ExplorerParams.from_dict(d["explorer"]), WorldParams.from_dict(d["world"]),
+                   d.get("name", ""))
+
+
+def as_config(config: "Config | ExplorerParams | str") -> Config:
+    """Accept a Config, an ExplorerParams, or a preset name ("random", "A", "A'")."""
+    if isinstance(config, Config):
+        return config
+    if isinstance(config, ExplorerParams):
+        return Config(explorer=config)
+    if isinstance(config, str):
+        params = preset(config)
+        return Config(explorer=params, name=_preset_label(config))
+    raise TypeError(f"config must be a Config, ExplorerParams or preset name, got {type(config).__name__}")
+
+
+def _preset_label(name: str) -> str:
+    return {"random": "Random", "a": "A", "a'": "A'"}.get(name.lower(), name)
+
+
+def validate_run_size(resets: int, steps_per_reset: int, sample_every: int = SAMPLE_EVERY) -> None:
+    """Raise ValueError naming the parameter and its allowed range."""
+    if not (isinstance(resets, (int, np.integer)) and resets >= 1):
+        raise ValueError(f"resets must be an integer >= 1, got {resets!r}")
+    if not (isinstance(steps_per_reset, (int, np.integer)) and steps_per_reset >= 1):
+        raise ValueError(f"steps_per_reset must be an integer >= 1, got {steps_per_reset!r}")
+    if not (isinstance(sample_every, (int, np.integer)) and sample_every >= 1):
+        raise ValueError(f"sample_every must be an integer >= 1, got {sample_every!r}")
+
+
+@dataclass
+class TrialResult:
+    """Everything one trial recorded. Arrays are numpy; see the field comments for units.
+
+    Step indices are global: step t of episode e has index e * steps_per_reset + t, and the
+    sensor value it produced belongs to time (index + 1) * dt seconds.
+    """
+
+    config: Config
+    seed: int
+    resets: int
+    steps_per_reset: int
+    sample_every: int
+    discoveries: np.ndarray  # (N, 2) int64: global step index, bin index (eq 20's n_d grows by one)
+    initial_bins: np.ndarray  # (j,) int64: bins of the reset states (counted, never discoveries)
+    poses: np.ndarray  # (resets, steps_per_reset // sample_every, 3) float32: x, y (m), heading (rad)
+    box_travel: np.ndarray  # (resets, n_boxes) float: path length of each box per episode, m
+    box_wall_distance: np.ndarray  # (resets, n_boxes) float: closest approach of each box centre to a wall, m
+    ui_size: np.ndarray  # (K, 2) int64: global step index, n(U_I) after it (recorded on change)
+    fragments: list[dict]  # final U_I: {"id", "actions" (l, 2) array, "u", "v", "plays", "born_step"}
+    n_discarded: int  # fragments discarded over the trial
+    wall_time_s: float = 0.0
+
+    @property
+    def dt(self) -> float:
+        return self.config.world.dt
+
+    @property
+    def n_bins(self) -> int:
+        p = self.config.world
+        return p.n_regions**p.n_boxes
+
+    @property
+    def total_steps(self) -> int:
+        return self.resets * self.steps_per_reset
+
+    def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor cover rate r_s = n_d / n_bin (eq 20) over time.
+
+        Returns (times_s, r_s): a step function, one point at t = 0 (the reset state), one at
+        each discovery, and one at the end of the trial.
+        """
+        n0 = len(np.unique(self.initial_bins))
+        times = np.concatenate([[0.0], (self.discoveries[:, 0] + 1) * self.dt,
+                                [self.total_steps * self.dt]])
+        counts = n0 + np.concatenate([[0], np.arange(1, len(self.discoveries) + 1),
+                                      [len(self.discoveries)]])
+        return times, counts / self.n_bins
+
+    def cover_rate_at(self, times_s) -> np.ndarray:
+        """r_s at the given times (s), read off the step function of ``cover_rate_curve``."""
+        t, r = self.cover_rate_curve()
+        return r[np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1]
+
+    @property
+    def final_cover_rate(self) -> float:
+        return float(self.cover_rate_curve()[1][-1])
+
+    def discoveries_per_episode(self) -> np.ndarray:
+        """(resets,) int: how many undiscovered sensor values each episode found."""
+        episode = self.discoveries[:, 0] // self.steps_per_reset
+        return np.bincount(episode, minlength=self.resets)
+
+    def world_summary(self, wall_distance_m: float = 1.0) -> dict:
+        """The Random-only richness figures of the world (README): per episode, box travel,
+        share of boxes that came within ``wall_distance_m`` of a wall, discoveries."""
+        return {
+            "box_travel_m_per_episode": float(self.box_travel.mean()),
+            "share_boxes_near_wall": float((self.box_wall_distance < wall_distance_m).mean()),
+            "share_episodes_any_box_near_wall":
+                float((self.box_wall_distance < wall_distance_m).any(axis=1).mean()),
+            "discoveries_per_episode": float(self.discoveries_per_episode().mean()),
+            "robot_path_m_per_episode": float(self._robot_path().mean()),
+        }
+
+    def _robot_path(self) -> np.ndarray:
+        if self.poses.shape[1] < 2:
+            return np.zeros(self.resets)
+        return np.linalg.norm(np.diff(self.poses[:, :, :2], axis=1), axis=2).sum(axis=1)
+
+    # ------------------------------------------------------------------ storage
+    def save(self, path: "str | os.PathLike") -> Path:
+        """Write ``path.npz`` and ``path.json`` atomically; return the .json path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        frag_actions = [np.asarray(f["actions"], dtype=float).reshape(-1, 2) for f in self.fragments]
+        arrays = {
+            "discoveries": self.discoveries, "initial_bins": self.initial_bins, "poses": self.poses,
+            "box_travel": self.box_travel, "box_wall_distance": self.box_wall_distance,
+            "ui_size": self.ui_size,
+            "fragment_actions": np.concatenate(frag_actions) if frag_actions else np.zeros((0, 2)),
+            "fragment_lengths": np.array([len(a) for a in frag_actions], dtype=np.int64),
+            "fragment_meta": np.array([[f["id"], f["u"], f["v"], f["plays"], f["born_step"]]
+                                       for f in self.fragments], dtype=np.int64).reshape(-1, 5),
+        }
+        meta = {
+            "format": "sandbox.TrialResult/1", "config": self.config.to_dict(), "seed": int(self.seed),
+            "resets": int(self.resets), "steps_per_reset": int(self.steps_per_reset),
+            "sample_every": int(self.sample_every), "n_discarded": int(self.n_discarded),
+            "wall_time_s": float(self.wall_time_s), "final_cover_rate": self.final_cover_rate,
+        }
+        _atomic_write(path.with_suffix(".npz"), lambda f: np.savez_compressed(f, **arrays))
+        json_path = path.with_suffix(".json")
+        _atomic_write(json_path, lambda f: f.write(json.dumps(meta, indent=1).encode()))
+        return json_path
+
+    @classmethod
+    def load(cls, path: "str | os.PathLike") -> "TrialResult":
+        path = Path(path)
+        meta = json.loads(path.with_suffix(".json").read_text())
+        with np.load(path.with_suffix(".npz"), allow_pickle=False) as z:
+            a = {k: z[k] for k in z.files}
+        starts = np.concatenate([[0], np.cumsum(a["fragment_lengths"])])
+        fragments = [
+            {"id": int(m[0]), "u": int(m[1]), "v": int(m[2]), "plays": int(m[3]), "born_step": int(m[4]),
+             "actions": a["fragment_actions"][starts[i]:starts[i + 1]]}
+            for i, m in enumerate(a["fragment_meta"])
+        ]
+        return cls(
+            config=Config.from_dict(meta["config"]), seed=meta["seed"], resets=meta["resets"],
+            steps_per_reset=meta["steps_per_reset"], sample_every=meta["sample_every"],
+            discoveries=a["discoveries"], initial_bins=a["initial_bins"], poses=a["poses"],
+            box_travel=a["box_travel"], box_wall_distance=a["box_wall_distance"],
+            ui_size=a["ui_size"], fragments=fragments, n_discarded=meta["n_discarded"],
+            wall_time_s=meta["wall_time_s"],
+        )
+
+
+def _atomic_write(path: Path, write: Callable) -> None:
+    """Write through a temporary file in the same folder, then rename over ``path``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 200,
+              steps_per_reset: int = 50_000, *, sample_every: int = SAMPLE_EVERY,
+              on_episode: Callable[[int], None] | None = None) -> TrialResult:
+    """Run one trial: ``resets`` episodes of ``steps_per_reset`` steps with one explorer.
+
+    Args:
+        config: a Config, an ExplorerParams, or a preset name ("random", "A", "A'").
+        seed: seeds the one ``np.random.Generator`` the explorer draws from.
+        resets, steps_per_reset: the run's size (paper: 200 and 50,000).
+        sample_every: steps between recorded robot poses.
+        on_episode: called with the episode number after each episode (progress).
+    """
+    config = as_config(config)
+    validate_run_size(resets, steps_per_reset, sample_every)
+    started = time.perf_counter()
+    rng = np.random.default_rng(seed)
+    world = World(config.world, sample_every=sample_every)
+    p = world.params
+    explorer = Explorer(config.explorer, n_sensors=p.n_boxes, n_values=p.n_regions, rng=rng,
+                        max_episode_steps=steps_per_reset)
+    n_samples = steps_per_reset // sample_every
+    poses = np.zeros((resets, n_samples, 3), dtype=np.float32)
+    box_travel = np.zeros((resets, p.n_boxes))
+    box_wall = np.zeros((resets, p.n_boxes))
+    discoveries, initial_bins, ui_size = [], [], [(0, 0)]
+
+    for episode in range(resets):
+        s0 = world.reset()
+        initial_bins.append(int(bin_index(s0, p.n_regions)))
+        explorer.start_episode(s0)
+        start_boxes = world.box_positions()
+        played = 0
+        while played < steps_per_reset:
+            piece = explorer.next_piece()
+            actions = piece.actions[: steps_per_reset - played]
+            sensors = world.run(actions)
+            found = explorer.observe(sensors)
+            if len(found):
+                step0 = episode * steps_per_reset + played
+                bins = bin_index(sensors[found], p.n_regions)
+                discoveries.extend(zip((step0 + found).tolist(), bins.tolist()))
+            played += len(actions)
+            n_ui = explorer.n_fragments
+            if n_ui != ui_size[-1][1]:
+                ui_size.append((episode * steps_per_reset + played - 1, n_ui))
+        poses[episode] = world.pose_samples()[:n_samples]
+        boxes = np.concatenate([start_boxes[None], world.box_samples(), world.box_positions()[None]])
+        box_travel[episode] = np.linalg.norm(np.diff(boxes, axis=0), axis=2).sum(axis=0)
+        box_wall[episode] = np.minimum(boxes, p.field_size - boxes).min(axis=2).min(axis=0)
+        if on_episode is not None:
+            on_episode(episode)
+
+    fragments = [{"id": f.id, "actions": np.array(f.actions), "u": int(f.u), "v": int(f.v),
+                  "plays": int(f.plays), "born_step": int(f.born_step)} for f in explorer.fragments]
+    return TrialResult(
+        config=config, seed=int(seed), resets=resets, steps_per_reset=steps_per_reset,
+        sample_every=sample_every,
+        discoveries=np.array(discoveries, dtype=np.int64).reshape(-1, 2),
+        initial_bins=np.array(initial_bins, dtype=np.int64),
+        poses=poses, box_travel=box_travel, box_wall_distance=box_wall,
+        ui_size=np.array(ui_size, dtype=np.int64).reshape(-1, 2),
+        fragments=fragments, n_discarded=len(explorer.discarded),
+        wall_time_s=time.perf_counter() - started,
+    )
+
+
+def run_trials(configs: Sequence["Config | ExplorerParams | str"], seeds: Iterable[int], *,
+               resets: int = 200, steps_per_reset: int = 50_000, workers: int | None = None,
+               executor: Executor | None = None, sample_every: int = SAMPLE_EVERY,
+               on_result: Callable[[TrialResult], None] | None = None) -> list[TrialResult]:
+    """Run every config with every seed; results in the order (config 0 seed 0, config 0 seed 1, ...).
+
+    Args:
+        workers: local worker processes (default: one per core); 1 runs in this process.
+        executor: any ``concurrent.futures.Executor`` (e.g. a Dask client's executor); wins
+            over ``workers``.
+        on_result: called with each TrialResult as it finishes (any order).
+    """
+    configs = [as_config(c) for c in configs]
+    seeds = [int(s) for s in seeds]
+    validate_run_size(resets, steps_per_reset, sample_every)
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    jobs = [(c, s) for c in configs for s in seeds]
+    kwargs = dict(resets=resets, steps_per_reset=steps_per_reset, sample_every=sample_every)
+    workers = workers or os.cpu_count() or 1
+    if executor is None and (workers == 1 or len(jobs) == 1):
+        results = []
+        for c, s in jobs:
+            results.append(run_trial(c, s, **kwargs))
+            if on_result is not None:
+                on_result(results[-1])
+        return results
+    own = executor is None
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs))) if own else executor
+    try:
+        futures = [pool.submit(run_trial, c, s, **kwargs) for c, s in jobs]
+        if on_result is not None:
+            from concurrent.futures import as_completed
+            for f in as_completed(futures):
+                on_result(f.result())
+        return [f.result() for f in futures]
+    finally:
+        if own:
+            pool.shutdown(cancel_futures=True)

@@ -1,0 +1,390 @@
+"""The top-down world of section 3.1: a differential-wheeled robot pushing three boxes.
+
+Paper: "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values",
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1, Figs 4-5.
+
+SI units throughout (m, kg, s, N). The field is the square [0, L] x [0, L] with L = 10 m,
+x to the east, y to the north, closed by four walls. One physics step is dt = 0.02 s.
+
+Robot (Fig 4a, "two drive wheels and one caster wheel", 10 kg, 10 Nm per wheel):
+    one rigid body (a 0.5 m x 0.4 m box) with two wheel contact points on its axle, at
+    +-track/2 from the centre. Each wheel is a speed-controlled motor: the contact point is
+    driven towards the commanded rim speed u * v_max along the robot's heading (u = a_j in
+    [-1, 1], j = 1 left, 2 right) and held against sideways slip, with the contact force
+    limited to F_max = min(tau_max / r_wheel, mu_w * N_wheel) in any direction (a friction
+    circle). In Chipmunk this is a PivotJoint between the robot and a kinematic "ground
+    track" body per wheel whose velocity is the commanded wheel velocity, with max_bias = 0
+    (no position correction) and max_force = F_max. The caster carries the rest of the
+    weight and is taken as frictionless.
+Boxes: 1 kg squares with Coulomb floor friction, mu_b * m * g for sliding and
+    mu_b * m * g * r_eff for turning (the pymunk "tank trick": a PivotJoint and a GearJoint to
+    the static body with max_bias = 0), plus contact friction with the robot, the walls and
+    each other.
+Sensor (Fig 4b): the field is cut into 3 x 3 equal square regions numbered like a phone
+    keypad, 1 2 3 on the north row, 4 5 6 in the middle, 7 8 9 on the south row. s(t) is the
+    region of each box's centre. It is event-driven: a point sensor at each box centre and
+    a sensor square per region report region changes through collision callbacks, so no
+    per-step Python work is spent on sensing.
+
+The hot loop (World.run) calls Chipmunk through pymunk's cffi layer directly for the three
+calls it makes per step; everything else uses pymunk's public API.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+import pymunk
+from pymunk._chipmunk_cffi import lib as _cp
+
+__all__ = ["WorldParams", "World", "region_of"]
+
+# Collision filter categories: solid bodies collide with solid bodies; region sensors only
+# with box-centre points.
+_SOLID, _REGION, _POINT = 0b001, 0b010, 0b100
+_REGION_TYPE0 = 100  # collision_type of region r is _REGION_TYPE0 + r
+_POINT_TYPE0 = 200  # collision_type of box i's centre point is _POINT_TYPE0 + i
+
+
+@dataclass(frozen=True)
+class WorldParams:
+    """Every physical constant of the world, in SI units. Validated on creation.
+
+    The sizes and friction coefficients are physically plausible choices (the paper gives
+    only the field, the masses, the torque and dt); they were fixed before any algorithm was
+    compared and are documented in the README.
+    """
+
+    dt: float = 0.02  # s, one physics step (section 3.1)
+    field_size: float = 10.0  # m, side L of the square field (Fig 4a)
+    regions_per_side: int = 3  # 3 x 3 = 9 regions (Fig 4b)
+
+    robot_mass: float = 10.0  # kg (section 3.1)
+    robot_length: float = 0.5  # m, along the heading
+    robot_width: float = 0.4  # m
+    wheel_track: float = 0.4  # m, distance between the two wheel contact points
+    wheel_radius: float = 0.1  # m
+    max_wheel_torque: float = 10.0  # N m per drive wheel (section 3.1)
+    max_wheel_speed: float = 2.0  # m/s, v_max: rim speed at command u = 1
+    drive_load_share: float = 0.8  # share of the robot's weight on the two drive wheels
+    wheel_friction: float = 0.8  # mu_w, rubber tyre on the floor
+
+    n_boxes: int = 3
+    box_mass: float = 1.0  # kg (section 3.1)
+    box_size: float = 0.5  # m, side of a square box
+    box_floor_friction: float = 0.2  # mu_b, plastic box on a smooth floor (Coulomb)
+    contact_friction: float = 0.5  # mu between robot, boxes and walls
+    elasticity: float = 0.3  # restitution of the contacts
+    box_start_radius: float = 1.0  # m, boxes start this far from the field centre ...
+    box_start_angles_deg: tuple[float, ...] = (90.0, 210.0, 330.0)  # ... at these bearings
+
+    gravity: float = 9.81  # m/s^2
+    solver_iterations: int = 10  # Chipmunk's velocity-solver iterations
+    collision_slop: float = 0.002  # m, allowed overlap of contacts
+
+    def __post_init__(self):
+        positive = [f.name for f in fields(self) if f.type in ("float", "int")]
+        for name in positive:
+            if name == "elasticity" or name.endswith("_friction"):
+                continue
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("wheel_friction", "box_floor_friction", "contact_friction"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if not 0 <= self.elasticity <= 1:
+            raise ValueError(f"elasticity must be in [0, 1], got {self.elasticity!r}")
+        if not 0 < self.drive_load_share <= 1:
+            raise ValueError(f"drive_load_share must be in (0, 1], got {self.drive_load_share!r}")
+        if len(self.box_start_angles_deg) != self.n_boxes:
+            raise ValueError(
+                f"box_start_angles_deg must have n_boxes = {self.n_boxes} entries, "
+                f"got {len(self.box_start_angles_deg)}"
+            )
+        half_robot = math.hypot(self.robot_length, self.robot_width) / 2
+        half_box = self.box_size * math.sqrt(0.5)
+        if self.box_start_radius < half_robot + half_box:
+            raise ValueError(
+                f"box_start_radius must be >= {half_robot + half_box:.3f} m so the boxes do not "
+                f"overlap the robot, got {self.box_start_radius!r}"
+            )
+        if self.field_size / 2 < self.box_start_radius + half_box:
+            raise ValueError("box_start_radius puts the boxes outside the field")
+
+    # Derived quantities, named after the formulas in the module docstring.
+    @property
+    def wheel_normal_force(self) -> float:
+        """N_wheel, N: normal load on each drive wheel."""
+        return self.robot_mass * self.gravity * self.drive_load_share / 2
+
+    @property
+    def wheel_max_force(self) -> float:
+        """F_max = min(tau_max / r_wheel, mu_w * N_wheel), N, per drive wheel."""
+        return min(self.max_wheel_torque / self.wheel_radius,
+                   self.wheel_friction * self.wheel_normal_force)
+
+    @property
+    def region_size(self) -> float:
+        """m, side of one of the square sensor regions."""
+        return self.field_size / self.regions_per_side
+
+    @property
+    def n_regions(self) -> int:
+        return self.regions_per_side**2
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["box_start_angles_deg"] = list(self.box_start_angles_deg)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "WorldParams":
+        d = dict(d)
+        if "box_start_angles_deg" in d:
+            d["box_start_angles_deg"] = tuple(d["box_start_angles_deg"])
+        return cls(**d)
+
+
+def region_of(xy: np.ndarray, params: WorldParams = WorldParams()) -> np.ndarray:
+    """Region number(s) 1..9 of point(s) xy (m), keypad order (1 = north-west, 9 = south-east)."""
+    xy = np.asarray(xy, dtype=float)
+    n = params.regions_per_side
+    col = np.clip((xy[..., 0] // params.region_size).astype(int), 0, n - 1)
+    row = np.clip(((params.field_size - xy[..., 1]) // params.region_size).astype(int), 0, n - 1)
+    return 1 + col + n * row
+
+
+class World:
+    """The pymunk world. ``reset()`` rebuilds it at the start; ``run(actions)`` plays a piece.
+
+    Args:
+        params: the physical constants.
+        sample_every: if > 0, the robot pose is recorded after every episode step whose
+            count since the reset is a multiple of it (read back with ``pose_samples()``).
+    """
+
+    def __init__(self, params: WorldParams = WorldParams(), sample_every: int = 0):
+        if not isinstance(params, WorldParams):
+            raise TypeError("params must be a WorldParams")
+        if sample_every < 0:
+            raise ValueError(f"sample_every must be >= 0, got {sample_every!r}")
+        self.params = params
+        self.sample_every = int(sample_every)
+        self.reset()
+
+    # ---------------------------------------------------------------- building
+    def reset(self) -> np.ndarray:
+        """Rebuild the world in its start state; return the sensor value s(0), shape (n_boxes,).
+
+        A fresh ``pymunk.Space`` each time makes every episode independent of the last one
+        (no cached contacts), so results are reproducible bit for bit.
+        """
+        p = self.params
+        space = pymunk.Space()
+        space.iterations = p.solver_iterations
+        space.collision_slop = p.collision_slop
+        self.space = space
+        self._add_walls()
+        self._add_robot()
+        self._add_boxes()
+        self._add_region_sensors()
+        self.steps = 0  # steps since the reset
+        self._samples: list[list[float]] = []
+        self._region = [int(r) for r in region_of(self.box_positions(), p)]
+        return np.array(self._region, dtype=np.int64)
+
+    def _solid(self, shape: pymunk.Shape, friction: float) -> None:
+        shape.friction = friction
+        shape.elasticity = self.params.elasticity
+        shape.filter = pymunk.ShapeFilter(categories=_SOLID, mask=_SOLID)
+        self.space.add(shape)
+
+    def _add_walls(self) -> None:
+        p, static = self.params, self.space.static_body
+        r = 0.05  # m, half thickness; the inner faces lie on the field's edges
+        lo, hi = -r, p.field_size + r
+        for a, b in [((lo, lo), (hi, lo)), ((hi, lo), (hi, hi)),
+                     ((hi, hi), (lo, hi)), ((lo, hi), (lo, lo))]:
+            self._solid(pymunk.Segment(static, a, b, r), p.contact_friction)
+
+    def _add_robot(self) -> None:
+        p = self.params
+        size = (p.robot_length, p.robot_width)
+        robot = pymunk.Body(p.robot_mass, pymunk.moment_for_box(p.robot_mass, size))
+        robot.position = (p.field_size / 2, p.field_size / 2)
+        robot.angle = 0.0  # facing east
+        self.space.add(robot)
+        self._solid(pymunk.Poly.create_box(robot, size), p.contact_friction)
+        self.robot = robot
+        # One kinematic ground track per wheel; its velocity is the commanded wheel velocity.
+        self._tracks = []
+        for side in (+1, -1):  # left wheel (+y in the robot frame), then right
+            anchor = (0.0, side * p.wheel_track / 2)
+            track = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            track.position = robot.local_to_world(anchor)
+            wheel = pymunk.PivotJoint(track, robot, (0, 0), anchor)
+            wheel.max_bias = 0.0
+            wheel.max_force = p.wheel_max_force
+            wheel.collide_bodies = False
+            self.space.add(track, wheel)
+            self._tracks.append(track)
+
+    def _add_boxes(self) -> None:
+        p, static = self.params, self.space.static_body
+        size = (p.box_size, p.box_size)
+        moment = pymunk.moment_for_box(p.box_mass, size)
+        slide = p.box_floor_friction * p.box_mass * p.gravity  # N, Coulomb sliding friction
+        # Mean distance of a uniform square's points from its centre: 0.3826 * side.
+        r_eff = 0.3826 * p.box_size
+        self.boxes = []
+        c = p.field_size / 2
+        for i, deg in enumerate(p.box_start_angles_deg):
+            box = pymunk.Body(p.box_mass, moment)
+            box.position = (c + p.box_start_radius * math.cos(math.radians(deg)),
+                            c + p.box_start_radius * math.sin(math.radians(deg)))
+            self.space.add(box)
+            self._solid(pymunk.Poly.create_box(box, size), p.contact_friction)
+            for joint, limit in ((pymunk.PivotJoint(static, box, (0, 0), (0, 0)), slide),
+                                 (pymunk.GearJoint(static, box, 0.0, 1.0), slide * r_eff)):
+                joint.max_bias = 0.0
+                joint.max_force = limit
+                self.space.add(joint)
+            point = pymunk.Circle(box, 0.0)
+            point.sensor = True
+            point.collision_type = _POINT_TYPE0 + i
+            point.filter = pymunk.ShapeFilter(categories=_POINT, mask=_REGION)
+            self.space.add(point)
+            self.boxes.append(box)
+
+    def _add_region_sensors(self) -> None:
+        p, static = self.params, self.space.static_body
+        n, s = p.regions_per_side, p.region_size
+        self._overlaps = [set() for _ in range(p.n_boxes)]
+        self._events: list[tuple[int, int, int]] = []  # (step in piece, box, new region)
+        self._step_in_piece = [0]
+        for row in range(n):
+            for col in range(n):
+                region = 1 + col + n * row
+                x0, y1 = col * s, p.field_size - row * s
+                square = pymunk.Poly(static, [(x0, y1 - s), (x0 + s, y1 - s), (x0 + s, y1), (x0, y1)])
+                square.sensor = True
+                square.collision_type = _REGION_TYPE0 + region
+                square.filter = pymunk.ShapeFilter(categories=_REGION, mask=_POINT)
+                self.space.add(square)
+                for box in range(p.n_boxes):
+                    self.space.on_collision(_REGION_TYPE0 + region, _POINT_TYPE0 + box,
+                                            begin=self._entered, separate=self._left,
+                                            data=(box, region))
+
+    # Collision callbacks: a box centre entered or left a region. Rare, so plain Python.
+    def _entered(self, arbiter, space, data) -> None:
+        box, region = data
+        self._overlaps[box].add(region)
+        self._set_region(box, region)
+
+    def _left(self, arbiter, space, data) -> None:
+        box, region = data
+        overlaps = self._overlaps[box]
+        overlaps.discard(region)
+        if self._region[box] == region and overlaps:
+            self._set_region(box, min(overlaps))
+
+    def _set_region(self, box: int, region: int) -> None:
+        if self._region[box] != region:
+            self._region[box] = region
+            self._events.append((self._step_in_piece[0], box, region))
+
+    # ---------------------------------------------------------------- stepping
+    def run(self, actions) -> np.ndarray:
+        """Play a piece of actuator signals; return the sensor value after each step.
+
+        Args:
+            actions: float array (k, 2) in [-1, 1]: per step the left and right wheel
+                commands a_1(t), a_2(t) (fractions of v_max).
+        Returns:
+            int array (k, n_boxes): s(t), the region 1..9 of each box after step t.
+        """
+        a = np.asarray(actions, dtype=float)
+        if a.ndim != 2 or a.shape[1] != 2:
+            raise ValueError(f"actions must have shape (k, 2), got {a.shape}")
+        if a.size and not np.abs(a).max() <= 1.0:  # also false for nan
+            raise ValueError("actions must be finite and in [-1, 1]")
+        start_region = list(self._region)
+        self._events.clear()
+        self._advance((a * self.params.max_wheel_speed).tolist())
+        sensors = np.empty((len(a), self.params.n_boxes), dtype=np.int64)
+        sensors[:] = start_region
+        for step, box, region in self._events:
+            sensors[step:, box] = region
+        return sensors
+
+    def _advance(self, commands: list) -> None:
+        """The per-step loop: steer each wheel's ground track along the heading, then step.
+
+        Chipmunk integrates positions before it solves velocities, so each track is aimed
+        along theta + omega * dt: the heading the robot has when the wheel constraint is
+        solved. Poses are sampled after every ``sample_every``-th step since the reset.
+        """
+        dt = self.params.dt
+        space, robot = self.space._space, self.robot._body
+        left, right = self._tracks[0]._body, self._tracks[1]._body
+        get_angle, get_spin = _cp.cpBodyGetAngle, _cp.cpBodyGetAngularVelocity
+        set_velocity, step = _cp.cpBodySetVelocity, _cp.cpSpaceStep
+        cos, sin = math.cos, math.sin
+        cell = self._step_in_piece
+        every = self.sample_every
+        sample_at = every - 1 - self.steps % every if every else -1  # index within this piece
+        i = 0
+        for v_left, v_right in commands:
+            cell[0] = i
+            heading = get_angle(robot) + get_spin(robot) * dt
+            c, s = cos(heading), sin(heading)
+            set_velocity(left, (c * v_left, s * v_left))
+            set_velocity(right, (c * v_right, s * v_right))
+            step(space, dt)
+            if i == sample_at:
+                self._record_sample()
+                sample_at += every
+            i += 1
+        self.steps += i
+
+    def _record_sample(self) -> None:
+        """Append [x, y, heading, box_1 x, box_1 y, ...] (m, rad) to the samples."""
+        robot = self.robot._body
+        p = _cp.cpBodyGetPosition(robot)
+        row = [p.x, p.y, _cp.cpBodyGetAngle(robot)]
+        for box in self.boxes:
+            p = _cp.cpBodyGetPosition(box._body)
+            row += (p.x, p.y)
+        self._samples.append(row)
+
+    # ---------------------------------------------------------------- reading
+    def robot_pose(self) -> tuple[float, float, float]:
+        """(x, y, heading): m, m, rad (heading 0 = east, counter-clockwise positive)."""
+        x, y = self.robot.position
+        return (x, y, self.robot.angle)
+
+    def box_positions(self) -> np.ndarray:
+        """(n_boxes, 2) array of box centres, m."""
+        return np.array([tuple(b.position) for b in self.boxes], dtype=float)
+
+    def box_angles(self) -> np.ndarray:
+        """(n_boxes,) array of box orientations, rad."""
+        return np.array([b.angle for b in self.boxes], dtype=float)
+
+    def sensors(self) -> np.ndarray:
+        """The current sensor value s(t), int array (n_boxes,) of regions 1..9."""
+        return np.array(self._region, dtype=np.int64)
+
+    def pose_samples(self) -> np.ndarray:
+        """(j, 3) array of robot poses (x, y, heading) sampled every ``sample_every`` steps since the reset."""
+        return self._sample_array()[:, :3]
+
+    def box_samples(self) -> np.ndarray:
+        """(j, n_boxes, 2) array of box centres (m), sampled with the robot poses."""
+        return self._sample_array()[:, 3:].reshape(-1, self.params.n_boxes, 2)
+
+    def _sample_array(self) -> np.ndarray:
+        return np.array(self._samples, dtype=float).reshape(-1, 3 + 2 * self.params.n_boxes)

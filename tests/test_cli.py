@@ -1,0 +1,65 @@
+"""The command line: bad input is one clear line and exit code 2; a run writes what it prints."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sandbox.cli import main
+from sandbox.experiment import TrialResult, run_trial
+
+TINY = ["--resets", "2", "--steps-per-reset", "1500"]
+
+
+@pytest.mark.parametrize("args, must_name", [
+    (["--algorithm", "A", "--rr", "1.5"], "r_r must be in [0, 1]"),
+    (["--algorithm", "A", "--rr", "-0.1"], "r_r must be in [0, 1]"),
+    (["--algorithm", "A", "--lu", "0"], "l_u must be"),
+    (["--algorithm", "A", "--lmin", "60"], "l_min must be <= l_max"),
+    (["--algorithm", "A", "--w", "2"], "w must be in [0, 1]"),
+    (["--algorithm", "A", "--resets", "0"], "resets must be an integer >= 1"),
+    (["--algorithm", "A", "--steps-per-reset", "-5"], "steps_per_reset must be an integer >= 1"),
+    (["--algorithm", "A", "--trials", "0"], "trials must be >= 1"),
+    (["--algorithm", "A", "--workers", "0"], "workers must be >= 1"),
+    (["--algorithm", "B"], "invalid choice: 'B'"),
+    (["--algorithm", "A", "--discard", "sometimes"], "invalid choice: 'sometimes'"),
+    (["--algorithm", "A", "--rr", "lots"], "invalid float value: 'lots'"),
+])
+def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, must_name):
+    with pytest.raises(SystemExit) as stop:
+        code = main(["run", *args, "--out", str(tmp_path / "out")])
+        raise SystemExit(code)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert must_name in err
+    assert len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_unwritable_out_is_a_clear_error(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["run", "--algorithm", "A", *TINY, "--out", str(blocker / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert "--out must be a writable folder" in err and len(err.strip().splitlines()) == 1
+
+
+def test_no_traceback_from_a_real_process(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "sandbox", "run", "--algorithm", "A", "--rr", "7",
+                           "--out", str(tmp_path)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "r_r must be in [0, 1], got 7" in proc.stderr
+
+
+def test_run_writes_results_that_match_the_python_api(tmp_path, capsys):
+    out = tmp_path / "runs"
+    assert main(["run", "--algorithm", "random", *TINY, "--trials", "2", "--seed", "5",
+                 "--workers", "2", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "Random: final cover rate" in printed and "mean" in printed and "world (Random only)" in printed
+    saved = TrialResult.load(out / "Random_seed6")
+    again = run_trial("random", seed=6, resets=2, steps_per_reset=1500)
+    np.testing.assert_array_equal(saved.poses, again.poses)
+    np.testing.assert_array_equal(saved.discoveries, again.discoveries)
+    assert f"{again.final_cover_rate:.4f}" in printed
