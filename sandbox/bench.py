@@ -1,8 +1,8 @@
 """``python -m sandbox bench``: what one physics step costs, bare and inside the full loop.
 
 Measured in one run on the same world, so the figures can be read as ratios:
-    bare_step_us       pymunk's ``space.step(dt)`` alone, the robot driving, boxes resting
-    raw_step_us        Chipmunk's cpSpaceStep through cffi (what the loop calls)
+    bare_step_us       pymunk's ``space.step(dt)`` alone, on a world driven as in a trial
+    raw_step_us        Chipmunk's cpSpaceStep through cffi, the same way (what the loop calls)
     loop_us            the full trial loop per step: Algorithm A (r_r = 0.3), world, recording
     ratio              loop_us / bare_step_us
     speedup_2_workers  throughput of 2 worker processes over 1, two equal trials
@@ -11,33 +11,47 @@ Targets on a 2-core machine: ratio <= 1.5, loop_us <= 6, speedup_2_workers >= 1.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
-import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
 
 from pymunk._chipmunk_cffi import lib as _cp
 
-from .algorithm import preset
+from .algorithm import Explorer, preset
 from .experiment import run_trial, run_trials
 from .world import World
 
 
 def _bare_step_us(steps: int) -> tuple[float, float]:
-    world = World()
-    world.run([[0.6, 0.8]])  # sets the wheel tracks moving: the robot drives in circles
-    space, dt = world.space, world.params.dt
-    started = time.perf_counter()
-    for _ in range(steps):
-        space.step(dt)
-    bare = (time.perf_counter() - started) / steps * 1e6
-    world = World()
-    world.run([[0.6, 0.8]])
-    raw_space, step = world.space._space, _cp.cpSpaceStep
-    started = time.perf_counter()
-    for _ in range(steps):
-        step(raw_space, dt)
-    return bare, (time.perf_counter() - started) / steps * 1e6
+    """pymunk's ``space.step`` and the raw cpSpaceStep, on a world driven as in a trial.
+
+    The robot plays Algorithm Random's pieces: the first step of each piece goes through
+    ``world.run`` (untimed; it aims the wheel tracks), the rest of the piece is timed bare
+    steps holding those wheel velocities. So the world visits the states of a real trial.
+    """
+    figures = []
+    for step_call in ("space.step", "cpSpaceStep"):
+        world = World()
+        explorer = Explorer(preset("random"), 3, 9, np.random.default_rng(0), max_episode_steps=steps)
+        explorer.start_episode(world.reset())
+        space, raw_space, dt = world.space, world.space._space, world.params.dt
+        step = space.step if step_call == "space.step" else functools.partial(_cp.cpSpaceStep, raw_space)
+        timed, elapsed = 0, 0.0
+        while timed < steps:
+            piece = explorer.next_piece()
+            world.run(piece.actions[:1])
+            n = len(piece) - 1
+            started = time.perf_counter()
+            for _ in range(n):
+                step(dt)
+            elapsed += time.perf_counter() - started
+            timed += n
+        figures.append(elapsed / timed * 1e6)
+    return figures[0], figures[1]
 
 
 def _loop_us(steps: int) -> float:
@@ -45,35 +59,45 @@ def _loop_us(steps: int) -> float:
     return result.wall_time_s / steps * 1e6
 
 
-def _speedup_2_workers(steps: int) -> float:
+def _speedup_2_workers(steps: int, repeats: int) -> float:
+    """Throughput of 2 worker processes over 1: equal trials, best of ``repeats`` each.
+
+    Both sides run in worker processes, so process start-up is on both sides.
+    """
     kwargs = dict(resets=1, steps_per_reset=steps)
-    configs = [preset("A")]
-    started = time.perf_counter()
-    run_trials(configs, [0, 1], workers=1, **kwargs)
-    one = time.perf_counter() - started
-    started = time.perf_counter()
-    run_trials(configs, [0, 1], workers=2, **kwargs)
-    two = time.perf_counter() - started
-    return one / two
+    one, two = [], []
+    for _ in range(repeats):
+        with ProcessPoolExecutor(max_workers=1) as pool:
+            started = time.perf_counter()
+            run_trials([preset("A")], [0], executor=pool, **kwargs)
+            one.append(time.perf_counter() - started)
+        with ProcessPoolExecutor(max_workers=2) as pool:
+            started = time.perf_counter()
+            run_trials([preset("A")], [0, 0], executor=pool, **kwargs)
+            two.append(time.perf_counter() - started)
+    return 2 * min(one) / min(two)
 
 
 def measure(quick: bool = False) -> dict:
-    """Run the benchmark; medians of 3 alternating repeats of bare and loop."""
+    """Run the benchmark. Every figure is the best of several alternating repeats: this
+    machine is shared and noisy, and the minimum is the least disturbed estimate."""
     steps = 50_000 if quick else 200_000
+    repeats = 3 if quick else 5
     bare, raw, loop = [], [], []
-    for _ in range(3):
+    for _ in range(repeats):
         b, r = _bare_step_us(steps)
         bare.append(b)
         raw.append(r)
         loop.append(_loop_us(steps))
-    bare_us, loop_us = statistics.median(bare), statistics.median(loop)
+    bare_us, loop_us = min(bare), min(loop)
     return {
         "bare_step_us": round(bare_us, 3),
-        "raw_step_us": round(statistics.median(raw), 3),
+        "raw_step_us": round(min(raw), 3),
         "loop_us": round(loop_us, 3),
         "ratio": round(loop_us / bare_us, 3),
-        "speedup_2_workers": round(_speedup_2_workers(steps * 2), 3),
+        "speedup_2_workers": round(_speedup_2_workers(2 * steps, repeats), 3),
         "steps": steps,
+        "repeats": repeats,
         "cores": os.cpu_count(),
     }
 

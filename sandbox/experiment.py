@@ -252,8 +252,9 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
         start_boxes = world.box_positions()
         played = 0
         while played < steps_per_reset:
-            piece = explorer.next_piece()
-            actions = piece.actions[: steps_per_reset - played]
+            actions = explorer.next_piece().actions
+            if played + len(actions) > steps_per_reset:  # the reset cuts the last piece (eq 16)
+                actions = actions[: steps_per_reset - played]
             sensors = world.run(actions)
             found = explorer.observe(sensors)
             if len(found):

@@ -126,15 +126,16 @@ def format_summary(results: list[TrialResult]) -> str:
 
 
 def demo(workers: int | None = None) -> list[TrialResult]:
-    """About a minute on two cores: Random and A, 3 seeds x 20 episodes of 1000 s each."""
-    seeds, resets, steps = range(3), 20, 50_000
-    print(f"Demo: Random vs Algorithm A, {len(seeds)} trials each, {resets} episodes of "
-          f"{steps * 0.02:.0f} s (the paper runs 10 trials of 200 episodes).", flush=True)
-    configs = [Config(preset("random"), name="Random"), Config(preset("A"), name="A")]
+    """About a minute on two cores: Random, A and A', 3 seeds x 30 episodes of 1000 s each."""
+    seeds, resets, steps = range(3), 30, 50_000
+    print(f"Demo: Random, A and A', {len(seeds)} trials each of {resets} episodes x "
+          f"{steps * 0.02:.0f} s (the paper: 10 trials of 200 episodes).", flush=True)
+    configs = [Config(preset("random"), name="Random"), Config(preset("A"), name="A"),
+               Config(preset("A'"), name="A'")]
     progress = _Progress(len(configs) * len(seeds), resets * steps)
     results = run_trials(configs, seeds, resets=resets, steps_per_reset=steps,
-                         workers=workers or os.cpu_count(), on_result=progress)
+                         workers=workers, on_result=progress)
     print(format_summary(results))
-    print("Next: README.md (results, choices), `python -m sandbox run --help`, "
-          "and the notebooks: jupyter lab notebooks/")
+    print("Next: README.md (what each number means, the choices behind them), "
+          "`python -m sandbox run --help`, `python -m sandbox bench`.")
     return results

@@ -85,12 +85,16 @@ class WorldParams:
     collision_slop: float = 0.002  # m, allowed overlap of contacts
 
     def __post_init__(self):
-        positive = [f.name for f in fields(self) if f.type in ("float", "int")]
-        for name in positive:
-            if name == "elasticity" or name.endswith("_friction"):
-                continue
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.type == "int" and (isinstance(value, bool) or not isinstance(value, int)):
+                raise ValueError(f"{f.name} must be an integer, got {value!r}")
+            if f.type in ("float", "int") and not (isinstance(value, (int, float))
+                                                   and math.isfinite(value)):
+                raise ValueError(f"{f.name} must be a finite number, got {value!r}")
+            if f.type in ("float", "int") and f.name != "elasticity" \
+                    and not f.name.endswith("_friction") and not value > 0:
+                raise ValueError(f"{f.name} must be > 0, got {value!r}")
         for name in ("wheel_friction", "box_floor_friction", "contact_friction"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
@@ -261,7 +265,6 @@ class World:
     def _add_region_sensors(self) -> None:
         p, static = self.params, self.space.static_body
         n, s = p.regions_per_side, p.region_size
-        self._overlaps = [set() for _ in range(p.n_boxes)]
         self._events: list[tuple[int, int, int]] = []  # (step in piece, box, new region)
         self._step_in_piece = [0]
         for row in range(n):
@@ -275,23 +278,18 @@ class World:
                 self.space.add(square)
                 for box in range(p.n_boxes):
                     self.space.on_collision(_REGION_TYPE0 + region, _POINT_TYPE0 + box,
-                                            begin=self._entered, separate=self._left,
-                                            data=(box, region))
+                                            begin=self._crossed, separate=self._crossed, data=box)
 
-    # Collision callbacks: a box centre entered or left a region. Rare, so plain Python.
-    def _entered(self, arbiter, space, data) -> None:
-        box, region = data
-        self._overlaps[box].add(region)
-        self._set_region(box, region)
+    def _crossed(self, arbiter, space, box: int) -> None:
+        """A box centre touched or left a region square: re-read its region (rare, plain Python).
 
-    def _left(self, arbiter, space, data) -> None:
-        box, region = data
-        overlaps = self._overlaps[box]
-        overlaps.discard(region)
-        if self._region[box] == region and overlaps:
-            self._set_region(box, min(overlaps))
-
-    def _set_region(self, box: int, region: int) -> None:
+        The region is taken from the centre with the same rule as ``region_of``, so a centre
+        lying exactly on a boundary line belongs to the east / south region either way.
+        """
+        if space is not self.space:  # an old space being torn down after a reset
+            return
+        x, y = self.boxes[box].position
+        region = int(region_of((x, y), self.params))
         if self._region[box] != region:
             self._region[box] = region
             self._events.append((self._step_in_piece[0], box, region))
@@ -336,19 +334,18 @@ class World:
         cell = self._step_in_piece
         every = self.sample_every
         sample_at = every - 1 - self.steps % every if every else -1  # index within this piece
-        i = 0
-        for v_left, v_right in commands:
+        for i, (v_left, v_right) in enumerate(commands):
             cell[0] = i
             heading = get_angle(robot) + get_spin(robot) * dt
-            c, s = cos(heading), sin(heading)
+            c = cos(heading)
+            s = sin(heading)
             set_velocity(left, (c * v_left, s * v_left))
             set_velocity(right, (c * v_right, s * v_right))
             step(space, dt)
             if i == sample_at:
                 self._record_sample()
                 sample_at += every
-            i += 1
-        self.steps += i
+        self.steps += len(commands)
 
     def _record_sample(self) -> None:
         """Append [x, y, heading, box_1 x, box_1 y, ...] (m, rad) to the samples."""
