@@ -30,8 +30,8 @@ import numpy as np
 from .algorithm import Explorer, ExplorerParams, bin_index, preset
 from .world import World, WorldParams
 
-__all__ = ["Config", "TrialResult", "run_trial", "run_trials", "as_config",
-           "validate_run_size", "SAMPLE_EVERY"]
+__all__ = ["Config", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
+           "as_config", "validate_run_size", "SAMPLE_EVERY"]
 
 SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
 
@@ -266,7 +266,7 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
             if n_ui != ui_size[-1][1]:
                 ui_size.append((episode * steps_per_reset + played - 1, n_ui))
         poses[episode] = world.pose_samples()[:n_samples]
-        boxes = np.concatenate([start_boxes[None], world.box_samples(), world.box_positions()[None]])
+        boxes = np.concatenate([start_boxes[None], world.box_samples()[:, :, :2], world.box_positions()[None]])
         box_travel[episode] = np.linalg.norm(np.diff(boxes, axis=0), axis=2).sum(axis=0)
         box_wall[episode] = np.minimum(boxes, p.field_size - boxes).min(axis=2).min(axis=0)
         if on_episode is not None:
@@ -283,6 +283,89 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
         ui_size=np.array(ui_size, dtype=np.int64).reshape(-1, 2),
         fragments=fragments, n_discarded=len(explorer.discarded),
         wall_time_s=time.perf_counter() - started,
+    )
+
+
+@dataclass
+class EpisodeRecord:
+    """One episode recorded step by step, for figures and animations (small runs only).
+
+    Row t of every array belongs to step t of the episode (the state after that step).
+    """
+
+    config: Config
+    seed: int
+    learned_resets: int  # episodes the explorer had played before this one
+    actions: np.ndarray  # (k, 2) float: a_1, a_2 (left, right wheel command) in [-1, 1]
+    source: np.ndarray  # (k,) int: -1 for an f_rnd piece, else the id of the I_i played
+    piece_start: np.ndarray  # (k,) bool: a new piece g(j) begins at this step
+    sensors: np.ndarray  # (k, n_boxes) int: s(t), regions 1..9
+    robot: np.ndarray  # (k, 3) float: x, y (m), heading (rad)
+    boxes: np.ndarray  # (k, n_boxes, 3) float: x, y (m), angle (rad)
+    discoveries: np.ndarray  # (d,) int: steps whose sensor value was undiscovered
+    extracted: list[dict]  # I_i extracted in this episode: {"id", "start", "end"} (steps, end inclusive)
+    fragments: list[dict]  # U_I at the end: {"id", "actions", "u", "v", "plays", "born_step"}
+    start_robot: tuple[float, float, float]  # robot pose right after the reset
+    start_boxes: np.ndarray  # (n_boxes, 3) box poses right after the reset
+
+    @property
+    def dt(self) -> float:
+        return self.config.world.dt
+
+
+def record_episode(config: "Config | ExplorerParams | str", seed: int, steps: int = 1500, *,
+                   learned_resets: int = 0, steps_per_reset: int = 50_000) -> EpisodeRecord:
+    """Record one episode of ``steps`` steps, every step.
+
+    With ``learned_resets`` > 0 the explorer first plays that many full episodes of
+    ``steps_per_reset`` steps unrecorded (it learns), so the record shows learned behaviour.
+    The same config and seed with ``learned_resets=r`` continue exactly the trial that
+    ``run_trial(config, seed)`` would run (episode r of it, cut to ``steps``).
+    """
+    config = as_config(config)
+    validate_run_size(1, steps)
+    if learned_resets < 0:
+        raise ValueError(f"learned_resets must be >= 0, got {learned_resets!r}")
+    rng = np.random.default_rng(seed)
+    p = config.world
+    explorer = Explorer(config.explorer, n_sensors=p.n_boxes, n_values=p.n_regions, rng=rng,
+                        max_episode_steps=max(steps_per_reset, steps))
+    world = World(p)
+    for _ in range(learned_resets):
+        explorer.start_episode(world.reset())
+        while explorer.episode_step < steps_per_reset:
+            actions = explorer.next_piece().actions[: steps_per_reset - explorer.episode_step]
+            explorer.observe(world.run(actions))
+    world = World(p, sample_every=1)
+    explorer.start_episode(world.reset())
+    start_robot, start_boxes = world.robot_pose(), np.column_stack([world.box_positions(), world.box_angles()])
+    known = {f.id for f in explorer.fragments} | {f.id for f in explorer.discarded}
+    actions, source, starts, sensors, found = [], [], [], [], []
+    while explorer.episode_step < steps:
+        piece = explorer.next_piece()
+        a = piece.actions[: steps - explorer.episode_step]
+        t0 = explorer.episode_step
+        s = world.run(a)
+        found.extend((t0 + explorer.observe(s)).tolist())
+        actions.append(a)
+        source.append(np.full(len(a), piece.source))
+        starts.append(np.arange(len(a)) == 0)
+        sensors.append(s)
+    episode_start = explorer.total_steps - explorer.episode_step  # global index of step 0
+    extracted = []
+    for f in sorted([*explorer.fragments, *explorer.discarded], key=lambda f: f.id):
+        if f.id not in known:
+            end = f.born_step - episode_start
+            extracted.append({"id": f.id, "start": end - len(f.actions) + 1, "end": end})
+    return EpisodeRecord(
+        config=config, seed=int(seed), learned_resets=learned_resets,
+        actions=np.concatenate(actions), source=np.concatenate(source),
+        piece_start=np.concatenate(starts), sensors=np.concatenate(sensors),
+        robot=world.pose_samples(), boxes=world.box_samples(),
+        discoveries=np.array(found, dtype=np.int64), extracted=extracted,
+        fragments=[{"id": f.id, "actions": np.array(f.actions), "u": int(f.u), "v": int(f.v),
+                    "plays": int(f.plays), "born_step": int(f.born_step)} for f in explorer.fragments],
+        start_robot=start_robot, start_boxes=start_boxes,
     )
 
 

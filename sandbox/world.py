@@ -196,6 +196,7 @@ class World:
         self._add_region_sensors()
         self.steps = 0  # steps since the reset
         self._samples: list[list[float]] = []
+        self._sampled_bodies = [b._body for b in (self.robot, *self.boxes)]
         self._region = [int(r) for r in region_of(self.box_positions(), p)]
         return np.array(self._region, dtype=np.int64)
 
@@ -348,13 +349,12 @@ class World:
         self.steps += len(commands)
 
     def _record_sample(self) -> None:
-        """Append [x, y, heading, box_1 x, box_1 y, ...] (m, rad) to the samples."""
-        robot = self.robot._body
-        p = _cp.cpBodyGetPosition(robot)
-        row = [p.x, p.y, _cp.cpBodyGetAngle(robot)]
-        for box in self.boxes:
-            p = _cp.cpBodyGetPosition(box._body)
-            row += (p.x, p.y)
+        """Append [x, y, heading] of the robot and of each box (m, m, rad) to the samples."""
+        get_position, get_angle = _cp.cpBodyGetPosition, _cp.cpBodyGetAngle
+        row = []
+        for body in self._sampled_bodies:
+            p = get_position(body)
+            row += (p.x, p.y, get_angle(body))
         self._samples.append(row)
 
     # ---------------------------------------------------------------- reading
@@ -376,12 +376,13 @@ class World:
         return np.array(self._region, dtype=np.int64)
 
     def pose_samples(self) -> np.ndarray:
-        """(j, 3) array of robot poses (x, y, heading) sampled every ``sample_every`` steps since the reset."""
-        return self._sample_array()[:, :3]
+        """(j, 3) array of robot poses (x, y, heading), sampled every ``sample_every`` steps
+        since the reset (after steps sample_every, 2 sample_every, ...)."""
+        return self._sample_array()[:, 0]
 
     def box_samples(self) -> np.ndarray:
-        """(j, n_boxes, 2) array of box centres (m), sampled with the robot poses."""
-        return self._sample_array()[:, 3:].reshape(-1, self.params.n_boxes, 2)
+        """(j, n_boxes, 3) array of box poses (x, y, angle), sampled with the robot poses."""
+        return self._sample_array()[:, 1:]
 
     def _sample_array(self) -> np.ndarray:
-        return np.array(self._samples, dtype=float).reshape(-1, 3 + 2 * self.params.n_boxes)
+        return np.array(self._samples, dtype=float).reshape(-1, 1 + self.params.n_boxes, 3)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sandbox.algorithm import bin_index, preset
-from sandbox.experiment import Config, TrialResult, as_config, run_trial, run_trials
+from sandbox.experiment import Config, TrialResult, as_config, record_episode, run_trial, run_trials
 
 SMALL = dict(resets=2, steps_per_reset=3_000)
 
@@ -117,3 +117,18 @@ def _fake_result(discoveries, resets, steps) -> TrialResult:
         box_wall_distance=np.zeros((resets, 3)), ui_size=np.zeros((1, 2), np.int64),
         fragments=[], n_discarded=0,
     )
+
+
+def test_record_episode_continues_the_trial_exactly():
+    """record_episode(learned_resets=r) replays episode r of run_trial with the same seed."""
+    trial = run_trial("A'", seed=2, resets=2, steps_per_reset=3_000)
+    record = record_episode("A'", seed=2, steps=2_000, learned_resets=1, steps_per_reset=3_000)
+    np.testing.assert_array_equal(record.robot[9::10].astype(np.float32), trial.poses[1, :200])
+    in_episode = trial.discoveries[(trial.discoveries[:, 0] >= 3_000) & (trial.discoveries[:, 0] < 5_000)]
+    np.testing.assert_array_equal(record.discoveries, in_episode[:, 0] - 3_000)
+    for window in record.extracted:  # each I_i ends at a discovery of this episode, l_u long at most
+        assert window["end"] in record.discoveries
+        assert 0 <= window["start"] <= window["end"] and window["end"] - window["start"] < 50
+    assert record.piece_start[0] and record.source.shape == (2_000,)
+    starts = np.flatnonzero(record.piece_start)
+    assert all(len(set(record.source[a:b])) == 1 for a, b in zip(starts, [*starts[1:], 2_000]))

@@ -566,11 +566,11 @@ def test_pose_samples_every_10_steps_across_odd_runs():
         reference.run(commands[i:i + 1])
         if (i + 1) % 10 == 0:
             poses.append(reference.robot_pose())
-            boxes_at_100 = reference.box_positions()
+            boxes_at_100 = np.column_stack([reference.box_positions(), reference.box_angles()])
     samples = sampled.pose_samples()
     assert samples.shape == (len(commands) // 10, 3)
     assert np.array_equal(samples, np.array(poses))
-    assert sampled.box_samples().shape == (len(commands) // 10, P.n_boxes, 2)
+    assert sampled.box_samples().shape == (len(commands) // 10, P.n_boxes, 3)
     assert np.array_equal(sampled.box_samples()[-1], boxes_at_100)
     assert_same_state(sampled, reference)
     assert World(P).pose_samples().shape == (0, 3)
