@@ -62,18 +62,23 @@ Discard rule (eq 18, "discard when w_i < w", w = 0 in Table 1).
 
     never         nothing is discarded: Algorithm A'.
     literal       after each play of I_i, discard if w_i < w (with w = 0: never, i.e. A').
-    after_window  (default) a play of I_i is judged once its credit window has closed, i.e.
-                  once no later discovery can credit its last step: l_u - 1 further steps
-                  observed, or the episode ended. Then discard if w_i <= w.
-    after_plays   as after_window, but only once I_i has at least ``grace_plays`` judged plays.
+    after_window  a play of I_i is judged once its credit window has closed, i.e. once no
+                  later discovery can credit its last step: l_u - 1 further steps observed,
+                  or the episode ended. Then discard if w_i <= w.
+    after_plays   (default) as after_window, but only once I_i has at least ``grace_plays``
+                  (3) judged plays: a fragment that never contributed in 3 plays goes.
     birth_credit  u_i = v_i = len(I_i) at birth (the extracted occurrence counts as used and
                   credited); judged as after_window, discard if w_i < w (meant with w > 0).
 
     A play is judged at the end of the first ``observe()`` call by which its window has
     closed. Discarding happens between pieces, so a copy being played is never cut; a
-    discarded I_i may still receive credit for steps it already played. The default
-    "after_window" is the project's working reading; a prototype (DESIGN.md) found that in a
-    poor world every reading empties U_I, so the default is to be confirmed on the final world.
+    discarded I_i may still receive credit for steps it already played.
+
+    The default was chosen from a study of every reading (10 trials x 20 episodes of 1000 s,
+    README "The discard rule"): "after_plays" is the reading under which A keeps a small set
+    of fragments (0-10) and still finds about twice as many bins as Random; "after_window"
+    discards most fragments on their first unlucky play, "birth_credit" (w = 0.1) empties U_I
+    and falls back to Random, "literal" equals A'.
 
 Plumbing worth knowing
 ----------------------
@@ -156,7 +161,7 @@ class ExplorerParams:
     l_max: int = 50
     n_k: int = 3
     extract: bool = True
-    discard: str = "after_window"
+    discard: str = "after_plays"
     grace_plays: int = 3
 
     def __post_init__(self) -> None:

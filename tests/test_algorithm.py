@@ -470,7 +470,7 @@ def test_episode_cannot_outgrow_its_buffers():
 def test_table_1_defaults():
     p = ExplorerParams()
     assert (p.l_u, p.r_r, p.w, p.l_min, p.l_max) == (50, 0.3, 0.0, 10, 50)
-    assert p.discard == "after_window" and p.extract
+    assert p.discard == "after_plays" and p.extract
 
 
 @pytest.mark.parametrize("field, value, message", [
@@ -519,7 +519,7 @@ def test_presets_aliases_and_overrides():
     assert preset("a") == preset("A")
     assert preset("a'") == preset("A_prime") == preset("Aprime") == preset("A'")
     assert preset("Random") == rnd
-    assert preset("A", r_r=0.5).r_r == 0.5 and preset("A", r_r=0.5).discard == "after_window"
+    assert preset("A", r_r=0.5).r_r == 0.5 and preset("A", r_r=0.5).discard == "after_plays"
     with pytest.raises(ValueError, match=r"algorithm must be one of random, A, A', got 'x'"):
         preset("x")
     with pytest.raises(ValueError, match="r_r must be in"):
