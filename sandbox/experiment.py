@@ -161,7 +161,7 @@ class TrialResult:
 
     # ------------------------------------------------------------------ storage
     def save(self, path: "str | os.PathLike") -> Path:
-        """Write ``path.npz`` and ``path.json`` atomically; return the .json path."""
+        """Write ``path`` + ``.npz`` and ``path`` + ``.json`` atomically; return the .json path."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         frag_actions = [np.asarray(f["actions"], dtype=float).reshape(-1, 2) for f in self.fragments]
@@ -180,16 +180,16 @@ class TrialResult:
             "sample_every": int(self.sample_every), "n_discarded": int(self.n_discarded),
             "wall_time_s": float(self.wall_time_s), "final_cover_rate": self.final_cover_rate,
         }
-        _atomic_write(path.with_suffix(".npz"), lambda f: np.savez_compressed(f, **arrays))
-        json_path = path.with_suffix(".json")
+        _atomic_write(_with(path, ".npz"), lambda f: np.savez_compressed(f, **arrays))
+        json_path = _with(path, ".json")
         _atomic_write(json_path, lambda f: f.write(json.dumps(meta, indent=1).encode()))
         return json_path
 
     @classmethod
     def load(cls, path: "str | os.PathLike") -> "TrialResult":
         path = Path(path)
-        meta = json.loads(path.with_suffix(".json").read_text())
-        with np.load(path.with_suffix(".npz"), allow_pickle=False) as z:
+        meta = json.loads(_with(path, ".json").read_text())
+        with np.load(_with(path, ".npz"), allow_pickle=False) as z:
             a = {k: z[k] for k in z.files}
         starts = np.concatenate([[0], np.cumsum(a["fragment_lengths"])])
         fragments = [
@@ -205,6 +205,11 @@ class TrialResult:
             ui_size=a["ui_size"], fragments=fragments, n_discarded=meta["n_discarded"],
             wall_time_s=meta["wall_time_s"],
         )
+
+
+def _with(path: Path, suffix: str) -> Path:
+    """``path`` + suffix; names may hold dots ("A r_r=0.5_seed0"), so no ``with_suffix``."""
+    return path.with_name(path.name + suffix)
 
 
 def _atomic_write(path: Path, write: Callable) -> None:

@@ -132,3 +132,13 @@ def test_record_episode_continues_the_trial_exactly():
     assert record.piece_start[0] and record.source.shape == (2_000,)
     starts = np.flatnonzero(record.piece_start)
     assert all(len(set(record.source[a:b])) == 1 for a, b in zip(starts, [*starts[1:], 2_000]))
+
+
+def test_names_with_dots_keep_their_files_apart(tmp_path):
+    """"A r_r=0.5_seed0" must not be cut at its dot (Path.with_suffix would)."""
+    a = _fake_result(discoveries=[[9, 100]], resets=1, steps=100)
+    b = _fake_result(discoveries=[[19, 7]], resets=1, steps=100)
+    a.save(tmp_path / "A r_r=0.5_seed0")
+    b.save(tmp_path / "A r_r=0.7_seed0")
+    assert TrialResult.load(tmp_path / "A r_r=0.5_seed0").discoveries.tolist() == [[9, 100]]
+    assert TrialResult.load(tmp_path / "A r_r=0.7_seed0").discoveries.tolist() == [[19, 7]]
