@@ -15,7 +15,10 @@ Robot (Fig 4a, "two drive wheels and one caster wheel", 10 kg, 10 Nm per wheel):
     circle). In Chipmunk this is a PivotJoint between the robot and a kinematic "ground
     track" body per wheel whose velocity is the commanded wheel velocity, with max_bias = 0
     (no position correction) and max_force = F_max. The caster carries the rest of the
-    weight and is taken as frictionless.
+    weight and is taken as frictionless. Known limit: when a wheel slips at an angle to its
+    heading (the robot shoved sideways and forwards at once), Chipmunk caps the joint's
+    impulse along its own stiffest direction, so the friction force is not exactly opposite
+    the slip; pure forward or sideways slip is exact (tests/test_world.py).
 Boxes: 1 kg squares with Coulomb floor friction, mu_b * m * g for sliding and
     mu_b * m * g * r_eff for turning (the pymunk "tank trick": a PivotJoint and a GearJoint to
     the static body with max_bias = 0), plus contact friction with the robot, the walls and
@@ -44,6 +47,7 @@ __all__ = ["WorldParams", "World", "region_of"]
 # Collision filter categories: solid bodies collide with solid bodies; region sensors only
 # with box-centre points.
 _SOLID, _REGION, _POINT = 0b001, 0b010, 0b100
+_MAY_BE_ZERO = ("wheel_friction", "box_floor_friction", "contact_friction", "elasticity")
 _REGION_TYPE0 = 100  # collision_type of region r is _REGION_TYPE0 + r
 _POINT_TYPE0 = 200  # collision_type of box i's centre point is _POINT_TYPE0 + i
 
@@ -86,18 +90,17 @@ class WorldParams:
 
     def __post_init__(self):
         for f in fields(self):
+            if f.type not in ("float", "int"):
+                continue
             value = getattr(self, f.name)
             if f.type == "int" and (isinstance(value, bool) or not isinstance(value, int)):
                 raise ValueError(f"{f.name} must be an integer, got {value!r}")
-            if f.type in ("float", "int") and not (isinstance(value, (int, float))
-                                                   and math.isfinite(value)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f"{f.name} must be a finite number, got {value!r}")
-            if f.type in ("float", "int") and f.name != "elasticity" \
-                    and not f.name.endswith("_friction") and not value > 0:
+            if f.name in _MAY_BE_ZERO and not value >= 0:
+                raise ValueError(f"{f.name} must be >= 0, got {value!r}")
+            if f.name not in _MAY_BE_ZERO and not value > 0:
                 raise ValueError(f"{f.name} must be > 0, got {value!r}")
-        for name in ("wheel_friction", "box_floor_friction", "contact_friction"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if not 0 <= self.elasticity <= 1:
             raise ValueError(f"elasticity must be in [0, 1], got {self.elasticity!r}")
         if not 0 < self.drive_load_share <= 1:
@@ -165,8 +168,8 @@ class World:
 
     Args:
         params: the physical constants.
-        sample_every: if > 0, the robot pose is recorded after every episode step whose
-            count since the reset is a multiple of it (read back with ``pose_samples()``).
+        sample_every: if > 0, the robot and box poses are recorded after every step whose
+            count since the reset is a multiple of it (``pose_samples()``, ``box_samples()``).
     """
 
     def __init__(self, params: WorldParams = WorldParams(), sample_every: int = 0):
