@@ -1,4 +1,4 @@
-"""Command line: ``python -m sandbox {demo, run, bench} ...``. Parsing only; the work is elsewhere.
+"""Command line: ``python -m sandbox {demo, run, reproduce, bench} ...``. Parsing only; the work is elsewhere.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.
@@ -43,6 +43,14 @@ def _build_parser() -> _Parser:
     run.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     run.add_argument("--out", required=True, type=Path, help="folder for the results")
 
+    rep = sub.add_parser("reproduce", help="every figure and table of the paper (resumable)")
+    rep.add_argument("--scale", choices=("paper", "quick"), default="quick",
+                     help="paper: section 3's protocol (about 25 min on 2 cores); quick: the same, small")
+    rep.add_argument("--out", type=Path, default=None,
+                     help="folder for figures, Table 2, summary.json and data/ "
+                          "(default: figures/ for paper, runs/quick-figures/ for quick)")
+    rep.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+
     bench = sub.add_parser("bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
@@ -71,11 +79,19 @@ def main(argv: list[str] | None = None) -> int:
             except ValueError as error:
                 return _usage_error(args, str(error))
             execute_run(plan)
+        elif args.command == "reproduce":
+            from .reproduce import check_reproduce, reproduce
+            try:
+                check_reproduce(args.scale, args.out, args.workers)
+            except ValueError as error:
+                return _usage_error(args, str(error))
+            reproduce(args.scale, args.out, workers=args.workers)
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)
     except KeyboardInterrupt:
-        print(f"sandbox {args.command}: interrupted; finished trials are saved", file=sys.stderr)
+        print(f"sandbox {args.command}: interrupted; finished trials are saved "
+              f"(run the same command again to resume)", file=sys.stderr)
         return 130
     return 0
 

@@ -1,24 +1,35 @@
-"""Protocols: which trials to run, where to store them, what to print.
+"""Protocols: which trials to run, where to store them, what to print and draw.
 
 ``demo()`` is the one-minute first look of the README; ``plan_run`` / ``execute_run`` back
-``python -m sandbox run``. (The full reproduction of the paper's figures comes here too.)
+``python -m sandbox run``; ``reproduce()`` is section 3's protocol behind
+``python -m sandbox reproduce``: every figure and table of the paper, resumable.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
+from . import plots
 from .algorithm import preset
-from .experiment import Config, TrialResult, run_trials, validate_run_size
+from .analysis import TrialSummary, cover_rate_band, group, peak_mass, summarize
+from .experiment import Config, TrialResult, record_episode, run_trial, run_trials, validate_run_size
+from .store import Job, TrialStore
 
-__all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary"]
+__all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
+           "paper_configs", "study_configs", "check_reproduce", "reproduce", "Reproduction",
+           "StoredResults", "load_results"]
 
 
 @dataclass(frozen=True)
@@ -139,3 +150,275 @@ def demo(workers: int | None = None) -> list[TrialResult]:
     print("Next: README.md (what each number means, the choices behind them), "
           "`python -m sandbox run --help`, `python -m sandbox bench`.")
     return results
+
+
+# ----------------------------------------------------------------------------------------
+# The paper's protocol (section 3): python -m sandbox reproduce --scale {paper,quick}
+
+@dataclass(frozen=True)
+class Scale:
+    """How big a reproduction is. ``paper`` is section 3's protocol."""
+
+    name: str
+    trials: int  # seeds per configuration (paper: 10)
+    resets: int  # episodes per trial (paper: 200)
+    steps_per_reset: int  # steps of 0.02 s per episode (paper: 50,000 = 1000 s)
+    study_trials: int  # the discard-reading study (not in the paper): trials ...
+    study_resets: int  # ... and episodes of steps_per_reset steps
+    record_steps: int = 1500  # the recorded episode behind Figs 2 and 5 (30 s)
+    record_learned: int = 10  # episodes of learning before that recording
+
+
+SCALES = {
+    "paper": Scale("paper", trials=10, resets=200, steps_per_reset=50_000, study_trials=10, study_resets=20),
+    "quick": Scale("quick", trials=3, resets=4, steps_per_reset=5_000, study_trials=2, study_resets=2,
+                   record_steps=1000, record_learned=2),
+}
+RANDOM_RATES = (0.1, 0.3, 0.5, 0.7)  # Fig 11-12; Random stands for r_r = 1.0
+
+
+def paper_configs() -> list[Config]:
+    """Fig 7-13: A, A' and Random (Table 1), and A with r_r = 0.1, 0.5, 0.7."""
+    configs = [Config(preset("A"), name="A"), Config(preset("A'"), name="A'"),
+               Config(preset("random"), name="Random")]
+    configs += [Config(preset("A", r_r=r), name=f"A r_r={r}") for r in RANDOM_RATES if r != 0.3]
+    return configs
+
+
+def study_configs() -> list[Config]:
+    """Every reading of the discard rule (eq 18 with w = 0), plus Random for scale."""
+    configs = [Config(preset("A", discard=d), name=f"discard={d}")
+               for d in ("never", "literal", "after_window", "after_plays")]
+    configs.append(Config(preset("A", discard="birth_credit", w=0.1), name="discard=birth_credit w=0.1"))
+    configs.append(Config(preset("random"), name="Random"))
+    return configs
+
+
+def _jobs(scale: Scale) -> tuple[list[Job], list[Job]]:
+    main = [Job(c, seed, scale.resets, scale.steps_per_reset)
+            for c in paper_configs() for seed in range(scale.trials)]
+    study = [Job(c, seed, scale.study_resets, scale.steps_per_reset)
+             for c in study_configs() for seed in range(scale.study_trials)]
+    return main, study
+
+
+def _run_job(job: Job) -> TrialSummary:
+    """Worker side: run the trial and hand back only its compact summary."""
+    return summarize(run_trial(job.config, job.seed, job.resets, job.steps_per_reset,
+                               sample_every=job.sample_every))
+
+
+@dataclass
+class Reproduction:
+    """What ``reproduce`` did: the summary.json content and which trials it computed."""
+
+    summary: dict
+    computed: list[str]  # keys of the trials computed by this call (the rest came from the store)
+    out: Path
+
+
+def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -> Path:
+    """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad)."""
+    if scale not in SCALES:
+        raise ValueError(f"scale must be one of {', '.join(SCALES)}, got {scale!r}")
+    if workers is not None and workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    out = Path(out if out is not None else ("figures" if scale == "paper" else "runs/quick-figures"))
+    _check_writable(out)
+    return out
+
+
+def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers: int | None = None,
+              executor: Executor | None = None,
+              on_trial: Callable[[Job, TrialSummary], None] | None = None) -> Reproduction:
+    """Run (or resume) the paper's protocol and write every figure, Table 2 and summary.json.
+
+    Trials already in ``out/data/trials`` for exactly the same job are reused; every new
+    trial is stored the moment it finishes. ``on_trial`` is called after each store.
+    """
+    out = check_reproduce(scale, out, workers)
+    sc = SCALES[scale]
+    started = time.perf_counter()
+    store = TrialStore(out / "data" / "trials")
+    main_jobs, study_jobs = _jobs(sc)
+    jobs = list({j.key: j for j in main_jobs + study_jobs}.values())
+    missing = [j for j in jobs if j not in store]
+    print(f"reproduce --scale {scale}: {len(jobs)} trials, {len(jobs) - len(missing)} stored, "
+          f"{len(missing)} to run", file=sys.stderr, flush=True)
+    computed = _compute(missing, store, workers, executor, on_trial)
+    summaries = {j.key: store.load(j) for j in jobs}
+    main = [summaries[j.key] for j in main_jobs]
+    study = [summaries[j.key] for j in study_jobs]
+    record = record_episode("A", seed=0, steps=sc.record_steps, learned_resets=sc.record_learned,
+                            steps_per_reset=sc.steps_per_reset)
+    _write_figures(out, sc, main, study, record)
+    summary = _summary(sc, main, study)
+    summary.update(_provenance(started))
+    _atomic_text(out / "summary.json", json.dumps(summary, indent=1))
+    print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
+    return Reproduction(summary, computed, out)
+
+
+@dataclass
+class StoredResults:
+    """The stored summaries of a reproduction, grouped as the figures use them."""
+
+    scale: Scale
+    main: dict[str, list[TrialSummary]]  # "A", "A'", "Random", "A r_r=0.1", ...
+    study: dict[str, list[TrialSummary]]  # "discard=never", ..., "Random"
+
+    def by_rr(self) -> dict[float, list[TrialSummary]]:
+        """Figs 11-12: A for each r_r, Random standing for r_r = 1.0."""
+        return _by_rr(self.main)
+
+
+def load_results(out: "str | Path" = "figures", scale: str | None = None) -> StoredResults:
+    """Read back what ``reproduce`` stored in ``out/data`` (in seconds, nothing is rerun).
+
+    The scale is read from ``out/summary.json`` unless given. A trial missing from the store
+    is an error naming the folder: run ``python -m sandbox reproduce`` first.
+    """
+    out = Path(out)
+    if scale is None:
+        summary_path = out / "summary.json"
+        if not summary_path.exists():
+            raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
+        scale = json.loads(summary_path.read_text())["scale"]
+    store = TrialStore(out / "data" / "trials")
+    main_jobs, study_jobs = _jobs(SCALES[scale])
+
+    def grouped(jobs: list[Job]) -> dict[str, list[TrialSummary]]:
+        summaries = []
+        for job in jobs:
+            summary = store.load(job)
+            if summary is None:
+                raise FileNotFoundError(f"trial {job.config.name!r} seed {job.seed} is not stored in "
+                                        f"{store.folder}: run `python -m sandbox reproduce --scale {scale}`")
+            summaries.append(summary)
+        return group(summaries)
+
+    return StoredResults(SCALES[scale], grouped(main_jobs), grouped(study_jobs))
+
+
+def _compute(jobs: list[Job], store: TrialStore, workers, executor, on_trial) -> list[str]:
+    """Run the jobs in parallel; store each summary as soon as it arrives."""
+    if not jobs:
+        return []
+    steps = [j.resets * j.steps_per_reset for j in jobs]
+    total, done_steps, computed = sum(steps), 0, []
+    started = time.perf_counter()
+    own = executor is None
+    pool = executor or ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)))
+    try:
+        futures = {pool.submit(_run_job, j): (j, n) for j, n in zip(jobs, steps)}
+        for future in as_completed(futures):
+            job, n = futures[future]
+            summary = future.result()
+            store.save(job, summary)
+            computed.append(job.key)
+            done_steps += n
+            rate = done_steps / (time.perf_counter() - started)
+            print(f"  trials {len(computed)}/{len(jobs)}  {rate:,.0f} steps/s  "
+                  f"{(total - done_steps) / rate:,.0f} s left  ({job.config.name}, seed {job.seed})",
+                  file=sys.stderr, flush=True)
+            if on_trial is not None:
+                on_trial(job, summary)
+    finally:
+        if own:
+            pool.shutdown(wait=True, cancel_futures=True)
+    return computed
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def _save_figure(fig, path: Path) -> None:
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=120, metadata={"Software": None})
+    tmp.replace(path)
+
+
+def _by_rr(groups: dict[str, list]) -> dict[float, list]:
+    """Fig 11-12: A for each r_r, Random standing for r_r = 1.0."""
+    by_rr = {0.3: groups["A"]}
+    by_rr.update({r: groups[f"A r_r={r}"] for r in RANDOM_RATES if r != 0.3})
+    by_rr[1.0] = groups["Random"]
+    return dict(sorted(by_rr.items()))
+
+
+def _write_figures(out: Path, sc: Scale, main: list, study: list, record) -> None:
+    groups = group(main)
+    first_three = {k: groups[k] for k in ("A", "A'", "Random")}
+    params = main[0].world_params
+    figures = {
+        "fig01_random_motion": lambda: plots.fig01_random_motion(seed=0),
+        "fig02a_extraction": lambda: plots.fig02a_extraction(record),
+        "fig02b_generation": lambda: plots.fig02b_generation(record),
+        "fig03_flowchart": plots.fig03_flowchart,
+        "fig04a_environment": lambda: plots.fig04a_environment(params),
+        "fig04b_regions": lambda: plots.fig04b_regions(params),
+        "fig05_frame": lambda: plots.fig05_frame(record, len(record.actions) - 1),
+        "fig06_motion_vectors": lambda: plots.fig06_motion_vectors(groups["A"][0]),
+        "fig07_cover_rate": lambda: plots.fig07_cover_rate(first_three),
+        "fig08_heatmaps": lambda: plots.fig08_heatmaps(first_three),
+        "fig09_heatmaps_per_trial": lambda: plots.fig09_heatmaps_per_trial(first_three),
+        "fig10_quarters": lambda: plots.fig10_quarters(groups["A"]),
+        "fig11_cover_rate_rr": lambda: plots.fig11_cover_rate_rr(_by_rr(groups)),
+        "fig12_heatmaps_rr": lambda: plots.fig12_heatmaps_rr(_by_rr(groups)),
+        "fig13_heatmaps_tprime": lambda: plots.fig13_heatmaps_tprime(groups["A"]),
+        "study_discard_readings": lambda: plots.fig_discard_readings(group(study)),
+    }
+    for name, make in figures.items():
+        fig = make()
+        _save_figure(fig, out / f"{name}.png")
+    csv, markdown = plots.table2(first_three)
+    _atomic_text(out / "table2_std.csv", csv)
+    _atomic_text(out / "table2_std.md", markdown)
+
+
+def _stats(values) -> dict:
+    v = np.asarray(values, dtype=float)
+    return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+            "min": float(v.min()), "max": float(v.max())}
+
+
+def _summary(sc: Scale, main: list, study: list) -> dict:
+    """The figures the README's Results table quotes, from the stored summaries only."""
+    groups, study_groups = group(main), group(study)
+    n_bins = main[0].n_bins
+    end = sc.resets * sc.steps_per_reset * main[0].dt
+    times = np.arange(1, sc.resets + 1) * sc.steps_per_reset * main[0].dt  # end of every episode
+    means = {k: cover_rate_band(groups[k], times)[0] for k in ("A", "A'", "Random")}
+    order = (means["A"] > means["A'"]) & (means["A'"] > means["Random"])
+    gap = float(means["A"][-1] - means["Random"][-1])
+    return {
+        "scale": sc.name, "trials": sc.trials, "resets": sc.resets, "steps_per_reset": sc.steps_per_reset,
+        "dt_s": main[0].dt, "duration_s": end, "n_bins": n_bins,
+        "configs": {name: {"final_cover_rate": _stats([s.final_cover_rate for s in g]),
+                           "final_n_fragments": [s.n_fragments for s in g],
+                           "explorer": g[0].explorer}
+                    for name, g in groups.items()},
+        "gap_A_minus_Random_final": gap, "gap_A_minus_Random_bins": gap * n_bins,
+        "order_A_gt_Aprime_gt_Random": {"holds_at_every_time": bool(order.all()),
+                                        "share_of_times": float(order.mean()),
+                                        "times_checked": len(times)},
+        "heatmap_peak_mass_t50": {name: peak_mass(sum(s.heatmaps[50] for s in groups[name]))
+                                  for name in ("A", "A'", "Random")},
+        "discard_study": {"trials": sc.study_trials, "resets": sc.study_resets,
+                          "readings": {name: {"final_cover_rate": _stats([s.final_cover_rate for s in g]),
+                                              "final_n_fragments": [s.n_fragments for s in g]}
+                                       for name, g in study_groups.items()}},
+    }
+
+
+def _provenance(started: float) -> dict:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    return {"commit": commit, "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "wall_time_s": round(time.perf_counter() - started, 1), "cores": os.cpu_count()}

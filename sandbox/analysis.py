@@ -1,0 +1,574 @@
+"""Cover rate (eq 20), motion vectors (eq 21), heat maps and statistics, from compact summaries.
+
+Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, sections 3.2 and 4 (Figs 6-13,
+Table 2).
+
+The full run is 60 trials x 200 episodes x 50,000 steps. The robot poses of one trial alone
+are 8 MB, so every figure is drawn from a ``TrialSummary``: the discoveries (eq 20 needs
+nothing else), the n(U_I) record, fixed-size heat-map counts and a short stretch of
+trajectory. A summary is about 0.1 MB in memory (the eight 40 x 72 heat maps are int32) and a few
+tens of kB on disk, whatever the number of steps per episode: 60 full trials fit in ~8 MB.
+
+Map of the paper onto the code
+------------------------------
+eq 20      ``TrialSummary.cover_rate_curve`` / ``cover_rate_at`` / ``final_cover_rate``:
+           r_s = n_d / n_bin over time (the same step function as ``TrialResult``'s).
+Fig 7, 11  ``cover_rate_band``: mean and standard deviation over trials.
+Table 2    ``final_std``: standard deviation over trials of the final r_s.
+eq 21      ``motion_vectors``: q(t) = p(t) - p(t - t') and the angle theta(t) between
+           q(t - t') and q(t), inside one episode.
+Figs 8-13  ``heatmap_counts``: counts of (theta, |q|) on a fixed grid; ``peak_mass`` reads
+           off how much of it lies near go forward / turn left / turn right / go backward.
+
+Choices the paper leaves open (the project's)
+---------------------------------------------
+Sampling of p(t) (sec 3.2.2, sec 4.1 "calculated once every 50 steps").
+    Poses are recorded after steps s, 2s, 3s, ... of each episode (s = ``sample_every`` = 10).
+    p(t) is taken at t = t', 2t', 3t', ... steps after the reset (every (t'/s)-th sample; the
+    pose right after the reset is not recorded and not used), so consecutive vectors do not
+    overlap. t' must be a multiple of s. Vectors never span a reset: each episode is its own
+    trajectory, so an episode of J samples gives floor(J s / t') - 2 angles.
+theta.
+    The signed angle from q(t - t') to q(t), counter-clockwise positive, in (-pi, pi]: 0 = go
+    on straight, +pi/2 = a 90 degree left turn, -pi/2 = a right turn, pi = reverse. A vector of
+    length zero (the robot did not move in t') has no direction; every angle that would use
+    it is dropped (``min_length`` sets the threshold, 0 by default: only exact zeros).
+Heat-map grid (``THETA_BINS`` x ``MAG_BINS``).
+    72 angle columns of 5 degrees spanning (-pi, pi], right-closed: column c holds
+    (-pi + c w, -pi + (c + 1) w], w = 2 pi / 72. So theta = 0 is the edge between columns 35
+    and 36 and a "go forward" peak shows as a hot spot centred on 0; theta = pi is in the last
+    column. 40 magnitude rows of equal height over [0, mag_max], left-closed; magnitudes at or
+    above mag_max go to the last row. mag_max = v_max t' dt (``mag_max_for``), the farthest the
+    robot can drive in t' (2 m at t' = 50 with v_max = 2 m/s), so the grid depends only on
+    the world and t', and trials and algorithms can be summed bin by bin.
+Quarters (Fig 10).
+    The trial's time (0, t_max] is cut into four equal parts; a vector belongs to the part
+    holding its end time t. With 200 episodes each quarter is 50 whole episodes.
+Spread over trials (Figs 7, 11, Table 2).
+    The sample standard deviation (ddof = 1, "standard deviation" of Table 2 over its ten
+    trials). With a single trial it is undefined and returned as nan (plots draw no band).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import numbers
+import os
+import tempfile
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .algorithm import ExplorerParams
+from .experiment import Config, TrialResult
+from .world import WorldParams
+
+__all__ = [
+    "T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "SAMPLE_TRAJECTORY_S",
+    "motion_vectors", "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for",
+    "TrialSummary", "summarize", "as_summary", "cover_rate_band", "final_std", "final_mean",
+    "mean_band", "ui_size_band", "peak_mass", "group", "total_heatmap",
+]
+
+T_PRIMES = (20, 50, 100, 150)  # steps, the intervals t' of Fig 13; Table 1's t' = 50
+QUARTER_T_PRIME = 50  # steps, t' of the quarter heat maps (Fig 10)
+THETA_BINS = 72  # columns of a heat map: 5 degrees each over (-pi, pi]
+MAG_BINS = 40  # rows of a heat map: [0, mag_max] in 40 equal parts
+SAMPLE_TRAJECTORY_S = 200.0  # s, length of the trajectory stretch kept for Fig 6
+
+_FORMAT = "sandbox.TrialSummary/1"
+
+
+# --------------------------------------------------------------------------- eq 21
+
+def _check_stride(t_prime, sample_every) -> int:
+    """t' / sample_every, or a ValueError naming t_prime."""
+    if isinstance(sample_every, bool) or not isinstance(sample_every, numbers.Integral) \
+            or sample_every < 1:
+        raise ValueError(f"sample_every must be an integer >= 1, got {sample_every!r}")
+    if isinstance(t_prime, bool) or not isinstance(t_prime, numbers.Integral) or t_prime < 1 \
+            or t_prime % sample_every:
+        raise ValueError(f"t_prime must be a positive multiple of sample_every={sample_every} "
+                         f"steps, got {t_prime!r}")
+    return int(t_prime) // int(sample_every)
+
+
+def _episode_vectors(xy: np.ndarray, t_prime: int, sample_every: int,
+                     min_length: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """theta, |q(t)| and t (steps since the reset) of every angle of one episode (eq 21)."""
+    stride = _check_stride(t_prime, sample_every)
+    xy = np.asarray(xy)
+    if xy.ndim != 2 or xy.shape[1] < 2:
+        raise ValueError(f"xy must have shape (J, 2) (extra columns are ignored), got {xy.shape}")
+    p = xy[stride - 1::stride, :2].astype(np.float64)  # p(t'), p(2t'), ...
+    q = np.diff(p, axis=0)                              # q(2t'), q(3t'), ...
+    prev, cur = q[:-1], q[1:]                           # q(t - t'), q(t) for t = 3t', 4t', ...
+    cross = prev[:, 0] * cur[:, 1] - prev[:, 1] * cur[:, 0]
+    dot = (prev * cur).sum(axis=1)
+    theta = np.arctan2(cross, dot)
+    theta[theta <= -np.pi] = np.pi                      # (-pi, pi]: reversing is +pi
+    mag_prev, mag = np.hypot(prev[:, 0], prev[:, 1]), np.hypot(cur[:, 0], cur[:, 1])
+    keep = (mag_prev > min_length) & (mag > min_length)
+    t = (np.arange(len(cur)) + 3) * int(t_prime)
+    return theta[keep], mag[keep], t[keep]
+
+
+def motion_vectors(xy: np.ndarray, t_prime: int, sample_every: int = 10, *,
+                   min_length: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Angles and magnitudes of the robot's motion vectors inside ONE episode (eq 21, Fig 6).
+
+    Args:
+        xy: (J, 2) robot positions (m) sampled after steps sample_every, 2 sample_every, ...
+            of the episode (a (J, 3) pose array works too: the heading is ignored).
+        t_prime: t', steps between the positions p(t); a multiple of sample_every.
+        sample_every: steps between the samples of ``xy``.
+        min_length: vectors with |q| <= min_length (m) have no direction and are dropped,
+            with every angle that uses them. The default drops only exact zeros.
+
+    Returns:
+        (theta, magnitude): for every t = 3t', 4t', ... that has both q(t) and q(t - t'),
+        theta is the signed angle from q(t - t') to q(t) in (-pi, pi] (counter-clockwise
+        positive) and magnitude is |q(t)| in m, where q(t) = p(t) - p(t - t').
+    """
+    theta, mag, _ = _episode_vectors(xy, t_prime, sample_every, min_length)
+    return theta, mag
+
+
+def theta_edges() -> np.ndarray:
+    """(THETA_BINS + 1,) column edges (rad) of a heat map, -pi .. pi; columns are right-closed."""
+    return np.linspace(-np.pi, np.pi, THETA_BINS + 1)
+
+
+def mag_edges(mag_max: float) -> np.ndarray:
+    """(MAG_BINS + 1,) row edges (m) of a heat map, 0 .. mag_max; rows are left-closed."""
+    return np.linspace(0.0, float(mag_max), MAG_BINS + 1)
+
+
+def _bin_vectors(theta: np.ndarray, mag: np.ndarray, mag_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """(row, column) of each vector on the heat-map grid (see the module docstring)."""
+    col = np.searchsorted(theta_edges(), theta, side="left") - 1
+    col = np.clip(col, 0, THETA_BINS - 1)
+    row = np.floor(mag / mag_max * MAG_BINS).astype(np.int64)
+    row = np.clip(row, 0, MAG_BINS - 1)
+    return row, col
+
+
+def _counts(theta, mag, mag_max) -> np.ndarray:
+    row, col = _bin_vectors(theta, mag, mag_max)
+    flat = np.bincount(row * THETA_BINS + col, minlength=MAG_BINS * THETA_BINS)
+    return flat.reshape(MAG_BINS, THETA_BINS).astype(np.int64)
+
+
+def _check_mag_max(mag_max) -> float:
+    if not (isinstance(mag_max, numbers.Real) and math.isfinite(mag_max) and mag_max > 0):
+        raise ValueError(f"mag_max must be a finite number > 0 (m), got {mag_max!r}")
+    return float(mag_max)
+
+
+def _episode_indices(n: int, episodes) -> np.ndarray:
+    if episodes is None:
+        return np.arange(n)
+    if isinstance(episodes, slice):
+        return np.arange(n)[episodes]
+    idx = np.atleast_1d(np.asarray(episodes))
+    if idx.dtype.kind not in "iu":
+        raise ValueError(f"episodes must be None, a slice or episode indices, got {episodes!r}")
+    if idx.size and (idx.min() < -n or idx.max() >= n):
+        raise ValueError(f"episodes must be indices in [0, {n}), got {episodes!r}")
+    return idx
+
+
+def heatmap_counts(poses: np.ndarray, t_prime: int, sample_every: int, mag_max: float,
+                   episodes=None) -> np.ndarray:
+    """Heat-map counts of the motion vectors of several episodes (Figs 8-13).
+
+    Args:
+        poses: (resets, J, 2 or 3) robot poses, sampled as in ``motion_vectors``.
+        t_prime, sample_every: as in ``motion_vectors``.
+        mag_max: top of the magnitude axis (m); larger magnitudes count in the last row.
+        episodes: None (all), a slice, or an array of episode indices.
+
+    Returns:
+        (MAG_BINS, THETA_BINS) int64 counts: row = |q(t)| bin (0 at the bottom), column =
+        theta bin (-pi at the left). Each episode is its own trajectory: no vector spans a
+        reset. The total is the number of motion vectors.
+    """
+    mag_max = _check_mag_max(mag_max)
+    _check_stride(t_prime, sample_every)
+    poses = np.asarray(poses)
+    if poses.ndim != 3 or poses.shape[2] < 2:
+        raise ValueError(f"poses must have shape (resets, J, 2 or 3), got {poses.shape}")
+    counts = np.zeros((MAG_BINS, THETA_BINS), dtype=np.int64)
+    for e in _episode_indices(len(poses), episodes):
+        theta, mag, _ = _episode_vectors(poses[e], t_prime, sample_every)
+        counts += _counts(theta, mag, mag_max)
+    return counts
+
+
+def mag_max_for(world_params, t_prime: int) -> float:
+    """v_max t' dt (m): the farthest the robot can drive in t' steps, the heat maps' top.
+
+    world_params: a WorldParams or its dict (``max_wheel_speed`` in m/s, ``dt`` in s).
+    """
+    get = world_params.get if isinstance(world_params, Mapping) else \
+        (lambda k: getattr(world_params, k))
+    return float(get("max_wheel_speed")) * int(t_prime) * float(get("dt"))
+
+
+# --------------------------------------------------------------------------- summaries
+
+def _cover_rate_curve(discoveries, initial_bins, total_steps, dt, n_bins):
+    """eq 20 as a step function; identical to TrialResult.cover_rate_curve."""
+    n0 = len(np.unique(initial_bins))
+    times = np.concatenate([[0.0], (discoveries[:, 0] + 1) * dt, [total_steps * dt]])
+    counts = n0 + np.concatenate([[0], np.arange(1, len(discoveries) + 1), [len(discoveries)]])
+    return times, counts / n_bins
+
+
+@dataclass(eq=False)
+class TrialSummary:
+    """What the figures need of one trial, in a few tens of kB (see the module docstring).
+
+    Step indices are global, as in TrialResult: step t of episode e is e * steps_per_reset + t.
+    """
+
+    name: str  # the config's label, e.g. "A" or "A r_r=0.5"
+    seed: int
+    explorer: dict  # ExplorerParams.to_dict(): l_u, r_r, w, l_min, l_max, n_k, extract, discard ...
+    world: dict  # WorldParams.to_dict(): dt (s), max_wheel_speed (m/s), ...
+    resets: int  # episodes (200 in the paper)
+    steps_per_reset: int  # steps per episode (50,000 in the paper)
+    sample_every: int  # steps between the recorded poses the heat maps were made from
+    discoveries: np.ndarray  # (N, 2) int64: global step, bin (as TrialResult)
+    initial_bins: np.ndarray  # (resets,) int64: bins of the reset states
+    ui_size: np.ndarray  # (K, 2) int64: global step, n(U_I) after it (recorded on change)
+    heatmaps: dict  # t' (steps) -> (MAG_BINS, THETA_BINS) int32 counts over all episodes
+    quarter_heatmaps: np.ndarray  # (4, MAG_BINS, THETA_BINS) int32 at t' = 50, per quarter
+    n_fragments: int  # n(U_I) at the end of the trial
+    n_discarded: int  # fragments discarded over the trial
+    wall_time_s: float  # s, computing time of the trial
+    sample_trajectory: np.ndarray  # (J0, 2) float32: robot x, y (m), sampled every sample_every
+    trajectory_episode: int = 0  # the episode sample_trajectory comes from (its first J0 samples)
+
+    # ----------------------------------------------------------------- derived
+    @property
+    def dt(self) -> float:
+        """s, one physics step."""
+        return float(self.world["dt"])
+
+    @property
+    def n_bins(self) -> int:
+        """n_bin of eq 20: n_regions ** n_boxes (729 in the paper)."""
+        return (int(self.world["regions_per_side"]) ** 2) ** int(self.world["n_boxes"])
+
+    @property
+    def total_steps(self) -> int:
+        return self.resets * self.steps_per_reset
+
+    @property
+    def t_max_s(self) -> float:
+        """s, the length of the trial (200 x 10^3 s in the paper)."""
+        return self.total_steps * self.dt
+
+    @property
+    def episode_s(self) -> float:
+        """s, the length of one episode (1000 s in the paper)."""
+        return self.steps_per_reset * self.dt
+
+    @property
+    def config(self) -> Config:
+        """The trial's Config, rebuilt from the stored dicts."""
+        return Config.from_dict({"name": self.name, "explorer": self.explorer, "world": self.world})
+
+    @property
+    def world_params(self) -> WorldParams:
+        return WorldParams.from_dict(self.world)
+
+    @property
+    def explorer_params(self) -> ExplorerParams:
+        return ExplorerParams.from_dict(self.explorer)
+
+    def mag_max(self, t_prime: int) -> float:
+        """m, top of the magnitude axis of this trial's heat maps at t'."""
+        return mag_max_for(self.world, t_prime)
+
+    # ----------------------------------------------------------------- eq 20
+    def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times_s, r_s): the sensor cover rate r_s = n_d / n_bin (eq 20) as a step function,
+        one point at t = 0, one at each discovery and one at the end (as TrialResult)."""
+        return _cover_rate_curve(self.discoveries, self.initial_bins, self.total_steps,
+                                 self.dt, self.n_bins)
+
+    def cover_rate_at(self, times_s) -> np.ndarray:
+        """r_s at the given times (s), read off the step function (the last value after the end)."""
+        t, r = self.cover_rate_curve()
+        return r[np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1]
+
+    @property
+    def final_cover_rate(self) -> float:
+        return float(self.cover_rate_curve()[1][-1])
+
+    def ui_size_at(self, times_s) -> np.ndarray:
+        """n(U_I) at the given times (s): the value after the last change at or before them."""
+        steps, sizes = self.ui_size[:, 0], self.ui_size[:, 1]
+        if len(steps) == 0:
+            return np.zeros(np.shape(times_s))
+        t = (steps + 1) * self.dt
+        t[:1] = 0.0  # the first row, (0, 0), is the start of the trial, not a change
+        idx = np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1
+        return sizes[np.clip(idx, 0, None)].astype(float)
+
+    # ----------------------------------------------------------------- storage
+    def _arrays(self) -> dict:
+        arrays = {"discoveries": self.discoveries, "initial_bins": self.initial_bins,
+                  "ui_size": self.ui_size, "quarter_heatmaps": self.quarter_heatmaps,
+                  "sample_trajectory": self.sample_trajectory}
+        for t_prime, counts in self.heatmaps.items():
+            arrays[f"heatmap_t{int(t_prime)}"] = counts
+        return arrays
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays held (uncompressed); fixed by the grid, not by the run length."""
+        return sum(a.nbytes for a in self._arrays().values())
+
+    def save(self, path: "str | os.PathLike") -> Path:
+        """Write ``path.npz`` (arrays, compressed) and ``path.json`` (the rest), each atomically.
+
+        ``path`` may end in .npz or .json or neither; any other dot in the name is kept.
+        Returns the .json path.
+        """
+        npz, js = _paths(path)
+        npz.parent.mkdir(parents=True, exist_ok=True)
+        meta = {
+            "format": _FORMAT, "name": self.name, "seed": int(self.seed),
+            "explorer": self.explorer, "world": self.world, "resets": int(self.resets),
+            "steps_per_reset": int(self.steps_per_reset), "sample_every": int(self.sample_every),
+            "t_primes": [int(t) for t in self.heatmaps], "n_fragments": int(self.n_fragments),
+            "n_discarded": int(self.n_discarded), "wall_time_s": float(self.wall_time_s),
+            "trajectory_episode": int(self.trajectory_episode),
+            "final_cover_rate": self.final_cover_rate,  # for a reader of the JSON; not loaded
+        }
+        arrays = self._arrays()
+        _atomic_write(npz, lambda f: np.savez_compressed(f, **arrays))
+        _atomic_write(js, lambda f: f.write(json.dumps(meta, indent=1).encode()))
+        return js
+
+    @classmethod
+    def load(cls, path: "str | os.PathLike") -> "TrialSummary":
+        """Read what ``save`` wrote (no pickles): an exact round trip."""
+        npz, js = _paths(path)
+        meta = json.loads(js.read_text())
+        if meta.get("format") != _FORMAT:
+            raise ValueError(f"{js} is not a {_FORMAT} file (format {meta.get('format')!r})")
+        with np.load(npz, allow_pickle=False) as z:
+            a = {k: z[k] for k in z.files}
+        return cls(
+            name=meta["name"], seed=meta["seed"], explorer=meta["explorer"], world=meta["world"],
+            resets=meta["resets"], steps_per_reset=meta["steps_per_reset"],
+            sample_every=meta["sample_every"], discoveries=a["discoveries"],
+            initial_bins=a["initial_bins"], ui_size=a["ui_size"],
+            heatmaps={int(t): a[f"heatmap_t{int(t)}"] for t in meta["t_primes"]},
+            quarter_heatmaps=a["quarter_heatmaps"], n_fragments=meta["n_fragments"],
+            n_discarded=meta["n_discarded"], wall_time_s=meta["wall_time_s"],
+            sample_trajectory=a["sample_trajectory"],
+            trajectory_episode=meta["trajectory_episode"],
+        )
+
+    def __eq__(self, other) -> bool:
+        """Field by field; arrays must match in shape, dtype and every value."""
+        if not isinstance(other, TrialSummary):
+            return NotImplemented
+        for f in fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if f.name == "heatmaps":
+                if list(a) != list(b) or not all(_same_array(a[k], b[k]) for k in a):
+                    return False
+            elif isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if not _same_array(a, b):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    __hash__ = None
+
+
+def _same_array(a, b) -> bool:
+    return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.dtype == b.dtype
+            and a.shape == b.shape and np.array_equal(a, b))
+
+
+def _paths(path) -> tuple[Path, Path]:
+    path = Path(path)
+    if path.suffix in (".npz", ".json"):
+        path = path.with_suffix("")
+    return path.with_name(path.name + ".npz"), path.with_name(path.name + ".json")
+
+
+def _atomic_write(path: Path, write: Callable) -> None:
+    """Write through a temporary file in the same folder, then rename over ``path``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def _json_plain(d: dict) -> dict:
+    """The dict as it comes back from JSON (tuples become lists), so round trips are exact."""
+    return json.loads(json.dumps(d))
+
+
+def summarize(result: TrialResult, t_primes: Sequence[int] = T_PRIMES) -> TrialSummary:
+    """The compact summary of one trial: heat maps for each t' in ``t_primes`` over all
+    episodes, the four quarter heat maps at t' = 50, and the first SAMPLE_TRAJECTORY_S seconds
+    of the last episode's trajectory. Every t' must be a multiple of result.sample_every."""
+    se = int(result.sample_every)
+    for t_prime in (*t_primes, QUARTER_T_PRIME):
+        _check_stride(t_prime, se)
+    world = result.config.world
+    poses = result.poses
+    S, R = int(result.steps_per_reset), int(result.resets)
+    heatmaps = {int(t): np.zeros((MAG_BINS, THETA_BINS), dtype=np.int64) for t in t_primes}
+    quarters = np.zeros((4, MAG_BINS, THETA_BINS), dtype=np.int64)
+    q_max = mag_max_for(world, QUARTER_T_PRIME)
+    for e in range(len(poses)):
+        for t_prime in heatmaps:
+            theta, mag, _ = _episode_vectors(poses[e], t_prime, se)
+            heatmaps[t_prime] += _counts(theta, mag, mag_max_for(world, t_prime))
+        theta, mag, t = _episode_vectors(poses[e], QUARTER_T_PRIME, se)
+        quarter = (4 * (e * S + t - 1)) // (R * S)  # end time t falls in ((k) T/4, (k+1) T/4]
+        for k in range(4):
+            sel = quarter == k
+            quarters[k] += _counts(theta[sel], mag[sel], q_max)
+    n_keep = int(round(SAMPLE_TRAJECTORY_S / (se * world.dt)))
+    last = len(poses) - 1
+    trajectory = np.array(poses[last, :n_keep, :2], dtype=np.float32) if len(poses) else \
+        np.zeros((0, 2), np.float32)
+    return TrialSummary(
+        name=result.config.name, seed=int(result.seed),
+        explorer=_json_plain(result.config.explorer.to_dict()),
+        world=_json_plain(world.to_dict()), resets=R, steps_per_reset=S, sample_every=se,
+        discoveries=np.asarray(result.discoveries, dtype=np.int64).reshape(-1, 2),
+        initial_bins=np.asarray(result.initial_bins, dtype=np.int64),
+        ui_size=np.asarray(result.ui_size, dtype=np.int64).reshape(-1, 2),
+        heatmaps={t: _compact(h) for t, h in heatmaps.items()}, quarter_heatmaps=_compact(quarters),
+        n_fragments=len(result.fragments), n_discarded=int(result.n_discarded),
+        wall_time_s=float(result.wall_time_s), sample_trajectory=trajectory,
+        trajectory_episode=max(last, 0),
+    )
+
+
+def _compact(counts: np.ndarray) -> np.ndarray:
+    """int32 storage: a trial has at most resets * J angles (10^6 at full scale) per grid."""
+    if counts.size and counts.max() > np.iinfo(np.int32).max:
+        raise OverflowError("heat-map counts exceed int32")
+    return counts.astype(np.int32)
+
+
+def as_summary(x: "TrialSummary | TrialResult") -> TrialSummary:
+    """A TrialSummary as it is; a TrialResult summarized (a fraction of a second per trial)."""
+    if isinstance(x, TrialSummary):
+        return x
+    if isinstance(x, TrialResult):
+        return summarize(x)
+    raise TypeError(f"expected a TrialSummary or TrialResult, got {type(x).__name__}")
+
+
+def _summaries(summaries) -> list[TrialSummary]:
+    if isinstance(summaries, (TrialSummary, TrialResult)):
+        summaries = [summaries]
+    out = [as_summary(s) for s in summaries]
+    if not out:
+        raise ValueError("need at least one trial (got an empty list)")
+    return out
+
+
+# --------------------------------------------------------------------------- statistics
+
+def mean_band(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sample std (ddof = 1) over axis 0 of (trials, ...); std is nan for one trial."""
+    values = np.asarray(values, dtype=float)
+    mean = values.mean(axis=0)
+    std = values.std(axis=0, ddof=1) if len(values) > 1 else np.full_like(mean, np.nan)
+    return mean, std
+
+
+def cover_rate_band(summaries, times_s) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard deviation over trials of r_s (eq 20) at ``times_s`` (Figs 7, 11).
+
+    The std is the sample standard deviation (ddof = 1), as "standard deviation" over the ten
+    trials of Table 2; nan with a single trial. A trial shorter than a time holds its last value.
+    """
+    runs = _summaries(summaries)
+    return mean_band([s.cover_rate_at(times_s) for s in runs])
+
+
+def ui_size_band(summaries, times_s) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard deviation (ddof = 1) over trials of n(U_I) at ``times_s``."""
+    runs = _summaries(summaries)
+    return mean_band([s.ui_size_at(times_s) for s in runs])
+
+
+def final_mean(summaries) -> float:
+    """Mean over trials of the final sensor cover rate."""
+    return float(np.mean([s.final_cover_rate for s in _summaries(summaries)]))
+
+
+def final_std(summaries) -> float:
+    """Standard deviation over trials (ddof = 1) of the final sensor cover rate (Table 2);
+    nan with a single trial."""
+    return float(mean_band([s.final_cover_rate for s in _summaries(summaries)])[1])
+
+
+def peak_mass(counts: np.ndarray, centres: Iterable[float] = (0.0, np.pi / 2, -np.pi / 2, np.pi),
+              half_width: float = np.pi / 12) -> dict:
+    """Share of a heat map's vectors whose theta column lies within +-half_width of each centre.
+
+    A column counts if its centre angle is within half_width of the centre, measured around
+    the circle (pi and -pi are the same angle). The defaults are the four responses of Fig 8a:
+    go forward (0), turn left (pi/2), turn right (-pi/2), go backward (pi). With 5 degree
+    columns and half_width = 15 degrees, six columns belong to each centre. Returns
+    {centre: share}; shares are nan for an empty heat map.
+    """
+    counts = np.asarray(counts, dtype=float)
+    if counts.ndim != 2:
+        raise ValueError(f"counts must be a 2-D heat map (magnitude, theta), got {counts.shape}")
+    per_col = counts.sum(axis=0)
+    n = len(per_col)
+    col_centres = -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n
+    total = per_col.sum()
+    out = {}
+    for c in centres:
+        d = np.angle(np.exp(1j * (col_centres - c)))  # wrapped difference in [-pi, pi]
+        inside = np.abs(d) <= half_width + 1e-12
+        out[c] = float(per_col[inside].sum() / total) if total > 0 else math.nan
+    return out
+
+
+def group(summaries, key: Callable[[TrialSummary], object] | None = None) -> dict:
+    """Trials grouped by name (or by ``key(summary)``), groups and trials in first-seen order.
+    TrialResults are summarized."""
+    out: dict = {}
+    for s in summaries:
+        s = as_summary(s)
+        out.setdefault(s.name if key is None else key(s), []).append(s)
+    return out
+
+
+def total_heatmap(summaries, t_prime: int = QUARTER_T_PRIME) -> np.ndarray:
+    """The heat-map counts at t' summed over trials (Fig 8: "all the vectors of ten trials")."""
+    runs = _summaries(summaries)
+    missing = [s.name for s in runs if int(t_prime) not in s.heatmaps]
+    if missing:
+        raise ValueError(f"t_prime={t_prime} has no heat map in trial(s) of {sorted(set(missing))}; "
+                         f"available: {sorted(runs[0].heatmaps)}")
+    return np.sum([s.heatmaps[int(t_prime)] for s in runs], axis=0, dtype=np.int64)

@@ -1,0 +1,768 @@
+"""Drawing the world: the figures of section 3.1 (Figs 4a, 4b, 5), offline animations, GIFs.
+
+Paper: "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values",
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, Figs 4a, 4b and 5.
+
+This module only draws. It takes poses that the world (``world.py``) or a recorded episode
+(``experiment.EpisodeRecord``) produced and never decides physics or algorithm behaviour;
+``fragment_gif`` plays actuator arrays through ``world.World`` as it is.
+
+Everything is drawn with plain matplotlib artists on a ``matplotlib.figure.Figure`` (no pyplot
+state, nothing global): ``WorldView`` creates the artists of one top-down view once and
+``WorldView.update`` moves them, so an animation never clears and redraws its axes.
+
+Coordinates are the world's: metres, the field [0, L] x [0, L] (L = 10 m), x east (to the
+right), y north (up), headings in radians counter-clockwise from east. The regions are numbered
+like a phone keypad, 1 2 3 on the north (top) row (``world.region_of``).
+
+Artists carry a ``gid`` ("robot", "box1", "region5", "trail", ...) so a notebook or a test can
+find them in ``ax.patches`` / ``ax.lines`` / ``ax.texts``.
+
+Speed: GIFs and RGB arrays are grabbed by blitting (``_Blitter``): the static layer (floor,
+regions, walls, axes) is drawn once and again only when the lit regions change; per frame only
+the moving artists are drawn over it. GIFs are written with Pillow (what matplotlib's
+PillowWriter uses) with one palette for all frames, so colours do not flicker.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+from matplotlib.animation import FuncAnimation
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Polygon, Rectangle
+from matplotlib.transforms import offset_copy
+from PIL import Image
+
+from .experiment import EpisodeRecord
+from .world import World, WorldParams, region_of
+
+__all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
+           "frame_figure", "animate", "to_jshtml", "save_gif", "fragment_gif", "render_rgb",
+           "piece_label", "piece_color", "MARGIN_M"]
+
+# ----------------------------------------------------------------------------- palette (RGB 0..1)
+FIELD_COLOR = (0.965, 0.957, 0.933)  # warm light floor
+LIT_COLOR = (1.0, 0.918, 0.620)  # a region with a box in it "lights up"
+GRID_COLOR = (0.74, 0.73, 0.70)  # region borders
+NUMBER_COLOR = (0.80, 0.79, 0.76)  # region numbers, faint
+LIT_NUMBER_COLOR = (0.66, 0.52, 0.16)  # region number of a lit region
+WALL_COLOR = (0.17, 0.19, 0.23)  # dark border
+ROBOT_COLOR = (0.835, 0.153, 0.157)  # strong red
+ROBOT_EDGE = (0.45, 0.05, 0.06)
+WHEEL_COLOR = (0.10, 0.10, 0.10)
+HEADING_COLOR = (1.0, 1.0, 1.0)
+TRAIL_COLOR = ROBOT_COLOR
+BOX_COLORS = ((0.122, 0.467, 0.706),  # box 1 blue
+              (0.929, 0.604, 0.067),  # box 2 amber
+              (0.173, 0.627, 0.173))  # box 3 green
+TEXT_COLOR = (0.15, 0.15, 0.18)
+RANDOM_PIECE_COLOR = (0.50, 0.50, 0.52)  # f_rnd pieces: grey
+FRAGMENT_COLORS = ((0.58, 0.40, 0.74), (0.09, 0.75, 0.81), (0.89, 0.47, 0.76),
+                   (0.55, 0.34, 0.29), (0.74, 0.74, 0.13), (0.30, 0.45, 0.85))  # I_i, by id
+
+MARGIN_M = 0.3  # m of floor shown around the field (outside the walls)
+WALL_M = 0.1  # m, drawn wall thickness (the world's walls: segments of radius 0.05 m outside)
+WHEEL_WIDTH_M = 0.08  # m, drawn tyre width (display only)
+
+
+# ----------------------------------------------------------------------------- small helpers
+def _corners(x: float, y: float, angle: float, length: float, width: float,
+             local=None) -> np.ndarray:
+    """(4, 2) world corners (m) of a length x width rectangle centred at (x, y), turned by angle.
+
+    Corner order in the body frame: front-left, rear-left, rear-right, front-right.
+    ``local`` shifts the rectangle's centre in the body frame (m), e.g. to a wheel.
+    """
+    lx, ly = (0.0, 0.0) if local is None else local
+    pts = np.array([[+length / 2, +width / 2], [-length / 2, +width / 2],
+                    [-length / 2, -width / 2], [+length / 2, -width / 2]]) + (lx, ly)
+    return _to_world(pts, x, y, angle)
+
+
+def _to_world(pts: np.ndarray, x: float, y: float, angle: float) -> np.ndarray:
+    """Body-frame points (n, 2) -> world points (n, 2) for a body at (x, y) with this angle."""
+    c, s = math.cos(angle), math.sin(angle)
+    return pts @ np.array([[c, s], [-s, c]]) + (x, y)
+
+
+def piece_label(source: int) -> str:
+    """Name of the piece being played: -1 is a random f_rnd piece, else extracted I_<id>."""
+    return "random fragment f_rnd" if source < 0 else f"extracted fragment I_{source}"
+
+
+def piece_color(source: int) -> tuple:
+    """Colour of a piece: grey for f_rnd, one of FRAGMENT_COLORS (cycled by id) for I_i."""
+    return RANDOM_PIECE_COLOR if source < 0 else FRAGMENT_COLORS[source % len(FRAGMENT_COLORS)]
+
+
+def _start_state(params: WorldParams):
+    """The world's reset state, read from ``World``: robot pose, (n, 3) box poses, s(0)."""
+    world = World(params)
+    poses = np.column_stack([world.box_positions(), world.box_angles()])
+    return world.robot_pose(), poses, world.sensors()
+
+
+def _new_figure(width_in: float, height_in: float, dpi: float = 100, agg: bool = True) -> Figure:
+    """A Figure (no pyplot, no display), with an Agg canvas unless ``agg`` is False.
+
+    Animations keep matplotlib's base canvas, whose ``draw()`` does nothing: FuncAnimation
+    calls ``canvas.draw_idle()`` after every frame, and with an Agg canvas that would render
+    each frame twice when saving (once for nothing). ``savefig`` works with either canvas.
+    """
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi, facecolor="white")
+    if agg:
+        FigureCanvasAgg(fig)
+    return fig
+
+
+# ----------------------------------------------------------------------------- the view
+class WorldView:
+    """Artists for one top-down view of the world; ``update()`` moves them (no clearing).
+
+    Args:
+        ax: the matplotlib Axes to draw into (its limits and aspect are set here).
+        params: the world's constants (field size, robot and box sizes, regions).
+        show_regions: draw the 3 x 3 sensor regions; the ones holding a box light up.
+        show_region_numbers: draw each region's keypad number 1..9 in its north-west corner
+            (the centre of region 5 is where the robot starts).
+        show_dimensions: draw the dimensions of Fig 4a in metres at the reset state, in two
+            groups of artists in ``self.dimensions``: "field" (sides, walls) and "objects"
+            (robot and box sizes, start radius; readable on a zoom of the centre).
+        trail_steps: if > 0 and ``update`` is given no ``trail_xy``, the view keeps the last
+            ``trail_steps`` robot positions it was shown and draws them as the trail.
+        show_caption: draw the caption above the field (time, s(t), which piece is playing).
+        show_boxes: draw the boxes (``fragment_gif`` hides them).
+        show_axes: metre ticks and axis labels; False gives a bare picture (``render_rgb``).
+    """
+
+    def __init__(self, ax, params: WorldParams = WorldParams(), *, show_regions=True,
+                 show_region_numbers=True, show_dimensions=False, trail_steps=0,
+                 show_caption=True, show_boxes=True, show_axes=True):
+        self.ax, self.params = ax, params
+        self.show_regions = show_regions
+        p, L = params, params.field_size
+        margin = 1.1 if show_dimensions else MARGIN_M
+        ax.set_xlim(-margin, L + margin)
+        ax.set_ylim(-margin, L + margin)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_facecolor("white")
+        if show_axes:
+            ticks = np.arange(0.0, L + 1e-9, 2.0 if L >= 6 else 1.0)
+            ax.set_xticks(ticks)
+            ax.set_yticks(ticks)
+            ax.set_xlabel("x (m), east", color=TEXT_COLOR)
+            ax.set_ylabel("y (m), north", color=TEXT_COLOR)
+            ax.tick_params(labelsize=8, colors=TEXT_COLOR, length=3)
+            for spine in ax.spines.values():
+                spine.set_visible(False)
+        else:
+            ax.set_axis_off()
+
+        # Static background: floor, regions with numbers, walls.
+        ax.add_patch(Rectangle((0, 0), L, L, facecolor=FIELD_COLOR, edgecolor="none",
+                               zorder=0, gid="field"))
+        self.regions: dict[int, Rectangle] = {}
+        self.region_numbers: dict[int, object] = {}
+        n, s = p.regions_per_side, p.region_size
+        for row in range(n):  # row 0 is the north row: regions 1, 2, 3
+            for col in range(n):
+                region = 1 + col + n * row
+                x0, y0 = col * s, L - (row + 1) * s
+                if show_regions:
+                    self.regions[region] = ax.add_patch(Rectangle(
+                        (x0, y0), s, s, facecolor=FIELD_COLOR, edgecolor=GRID_COLOR,
+                        linewidth=0.8, zorder=0.5, gid=f"region{region}"))
+                if show_region_numbers:  # in the north-west corner, clear of the start
+                    self.region_numbers[region] = ax.text(
+                        x0 + 0.08 * s, y0 + 0.92 * s, str(region), ha="left", va="top",
+                        fontsize=20 if show_axes else 16, fontweight="bold",
+                        color=NUMBER_COLOR, zorder=0.6, gid=f"region_number{region}")
+        for xy, w, h in [((-WALL_M, -WALL_M), L + 2 * WALL_M, WALL_M),  # south
+                         ((-WALL_M, L), L + 2 * WALL_M, WALL_M),  # north
+                         ((-WALL_M, 0), WALL_M, L), ((L, 0), WALL_M, L)]:  # west, east
+            ax.add_patch(Rectangle(xy, w, h, facecolor=WALL_COLOR, edgecolor="none",
+                                   zorder=1, gid="wall"))
+
+        # Moving parts: trail, boxes, robot (with wheels and heading marker), captions.
+        self.trail = Line2D([], [], color=TRAIL_COLOR, alpha=0.45, linewidth=1.6,
+                            solid_capstyle="round", zorder=2, gid="trail")
+        ax.add_line(self.trail)
+        self.boxes, self.box_labels = [], []
+        for i in range(p.n_boxes):
+            color = BOX_COLORS[i % len(BOX_COLORS)]
+            patch = Polygon(np.zeros((4, 2)), closed=True, facecolor=color,
+                            edgecolor=tuple(0.6 * c for c in color), linewidth=1.0,
+                            zorder=3, gid=f"box{i + 1}", visible=show_boxes)
+            self.boxes.append(ax.add_patch(patch))
+            self.box_labels.append(ax.text(0, 0, str(i + 1), ha="center", va="center",
+                                           fontsize=8, fontweight="bold", color="white",
+                                           zorder=3.5, gid=f"box_label{i + 1}",
+                                           visible=show_boxes))
+        self.robot = ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=ROBOT_COLOR,
+                                          edgecolor=ROBOT_EDGE, linewidth=1.0, zorder=4,
+                                          gid="robot"))
+        self.wheels = [ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=WHEEL_COLOR,
+                                            edgecolor="none", zorder=4.2, gid=f"wheel_{side}"))
+                       for side in ("left", "right")]
+        self.heading = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=HEADING_COLOR,
+                                            edgecolor="none", zorder=4.4, gid="heading"))
+        # Heading marker: a white arrowhead in the front half (the centre stays robot-coloured).
+        front = p.robot_length / 2
+        self._arrow_local = np.array([[front - 0.03, 0.0],
+                                      [front * 0.25, +0.22 * p.robot_width],
+                                      [front * 0.25, -0.22 * p.robot_width]])
+        # Caption: the time (changes every frame), then s(t) (changes rarely: static layer).
+        caption = dict(va="bottom", fontsize=9, color=TEXT_COLOR, family="monospace",
+                       visible=show_caption)
+        self.caption = ax.text(0.0, 1.015, "", transform=ax.transAxes, ha="left", gid="caption",
+                               **caption)
+        self._after_time = offset_copy(ax.transAxes, fig=ax.figure, x=84, units="points")
+        self.sensor_caption = ax.text(0.0, 1.015, "", transform=ax.transAxes, ha="left",
+                                      gid="sensor_caption", **caption)
+        self.piece_caption = ax.text(1.0, 1.015, "", transform=ax.transAxes, ha="right",
+                                     va="bottom", fontsize=8.5, color="white",
+                                     fontweight="bold", gid="piece_caption", visible=show_caption,
+                                     bbox=dict(boxstyle="round,pad=0.3", facecolor=RANDOM_PIECE_COLOR,
+                                               edgecolor="none"))
+        self.show_boxes = show_boxes
+        self.lit: tuple[int, ...] = ()  # regions currently highlighted, sorted
+        self._trail = deque(maxlen=trail_steps) if trail_steps > 0 else None
+        if show_dimensions:
+            self._draw_dimensions()
+
+    # ------------------------------------------------------------------ per frame
+    def update(self, robot_pose, box_poses, *, sensors=None, source=None, trail_xy=None,
+               time_s=None) -> list:
+        """Move the artists to a new state; return the artists that may have changed.
+
+        Args:
+            robot_pose: (x, y, heading) of the robot, m, m, rad.
+            box_poses: (n_boxes, 2 or 3) box centres (m) and angles (rad, 0 if missing).
+            sensors: s(t), the region of each box (1..9); None reads it off the box centres
+                with the world's own rule (``world.region_of``).
+            source: the piece playing, -1 for f_rnd, else the id i of I_i (None: no badge).
+            trail_xy: (j, 2) recent robot positions (m), oldest first; None uses the view's
+                own memory of ``trail_steps`` positions (empty if trail_steps = 0).
+            time_s: the time shown in the caption, s (None: not shown).
+        """
+        p = self.params
+        x, y, heading = (float(v) for v in robot_pose)
+        self.robot.set_xy(_corners(x, y, heading, p.robot_length, p.robot_width))
+        for wheel, side in zip(self.wheels, (+1, -1)):  # left wheel at +track/2 (body frame y)
+            wheel.set_xy(_corners(x, y, heading, 2 * p.wheel_radius, WHEEL_WIDTH_M,
+                                  local=(0.0, side * p.wheel_track / 2)))
+        self.heading.set_xy(_to_world(self._arrow_local, x, y, heading))
+
+        box_poses = np.asarray(box_poses, dtype=float)
+        angles = box_poses[:, 2] if box_poses.shape[1] > 2 else np.zeros(len(box_poses))
+        for patch, label, (bx, by), angle in zip(self.boxes, self.box_labels, box_poses[:, :2], angles):
+            patch.set_xy(_corners(bx, by, angle, p.box_size, p.box_size))
+            label.set_position((bx, by))
+
+        if sensors is None:
+            sensors = region_of(box_poses[:, :2], p)
+        sensors = tuple(int(s) for s in np.asarray(sensors).ravel())
+        self._light(sorted(set(sensors)) if self.show_regions and self.show_boxes else [])
+
+        if trail_xy is None and self._trail is not None:
+            self._trail.append((x, y))
+            trail_xy = self._trail
+        xy = np.asarray(trail_xy if trail_xy is not None else np.zeros((0, 2)), dtype=float)
+        self.trail.set_data(xy[:, 0], xy[:, 1])
+
+        self.caption.set_text("" if time_s is None else f"t = {time_s:6.2f} s")
+        self.sensor_caption.set_transform(self.ax.transAxes if time_s is None else self._after_time)
+        self.sensor_caption.set_text("s(t) = (" + ", ".join(map(str, sensors)) + ")")
+        if source is None:
+            self.piece_caption.set_text("")
+            self.piece_caption.get_bbox_patch().set_visible(False)
+        else:
+            self.piece_caption.set_text(piece_label(int(source)))
+            self.piece_caption.get_bbox_patch().set_visible(True)
+            self.piece_caption.get_bbox_patch().set_facecolor(piece_color(int(source)))
+        return self.moving_artists() + [self.sensor_caption, *self.regions.values(),
+                                        *self.region_numbers.values()]
+
+    def moving_artists(self) -> list:
+        """The artists that change nearly every frame, in drawing order. The lit regions and
+        the s(t) caption change rarely and belong to the static layer (see ``static_key``)."""
+        return [self.trail, *self.boxes, *self.box_labels, self.robot, *self.wheels,
+                self.heading, self.caption, self.piece_caption]
+
+    def static_key(self):
+        """Changes whenever the static layer (floor, lit regions, s(t) caption, walls, axes)
+        must be redrawn."""
+        return self.lit, self.sensor_caption.get_text()
+
+    def _light(self, regions) -> None:
+        """Highlight exactly these regions (the others go back to the floor colour)."""
+        lit = tuple(regions)
+        if lit == self.lit:
+            return
+        for r, patch in self.regions.items():
+            on = r in lit
+            patch.set_facecolor(LIT_COLOR if on else FIELD_COLOR)
+            if r in self.region_numbers:
+                self.region_numbers[r].set_color(LIT_NUMBER_COLOR if on else NUMBER_COLOR)
+        self.lit = lit
+
+    def add_start_outline(self, robot_pose) -> Polygon:
+        """A dashed outline of the robot at ``robot_pose`` (static; e.g. the reset pose)."""
+        p = self.params
+        return self.ax.add_patch(Polygon(_corners(*robot_pose, p.robot_length, p.robot_width),
+                                         closed=True, fill=False, edgecolor=ROBOT_EDGE,
+                                         linestyle="--", linewidth=1.0, alpha=0.6, zorder=1.5,
+                                         gid="start_outline"))
+
+    # ------------------------------------------------------------------ Fig 4a dimensions
+    def _draw_dimensions(self) -> None:
+        """Static dimension lines and labels of Fig 4a, in metres, at the reset state.
+
+        Two groups in ``self.dimensions``: "field" (the field's sides, the walls) reads well on
+        the whole field, "objects" (robot, boxes, start radius) on a zoom of the centre.
+        """
+        ax, p, L = self.ax, self.params, self.params.field_size
+        robot, boxes, _ = _start_state(p)
+        dim = dict(arrowstyle="<->", color=TEXT_COLOR, linewidth=0.9, shrinkA=0, shrinkB=0)
+        note = dict(arrowstyle="-", color=TEXT_COLOR, linewidth=0.7, shrinkA=1, shrinkB=1)
+        text = dict(color=TEXT_COLOR, zorder=6, clip_on=True)
+
+        def line(a, b, label, at, **kw):  # a dimension line from a to b with its label at `at`
+            arrow = ax.annotate("", xy=a, xytext=b, arrowprops=dim, zorder=6)
+            return [arrow, ax.text(*at, label, **{**text, **kw})]
+
+        field = line((0, -0.6), (L, -0.6), f"{L:g} m", (L / 2, -0.72), ha="center", va="top",
+                     fontsize=10)
+        field += line((-0.6, 0), (-0.6, L), f"{L:g} m", (-0.72, L / 2), ha="right",
+                      va="center", rotation=90, fontsize=10)
+        field.append(ax.text(L, L + 0.2, "walls", ha="right", va="bottom", fontsize=10, **text))
+
+        small = dict(fontsize=8.5)
+        x, y, _ = robot
+        hl, hw, h = p.robot_length / 2, p.robot_width / 2, p.box_size / 2
+        objects = line((x - hl, y + hw + 0.12), (x + hl, y + hw + 0.12), f"{p.robot_length:g} m",
+                       (x, y + hw + 0.16), ha="center", va="bottom", **small)
+        objects += line((x - hl - 0.12, y - hw), (x - hl - 0.12, y + hw), f"{p.robot_width:g} m",
+                        (x - hl - 0.16, y), ha="right", va="center", rotation=90, **small)
+        north = boxes[np.argmax(boxes[:, 1]), :2]  # box size above the northernmost box
+        objects += line((north[0] - h, north[1] + h + 0.1), (north[0] + h, north[1] + h + 0.1),
+                        f"{p.box_size:g} m", (north[0], north[1] + h + 0.14), ha="center",
+                        va="bottom", **small)
+        sw = boxes[np.argmin(boxes[:, 0] + boxes[:, 1]), :2]  # start radius to the south-west box
+        objects.append(ax.annotate("", xy=sw + (0.18, 0.1), xytext=(x, y), zorder=6,
+                                   arrowprops=dict(dim, arrowstyle="->", linestyle="--")))
+        objects.append(ax.text((x + sw[0]) / 2 - 0.12, (y + sw[1]) / 2 + 0.12,
+                               f"r = {p.box_start_radius:g} m", ha="right", va="bottom", **small, **text))
+        for label, target, at in [
+                (f"robot, {p.robot_mass:g} kg", (x + 0.1, y - 0.1), (x + 0.9, y - 1.25)),
+                (f"drive wheels\n{p.max_wheel_torque:g} N m each", (x, y - p.wheel_track / 2),
+                 (x - 0.3, y - 1.25)),
+                (f"boxes, {p.box_mass:g} kg each", (north[0] + h * 0.8, north[1]), (north[0] + 0.8, north[1] + 0.25)),
+                ("heading", (x + hl - 0.05, y), (x + hl + 0.35, y + 0.35))]:
+            objects.append(ax.annotate(label, xy=target, xytext=at, ha="left" if at[0] > target[0] else "right",
+                                       va="center", arrowprops=note, annotation_clip=True, **small, **text))
+        self.dimensions = {"field": field, "objects": objects}
+
+
+class WheelBars:
+    """Two bars showing the wheel commands a_1 (left) and a_2 (right) in [-1, 1] (fractions
+    of the top rim speed v_max), with their values, in a small axes of their own. A note
+    below them (``note``) is free for the caller (e.g. "new s(t) found: 3")."""
+
+    def __init__(self, ax):
+        self.ax = ax
+        ax.set_xlim(-0.6, 1.6)
+        ax.set_ylim(-1.1, 1.1)
+        ax.set_xticks([0, 1], ["a₁\nleft", "a₂\nright"])
+        ax.set_yticks([-1, 0, 1])
+        ax.tick_params(labelsize=8, colors=TEXT_COLOR, length=2)
+        ax.set_title("wheels", fontsize=9, color=TEXT_COLOR, pad=16)
+        for spine in ("top", "right", "bottom"):
+            ax.spines[spine].set_visible(False)
+        ax.axhline(0.0, color=GRID_COLOR, linewidth=0.8)
+        self.bars = [ax.add_patch(Rectangle((i - 0.32, 0.0), 0.64, 0.0, facecolor=ROBOT_COLOR,
+                                            edgecolor="none", gid=f"wheel_bar{i + 1}"))
+                     for i in range(2)]
+        self.values = [ax.text(i, 1.02, "", transform=ax.get_xaxis_transform(), ha="center",
+                               va="bottom", fontsize=7.5, color=TEXT_COLOR, family="monospace",
+                               gid=f"wheel_value{i + 1}") for i in range(2)]
+        self.note = ax.text(0.5, -0.42, "", transform=ax.transAxes, ha="center", va="top",
+                            fontsize=8, color=TEXT_COLOR, gid="note")
+
+    def update(self, actions) -> list:
+        """Show the commands (a_1, a_2) of one step."""
+        for bar, text, a in zip(self.bars, self.values, actions):
+            bar.set_height(float(a))
+            text.set_text(f"{float(a):+.2f}")
+        return self.moving_artists()
+
+    def moving_artists(self) -> list:
+        """The bars and their values (the note changes rarely: static layer)."""
+        return [*self.bars, *self.values]
+
+
+class _Blitter:
+    """Grabs RGB frames of a figure by blitting (the classic matplotlib recipe).
+
+    The static layer (everything but ``moving``) is drawn once and kept; it is redrawn only
+    when ``static_key()`` changes. For each frame the kept layer is restored and only the
+    moving artists are drawn over it. The moving artists are marked ``animated``, which a
+    normal ``canvas.draw()`` skips, so use this figure for grabbing only.
+    """
+
+    def __init__(self, fig: Figure, moving: list, static_key=lambda: None):
+        self.fig, self.moving, self.static_key = fig, moving, static_key
+        self.canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+        for artist in moving:
+            artist.set_animated(True)
+        self._key, self._background = object(), None
+
+    def grab(self) -> np.ndarray:
+        """(H, W, 3) uint8 picture of the figure as it is now."""
+        key = self.static_key()
+        if key != self._key:
+            self.canvas.draw()  # the static layer only: animated artists are skipped
+            self._background = self.canvas.copy_from_bbox(self.fig.bbox)
+            self._key = key
+        else:
+            self.canvas.restore_region(self._background)
+        for artist in self.moving:
+            self.fig.draw_artist(artist)
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
+class _GifFrames:
+    """Collects RGB frames as palette images and writes them as one looping GIF.
+
+    One palette for all frames, so colours do not flicker: a median cut of the first frame
+    plus a swatch of the palette constants blended with the floor and with white (so colours
+    that appear later, such as a new I_i badge, and their anti-aliased edges are in it).
+    Frames are kept as palette images (1 byte per pixel). Pillow merges identical
+    neighbouring frames into one longer frame, so callers make every frame differ.
+    """
+
+    def __init__(self):
+        self.images: list[Image.Image] = []
+        self._palette = None
+
+    def add(self, rgb: np.ndarray) -> None:
+        """Append one (H, W, 3) uint8 frame."""
+        if self._palette is None:
+            self._palette = self._make_palette(rgb)
+        self.images.append(Image.fromarray(rgb).quantize(palette=self._palette,
+                                                         dither=Image.Dither.NONE))
+
+    @staticmethod
+    def _make_palette(first: np.ndarray) -> Image.Image:
+        colours = np.array([FIELD_COLOR, LIT_COLOR, GRID_COLOR, NUMBER_COLOR, LIT_NUMBER_COLOR,
+                            WALL_COLOR, ROBOT_COLOR, ROBOT_EDGE, WHEEL_COLOR, TEXT_COLOR,
+                            RANDOM_PIECE_COLOR, *BOX_COLORS, *FRAGMENT_COLORS])
+        mix = np.linspace(0.0, 1.0, 8)[:, None, None]
+        swatch = np.concatenate([colours + mix * (np.array(end) - colours)
+                                 for end in (FIELD_COLOR, (1.0, 1.0, 1.0))], axis=1)
+        swatch = np.kron((swatch * 255).round().astype(np.uint8), np.ones((4, 4, 1), np.uint8))
+        h, w = first.shape[:2]
+        sample = np.full((h + swatch.shape[0], max(w, swatch.shape[1]), 3), 255, np.uint8)
+        sample[:h, :w] = first
+        sample[h:, :swatch.shape[1]] = swatch
+        return Image.fromarray(sample).quantize(256, method=Image.Quantize.MEDIANCUT)
+
+    def save(self, path, fps: float) -> Path:
+        """Write the GIF atomically (a temp file in the same folder, then os.replace)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
+        os.close(fd)
+        try:
+            self.images[0].save(tmp, format="GIF", save_all=True, append_images=self.images[1:],
+                                duration=int(round(1000 / fps)), loop=0)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+        return path
+
+
+# ----------------------------------------------------------------------------- frames of an episode
+def _frame_layout(params: WorldParams, dpi: float = 100, agg: bool = True, **view_kwargs):
+    """The animation layout: the field on the left, the wheel bars on the right."""
+    fig = _new_figure(6.6, 5.6, dpi, agg)
+    view = WorldView(fig.add_axes((0.10, 0.09, 0.70, 0.80)), params, **view_kwargs)
+    bars = WheelBars(fig.add_axes((0.855, 0.34, 0.12, 0.40)))
+    return fig, view, bars
+
+
+class _EpisodeFrames:
+    """Draws the frames of an EpisodeRecord: frame f shows record step ``steps[f]``."""
+
+    def __init__(self, record: EpisodeRecord, steps: range, trail_s: float, dpi: float = 100,
+                 agg: bool = True):
+        self.record, self.steps = record, steps
+        self.trail_steps = max(0, int(round(trail_s / record.dt)))
+        self.fig, self.view, self.bars = _frame_layout(record.config.world, dpi, agg)
+        self._path = np.vstack([np.asarray(record.start_robot, float)[None, :2],
+                                record.robot[:, :2]])  # row 0 = the reset pose, row t+1 = step t
+
+    def draw(self, frame: int) -> list:
+        return self.show(self.steps[frame])
+
+    def show(self, step: int) -> list:
+        """Draw the state after record step ``step`` (time (step + 1) * dt)."""
+        r = self.record
+        lo = max(0, step + 1 - self.trail_steps)
+        changed = self.view.update(r.robot[step], r.boxes[step], sensors=r.sensors[step],
+                                   source=int(r.source[step]), trail_xy=self._path[lo:step + 2],
+                                   time_s=(step + 1) * r.dt)
+        found = int(np.searchsorted(r.discoveries, step, side="right"))
+        self.bars.note.set_text(f"new s(t)\nfound: {found}")
+        return changed + self.bars.update(r.actions[step])
+
+    def moving_artists(self) -> list:
+        return self.view.moving_artists() + self.bars.moving_artists()
+
+    def static_key(self):
+        return self.view.static_key(), self.bars.note.get_text()
+
+
+def _steps(record: EpisodeRecord, start: int, stop, every: int) -> range:
+    n = len(record.actions)
+    stop = n if stop is None else min(int(stop), n)
+    if not (isinstance(every, (int, np.integer)) and every >= 1):
+        raise ValueError(f"every must be an integer >= 1, got {every!r}")
+    if not 0 <= start < stop:
+        raise ValueError(f"need 0 <= start < stop <= {n} steps, got start={start!r}, stop={stop!r}")
+    return range(int(start), stop, int(every))
+
+
+def frame_figure(record: EpisodeRecord, step: int, *, trail_s: float = 5.0) -> Figure:
+    """Fig 5: one frame of the simulation, the state after record step ``step``.
+
+    Shows the robot, the boxes (regions holding a box light up), the robot's trail over the
+    last ``trail_s`` seconds, the caption (time (step + 1) * dt in s, s(t), which piece is
+    playing) and the two wheel commands.
+    """
+    if not 0 <= step < len(record.actions):
+        raise ValueError(f"step must be in 0..{len(record.actions) - 1}, got {step!r}")
+    frames = _EpisodeFrames(record, range(step, step + 1), trail_s)
+    frames.show(step)
+    return frames.fig
+
+
+def animate(record: EpisodeRecord, *, every: int = 5, fps: int = 20, trail_s: float = 5.0,
+            start: int = 0, stop: int | None = None, dpi: float = 100) -> FuncAnimation:
+    """An animation of a recorded episode; frame f shows record step start + f * every.
+
+    There are len(range(start, stop, every)) = ceil((stop - start) / every) frames (stop
+    defaults to the record's length). Each frame moves the artists (no clearing): robot,
+    boxes, lit regions, a trail of the last ``trail_s`` s, the caption (time, s(t), the piece
+    playing in its colour: grey f_rnd or a coloured I_i) and the wheel commands a_1, a_2.
+    Play it in a notebook with ``to_jshtml(anim)``; for a GIF file use ``save_gif`` (faster
+    than ``anim.save``, same drawing).
+    """
+    steps = _steps(record, start, stop, every)
+    frames = _EpisodeFrames(record, steps, trail_s, dpi, agg=False)
+    return FuncAnimation(frames.fig, frames.draw, frames=len(steps), interval=1000 / fps,
+                         blit=False, cache_frame_data=False)
+
+
+def to_jshtml(anim: FuncAnimation, *, default_mode: str = "loop") -> str:
+    """HTML + JavaScript that plays the animation with no kernel (kept by a saved notebook).
+
+    The frames are embedded as PNGs; matplotlib stops embedding at
+    rcParams["animation.embed_limit"] (20 MB by default): keep animations for notebooks short
+    (a larger ``every``, a ``stop``, a smaller ``dpi``) rather than raising the limit.
+    """
+    return anim.to_jshtml(default_mode=default_mode)
+
+
+def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, start: int = 0,
+             stop: int | None = None, dpi: float = 80, trail_s: float = 5.0) -> Path:
+    """Write the animation of ``animate`` as a looping GIF; return its path.
+
+    It has len(range(start, stop or len(record.actions), every)) frames, each showing its
+    time to 0.01 s, so no two neighbours are identical (Pillow would merge them). At dpi 80
+    a frame is 528 x 448 px. Written atomically: a temp file in the same folder, then
+    ``os.replace``.
+    """
+    steps = _steps(record, start, stop, every)
+    frames = _EpisodeFrames(record, steps, trail_s, dpi)
+    blitter = _Blitter(frames.fig, frames.moving_artists(), frames.static_key)
+    gif = _GifFrames()
+    for f in range(len(steps)):
+        frames.draw(f)
+        gif.add(blitter.grab())
+    return gif.save(path, fps)
+
+
+def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
+                 dpi: float = 80, labels=None, every: int = 1, pause: int = 10) -> Path:
+    """A GIF that plays each actuator array (l, 2) one after another, each from the reset pose.
+
+    Every fragment is played with ``world.World`` exactly as it is, from a fresh ``reset()``
+    (robot at rest in the centre, facing east). Only the robot, its path since the start and
+    a dashed outline of the start pose are drawn: the picture shows the fragment's effect in
+    an (almost) empty field. The boxes are still there in the physics,
+    ``params.box_start_radius`` (1 m by default) from the centre, so a short fragment rarely
+    touches them; when one does (a box moved more than 1 cm), the caption says so.
+
+    Frames: fragment k of length l_k gets len(range(0, l_k, every)) = ceil(l_k / every)
+    frames (the states after its steps 0, every, 2 every, ...), then ``pause`` frames holding
+    its final state with a count-down, so the GIF has
+    sum_k ceil(l_k / every) + pause * len(fragments) frames (every frame shows a different
+    time or count-down, so Pillow merges none while 1 / fps >= 0.01 s).
+
+    Args:
+        fragments: list of float arrays (l, 2), wheel commands a_1, a_2 in [-1, 1].
+        labels: one caption per fragment (e.g. "base action 3/7: forward 1.2 m");
+            default "fragment k/n".
+        every: steps per frame (1 = every 0.02 s step; at 20 fps that is 2.5 x slow motion).
+        pause: frames of pause after each fragment.
+    """
+    fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
+    if not fragments:
+        raise ValueError("fragments must hold at least one actuator array")
+    if labels is None:
+        labels = [f"fragment {k + 1}/{len(fragments)}" for k in range(len(fragments))]
+    if len(labels) != len(fragments):
+        raise ValueError(f"labels must have {len(fragments)} entries, got {len(labels)}")
+    if not (isinstance(every, (int, np.integer)) and every >= 1):
+        raise ValueError(f"every must be an integer >= 1, got {every!r}")
+    if not (isinstance(pause, (int, np.integer)) and pause >= 0):
+        raise ValueError(f"pause must be an integer >= 0, got {pause!r}")
+
+    # Play every fragment from the reset state (the physics is the world's, untouched).
+    world = World(params, sample_every=1)
+    played = []  # per fragment: (robot path (l + 1, 3) from the start pose, touched a box?)
+    for actions in fragments:
+        world.reset()
+        start_robot, start_boxes = world.robot_pose(), world.box_positions()
+        world.run(actions)
+        path_k = np.vstack([np.asarray(start_robot)[None], world.pose_samples().reshape(-1, 3)])
+        moved = np.linalg.norm(world.box_positions() - start_boxes, axis=1).max()
+        played.append((path_k, bool(moved > 0.01)))
+
+    # The frame plan: (fragment k, index into its path, pause frames left or None).
+    plan = []
+    for k, actions in enumerate(fragments):
+        plan += [(k, i + 1, None) for i in range(0, len(actions), every)]
+        plan += [(k, len(actions), left) for left in range(pause, 0, -1)]
+    if not plan:
+        raise ValueError("nothing to draw: all fragments are empty and pause = 0")
+
+    fig, view, bars = _frame_layout(params, dpi, show_boxes=False)
+    view.sensor_caption.set_visible(False)  # no boxes drawn, so no s(t)
+    view.add_start_outline(played[0][0][0])
+    _, box_poses, _ = _start_state(params)
+    dt = params.dt
+    blitter = _Blitter(fig, view.moving_artists() + bars.moving_artists(),
+                       lambda: bars.note.get_text())
+    gif = _GifFrames()
+    for k, i, left in plan:
+        path_k, touched = played[k]
+        view.update(path_k[i], box_poses, trail_xy=path_k[:i + 1, :2])
+        n = len(fragments[k])
+        if left is None:
+            status = f"t = {i * dt:5.2f} s of {n * dt:.2f} s"
+        else:
+            status = f"done ({n * dt:.2f} s), next in {left / fps:4.2f} s"
+        view.caption.set_text(f"{labels[k]}\n{status}" + ("  (touched a box)" if touched else ""))
+        bars.update(fragments[k][i - 1] if left is None else (0.0, 0.0))
+        bars.note.set_text(f"fragment\n{k + 1} / {len(fragments)}")
+        gif.add(blitter.grab())
+    return gif.save(path, fps)
+
+
+# ----------------------------------------------------------------------------- RGB arrays
+class RgbRenderer:
+    """Renders states to (size_px, size_px, 3) uint8 arrays, reusing one figure (fast).
+
+    The picture shows the square [-MARGIN_M, L + MARGIN_M]^2 (m) with north at the top
+    (row 0) and east on the right, drawn like ``WorldView`` without axes or caption. For one
+    picture use ``render_rgb``.
+    """
+
+    def __init__(self, params: WorldParams = WorldParams(), size_px: int = 400):
+        if not (isinstance(size_px, (int, np.integer)) and size_px >= 16):
+            raise ValueError(f"size_px must be an integer >= 16, got {size_px!r}")
+        # A 4 x 4 inch figure at size_px / 4 dpi: exactly size_px pixels, and the same
+        # drawing (line widths, fonts) at every size.
+        self.fig = _new_figure(4.0, 4.0, dpi=size_px / 4)
+        self.view = WorldView(self.fig.add_axes((0, 0, 1, 1)), params, show_caption=False,
+                              show_axes=False)
+        self._blitter = _Blitter(self.fig, self.view.moving_artists(), self.view.static_key)
+        self.size_px = int(size_px)
+
+    def __call__(self, robot_pose, box_poses, *, sensors=None) -> np.ndarray:
+        """Picture of one state; arguments as for ``WorldView.update``."""
+        self.view.update(robot_pose, box_poses, sensors=sensors)
+        return self._blitter.grab()
+
+
+def render_rgb(params: WorldParams, robot_pose, box_poses, *, sensors=None,
+               size_px: int = 400) -> np.ndarray:
+    """(size_px, size_px, 3) uint8 picture of one state (see ``RgbRenderer``)."""
+    return RgbRenderer(params, size_px)(robot_pose, box_poses, sensors=sensors)
+
+
+# ----------------------------------------------------------------------------- Figs 4a, 4b
+def environment_figure(params: WorldParams = WorldParams()) -> Figure:
+    """Fig 4a: the experimental environment (unit: m) at the reset state.
+
+    Left, the whole field with its walls and side lengths; right, a zoom of the centre with
+    the robot (facing east), its size, the boxes, their size and their start radius.
+    """
+    fig = _new_figure(11.0, 5.8)
+    robot, boxes, sensors = _start_state(params)
+    ax_field = fig.add_axes((0.06, 0.08, 0.42, 0.82))
+    ax_zoom = fig.add_axes((0.55, 0.08, 0.42, 0.82))
+    for ax, group, title in [(ax_field, "objects", "Experimental environment (unit: m)"),
+                             (ax_zoom, "field", "Centre of the field at the start (unit: m)")]:
+        view = WorldView(ax, params, show_regions=False, show_region_numbers=False,
+                         show_dimensions=True, show_caption=False)
+        view.update(robot, boxes, sensors=sensors)
+        for artist in view.dimensions[group]:
+            artist.set_visible(False)
+        ax.set_title(title, fontsize=11, color=TEXT_COLOR)
+    # The zoom: a square around the robot and the boxes, outlined on the whole field.
+    c, half = np.array(robot[:2]), params.box_start_radius + params.box_size + 0.5
+    ax_zoom.set_xlim(c[0] - half, c[0] + half)
+    ax_zoom.set_ylim(c[1] - half, c[1] + half)
+    ax_zoom.set_xticks(np.arange(np.ceil(c[0] - half), c[0] + half, 0.5))
+    ax_zoom.set_yticks(np.arange(np.ceil(c[1] - half), c[1] + half, 0.5))
+    ax_field.add_patch(Rectangle(c - half, 2 * half, 2 * half, fill=False, edgecolor=TEXT_COLOR,
+                                 linestyle=":", linewidth=1.0, zorder=5, gid="zoom_outline"))
+    ax_field.text(c[0] + half, c[1] - half - 0.1, "zoom (right)", ha="right", va="top",
+                  fontsize=8.5, color=TEXT_COLOR)
+    return fig
+
+
+def regions_figure(params: WorldParams = WorldParams()) -> Figure:
+    """Fig 4b: the nine sensor regions, numbered like a phone keypad (1 2 3 on the north row).
+
+    The boxes are drawn at the reset state; their regions light up and s(0) is noted.
+    """
+    fig = _new_figure(6.0, 6.6)
+    ax = fig.add_axes((0.11, 0.16, 0.84, 0.76))
+    view = WorldView(ax, params, show_caption=False)
+    robot, boxes, sensors = _start_state(params)
+    view.update(robot, boxes, sensors=sensors)
+    for number in view.region_numbers.values():
+        number.set_fontsize(30)
+    edges = np.arange(params.regions_per_side + 1) * params.region_size  # region borders, m
+    ax.set_xticks(edges, [f"{e:.3g}" for e in edges])
+    ax.set_yticks(edges, [f"{e:.3g}" for e in edges])
+    ax.set_title("Sensor regions of the boxes (region side "
+                 f"{params.region_size:.2f} m)", fontsize=11, color=TEXT_COLOR)
+    s0 = ", ".join(str(int(s)) for s in sensors)
+    fig.text(0.5, 0.065, f"s(0) = ({s0}): box i starts in region s_i.\n"
+             "Example from the paper: s(t) = (4, 7, 2) means boxes 1, 2, 3 are in regions 4, 7, 2.",
+             ha="center", va="center", fontsize=9.5, color=TEXT_COLOR, gid="s0_note")
+    return fig

@@ -1,0 +1,77 @@
+"""A folder of finished trials, keyed by everything that decides their result.
+
+A trial is fully determined by its config (algorithm and world parameters), its seed and its
+size (resets, steps per reset, pose sampling). The key is a hash of exactly those, so a
+stored trial is reused only for the same job, and the job is written beside it and checked
+again on load. Each trial is stored the moment it finishes (atomic writes), so an
+interrupted reproduction resumes where it stopped and recomputes nothing finished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from .analysis import TrialSummary
+from .experiment import SAMPLE_EVERY, Config
+
+__all__ = ["Job", "TrialStore"]
+
+_FORMAT = 1  # bump when the stored summary changes meaning
+
+
+@dataclass(frozen=True)
+class Job:
+    """One trial to run: its config, seed and size."""
+
+    config: Config
+    seed: int
+    resets: int
+    steps_per_reset: int
+    sample_every: int = SAMPLE_EVERY
+
+    def identity(self) -> dict:
+        """Everything that decides the result (the name is a label, but kept: it names files)."""
+        return {"format": _FORMAT, "config": self.config.to_dict(), "seed": self.seed,
+                "resets": self.resets, "steps_per_reset": self.steps_per_reset,
+                "sample_every": self.sample_every}
+
+    @property
+    def key(self) -> str:
+        text = json.dumps(self.identity(), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class TrialStore:
+    """``folder/<key>.npz`` + ``.json``: one TrialSummary per finished job."""
+
+    def __init__(self, folder: "str | Path"):
+        self.folder = Path(folder)
+
+    def _path(self, job: Job) -> Path:
+        return self.folder / job.key
+
+    def load(self, job: Job) -> TrialSummary | None:
+        """The stored summary of this job, or None if absent or stored for another job."""
+        path = self._path(job)
+        identity = path.with_name(path.name + ".job.json")
+        if not identity.exists() or not path.with_suffix(".npz").exists():
+            return None
+        if json.loads(identity.read_text()) != json.loads(json.dumps(job.identity())):
+            return None
+        return TrialSummary.load(path)
+
+    def save(self, job: Job, summary: TrialSummary) -> None:
+        """Store the summary first, then the job record that makes it count as finished."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        path = self._path(job)
+        summary.save(path)
+        identity = path.with_name(path.name + ".job.json")
+        tmp = identity.with_name(identity.name + ".tmp")
+        tmp.write_text(json.dumps(job.identity(), indent=1, sort_keys=True))
+        tmp.replace(identity)
+
+    def __contains__(self, job: Job) -> bool:
+        return self.load(job) is not None

@@ -1,0 +1,105 @@
+"""``reproduce --scale quick``: every paper item is written; an interrupted run resumes exactly."""
+
+import json
+from dataclasses import replace
+
+import pytest
+
+from sandbox.algorithm import preset
+from sandbox.analysis import summarize
+from sandbox.experiment import Config, run_trial
+from sandbox.reproduce import SCALES, paper_configs, reproduce, study_configs
+from sandbox.store import Job, TrialStore
+
+PAPER_ITEMS = [
+    "fig01_random_motion.png", "fig02a_extraction.png", "fig02b_generation.png", "fig03_flowchart.png",
+    "fig04a_environment.png", "fig04b_regions.png", "fig05_frame.png", "fig06_motion_vectors.png",
+    "fig07_cover_rate.png", "table2_std.csv", "table2_std.md", "fig08_heatmaps.png",
+    "fig09_heatmaps_per_trial.png", "fig10_quarters.png", "fig11_cover_rate_rr.png",
+    "fig12_heatmaps_rr.png", "fig13_heatmaps_tprime.png", "study_discard_readings.png", "summary.json",
+]
+PROVENANCE = ("commit", "date", "wall_time_s", "cores")
+
+
+class Interrupt(Exception):
+    pass
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    return reproduce("quick", tmp_path_factory.mktemp("whole"), workers=2)
+
+
+def test_every_paper_item_is_written(uninterrupted):
+    for name in PAPER_ITEMS:
+        path = uninterrupted.out / name
+        assert path.exists() and path.stat().st_size > 0, name
+    with open(uninterrupted.out / "fig07_cover_rate.png", "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_summary_has_every_field(uninterrupted):
+    s = json.loads((uninterrupted.out / "summary.json").read_text())
+    for key in ("scale", "trials", "resets", "steps_per_reset", "configs", "gap_A_minus_Random_final",
+                "order_A_gt_Aprime_gt_Random", "heatmap_peak_mass_t50", "discard_study", *PROVENANCE):
+        assert key in s, key
+    sc = SCALES["quick"]
+    assert (s["scale"], s["trials"], s["resets"], s["steps_per_reset"]) == ("quick", sc.trials, sc.resets,
+                                                                            sc.steps_per_reset)
+    assert set(s["configs"]) == {c.name for c in paper_configs()}
+    for stats in s["configs"].values():
+        fc = stats["final_cover_rate"]
+        assert fc["min"] <= fc["mean"] <= fc["max"] and fc["std"] >= 0
+    a, r = s["configs"]["A"]["final_cover_rate"]["mean"], s["configs"]["Random"]["final_cover_rate"]["mean"]
+    assert s["gap_A_minus_Random_final"] == pytest.approx(a - r)
+    assert set(s["discard_study"]["readings"]) == {c.name for c in study_configs()}
+    for masses in s["heatmap_peak_mass_t50"].values():
+        assert all(0 <= m <= 1 for m in masses.values())
+
+
+def test_interrupted_run_resumes_without_recomputing(tmp_path, uninterrupted):
+    out, stored = tmp_path / "resumed", []
+
+    def stop_after_three(job, summary):
+        stored.append(job)
+        if len(stored) == 3:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        reproduce("quick", out, workers=2, on_trial=stop_after_three)
+    assert not (out / "summary.json").exists()
+    trials = out / "data" / "trials"
+    before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in trials.iterdir()}
+    first_keys = {job.key for job in stored}
+    assert len(first_keys) >= 3
+
+    resumed = reproduce("quick", out, workers=2)
+    assert first_keys.isdisjoint(resumed.computed)  # finished trials were not recomputed
+    for name, (mtime, data) in before.items():
+        path = trials / name
+        assert path.stat().st_mtime_ns == mtime and path.read_bytes() == data, name
+    stored_keys = {name.split(".")[0] for name in before}
+    assert stored_keys == first_keys
+    assert len(resumed.computed) == len(uninterrupted.computed) - len(first_keys)
+
+    strip = lambda s: {k: v for k, v in s.items() if k not in PROVENANCE}  # noqa: E731
+    assert strip(resumed.summary) == strip(uninterrupted.summary)
+    for name in PAPER_ITEMS[:-1]:
+        assert (out / name).read_bytes() == (uninterrupted.out / name).read_bytes(), name
+
+
+def test_a_stored_trial_is_reused_only_for_the_same_job(tmp_path):
+    store = TrialStore(tmp_path)
+    job = Job(Config(preset("A"), name="A"), seed=1, resets=1, steps_per_reset=2_000)
+    store.save(job, summarize(run_trial(job.config, job.seed, job.resets, job.steps_per_reset)))
+    assert job in store
+    assert store.load(job).seed == 1
+    assert replace(job, seed=2) not in store
+    assert replace(job, steps_per_reset=2_001) not in store
+    assert Job(Config(preset("A", r_r=0.31), name="A"), 1, 1, 2_000) not in store
+    # a record that does not match its job (edited by hand, or a key collision) is not trusted
+    record = next(tmp_path.glob("*.job.json"))
+    identity = json.loads(record.read_text())
+    identity["seed"] = 99
+    record.write_text(json.dumps(identity))
+    assert job not in store
