@@ -56,7 +56,6 @@ import json
 import math
 import numbers
 import os
-import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
@@ -65,6 +64,7 @@ import numpy as np
 
 from .algorithm import ExplorerParams
 from .experiment import Config, TrialResult
+from .files import atomic_write, atomic_write_text
 from .world import WorldParams
 
 __all__ = [
@@ -354,8 +354,8 @@ class TrialSummary:
             "final_cover_rate": self.final_cover_rate,  # for a reader of the JSON; not loaded
         }
         arrays = self._arrays()
-        _atomic_write(npz, lambda f: np.savez_compressed(f, **arrays))
-        _atomic_write(js, lambda f: f.write(json.dumps(meta, indent=1).encode()))
+        atomic_write(npz, lambda f: np.savez_compressed(f, **arrays))
+        atomic_write_text(js, json.dumps(meta, indent=1))
         return js
 
     @classmethod
@@ -408,18 +408,6 @@ def _paths(path) -> tuple[Path, Path]:
     if path.suffix in (".npz", ".json"):
         path = path.with_suffix("")
     return path.with_name(path.name + ".npz"), path.with_name(path.name + ".json")
-
-
-def _atomic_write(path: Path, write: Callable) -> None:
-    """Write through a temporary file in the same folder, then rename over ``path``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def _json_plain(d: dict) -> dict:

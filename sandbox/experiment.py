@@ -18,16 +18,16 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor
-from dataclasses import dataclass, field, replace
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from .algorithm import Explorer, ExplorerParams, bin_index, preset
+from .files import atomic_write, atomic_write_text
 from .world import World, WorldParams
 
 __all__ = ["Config", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
@@ -180,9 +180,8 @@ class TrialResult:
             "sample_every": int(self.sample_every), "n_discarded": int(self.n_discarded),
             "wall_time_s": float(self.wall_time_s), "final_cover_rate": self.final_cover_rate,
         }
-        _atomic_write(_with(path, ".npz"), lambda f: np.savez_compressed(f, **arrays))
-        json_path = _with(path, ".json")
-        _atomic_write(json_path, lambda f: f.write(json.dumps(meta, indent=1).encode()))
+        atomic_write(_with(path, ".npz"), lambda f: np.savez_compressed(f, **arrays))
+        json_path = atomic_write_text(_with(path, ".json"), json.dumps(meta, indent=1))
         return json_path
 
     @classmethod
@@ -210,18 +209,6 @@ class TrialResult:
 def _with(path: Path, suffix: str) -> Path:
     """``path`` + suffix; names may hold dots ("A r_r=0.5_seed0"), so no ``with_suffix``."""
     return path.with_name(path.name + suffix)
-
-
-def _atomic_write(path: Path, write: Callable) -> None:
-    """Write through a temporary file in the same folder, then rename over ``path``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 200,
@@ -406,7 +393,6 @@ def run_trials(configs: Sequence["Config | ExplorerParams | str"], seeds: Iterab
     try:
         futures = [pool.submit(run_trial, c, s, **kwargs) for c, s in jobs]
         if on_result is not None:
-            from concurrent.futures import as_completed
             for f in as_completed(futures):
                 on_result(f.result())
         return [f.result() for f in futures]

@@ -27,8 +27,6 @@ PillowWriter uses) with one palette for all frames, so colours do not flicker.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections import deque
 from pathlib import Path
 
@@ -42,6 +40,7 @@ from matplotlib.transforms import offset_copy
 from PIL import Image
 
 from .experiment import EpisodeRecord
+from .files import atomic_write
 from .world import World, WorldParams, region_of
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
@@ -477,18 +476,9 @@ class _GifFrames:
 
     def save(self, path, fps: float) -> Path:
         """Write the GIF atomically (a temp file in the same folder, then os.replace)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
-        os.close(fd)
-        try:
-            self.images[0].save(tmp, format="GIF", save_all=True, append_images=self.images[1:],
-                                duration=int(round(1000 / fps)), loop=0)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
-        return path
+        return atomic_write(path, lambda f: self.images[0].save(
+            f, format="GIF", save_all=True, append_images=self.images[1:],
+            duration=int(round(1000 / fps)), loop=0))
 
 
 # ----------------------------------------------------------------------------- frames of an episode

@@ -25,6 +25,7 @@ from . import plots
 from .algorithm import preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass, summarize
 from .experiment import Config, TrialResult, record_episode, run_trial, run_trials, validate_run_size
+from .files import atomic_write, atomic_write_text
 from .store import Job, TrialStore
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
@@ -115,17 +116,17 @@ def format_summary(results: list[TrialResult]) -> str:
     by_name: dict[str, list[TrialResult]] = {}
     for r in results:
         by_name.setdefault(r.config.name, []).append(r)
-    for name, group in by_name.items():
-        rates = np.array([r.final_cover_rate for r in group])
-        hours = group[0].total_steps * group[0].dt
+    for name, trials in by_name.items():
+        rates = np.array([r.final_cover_rate for r in trials])
+        hours = trials[0].total_steps * trials[0].dt
         lines.append(f"{name}: final cover rate after {hours:,.0f} s "
-                     f"(eq 20, {group[0].n_bins} bins), per trial: "
+                     f"(eq 20, {trials[0].n_bins} bins), per trial: "
                      + ", ".join(f"{x:.4f}" for x in rates))
         lines.append(f"  mean {rates.mean():.4f} +- {rates.std(ddof=1) if len(rates) > 1 else 0.0:.4f} "
                      f"(std over {len(rates)} trials), n(U_I) at the end: "
-                     + ", ".join(str(len(r.fragments)) for r in group))
-        if not group[0].config.explorer.extract:
-            w = [r.world_summary() for r in group]
+                     + ", ".join(str(len(r.fragments)) for r in trials))
+        if not trials[0].config.explorer.extract:
+            w = [r.world_summary() for r in trials]
             mean = {k: np.mean([x[k] for x in w]) for k in w[0]}
             lines.append(
                 f"  world (Random only): box travel {mean['box_travel_m_per_episode']:.2f} m per box "
@@ -254,7 +255,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     _write_figures(out, sc, main, study, record)
     summary = _summary(sc, main, study)
     summary.update(_provenance(started))
-    _atomic_text(out / "summary.json", json.dumps(summary, indent=1))
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
     return Reproduction(summary, computed, out)
 
@@ -329,16 +330,8 @@ def _compute(jobs: list[Job], store: TrialStore, workers, executor, on_trial) ->
     return computed
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
 def _save_figure(fig, path: Path) -> None:
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=120, metadata={"Software": None})
-    tmp.replace(path)
+    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=120, metadata={"Software": None}))
 
 
 def _by_rr(groups: dict[str, list]) -> dict[float, list]:
@@ -375,8 +368,8 @@ def _write_figures(out: Path, sc: Scale, main: list, study: list, record) -> Non
         fig = make()
         _save_figure(fig, out / f"{name}.png")
     csv, markdown = plots.table2(first_three)
-    _atomic_text(out / "table2_std.csv", csv)
-    _atomic_text(out / "table2_std.md", markdown)
+    atomic_write_text(out / "table2_std.csv", csv)
+    atomic_write_text(out / "table2_std.md", markdown)
 
 
 def _stats(values) -> dict:

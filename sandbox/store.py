@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .analysis import TrialSummary
 from .experiment import SAMPLE_EVERY, Config
+from .files import atomic_write_text
 
 __all__ = ["Job", "TrialStore"]
 
@@ -69,9 +70,7 @@ class TrialStore:
         path = self._path(job)
         summary.save(path)
         identity = path.with_name(path.name + ".job.json")
-        tmp = identity.with_name(identity.name + ".tmp")
-        tmp.write_text(json.dumps(job.identity(), indent=1, sort_keys=True))
-        tmp.replace(identity)
+        atomic_write_text(identity, json.dumps(job.identity(), indent=1, sort_keys=True))
 
     def __contains__(self, job: Job) -> bool:
         return self.load(job) is not None
