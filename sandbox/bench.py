@@ -6,7 +6,11 @@ Measured in one run on the same world, so the figures can be read as ratios:
     loop_us            the full trial loop per step: Algorithm A (r_r = 0.3), world, recording
     ratio              loop_us / bare_step_us
     speedup_2_workers  throughput of 2 worker processes over 1, two equal trials
-Targets on a 2-core machine: ratio <= 1.5, loop_us <= 6, speedup_2_workers >= 1.8.
+    slider_response_s  one move of a widgets.ExperimentPanel slider at its default settings:
+                       rerun of its small trial + redraw of the PNG (what a student waits for)
+    gif_500_frames_s   render.save_gif of a recorded episode, 500 frames (every 5 steps, 80 dpi)
+Targets on a 2-core machine: ratio <= 1.5, loop_us <= 6, speedup_2_workers >= 1.8,
+slider_response_s about 2.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -22,7 +27,7 @@ import numpy as np
 from pymunk._chipmunk_cffi import lib as _cp
 
 from .algorithm import Explorer, preset
-from .experiment import run_trial, run_trials
+from .experiment import record_episode, run_trial, run_trials
 from .world import World
 
 
@@ -78,6 +83,28 @@ def _speedup_2_workers(steps: int, repeats: int) -> float:
     return 2 * min(one) / min(two)
 
 
+def _slider_response_s(repeats: int) -> float:
+    """Best of ``repeats`` moves of the r_r slider of a default ExperimentPanel."""
+    from .widgets import ExperimentPanel  # ipywidgets is imported only when measured
+    panel = ExperimentPanel()
+    slider, times = panel.controls["r_r"], []
+    for k in range(repeats):
+        started = time.perf_counter()
+        slider.value = 0.35 if k % 2 == 0 else 0.3
+        times.append(time.perf_counter() - started)
+    return min(times)
+
+
+def _gif_500_frames_s() -> float:
+    """render.save_gif of 500 frames: a 2500-step episode of A, every 5 steps."""
+    from .render import save_gif
+    record = record_episode("A", seed=0, steps=2500)
+    with tempfile.TemporaryDirectory() as folder:
+        started = time.perf_counter()
+        save_gif(record, os.path.join(folder, "bench.gif"), every=5)
+        return time.perf_counter() - started
+
+
 def measure(quick: bool = False) -> dict:
     """Run the benchmark. Every figure is the best of several alternating repeats: this
     machine is shared and noisy, and the minimum is the least disturbed estimate."""
@@ -96,6 +123,8 @@ def measure(quick: bool = False) -> dict:
         "loop_us": round(loop_us, 3),
         "ratio": round(loop_us / bare_us, 3),
         "speedup_2_workers": round(_speedup_2_workers(2 * steps, repeats), 3),
+        "slider_response_s": round(_slider_response_s(repeats), 3),
+        "gif_500_frames_s": round(_gif_500_frames_s(), 3),
         "steps": steps,
         "repeats": repeats,
         "cores": os.cpu_count(),

@@ -1,4 +1,4 @@
-"""Command line: ``python -m sandbox {demo, run, reproduce, bench} ...``. Parsing only; the work is elsewhere.
+"""Command line: ``python -m sandbox {demo, run, reproduce, bench, gif} ...``. Parsing only; the work is elsewhere.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.
@@ -51,6 +51,25 @@ def _build_parser() -> _Parser:
                           "(default: figures/ for paper, runs/quick-figures/ for quick)")
     rep.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
 
+    gif = sub.add_parser("gif", help="a GIF of an explorer's behaviour after learning")
+    gif.add_argument("--algorithm", choices=PRESETS, default="A")
+    gif.add_argument("--seed", type=int, default=0, help="the trial's seed, >= 0")
+    gif.add_argument("--seconds", type=float, default=30.0, help="s of the recorded episode (default 30)")
+    gif.add_argument("--learned-episodes", type=int, default=20,
+                     help="episodes of learning before the recorded one, >= 0 (default 20)")
+    gif.add_argument("--steps-per-reset", type=int, default=50_000,
+                     help="steps of 0.02 s per learning episode, >= 1 (paper: 50,000)")
+    gif.add_argument("--every", type=int, default=5, help="steps per frame, >= 1 (default 5)")
+    gif.add_argument("--fps", type=int, default=20, help="frames per second, 1-100 (default 20)")
+    gif.add_argument("--dpi", type=float, default=70.0, help="resolution, 10-300 (default 70)")
+    gif.add_argument("--base-actions", action="store_true",
+                     help="play the fragments kept in U_I one after another instead")
+    gif.add_argument("--max-fragments", type=int, default=8,
+                     help="with --base-actions: at most this many, the most played (default 8)")
+    gif.add_argument("--all", action="store_true",
+                     help="write gif_A_learned, gif_A_base_actions and gif_random into the folder --out")
+    gif.add_argument("--out", required=True, type=Path, help="the GIF file (with --all: a folder)")
+
     bench = sub.add_parser("bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
@@ -86,6 +105,23 @@ def main(argv: list[str] | None = None) -> int:
             except ValueError as error:
                 return _usage_error(args, str(error))
             reproduce(args.scale, args.out, workers=args.workers)
+        elif args.command == "gif":
+            from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
+            try:
+                request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
+                                     learned_episodes=args.learned_episodes,
+                                     steps_per_reset=args.steps_per_reset, every=args.every,
+                                     fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
+                                     max_fragments=args.max_fragments)
+                check_out(args.out, folder=args.all)
+            except ValueError as error:
+                return _usage_error(args, str(error))
+            try:
+                paths = make_gifs(args.out, request) if args.all else [make_gif(request, args.out)]
+            except EmptyBaseActions as error:
+                print(f"sandbox gif: {error}", file=sys.stderr)
+                return 1
+            print("\n".join(str(p) for p in paths))
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)

@@ -18,6 +18,7 @@ def atomic_write(path: "str | os.PathLike", write: Callable[[BinaryIO], object])
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are for everyone to read
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)

@@ -34,7 +34,7 @@ Conventions
 -----------
 Colours: A blue, A' orange, Random grey (``ALGORITHM_COLOURS``, Okabe-Ito, colour-blind
 safe); r_r on the sequential "viridis" scale (``rr_colour``); discard readings in
-``DISCARD_COLOURS`` ("after_window", the default reading of A, is A's blue; "never" is A''s
+``DISCARD_COLOURS`` ("after_plays", the default reading of A, is A's blue; "never" is A''s
 orange).
 Cover-rate curves: the mean over trials is exact (a step function evaluated at every
 discovery time of the group); the band is +-1 sample standard deviation (ddof = 1), not drawn
@@ -81,8 +81,8 @@ __all__ = [
 
 ALGORITHM_COLOURS = MappingProxyType({"A": "#0072B2", "A'": "#E69F00", "Random": "#555555"})
 DISCARD_COLOURS = MappingProxyType({
-    "never": "#E69F00", "literal": "#D55E00", "after_window": "#0072B2",
-    "after_plays": "#009E73", "birth_credit": "#CC79A7",
+    "never": "#E69F00", "literal": "#D55E00", "after_window": "#009E73",
+    "after_plays": "#0072B2", "birth_credit": "#CC79A7",
 })
 _OTHER_COLOURS = ("#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442", "#000000")
 _ACTUATOR_COLOURS = ("#0072B2", "#D55E00")  # a_1 (left wheel), a_2 (right wheel)

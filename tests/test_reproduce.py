@@ -26,8 +26,8 @@ class Interrupt(Exception):
 
 
 @pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory):
-    return reproduce("quick", tmp_path_factory.mktemp("whole"), workers=2)
+def uninterrupted(quick_reproduction):
+    return quick_reproduction
 
 
 def test_every_paper_item_is_written(uninterrupted):

@@ -1,0 +1,182 @@
+"""GIFs of learned behaviour, behind ``python -m sandbox gif``.
+
+Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161 (Fig 5 as a moving picture).
+
+A GIF request is a frozen ``GifRequest`` (validated on creation, every error names its
+parameter). ``make_gif`` lets the explorer learn for ``learned_episodes`` full episodes
+unrecorded, records the next episode for ``seconds`` (``experiment.record_episode``, which
+continues exactly the trial ``run_trial`` would run) and draws it with ``render.save_gif``;
+with ``base_actions`` it plays instead the fragments I_i that the explorer kept in U_I at the
+end of that recording, one after another from the start pose (``render.fragment_gif``), the
+most played first. ``make_gifs`` writes the three GIFs of ``figures/``::
+
+    python -m sandbox gif --all --out figures        # gif_A_learned, gif_A_base_actions, gif_random
+
+Sizes: a frame shows ``every`` steps of 0.02 s; a recording of ``seconds`` has
+ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give a
+30 s recording in 300 frames of 462 x 392 px, played in 15 s.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from . import render
+from .algorithm import preset
+from .experiment import Config, record_episode
+
+__all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
+           "make_gifs", "FIGURE_GIFS"]
+
+FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
+_LABELS = {"random": "Random", "A": "A", "A'": "A'"}
+
+
+class EmptyBaseActions(RuntimeError):
+    """U_I held no fragment to play (every extracted fragment was discarded, or none found)."""
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass(frozen=True)
+class GifRequest:
+    """One GIF of an explorer's behaviour.
+
+    algorithm: "A", "A'" or "random" (``algorithm.preset``, Table 1 parameters).
+    seed: the trial's seed.
+    seconds: s of the recorded episode (steps = round(seconds / 0.02)).
+    learned_episodes: full episodes of learning, unrecorded, before the recorded one.
+    steps_per_reset: steps of 0.02 s in each learning episode (paper: 50,000 = 1000 s).
+    every: steps per frame; fps: frames per second of the GIF; dpi: resolution (70: 462 x 392 px).
+    base_actions: play the fragments kept in U_I instead of the episode.
+    max_fragments: at most this many fragments (the most played) in a base-actions GIF.
+    """
+
+    algorithm: str = "A"
+    seed: int = 0
+    seconds: float = 30.0
+    learned_episodes: int = 20
+    steps_per_reset: int = 50_000
+    every: int = 5
+    fps: int = 20
+    dpi: float = 70.0
+    base_actions: bool = False
+    max_fragments: int = 8
+
+    def __post_init__(self) -> None:
+        preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
+        checks = [
+            ("seed", _is_int(self.seed) and self.seed >= 0, "an integer >= 0"),
+            ("seconds", _is_real(self.seconds) and round(self.seconds / 0.02) >= 1,
+             "a number of seconds >= 0.02"),
+            ("learned_episodes", _is_int(self.learned_episodes) and self.learned_episodes >= 0,
+             "an integer >= 0"),
+            ("steps_per_reset", _is_int(self.steps_per_reset) and self.steps_per_reset >= 1,
+             "an integer >= 1"),
+            ("every", _is_int(self.every) and self.every >= 1, "an integer >= 1"),
+            ("fps", _is_int(self.fps) and 1 <= self.fps <= 100, "an integer in [1, 100]"),
+            ("dpi", _is_real(self.dpi) and 10 <= self.dpi <= 300, "a number in [10, 300]"),
+            ("max_fragments", _is_int(self.max_fragments) and self.max_fragments >= 1,
+             "an integer >= 1"),
+        ]
+        for name, ok, allowed in checks:
+            if not ok:
+                raise ValueError(f"{name} must be {allowed}, got {getattr(self, name)!r}")
+        if self.base_actions and not preset(self.algorithm).extract:
+            raise ValueError(f"base_actions needs an algorithm that extracts fragments (A or A'), "
+                             f"got {self.algorithm!r}")
+
+    @property
+    def steps(self) -> int:
+        """Steps of the recorded episode."""
+        return int(round(self.seconds / 0.02))
+
+    @property
+    def label(self) -> str:
+        return _LABELS.get(self.algorithm, self.algorithm)
+
+
+def check_out(out, folder: bool = False) -> Path:
+    """The output path, its folder created; ValueError naming --out if it cannot be written.
+
+    folder: ``out`` is a folder (``make_gifs``), else a GIF file.
+    """
+    out = Path(out)
+    target = out if folder else out.parent
+    if not folder and out.is_dir():
+        raise ValueError(f"--out must be a GIF file, got the folder {str(out)!r}")
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=target):
+            pass
+    except OSError as error:
+        why = "a file is in the way" if isinstance(error, FileExistsError) else error.strerror
+        raise ValueError(f"--out must be in a writable folder, got {str(out)!r} ({why})") from None
+    return out
+
+
+def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int = 20,
+                     dpi: float = 70.0, max_fragments: int = 8) -> Path:
+    """Play the extracted fragments I_i (dicts with "id", "actions", "u", "v", "plays", as in
+    ``EpisodeRecord.fragments``) one after another from the start pose; the most played
+    first, at most ``max_fragments``. Each is labelled with its id, plays and w_i = v_i / u_i
+    (eq 18). Raises EmptyBaseActions if there is none."""
+    if not fragments:
+        raise EmptyBaseActions("U_I is empty: no base action to play "
+                               "(more learned episodes, or algorithm A', may help)")
+    chosen = sorted(fragments, key=lambda f: (-int(f["u"]), int(f["id"])))[:max_fragments]
+    labels = []
+    for k, f in enumerate(chosen):
+        u, v = int(f["u"]), int(f["v"])
+        w = f"{v / u:.2f}" if u else "n/a"
+        labels.append(f"base action {k + 1}/{len(chosen)}: I_{f['id']}, played {f['plays']}x, "
+                      f"w_i = {w}")
+    kwargs = {} if params is None else {"params": params}
+    return render.fragment_gif([f["actions"] for f in chosen], path, fps=fps, dpi=dpi,
+                               labels=labels, every=every, **kwargs)
+
+
+def _record(request: GifRequest):
+    config = Config(preset(request.algorithm), name=request.label)
+    return record_episode(config, request.seed, steps=request.steps,
+                          learned_resets=request.learned_episodes,
+                          steps_per_reset=request.steps_per_reset)
+
+
+def _draw(request: GifRequest, record, path) -> Path:
+    if request.base_actions:
+        return base_actions_gif(record.fragments, path, params=record.config.world,
+                                every=request.every, fps=request.fps, dpi=request.dpi,
+                                max_fragments=request.max_fragments)
+    return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi)
+
+
+def make_gif(request: GifRequest, path) -> Path:
+    """Learn, record and draw one GIF (see the module docstring); return its path."""
+    return _draw(request, _record(request), path)
+
+
+def make_gifs(out="figures", request: GifRequest | None = None) -> list[Path]:
+    """The three GIFs of ``figures/`` (``FIGURE_GIFS``) into ``out``, all from ``request``
+    (default: ``GifRequest()``): Algorithm A's recorded episode after learning, the base
+    actions it kept in U_I at the end of it (every // 2 steps per frame: they are short), and
+    Algorithm Random, which learns nothing, with the same seed and length."""
+    base = request if request is not None else GifRequest()
+    out = Path(out)
+    a = replace(base, algorithm="A", base_actions=False)
+    record = _record(a)
+    return [_draw(a, record, out / FIGURE_GIFS[0]),
+            _draw(replace(a, base_actions=True, every=max(1, base.every // 2)), record,
+                  out / FIGURE_GIFS[1]),
+            make_gif(replace(a, algorithm="random"), out / FIGURE_GIFS[2])]

@@ -1,0 +1,245 @@
+"""The notebook panel without a browser: a slider move reruns the trial and moves the drawn
+artists to exactly what run_trial gives; the scale switch; the paper-vs-ours Markdown."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from sandbox import analysis
+from sandbox.algorithm import preset
+from sandbox.experiment import run_trial
+from sandbox.widgets import (CONTROLS, ExperimentPanel, compare_cover_rate, compare_discard,
+                             compare_heatmaps, compare_random_rate, compare_time_interval,
+                             find_repo_root, fragment_table, notebook_scale, peak_table)
+
+# seed 7 finds new sensor values within 6000 steps, so r_r and l_u change what happens
+SMALL = dict(seed=7, episodes=1, steps_per_reset=6000)
+
+
+def drawn(panel):
+    """(x, y) of the cover-rate line and the heat map's array, as drawn."""
+    return (np.asarray(panel.line.get_xdata()), np.asarray(panel.line.get_ydata()),
+            np.asarray(panel.heatmap.get_array()))
+
+
+def expected(params, seed, episodes, steps, t_prime):
+    result = run_trial(params, seed, resets=episodes, steps_per_reset=steps)
+    t, r = result.cover_rate_curve()
+    counts = analysis.heatmap_counts(result.poses, t_prime, result.sample_every,
+                                     analysis.mag_max_for(result.config.world, t_prime))
+    return t / 1000.0, r, counts / counts.sum()
+
+
+def assert_shows(panel, params):
+    x, y, image = drawn(panel)
+    ex, ey, eimage = expected(params, panel.seed, panel.episodes, panel.steps_per_reset,
+                              panel.t_prime)
+    np.testing.assert_array_equal(x, ex)
+    np.testing.assert_array_equal(y, ey)
+    np.testing.assert_allclose(image, eimage)
+
+
+def differs(a, b) -> bool:
+    return any(p.shape != q.shape or not np.array_equal(p, q) for p, q in zip(a, b))
+
+
+@pytest.fixture
+def panel():
+    return ExperimentPanel(**SMALL, baseline=False)
+
+
+def test_first_draw_is_run_trial(panel):
+    assert_shows(panel, preset("A"))
+    assert bytes(panel.image.value).startswith(b"\x89PNG")
+
+
+@pytest.mark.parametrize("name, value, params", [
+    ("r_r", 0.0, preset("A", r_r=0.0)),
+    ("l_u", 20, preset("A", l_u=20)),
+    ("seed", 3, preset("A")),
+    ("episodes", 2, preset("A")),
+    ("algorithm", "A'", preset("A'")),
+    ("algorithm", "random", preset("random")),
+])
+def test_a_slider_move_redraws_what_run_trial_gives(panel, name, value, params):
+    before, png = drawn(panel), bytes(panel.image.value)
+    line, image = panel.line, panel.heatmap
+    panel.controls[name].value = value
+    assert differs(before, drawn(panel)), f"moving {name} changed nothing drawn"
+    assert_shows(panel, params)
+    assert bytes(panel.image.value) != png
+    # the same artists, updated in place (nothing cleared and redrawn)
+    assert panel.line is line and panel.heatmap is image
+    assert len(line.axes.lines) == 2 and len(image.axes.images) == 1
+
+
+def test_w_slider_reruns_with_that_w(panel):
+    panel.controls["w"].value = 0.3
+    assert panel.result.config.explorer.w == pytest.approx(0.3)
+    assert_shows(panel, preset("A", w=0.3))
+
+
+def test_t_prime_redraws_the_heat_map_without_rerunning(panel):
+    result = panel.result
+    x, y, image = drawn(panel)
+    panel.controls["t_prime"].value = 100
+    assert panel.result is result
+    nx, ny, nimage = drawn(panel)
+    np.testing.assert_array_equal(nx, x)
+    np.testing.assert_array_equal(ny, y)
+    assert not np.array_equal(nimage, image)
+    assert_shows(panel, preset("A"))
+    assert panel.heatmap.get_extent()[3] == pytest.approx(
+        analysis.mag_max_for(result.config.world, 100))
+
+
+def test_sliders_wait_for_release_and_cover_the_paper_symbols():
+    p = ExperimentPanel(autorun=False)
+    assert set(p.controls) == set(CONTROLS)
+    for name in ("r_r", "l_u", "w", "seed", "t_prime", "episodes"):
+        assert p.controls[name].continuous_update is False
+    assert p.result is None and p.image.value == b""
+    shown = ExperimentPanel(autorun=False, controls=("r_r", "seed")).widget.children
+    assert shown[0] is not None and len(shown) == 2 + 2  # two sliders, status, image
+
+
+def test_baseline_is_random_and_rerun_only_when_seed_or_length_change():
+    p = ExperimentPanel(**SMALL)
+    base = p.baseline_result
+    assert base.config.explorer == preset("random")
+    np.testing.assert_array_equal(p.baseline_line.get_ydata(), base.cover_rate_curve()[1])
+    p.controls["r_r"].value = 0.0
+    assert p.baseline_result is base
+    p.controls["seed"].value = 8
+    assert p.baseline_result is not base and p.baseline_result.seed == 8
+    p.controls["algorithm"].value = "random"
+    assert not p.baseline_line.get_visible()
+
+
+def test_panels_share_nothing():
+    a, b = ExperimentPanel(**SMALL, baseline=False), ExperimentPanel(**SMALL, baseline=False)
+    y = np.array(b.line.get_ydata())
+    a.controls["seed"].value = 3
+    np.testing.assert_array_equal(b.line.get_ydata(), y)
+    assert a.figure is not b.figure
+
+
+@pytest.mark.parametrize("kwargs, names", [
+    (dict(r_r=1.5), "r_r must be in [0, 1]"),
+    (dict(l_u=0), "l_u must be"),
+    (dict(w=-1), "w must be in [0, 1]"),
+    (dict(t_prime=25), "t_prime must be a positive multiple of sample_every=10"),
+    (dict(episodes=0), "resets must be"),
+    (dict(algorithm="B"), "algorithm must be one of"),
+    (dict(controls=("speed",)), "controls must be a subset"),
+])
+def test_bad_parameters_name_themselves(kwargs, names):
+    with pytest.raises(ValueError, match=names.replace("[", r"\[").replace("]", r"\]")):
+        ExperimentPanel(autorun=False, **kwargs)
+
+
+# --------------------------------------------------------------------------- scale switch
+
+def test_scale_defaults_to_full_and_the_repo_figures(tmp_path):
+    (tmp_path / "pyproject.toml").write_text("")
+    deep = tmp_path / "notebooks" / "sub"
+    deep.mkdir(parents=True)
+    s = notebook_scale({}, start=deep)
+    assert s.name == "full" and not s.quick
+    assert s.root == tmp_path.resolve() and s.figures == tmp_path.resolve() / "figures"
+    assert s.panel()["steps_per_reset"] == 50_000
+
+
+def test_quick_scale_and_figures_folder_from_the_environment(tmp_path):
+    (tmp_path / "pyproject.toml").write_text("")
+    s = notebook_scale({"SANDBOX_SCALE": "quick", "SANDBOX_FIGURES": "elsewhere"}, start=tmp_path)
+    assert s.quick and s.figures == tmp_path.resolve() / "elsewhere"
+    full = notebook_scale({}, start=tmp_path)
+    assert s.panel_episodes * s.panel_steps < full.panel_episodes * full.panel_steps / 100
+    assert s.record()["steps"] < full.record()["steps"]
+    absolute = notebook_scale({"SANDBOX_FIGURES": str(tmp_path / "abs")}, start=tmp_path)
+    assert absolute.figures == tmp_path / "abs"
+    assert s.panel(seed=3) == {"episodes": s.panel_episodes, "steps_per_reset": s.panel_steps,
+                               "seed": 3}
+
+
+def test_bad_scale_names_the_variable():
+    with pytest.raises(ValueError, match="SANDBOX_SCALE must be one of full, quick"):
+        notebook_scale({"SANDBOX_SCALE": "huge"})
+
+
+def test_repo_root_without_pyproject_falls_back_to_the_package(tmp_path):
+    assert (find_repo_root(tmp_path) / "sandbox" / "widgets.py").exists()
+
+
+def test_missing_summary_says_how_to_make_it(tmp_path):
+    (tmp_path / "pyproject.toml").write_text("")
+    with pytest.raises(FileNotFoundError, match="python -m sandbox reproduce"):
+        notebook_scale({}, start=tmp_path).summary()
+
+
+# --------------------------------------------------------------------------- paper vs ours
+
+def _summary(a, ap, rnd, holds, rr=None):
+    def config(mean, std=0.01):
+        return {"final_cover_rate": {"mean": mean, "std": std, "min": mean, "max": mean},
+                "final_n_fragments": [1, 2]}
+    rr = rr or {}
+    configs = {"A": config(a, 0.02), "A'": config(ap, 0.1), "Random": config(rnd, 0.005)}
+    configs.update({f"A r_r={k}": config(v) for k, v in rr.items()})
+    peaks = {"0.0": 0.2, repr(math.pi / 2): 0.15, repr(-math.pi / 2): 0.15, repr(math.pi): 0.1}
+    flat = {k: 0.083 for k in peaks}
+    return json.loads(json.dumps({
+        "scale": "paper", "trials": 10, "resets": 200, "steps_per_reset": 50_000, "dt_s": 0.02,
+        "n_bins": 729, "configs": configs, "gap_A_minus_Random_final": a - rnd,
+        "gap_A_minus_Random_bins": (a - rnd) * 729,
+        "order_A_gt_Aprime_gt_Random": {"holds_at_every_time": holds, "share_of_times": 1.0 if holds else 0.4,
+                                        "times_checked": 200},
+        "heatmap_peak_mass_t50": {"A": peaks, "A'": flat, "Random": flat},
+        "discard_study": {"trials": 2, "resets": 3, "readings": {
+            "discard=never": config(0.05), "Random": config(0.02)}},
+    }))
+
+
+def test_cover_rate_verdict_follows_the_numbers():
+    agree = compare_cover_rate(_summary(0.3, 0.25, 0.2, True))
+    assert "**Agrees with the paper**" in agree and "0.092 (67 bins)" in agree
+    assert "Table 2's pattern (A' the largest spread, Random the smallest) holds" in agree
+    differ = compare_cover_rate(_summary(0.03, 0.05, 0.02, False))
+    assert "**Differs from the paper**" in differ and "A' > A > Random" in differ
+    assert "at 40 % of the 200 episode ends" in differ
+
+
+def test_heatmap_verdict_and_peak_table():
+    text = compare_heatmaps(_summary(0.3, 0.25, 0.2, True))
+    assert "**Agrees with the paper in direction**" in text and "| A | 20.0 % |" in text
+    uniform = np.ones((analysis.MAG_BINS, analysis.THETA_BINS))
+    table = peak_table({"uniform": uniform, "empty": np.zeros_like(uniform)})
+    assert "| uniform | 8.3 % | 8.3 % | 8.3 % | 8.3 % | 33.3 % |" in table
+    assert "| empty | n/a" in table
+
+
+def test_random_rate_verdict():
+    s = _summary(0.30, 0.25, 0.10, True, rr={0.1: 0.305, 0.5: 0.2, 0.7: 0.15})
+    assert "**Agrees with the paper**" in compare_random_rate(s)
+    s = _summary(0.30, 0.25, 0.10, True, rr={0.1: 0.305, 0.5: 0.4, 0.7: 0.15})
+    assert "**Differs from the paper**" in compare_random_rate(s)
+
+
+def test_discard_table_and_time_interval():
+    text = compare_discard(_summary(0.3, 0.25, 0.2, True))
+    assert "| discard=never | 0.0500 ± 0.0100 | 1, 2 |" in text and "`after" in text
+    runs = [analysis.summarize(run_trial("A", 7, resets=1, steps_per_reset=6000))]
+    text = compare_time_interval(runs)
+    assert ("Agrees" in text or "Differs" in text) and "| t' = 150 (3 s) |" in text
+
+
+def test_fragment_table():
+    assert "U_I is empty" in fragment_table([])
+    frags = [{"id": 4, "actions": np.zeros((50, 2)), "u": 100, "v": 25, "plays": 2},
+             {"id": 9, "actions": np.zeros((30, 2)), "u": 0, "v": 0, "plays": 0}]
+    table = fragment_table(frags)
+    assert "| I_4 | 50 | 2 | 100 | 25 | 0.250 |" in table and "| I_9 | 30 | 0 | 0 | 0 | n/a |" in table
+    assert table.index("I_4") < table.index("I_9")
