@@ -63,7 +63,7 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from .algorithm import ExplorerParams
-from .experiment import Config, TrialResult
+from .experiment import Config, CoverRate, TrialResult
 from .files import atomic_write, atomic_write_text
 from .world import WorldParams
 
@@ -221,16 +221,8 @@ def mag_max_for(world_params, t_prime: int) -> float:
 
 # --------------------------------------------------------------------------- summaries
 
-def _cover_rate_curve(discoveries, initial_bins, total_steps, dt, n_bins):
-    """eq 20 as a step function; identical to TrialResult.cover_rate_curve."""
-    n0 = len(np.unique(initial_bins))
-    times = np.concatenate([[0.0], (discoveries[:, 0] + 1) * dt, [total_steps * dt]])
-    counts = n0 + np.concatenate([[0], np.arange(1, len(discoveries) + 1), [len(discoveries)]])
-    return times, counts / n_bins
-
-
 @dataclass(eq=False)
-class TrialSummary:
+class TrialSummary(CoverRate):
     """What the figures need of one trial, in a few tens of kB (see the module docstring).
 
     Step indices are global, as in TrialResult: step t of episode e is e * steps_per_reset + t.
@@ -295,22 +287,6 @@ class TrialSummary:
     def mag_max(self, t_prime: int) -> float:
         """m, top of the magnitude axis of this trial's heat maps at t'."""
         return mag_max_for(self.world, t_prime)
-
-    # ----------------------------------------------------------------- eq 20
-    def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
-        """(times_s, r_s): the sensor cover rate r_s = n_d / n_bin (eq 20) as a step function,
-        one point at t = 0, one at each discovery and one at the end (as TrialResult)."""
-        return _cover_rate_curve(self.discoveries, self.initial_bins, self.total_steps,
-                                 self.dt, self.n_bins)
-
-    def cover_rate_at(self, times_s) -> np.ndarray:
-        """r_s at the given times (s), read off the step function (the last value after the end)."""
-        t, r = self.cover_rate_curve()
-        return r[np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1]
-
-    @property
-    def final_cover_rate(self) -> float:
-        return float(self.cover_rate_curve()[1][-1])
 
     def ui_size_at(self, times_s) -> np.ndarray:
         """n(U_I) at the given times (s): the value after the last change at or before them."""

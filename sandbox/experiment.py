@@ -30,7 +30,7 @@ from .algorithm import Explorer, ExplorerParams, bin_index, preset
 from .files import atomic_write, atomic_write_text
 from .world import World, WorldParams
 
-__all__ = ["Config", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
+__all__ = ["Config", "CoverRate", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
            "as_config", "validate_run_size", "SAMPLE_EVERY"]
 
 SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
@@ -79,8 +79,38 @@ def validate_run_size(resets: int, steps_per_reset: int, sample_every: int = SAM
         raise ValueError(f"sample_every must be an integer >= 1, got {sample_every!r}")
 
 
+class CoverRate:
+    """The sensor cover rate r_s = n_d / n_bin (eq 20) of a finished trial.
+
+    For any record with ``discoveries`` ((N, 2): global step, bin), ``initial_bins``,
+    ``total_steps``, ``dt`` (s) and ``n_bins``: TrialResult and analysis.TrialSummary.
+    """
+
+    def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor cover rate r_s = n_d / n_bin (eq 20) over time.
+
+        Returns (times_s, r_s): a step function, one point at t = 0 (the reset state), one at
+        each discovery, and one at the end of the trial.
+        """
+        n0 = len(np.unique(self.initial_bins))
+        times = np.concatenate([[0.0], (self.discoveries[:, 0] + 1) * self.dt,
+                                [self.total_steps * self.dt]])
+        counts = n0 + np.concatenate([[0], np.arange(1, len(self.discoveries) + 1),
+                                      [len(self.discoveries)]])
+        return times, counts / self.n_bins
+
+    def cover_rate_at(self, times_s) -> np.ndarray:
+        """r_s at the given times (s), read off the step function of ``cover_rate_curve``."""
+        t, r = self.cover_rate_curve()
+        return r[np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1]
+
+    @property
+    def final_cover_rate(self) -> float:
+        return float(self.cover_rate_curve()[1][-1])
+
+
 @dataclass
-class TrialResult:
+class TrialResult(CoverRate):
     """Everything one trial recorded. Arrays are numpy; see the field comments for units.
 
     Step indices are global: step t of episode e has index e * steps_per_reset + t, and the
@@ -114,28 +144,6 @@ class TrialResult:
     @property
     def total_steps(self) -> int:
         return self.resets * self.steps_per_reset
-
-    def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
-        """Sensor cover rate r_s = n_d / n_bin (eq 20) over time.
-
-        Returns (times_s, r_s): a step function, one point at t = 0 (the reset state), one at
-        each discovery, and one at the end of the trial.
-        """
-        n0 = len(np.unique(self.initial_bins))
-        times = np.concatenate([[0.0], (self.discoveries[:, 0] + 1) * self.dt,
-                                [self.total_steps * self.dt]])
-        counts = n0 + np.concatenate([[0], np.arange(1, len(self.discoveries) + 1),
-                                      [len(self.discoveries)]])
-        return times, counts / self.n_bins
-
-    def cover_rate_at(self, times_s) -> np.ndarray:
-        """r_s at the given times (s), read off the step function of ``cover_rate_curve``."""
-        t, r = self.cover_rate_curve()
-        return r[np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1]
-
-    @property
-    def final_cover_rate(self) -> float:
-        return float(self.cover_rate_curve()[1][-1])
 
     def discoveries_per_episode(self) -> np.ndarray:
         """(resets,) int: how many undiscovered sensor values each episode found."""

@@ -71,7 +71,7 @@ from .experiment import TrialResult
 
 __all__ = [
     "ALGORITHM_COLOURS", "DISCARD_COLOURS", "PAPER_TABLE2", "HEATMAP_CMAP", "RR_CMAP",
-    "colour_for", "rr_colour", "band_times",
+    "colour_for", "rr_colour", "band_times", "heat_map_guides",
     "fig01_random_motion", "fig02a_extraction", "fig02b_generation", "fig03_flowchart",
     "fig04a_environment", "fig04b_regions", "fig05_frame", "fig06_motion_vectors",
     "fig07_cover_rate", "table2", "fig08_heatmaps", "fig09_heatmaps_per_trial",
@@ -246,13 +246,18 @@ def _draw_heatmap(ax, counts: np.ndarray, mag_max: float, norm, title: str,
         ax.text(0.02, 0.97, f"n = {total:,}", transform=ax.transAxes, ha="left", va="top",
                 color="white", fontsize=7)
     if guides:
-        top = ax.secondary_xaxis("top")
-        top.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi],
-                       ["back", "turn right", "forward", "turn left", "back"])
-        top.tick_params(labelsize=7, length=2, colors="0.3")
-        for x in (-np.pi / 2, 0.0, np.pi / 2):
-            ax.axvline(x, color="white", lw=0.5, alpha=0.35, ls=":")
+        heat_map_guides(ax)
     return im
+
+
+def heat_map_guides(ax) -> None:
+    """Name the directions on a heat map's top axis: back, turn right, forward, turn left."""
+    top = ax.secondary_xaxis("top")
+    top.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi],
+                   ["back", "turn right", "forward", "turn left", "back"])
+    top.tick_params(labelsize=7, length=2, colors="0.3")
+    for x in (-np.pi / 2, 0.0, np.pi / 2):
+        ax.axvline(x, color="white", lw=0.5, alpha=0.35, ls=":")
 
 
 def _heat_colourbar(fig: Figure, im, axes) -> None:

@@ -246,12 +246,7 @@ class ExperimentPanel:
         ax_h.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi], ["−π", "−π/2", "0", "π/2", "π"])
         ax_h.set_xlabel("relative angle θ (rad)")
         ax_h.set_ylabel("|q| (m)")
-        top = ax_h.secondary_xaxis("top")
-        top.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi],
-                       ["back", "turn right", "forward", "turn left", "back"])
-        top.tick_params(labelsize=7, length=2, colors="0.3")
-        for x in (-np.pi / 2, 0.0, np.pi / 2):
-            ax_h.axvline(x, color="white", lw=0.5, alpha=0.35, ls=":")
+        plots.heat_map_guides(ax_h)
         cb = fig.colorbar(heat, ax=ax_h, shrink=0.9, pad=0.02)
         cb.set_label("share of motion vectors per bin (√ scale)", fontsize=8)
         texts = {
