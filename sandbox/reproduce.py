@@ -247,13 +247,11 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     print(f"reproduce --scale {scale}: {len(jobs)} trials, {len(jobs) - len(missing)} stored, "
           f"{len(missing)} to run", file=sys.stderr, flush=True)
     computed = _compute(missing, store, workers, executor, on_trial)
-    summaries = {j.key: store.load(j) for j in jobs}
-    main = [summaries[j.key] for j in main_jobs]
-    study = [summaries[j.key] for j in study_jobs]
+    results = _stored(sc, store)
     record = record_episode("A", seed=0, steps=sc.record_steps, learned_resets=sc.record_learned,
                             steps_per_reset=sc.steps_per_reset)
-    _write_figures(out, sc, main, study, record)
-    summary = _summary(sc, main, study)
+    _write_figures(out, results, record)
+    summary = _summary(results)
     summary.update(_provenance(started))
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
@@ -285,8 +283,12 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
         if not summary_path.exists():
             raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
         scale = json.loads(summary_path.read_text())["scale"]
-    store = TrialStore(out / "data" / "trials")
-    main_jobs, study_jobs = _jobs(SCALES[scale])
+    return _stored(SCALES[scale], TrialStore(out / "data" / "trials"))
+
+
+def _stored(sc: Scale, store: TrialStore) -> StoredResults:
+    """Every trial of the scale's protocol from the store, grouped by config name."""
+    main_jobs, study_jobs = _jobs(sc)
 
     def grouped(jobs: list[Job]) -> dict[str, list[TrialSummary]]:
         summaries = []
@@ -294,11 +296,11 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
             summary = store.load(job)
             if summary is None:
                 raise FileNotFoundError(f"trial {job.config.name!r} seed {job.seed} is not stored in "
-                                        f"{store.folder}: run `python -m sandbox reproduce --scale {scale}`")
+                                        f"{store.folder}: run `python -m sandbox reproduce --scale {sc.name}`")
             summaries.append(summary)
         return group(summaries)
 
-    return StoredResults(SCALES[scale], grouped(main_jobs), grouped(study_jobs))
+    return StoredResults(sc, grouped(main_jobs), grouped(study_jobs))
 
 
 def _compute(jobs: list[Job], store: TrialStore, workers, executor, on_trial) -> list[str]:
@@ -342,10 +344,10 @@ def _by_rr(groups: dict[str, list]) -> dict[float, list]:
     return dict(sorted(by_rr.items()))
 
 
-def _write_figures(out: Path, sc: Scale, main: list, study: list, record) -> None:
-    groups = group(main)
+def _write_figures(out: Path, results: StoredResults, record) -> None:
+    groups = results.main
     first_three = {k: groups[k] for k in ("A", "A'", "Random")}
-    params = main[0].world_params
+    params = groups["A"][0].world_params
     figures = {
         "fig01_random_motion": lambda: plots.fig01_random_motion(seed=0),
         "fig02a_extraction": lambda: plots.fig02a_extraction(record),
@@ -359,10 +361,10 @@ def _write_figures(out: Path, sc: Scale, main: list, study: list, record) -> Non
         "fig08_heatmaps": lambda: plots.fig08_heatmaps(first_three),
         "fig09_heatmaps_per_trial": lambda: plots.fig09_heatmaps_per_trial(first_three),
         "fig10_quarters": lambda: plots.fig10_quarters(groups["A"]),
-        "fig11_cover_rate_rr": lambda: plots.fig11_cover_rate_rr(_by_rr(groups)),
-        "fig12_heatmaps_rr": lambda: plots.fig12_heatmaps_rr(_by_rr(groups)),
+        "fig11_cover_rate_rr": lambda: plots.fig11_cover_rate_rr(results.by_rr()),
+        "fig12_heatmaps_rr": lambda: plots.fig12_heatmaps_rr(results.by_rr()),
         "fig13_heatmaps_tprime": lambda: plots.fig13_heatmaps_tprime(groups["A"]),
-        "study_discard_readings": lambda: plots.fig_discard_readings(group(study)),
+        "study_discard_readings": lambda: plots.fig_discard_readings(results.study),
     }
     for name, make in figures.items():
         fig = make()
@@ -378,18 +380,19 @@ def _stats(values) -> dict:
             "min": float(v.min()), "max": float(v.max())}
 
 
-def _summary(sc: Scale, main: list, study: list) -> dict:
+def _summary(results: StoredResults) -> dict:
     """The figures the README's Results table quotes, from the stored summaries only."""
-    groups, study_groups = group(main), group(study)
-    n_bins = main[0].n_bins
-    end = sc.resets * sc.steps_per_reset * main[0].dt
-    times = np.arange(1, sc.resets + 1) * sc.steps_per_reset * main[0].dt  # end of every episode
+    sc, groups, study_groups = results.scale, results.main, results.study
+    first = groups["A"][0]
+    n_bins = first.n_bins
+    end = sc.resets * sc.steps_per_reset * first.dt
+    times = np.arange(1, sc.resets + 1) * sc.steps_per_reset * first.dt  # end of every episode
     means = {k: cover_rate_band(groups[k], times)[0] for k in ("A", "A'", "Random")}
     order = (means["A"] > means["A'"]) & (means["A'"] > means["Random"])
     gap = float(means["A"][-1] - means["Random"][-1])
     return {
         "scale": sc.name, "trials": sc.trials, "resets": sc.resets, "steps_per_reset": sc.steps_per_reset,
-        "dt_s": main[0].dt, "duration_s": end, "n_bins": n_bins,
+        "dt_s": first.dt, "duration_s": end, "n_bins": n_bins,
         "configs": {name: {"final_cover_rate": _stats([s.final_cover_rate for s in g]),
                            "final_n_fragments": [s.n_fragments for s in g],
                            "explorer": g[0].explorer}
