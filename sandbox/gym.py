@@ -1,0 +1,307 @@
+"""The Gymnasium face of the world (optional extra: ``pip install base-action-sandbox[gym]``).
+
+Paper: "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values",
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1 (the world) and
+section 2 (fragments, undiscovered sensor values).
+
+Only this module imports gymnasium; the core package never does. It sits on the plots floor:
+it uses ``world.py`` (the physics, untouched) and ``render.py`` (the picture).
+
+``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module)
+    action       Box(-1, 1, (2,), float32): the left / right wheel commands a_1, a_2 (fractions
+                 of v_max), held for ``frame_skip`` physics steps of dt = 0.02 s (default 1).
+                 Out-of-range actions raise (use ``gymnasium.wrappers.ClipAction`` to clip).
+    observation  MultiDiscrete([9, 9, 9]): the region of each box, 0-BASED, i.e. the paper's
+                 sensor value s(t) minus 1 (region 1 = north-west -> 0, region 9 -> 8).
+                 ``observe_pose=True``: Dict(regions=that, pose=Box(4,) float32 holding the
+                 robot's x, y (m, in [0, L]) and cos, sin of its heading).
+    reset        always the paper's fixed start (robot in the centre facing east, the boxes
+                 around it). ``random_start=True`` draws the start heading from
+                 U(-heading_jitter, heading_jitter) rad using ``self.np_random`` only.
+                 info: robot_pose (x, y, heading), box_positions (n, 2), box_angles (n,),
+                 sensors (the paper's s(t), 1..9), steps (physics steps played by this call),
+                 episode_steps (physics steps since the reset).
+    episode end  none by default (exploration, as in the paper: the run decides when to reset).
+                 ``max_episode_steps=N`` truncates after N PHYSICS steps (the paper's episode is
+                 50,000 = 1000 s); passed to ``gymnasium.make`` the same keyword instead adds
+                 gymnasium's TimeLimit wrapper, which counts ``step`` calls. Either works.
+    reward       ``task=None``: 0.0. ``task="box_to_region"``: 1.0 and terminated as soon as
+                 box ``target_box`` (0-based index, as in the observation) has its centre in
+                 region ``target_region`` (the paper's 1..9 numbering) at any physics step of
+                 the call. ``task="novelty"``: +1 for every sensor value s(t) never seen in this
+                 env's lifetime (the paper's undiscovered values, sec 2.4); the state right
+                 after a reset is counted as seen, never rewarded; memory survives resets
+                 (``reset(options={"forget_seen": True})`` clears it); never terminates.
+    render       render_mode="rgb_array": (render_size, render_size, 3) uint8 (400 px by
+                 default) from ``render.RgbRenderer``, the same picture as the project's
+                 renderer (``render.render_rgb``).
+
+``BoxPushEnv.play(actions)`` plays a whole piece (k, 2), one physics step per row, through one
+``World.run`` call (the fast path the explorer uses) and returns a step tuple.
+
+``FragmentActions(env, fragments)``: Discrete(K) actions, action k plays fragment k whole
+(l_k physics steps); reward summed over the piece, observation at its end, info["steps"] the
+physics steps played.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import RecordConstructorArgs
+
+from .render import RgbRenderer
+from .world import World, WorldParams
+
+__all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions"]
+
+ENV_ID = "sandbox/BoxPush-v0"
+TASKS = (None, "box_to_region", "novelty")
+
+
+def _positive_int(name: str, value, allow_none: bool = False):
+    if allow_none and value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} must be an integer >= 1{' or None' if allow_none else ''}, "
+                         f"got {value!r}")
+    return int(value)
+
+
+class BoxPushEnv(gymnasium.Env):
+    """The robot and three boxes of section 3.1 as a Gymnasium environment.
+
+    Args:
+        render_mode: None or "rgb_array".
+        params: the physical constants (``world.WorldParams``).
+        frame_skip: physics steps (dt each) per ``step``, the action held throughout.
+        observe_pose: also observe the robot pose (Dict observation, see the module docstring).
+        random_start: draw the start heading from U(-heading_jitter, heading_jitter) rad with
+            ``self.np_random``; False (default): the paper's fixed start, heading 0 (east).
+        heading_jitter: rad, half-width of that heading range (default pi: any heading).
+        max_episode_steps: physics steps after which the episode is truncated; None (default)
+            never truncates. A piece longer than what is left is cut, like a reset cuts one.
+        task: None (reward 0), "box_to_region" or "novelty" (see the module docstring).
+        target_box: box index 0..n_boxes-1 for "box_to_region".
+        target_region: region 1..9 (keypad order, Fig 4b) for "box_to_region"; it must differ
+            from the box's start region.
+        render_size: px, side of the rendered picture.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, render_mode: str | None = None, *, params: WorldParams = WorldParams(),
+                 frame_skip: int = 1, observe_pose: bool = False, random_start: bool = False,
+                 heading_jitter: float = math.pi, max_episode_steps: int | None = None,
+                 task: str | None = None, target_box: int = 0, target_region: int = 2,
+                 render_size: int = 400):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, "
+                             f"got {render_mode!r}")
+        if task not in TASKS:
+            raise ValueError(f"task must be one of {TASKS}, got {task!r}")
+        if not (isinstance(heading_jitter, (int, float)) and 0 <= heading_jitter <= math.pi):
+            raise ValueError(f"heading_jitter must be in [0, pi] rad, got {heading_jitter!r}")
+        self.render_mode = render_mode
+        self.frame_skip = _positive_int("frame_skip", frame_skip)
+        self.max_episode_steps = _positive_int("max_episode_steps", max_episode_steps, True)
+        self.observe_pose = bool(observe_pose)
+        self.random_start = bool(random_start)
+        self.heading_jitter = float(heading_jitter)
+        self.task = task
+        self.world = World(params)
+        p = self.params = self.world.params
+        if task == "box_to_region":
+            if not (isinstance(target_box, (int, np.integer)) and 0 <= target_box < p.n_boxes):
+                raise ValueError(f"target_box must be an index 0..{p.n_boxes - 1}, "
+                                 f"got {target_box!r}")
+            if not (isinstance(target_region, (int, np.integer))
+                    and 1 <= target_region <= p.n_regions):
+                raise ValueError(f"target_region must be a region 1..{p.n_regions}, "
+                                 f"got {target_region!r}")
+            if self.world.sensors()[target_box] == target_region:
+                raise ValueError(f"box {target_box} starts in region {target_region}: "
+                                 "choose another target_region")
+        self.target_box, self.target_region = int(target_box), int(target_region)
+        if isinstance(render_size, bool) or not isinstance(render_size, (int, np.integer)) \
+                or render_size < 16:
+            raise ValueError(f"render_size must be an integer >= 16 px, got {render_size!r}")
+        self.render_size = int(render_size)
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / (p.dt * self.frame_skip)}
+
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        regions = spaces.MultiDiscrete([p.n_regions] * p.n_boxes)
+        if self.observe_pose:
+            L = p.field_size
+            pose = spaces.Box(np.array([0, 0, -1, -1], dtype=np.float32),
+                              np.array([L, L, 1, 1], dtype=np.float32), dtype=np.float32)
+            self.observation_space = spaces.Dict({"regions": regions, "pose": pose})
+        else:
+            self.observation_space = regions
+        self._seen: set[tuple[int, ...]] = set()  # the novelty task's memory of s(t)
+        self._renderer: RgbRenderer | None = None
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Back to the fixed start (heading drawn from ``np_random`` if ``random_start``).
+
+        options: {"forget_seen": True} clears the novelty memory.
+        """
+        super().reset(seed=seed)
+        options = options or {}
+        self.world.reset()
+        if self.random_start:
+            robot = self.world.robot  # in the centre, the boxes at box_start_radius: no overlap
+            robot.angle = float(self.np_random.uniform(-self.heading_jitter, self.heading_jitter))
+            self.world.space.reindex_shapes_for_body(robot)
+        if options.get("forget_seen"):
+            self._seen.clear()
+        self._seen.add(tuple(self.world.sensors().tolist()))  # s after a reset: never a discovery
+        return self._obs(), self._info(0)
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (2,):
+            raise ValueError(f"action must have shape (2,), got {a.shape}")
+        return self.play(np.broadcast_to(a, (self.frame_skip, 2)))
+
+    def play(self, actions):
+        """Play a piece of wheel commands (k, 2) in [-1, 1], one physics step per row, through
+        a single ``World.run`` call; return (obs, reward, terminated, truncated, info) of the
+        whole piece. ``frame_skip`` does not apply: each row is one step of dt."""
+        a = np.asarray(actions, dtype=np.float64)
+        if a.ndim != 2 or a.shape[1] != 2:
+            raise ValueError(f"actions must have shape (k, 2), got {a.shape}")
+        if self.max_episode_steps is not None:
+            a = a[: max(0, self.max_episode_steps - self.world.steps)]
+        sensors = self.world.run(a)
+        reward, terminated = self._score(sensors)
+        limit = self.max_episode_steps
+        truncated = limit is not None and self.world.steps >= limit
+        return self._obs(), reward, terminated, truncated, self._info(len(a))
+
+    def render(self):
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; "
+                                  'make the env with render_mode="rgb_array"')
+            return None
+        if self._renderer is None:
+            self._renderer = RgbRenderer(self.params, self.render_size)
+        w = self.world
+        boxes = np.column_stack([w.box_positions(), w.box_angles()])
+        return self._renderer(w.robot_pose(), boxes, sensors=w.sensors())
+
+    def close(self):
+        self._renderer = None
+
+    # ------------------------------------------------------------------ helpers
+    def _score(self, sensors: np.ndarray) -> tuple[float, bool]:
+        """Reward and termination of a piece from its sensor values s(t), (k, n_boxes)."""
+        if self.task == "box_to_region":
+            hit = bool(np.any(sensors[:, self.target_box] == self.target_region))
+            return (1.0 if hit else 0.0), hit
+        if self.task == "novelty" and len(sensors):
+            # Only rows where s(t) changes can be new.
+            changed = np.ones(len(sensors), dtype=bool)
+            changed[1:] = np.any(sensors[1:] != sensors[:-1], axis=1)
+            new = 0
+            for row in map(tuple, sensors[changed].tolist()):
+                if row not in self._seen:
+                    self._seen.add(row)
+                    new += 1
+            return float(new), False
+        return 0.0, False
+
+    def _obs(self):
+        regions = self.world.sensors() - 1  # 0-based: region r -> r - 1
+        if not self.observe_pose:
+            return regions
+        x, y, heading = self.world.robot_pose()
+        pose = np.array([x, y, math.cos(heading), math.sin(heading)], dtype=np.float32)
+        L = np.float32(self.params.field_size)
+        np.clip(pose[:2], 0, L, out=pose[:2])  # the walls keep it inside; guard float noise
+        return {"regions": regions, "pose": pose}
+
+    def _info(self, steps: int) -> dict:
+        w = self.world
+        return {"robot_pose": np.array(w.robot_pose(), dtype=float),
+                "box_positions": w.box_positions(), "box_angles": w.box_angles(),
+                "sensors": w.sensors(), "steps": int(steps), "episode_steps": int(w.steps)}
+
+
+# ----------------------------------------------------------------------------- fragments
+def _as_fragments(source) -> list[np.ndarray]:
+    """(l, 2) float arrays from a list of arrays / objects with ``.actions`` / dicts with
+    "actions", or from a container with ``.fragments`` (a TrialResult) or ``.actions``."""
+    for name in ("fragments", "actions"):
+        items = getattr(source, name, None)
+        if items is not None and not callable(items):
+            source = items
+            break
+    if isinstance(source, np.ndarray) and source.ndim == 2:
+        raise TypeError("pass a list of fragments, not a single (l, 2) array")
+    out = []
+    for k, item in enumerate(source):
+        if isinstance(item, dict):
+            item = item["actions"]
+        item = getattr(item, "actions", item)
+        a = np.array(item, dtype=np.float64)
+        if a.ndim != 2 or a.shape[1] != 2 or len(a) == 0:
+            raise ValueError(f"fragment {k} must have shape (l, 2) with l >= 1, got {a.shape}")
+        if not np.abs(a).max() <= 1.0:
+            raise ValueError(f"fragment {k} must be finite and in [-1, 1]")
+        a.setflags(write=False)
+        out.append(a)
+    if not out:
+        raise ValueError("need at least one fragment")
+    return out
+
+
+class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
+    """Discrete(K) actions: action k plays fragment k, all l_k physics steps, in one call.
+
+    Args:
+        env: a BoxPushEnv, bare or from ``gymnasium.make`` (its checker / order wrappers are
+            fine). Other wrappers must go outside this one: the fragment is played straight
+            through ``env.unwrapped.play`` (one ``World.run``), which would bypass them. Put a
+            TimeLimit outside to count fragments, or use BoxPushEnv's ``max_episode_steps`` to
+            count physics steps.
+        fragments: list of (l, 2) arrays in [-1, 1] (the algorithm's fragment format), or of
+            objects with ``.actions`` (ActionFragment, ExtractedFragment) or dicts with
+            "actions"; or a base action set / TrialResult with ``.actions`` / ``.fragments``.
+
+    Rewards are summed over the piece; the observation is the one at its end; info["steps"]
+    is the number of physics steps played (l_k, fewer only when max_episode_steps cuts it).
+    """
+
+    _TRANSPARENT = (gymnasium.wrappers.OrderEnforcing, gymnasium.wrappers.PassiveEnvChecker)
+
+    def __init__(self, env: gymnasium.Env, fragments):
+        frags = _as_fragments(fragments)
+        RecordConstructorArgs.__init__(self, fragments=[f.tolist() for f in frags])
+        gymnasium.Wrapper.__init__(self, env)
+        inner = env
+        while isinstance(inner, gymnasium.Wrapper):
+            if not isinstance(inner, self._TRANSPARENT):
+                raise TypeError(f"FragmentActions must wrap BoxPushEnv directly, found "
+                                f"{type(inner).__name__} in between: put that wrapper "
+                                "outside FragmentActions")
+            inner = inner.env
+        if not isinstance(inner, BoxPushEnv):
+            raise TypeError(f"FragmentActions needs a BoxPushEnv, got {type(inner).__name__}")
+        self.fragments = tuple(frags)
+        self.action_space = spaces.Discrete(len(frags))
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be an integer in 0..{self.action_space.n - 1}, "
+                             f"got {action!r}")
+        return self.env.unwrapped.play(self.fragments[int(action)])
+
+
+if ENV_ID not in gymnasium.registry:  # re-importing (reload, notebooks) must not warn
+    gymnasium.register(id=ENV_ID, entry_point="sandbox.gym:BoxPushEnv")
