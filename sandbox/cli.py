@@ -1,4 +1,4 @@
-"""Command line: ``python -m sandbox {demo, run, reproduce, bench, gif} ...``. Parsing only; the work is elsewhere.
+"""Command line: ``python -m sandbox {demo, run, reproduce, bench, gif, actions} ...``. Parsing only; the work is elsewhere.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.
@@ -70,6 +70,12 @@ def _build_parser() -> _Parser:
                      help="write gif_A_learned, gif_A_base_actions and gif_random into the folder --out")
     gif.add_argument("--out", required=True, type=Path, help="the GIF file (with --all: a folder)")
 
+    act = sub.add_parser("actions", help="the base action set discovered by finished trials")
+    act.add_argument("--from", dest="source", metavar="DIR", required=True, type=Path,
+                     help="folder of trials written by 'sandbox run --out' (all its trials are pooled)")
+    act.add_argument("--seed", type=int, default=None, help="only the trial of this seed")
+    act.add_argument("--out", required=True, type=Path, help="the JSON file for the base action set")
+
     bench = sub.add_parser("bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
@@ -122,6 +128,18 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"sandbox gif: {error}", file=sys.stderr)
                 return 1
             print("\n".join(str(p) for p in paths))
+        elif args.command == "actions":
+            from .actions import base_action_set, check_out, format_table, load_trials, trial_files
+            try:
+                files = trial_files(args.source, args.seed)
+                check_out(args.out)
+                results = load_trials(files)
+            except ValueError as error:
+                return _usage_error(args, str(error))
+            action_set = base_action_set(results, files=files)
+            action_set.save(args.out)
+            print(format_table(action_set))
+            print(f"base action set written to {args.out}")
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)
