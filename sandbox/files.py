@@ -7,7 +7,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
 
-__all__ = ["atomic_write", "atomic_write_text"]
+__all__ = ["atomic_write", "atomic_write_text", "check_writable_folder"]
 
 
 def atomic_write(path: "str | os.PathLike", write: Callable[[BinaryIO], object]) -> Path:
@@ -29,3 +29,16 @@ def atomic_write(path: "str | os.PathLike", write: Callable[[BinaryIO], object])
 def atomic_write_text(path: "str | os.PathLike", text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     return atomic_write(path, lambda f: f.write(text.encode()))
+
+
+def check_writable_folder(folder: "str | os.PathLike", option: str = "--out") -> Path:
+    """Create ``folder`` if needed and check a file can be written there (ValueError if not)."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as error:
+        raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} "
+                         f"({error.strerror})") from None
+    return folder

@@ -11,9 +11,8 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -23,9 +22,9 @@ import numpy as np
 
 from . import plots
 from .algorithm import preset
-from .analysis import TrialSummary, cover_rate_band, group, peak_mass, summarize
-from .experiment import Config, TrialResult, record_episode, run_trial, run_trials, validate_run_size
-from .files import atomic_write, atomic_write_text
+from .analysis import TrialSummary, cover_rate_band, group, peak_mass
+from .experiment import Config, TrialResult, record_episode, run_trials, validate_run_size
+from .files import atomic_write, atomic_write_text, check_writable_folder
 from .store import Job, TrialStore
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
@@ -51,15 +50,6 @@ def _label(algorithm: str, overrides: dict) -> str:
     return f"{base} {extra}".strip()
 
 
-def _check_writable(out: Path) -> None:
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as error:
-        raise ValueError(f"--out must be a writable folder, got {str(out)!r} ({error.strerror})") from None
-
-
 def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: int, trials: int,
              seed: int, workers: int | None, out: Path) -> RunPlan:
     """Validate everything; raise ValueError naming the parameter and its range."""
@@ -69,7 +59,7 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
         raise ValueError(f"trials must be >= 1, got {trials}")
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
-    _check_writable(Path(out))
+    check_writable_folder(Path(out))
     return RunPlan(Config(explorer=params, name=_label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))
 
@@ -95,8 +85,11 @@ class _Progress:
               file=sys.stderr, flush=True)
 
 
-def execute_run(plan: RunPlan) -> list[TrialResult]:
-    """Run the plan; store every trial the moment it finishes; print the summary."""
+def execute_run(plan: RunPlan, executor: Executor | None = None) -> list[TrialResult]:
+    """Run the plan; store every trial the moment it finishes; print the summary.
+
+    ``executor`` (e.g. ``sandbox.sweep.connect(address)`` for a Dask cluster) wins over
+    ``plan.workers``."""
     progress = _Progress(len(plan.seeds), plan.resets * plan.steps_per_reset)
 
     def store(result: TrialResult) -> None:
@@ -104,7 +97,8 @@ def execute_run(plan: RunPlan) -> list[TrialResult]:
         progress(result)
 
     results = run_trials([plan.config], plan.seeds, resets=plan.resets,
-                         steps_per_reset=plan.steps_per_reset, workers=plan.workers, on_result=store)
+                         steps_per_reset=plan.steps_per_reset, workers=plan.workers, executor=executor,
+                         on_result=store)
     print(format_summary(results))
     print(f"results written to {plan.out}/")
     return results
@@ -203,12 +197,6 @@ def _jobs(scale: Scale) -> tuple[list[Job], list[Job]]:
     return main, study
 
 
-def _run_job(job: Job) -> TrialSummary:
-    """Worker side: run the trial and hand back only its compact summary."""
-    return summarize(run_trial(job.config, job.seed, job.resets, job.steps_per_reset,
-                               sample_every=job.sample_every))
-
-
 @dataclass
 class Reproduction:
     """What ``reproduce`` did: the summary.json content and which trials it computed."""
@@ -225,7 +213,7 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out if out is not None else ("figures" if scale == "paper" else "runs/quick-figures"))
-    _check_writable(out)
+    check_writable_folder(out)
     return out
 
 
@@ -243,10 +231,8 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     store = TrialStore(out / "data" / "trials")
     main_jobs, study_jobs = _jobs(sc)
     jobs = list({j.key: j for j in main_jobs + study_jobs}.values())
-    missing = [j for j in jobs if j not in store]
-    print(f"reproduce --scale {scale}: {len(jobs)} trials, {len(jobs) - len(missing)} stored, "
-          f"{len(missing)} to run", file=sys.stderr, flush=True)
-    computed = _compute(missing, store, workers, executor, on_trial)
+    print(f"reproduce --scale {scale}: {len(jobs)} trials", file=sys.stderr, flush=True)
+    computed = store.run_missing(jobs, workers=workers, executor=executor, on_trial=on_trial)
     results = _stored(sc, store)
     record = record_episode("A", seed=0, steps=sc.record_steps, learned_resets=sc.record_learned,
                             steps_per_reset=sc.steps_per_reset)
@@ -301,35 +287,6 @@ def _stored(sc: Scale, store: TrialStore) -> StoredResults:
         return group(summaries)
 
     return StoredResults(sc, grouped(main_jobs), grouped(study_jobs))
-
-
-def _compute(jobs: list[Job], store: TrialStore, workers, executor, on_trial) -> list[str]:
-    """Run the jobs in parallel; store each summary as soon as it arrives."""
-    if not jobs:
-        return []
-    steps = [j.resets * j.steps_per_reset for j in jobs]
-    total, done_steps, computed = sum(steps), 0, []
-    started = time.perf_counter()
-    own = executor is None
-    pool = executor or ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)))
-    try:
-        futures = {pool.submit(_run_job, j): (j, n) for j, n in zip(jobs, steps)}
-        for future in as_completed(futures):
-            job, n = futures[future]
-            summary = future.result()
-            store.save(job, summary)
-            computed.append(job.key)
-            done_steps += n
-            rate = done_steps / (time.perf_counter() - started)
-            print(f"  trials {len(computed)}/{len(jobs)}  {rate:,.0f} steps/s  "
-                  f"{(total - done_steps) / rate:,.0f} s left  ({job.config.name}, seed {job.seed})",
-                  file=sys.stderr, flush=True)
-            if on_trial is not None:
-                on_trial(job, summary)
-    finally:
-        if own:
-            pool.shutdown(wait=True, cancel_futures=True)
-    return computed
 
 
 def _save_figure(fig, path: Path) -> None:

@@ -11,11 +11,16 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import sys
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
-from .analysis import TrialSummary
-from .experiment import SAMPLE_EVERY, Config
+from .analysis import TrialSummary, summarize
+from .experiment import SAMPLE_EVERY, Config, run_trial
 from .files import atomic_write_text
 
 __all__ = ["Job", "TrialStore"]
@@ -74,3 +79,46 @@ class TrialStore:
 
     def __contains__(self, job: Job) -> bool:
         return self.load(job) is not None
+
+    def run_missing(self, jobs: list[Job], *, workers: int | None = None,
+                    executor: Executor | None = None,
+                    on_trial: Callable[[Job, TrialSummary], None] | None = None) -> list[str]:
+        """Run the jobs not stored yet, in parallel; store each summary the moment it arrives.
+
+        Runs on ``executor`` (any concurrent.futures.Executor, e.g. a Dask cluster's) or on
+        ``workers`` local processes. Prints progress to stderr; calls ``on_trial`` after each
+        store. Returns the keys of the jobs it computed.
+        """
+        jobs = [j for j in {j.key: j for j in jobs}.values() if j not in self]
+        print(f"  {len(jobs)} trials to run", file=sys.stderr, flush=True)
+        if not jobs:
+            return []
+        steps = [j.resets * j.steps_per_reset for j in jobs]
+        total, done_steps, computed = sum(steps), 0, []
+        started = time.perf_counter()
+        own = executor is None
+        pool = executor or ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)))
+        try:
+            futures = {pool.submit(_run_job, j): (j, n) for j, n in zip(jobs, steps)}
+            for future in as_completed(futures):
+                job, n = futures[future]
+                summary = future.result()
+                self.save(job, summary)
+                computed.append(job.key)
+                done_steps += n
+                rate = done_steps / (time.perf_counter() - started)
+                print(f"  trials {len(computed)}/{len(jobs)}  {rate:,.0f} steps/s  "
+                      f"{(total - done_steps) / rate:,.0f} s left  ({job.config.name}, seed {job.seed})",
+                      file=sys.stderr, flush=True)
+                if on_trial is not None:
+                    on_trial(job, summary)
+        finally:
+            if own:
+                pool.shutdown(wait=True, cancel_futures=True)
+        return computed
+
+
+def _run_job(job: Job) -> TrialSummary:
+    """Worker side: run the trial and hand back only its compact summary."""
+    return summarize(run_trial(job.config, job.seed, job.resets, job.steps_per_reset,
+                               sample_every=job.sample_every))

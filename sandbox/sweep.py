@@ -1,0 +1,371 @@
+"""Parameter sweeps: one algorithm over a grid of its parameters, many seeds, resumable.
+
+A researcher's question ("how does the final cover rate, eq 20, depend on r_r and l_u?")
+as one call::
+
+    from sandbox.sweep import sweep
+    result = sweep({"r_r": [0.1, 0.3, 0.5], "l_u": [25, 50]}, seeds=range(3),
+                   algorithm="A", resets=20, steps_per_reset=50_000, out="runs/sweep-rr-lu")
+    result.cells   # one row per grid cell: the parameters, n, mean, std of the final cover rate
+
+Every combination of the grid's values (a cell) runs with every seed. Every config is built
+(and so validated by ExplorerParams) before anything runs. Each trial is stored in
+``out/trials`` (a ``TrialStore``) the moment it finishes, so an interrupted sweep resumes
+where it stopped and recomputes nothing finished; the tables are then written atomically:
+
+    out/sweep.csv        one row per (cell, seed): name, the parameters, seed,
+                         final_cover_rate, n_fragments (n(U_I) at the end)
+    out/sweep_cells.csv  one row per cell: name, the parameters, n, mean, std (ddof = 1,
+                         empty with a single seed)
+    out/sweep.json       both tables and the sweep's definition (grid, seeds, size)
+
+Trials run in local worker processes, or on any ``concurrent.futures.Executor``: ``connect``
+gives one on a Dask cluster (optional extra ``dask``; only this module imports dask, and only
+inside ``connect``). A trial depends only on its config and seed, so the tables are the same
+wherever they ran.
+
+A cell's name is the algorithm and its parameters sorted by name ("A l_u=25 r_r=0.1", as
+``python -m sandbox run`` names them); it is part of the trial's key in the store, so the
+same cell in two sweeps (in any grid order) shares its stored trials.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import gc
+import io
+import itertools
+import json
+import math
+import numbers
+import socket
+import sys
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .algorithm import ExplorerParams, preset
+from .analysis import TrialSummary
+from .experiment import Config, as_config, validate_run_size
+from .files import atomic_write_text
+from .files import check_writable_folder
+from .store import Job, TrialStore
+
+__all__ = ["SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "sweep", "parse_grid",
+           "trial_seeds", "format_cells", "connect", "PARAMETERS", "DASK_HINT"]
+
+PARAMETERS = tuple(f.name for f in dataclasses.fields(ExplorerParams))  # what a grid may vary
+DASK_HINT = "install the dask extra: pip install -e .[dask]"
+_FORMAT = "sandbox.Sweep/1"
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """A validated sweep: every config exists before anything runs."""
+
+    algorithm: str  # the preset's label: "A", "A'" or "Random"
+    grid: dict  # parameter -> tuple of values (as ExplorerParams stores them), in the given order
+    cells: tuple[Config, ...]  # one per combination; the last parameter varies fastest
+    seeds: tuple[int, ...]
+    resets: int  # episodes per trial (paper: 200)
+    steps_per_reset: int  # steps of 0.02 s per episode (paper: 50,000)
+    workers: int | None  # local worker processes (None: one per core); an executor wins
+    out: Path
+
+    @property
+    def jobs(self) -> list[Job]:
+        """Every trial, cell by cell, seed by seed (the order of the tables' rows)."""
+        return [Job(c, s, self.resets, self.steps_per_reset) for c in self.cells for s in self.seeds]
+
+    def values(self, cell: Config) -> dict:
+        """The grid parameters of one cell: {name: value} in grid order."""
+        return {name: getattr(cell.explorer, name) for name in self.grid}
+
+
+@dataclass
+class SweepResult:
+    """What ``run_sweep`` did: the two tables, the stored summaries, and what it computed."""
+
+    plan: SweepPlan
+    rows: list[dict]  # one per (cell, seed): name, the parameters, seed, final_cover_rate, n_fragments
+    cells: list[dict]  # one per cell: name, the parameters, n, mean, std (nan with one seed)
+    summaries: list[TrialSummary]  # in the order of ``rows``
+    computed: list[str]  # keys of the trials computed by this call (the rest came from the store)
+    out: Path
+
+
+# ------------------------------------------------------------------------- validation
+
+def _is_values(values) -> bool:
+    return isinstance(values, Iterable) and not isinstance(values, (str, bytes, Mapping))
+
+
+def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm: str = "A",
+               resets: int = 200, steps_per_reset: int = 50_000, workers: int | None = None,
+               out: "str | Path") -> SweepPlan:
+    """Validate everything and build every config; raise ValueError naming the parameter."""
+    base = preset(algorithm)  # ValueError: algorithm must be one of ...
+    label = as_config(algorithm).name
+    if not isinstance(grid, Mapping) or not grid:
+        raise ValueError(f"grid must map parameter names to lists of values "
+                         f"(allowed names: {', '.join(PARAMETERS)}), got {grid!r}")
+    values: dict[str, tuple] = {}
+    for name, given in grid.items():
+        if name not in PARAMETERS:
+            raise ValueError(f"grid parameter {name!r} is not a parameter of the explorer; "
+                             f"allowed: {', '.join(PARAMETERS)}")
+        if not _is_values(given):
+            raise ValueError(f"grid[{name!r}] must be a list of values, got {given!r}")
+        given = tuple(given)
+        if not given:
+            raise ValueError(f"grid[{name!r}] must hold at least one value, got an empty list")
+        values[name] = given
+    cells, seen = [], {}
+    for index in itertools.product(*(range(len(v)) for v in values.values())):
+        overrides = {k: values[k][i] for k, i in zip(values, index)}
+        try:
+            params = dataclasses.replace(base, **overrides)
+        except ValueError as error:
+            where = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
+            raise ValueError(f"{error} (grid cell {where})") from None
+        cell = {k: getattr(params, k) for k in values}  # as stored: 1 -> 1.0 for r_r
+        key = tuple(sorted(cell.items()))
+        if key in seen:  # two values of one parameter are the same (e.g. r_r 1 and 1.0)
+            name, i, j = next((k, i, j) for k, i, j in zip(values, seen[key], index) if i != j)
+            a, b = values[name][i], values[name][j]
+            raise ValueError(f"grid[{name!r}] lists the same value twice ({a!r} and {b!r} are both "
+                             f"{cell[name]!r}); every value of a parameter must be different")
+        seen[key] = index
+        name = " ".join([label, *(f"{k}={v}" for k, v in key)])
+        cells.append(Config(explorer=params, name=name))
+    normalized = {k: tuple(dict.fromkeys(getattr(c.explorer, k) for c in cells)) for k in values}
+    seeds = _check_seeds(seeds)
+    validate_run_size(resets, steps_per_reset)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    out = Path(out)
+    check_writable_folder(out)
+    return SweepPlan(label, normalized, tuple(cells), seeds, int(resets), int(steps_per_reset),
+                     workers, out)
+
+
+def _check_seeds(seeds) -> tuple[int, ...]:
+    message = "seeds must be distinct integers >= 0, at least one"
+    if not _is_values(seeds):
+        raise ValueError(f"{message}, got {seeds!r}")
+    seeds = tuple(seeds)
+    bad = [s for s in seeds if isinstance(s, bool) or not isinstance(s, numbers.Integral) or s < 0]
+    if not seeds or bad or len(set(seeds)) != len(seeds):
+        raise ValueError(f"{message}, got {list(seeds)!r}")
+    return tuple(int(s) for s in seeds)
+
+
+def trial_seeds(trials: int, seed: int = 0) -> range:
+    """The seeds of ``trials`` trials from ``seed`` on (``--trials`` / ``--seed`` of the CLI)."""
+    if isinstance(trials, bool) or not isinstance(trials, numbers.Integral) or trials < 1:
+        raise ValueError(f"trials must be >= 1, got {trials!r}")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    return range(int(seed), int(seed) + int(trials))
+
+
+_KINDS = {f.name: type(f.default) for f in dataclasses.fields(ExplorerParams)}  # int, float, bool, str
+_BOOLS = {"true": True, "false": False, "1": True, "0": False, "yes": True, "no": False}
+
+
+def parse_grid(specs: Sequence[str]) -> dict:
+    """``["r_r=0.1,0.3,0.5", "l_u=25,50"]`` -> ``{"r_r": [0.1, 0.3, 0.5], "l_u": [25, 50]}``.
+
+    Values are read as the parameter's type (int, float, true/false, text); their ranges are
+    checked by ``plan_sweep``. ValueError names the parameter.
+    """
+    grid: dict[str, list] = {}
+    for spec in specs:
+        name, sep, text = str(spec).partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ValueError(f"grid must be given as NAME=V1,V2,... (allowed names: "
+                             f"{', '.join(PARAMETERS)}), got {spec!r}")
+        if name not in _KINDS:
+            raise ValueError(f"grid parameter {name!r} is not a parameter of the explorer; "
+                             f"allowed: {', '.join(PARAMETERS)}")
+        if name in grid:
+            raise ValueError(f"grid parameter {name!r} is given twice; list all its values once: "
+                             f"{name}=V1,V2,...")
+        grid[name] = [_parse_value(name, item.strip()) for item in text.split(",")]
+    return grid
+
+
+def _parse_value(name: str, text: str):
+    kind = _KINDS[name]
+    try:
+        if not text:
+            raise ValueError
+        if kind is bool:
+            return _BOOLS[text.lower()]
+        return kind(text)
+    except (ValueError, KeyError):
+        what = {int: "an integer", float: "a number", bool: "true or false", str: "a word"}[kind]
+        raise ValueError(f"grid parameter {name}: every value must be {what}, got {text!r}") from None
+
+
+# ------------------------------------------------------------------------- running
+
+def run_sweep(plan: SweepPlan, *, executor: Executor | None = None,
+              on_trial: Callable[[Job, TrialSummary], None] | None = None) -> SweepResult:
+    """Run (or resume) the plan; store every trial as it finishes; write the tables.
+
+    Trials already in ``plan.out/trials`` for exactly the same job are reused. ``executor``
+    (e.g. ``connect(address)``) wins over ``plan.workers``; ``on_trial`` is called after each
+    trial is stored.
+    """
+    store = TrialStore(plan.out / "trials")
+    jobs = plan.jobs
+    print(f"sweep {plan.algorithm} over {', '.join(plan.grid)}: {len(plan.cells)} cells x "
+          f"{len(plan.seeds)} seeds = {len(jobs)} trials", file=sys.stderr, flush=True)
+    computed = store.run_missing(jobs, workers=plan.workers, executor=executor, on_trial=on_trial)
+    summaries = [store.load(j) for j in jobs]
+    rows = [{"name": j.config.name, **plan.values(j.config), "seed": j.seed,
+             "final_cover_rate": s.final_cover_rate, "n_fragments": int(s.n_fragments)}
+            for j, s in zip(jobs, summaries)]
+    cells = []
+    for cell in plan.cells:
+        rates = np.array([r["final_cover_rate"] for r in rows if r["name"] == cell.name])
+        cells.append({"name": cell.name, **plan.values(cell), "n": len(rates),
+                      "mean": float(rates.mean()),
+                      "std": float(rates.std(ddof=1)) if len(rates) > 1 else math.nan})
+    result = SweepResult(plan, rows, cells, summaries, computed, plan.out)
+    _write_tables(result)
+    return result
+
+
+def sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, out: "str | Path",
+          algorithm: str = "A", resets: int = 200, steps_per_reset: int = 50_000,
+          workers: int | None = None, executor: Executor | None = None,
+          on_trial: Callable[[Job, TrialSummary], None] | None = None) -> SweepResult:
+    """Run ``algorithm`` for every cell of ``grid`` with every seed; resumable.
+
+    Args:
+        grid: parameter of ExplorerParams -> list of values, e.g. ``{"r_r": [0.1, 0.5]}``.
+        seeds: the trials' seeds, distinct integers >= 0 (the same for every cell).
+        out: folder for ``trials/`` (the store), ``sweep.csv``, ``sweep_cells.csv``, ``sweep.json``.
+        algorithm: the preset the grid modifies: "A", "A'" or "random".
+        resets, steps_per_reset: each trial's size (paper: 200 and 50,000).
+        workers: local worker processes (default: one per core).
+        executor: any ``concurrent.futures.Executor`` (e.g. ``connect(address)``); wins over workers.
+        on_trial: called with (job, summary) after each trial is stored.
+
+    Raises ValueError naming the parameter before anything runs if any input is bad.
+    """
+    plan = plan_sweep(grid, seeds, algorithm=algorithm, resets=resets,
+                      steps_per_reset=steps_per_reset, workers=workers, out=out)
+    return run_sweep(plan, executor=executor, on_trial=on_trial)
+
+
+# ------------------------------------------------------------------------- tables
+
+def _plain(value):
+    """A table value for CSV and JSON: nan becomes None (empty in CSV, null in JSON)."""
+    return None if isinstance(value, float) and math.isnan(value) else value
+
+
+def _csv(rows: list[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows({k: ("" if _plain(v) is None else v) for k, v in r.items()} for r in rows)
+    return buffer.getvalue()
+
+
+def _write_tables(result: SweepResult) -> None:
+    plan, first = result.plan, result.summaries[0]
+    atomic_write_text(plan.out / "sweep.csv", _csv(result.rows))
+    atomic_write_text(plan.out / "sweep_cells.csv", _csv(result.cells))
+    document = {
+        "format": _FORMAT, "algorithm": plan.algorithm,
+        "grid": {k: list(v) for k, v in plan.grid.items()}, "seeds": list(plan.seeds),
+        "resets": plan.resets, "steps_per_reset": plan.steps_per_reset, "dt_s": first.dt,
+        "duration_s": first.t_max_s, "n_bins": first.n_bins,
+        "trials": [{k: _plain(v) for k, v in r.items()} for r in result.rows],
+        "cells": [{k: _plain(v) for k, v in c.items()} for c in result.cells],
+    }
+    atomic_write_text(plan.out / "sweep.json", json.dumps(document, indent=1, allow_nan=False))
+
+
+def format_cells(result: SweepResult) -> str:
+    """The per-cell table as text: the parameters, mean +- std of the final cover rate, n."""
+    plan, first = result.plan, result.summaries[0]
+    names = list(plan.grid)
+    lines = [f"{plan.algorithm}: final cover rate after {first.t_max_s:,.0f} s (eq 20, {first.n_bins} bins), "
+             f"mean +- std over {len(plan.seeds)} seeds"]
+    width = [max(len(n), *(len(str(c[n])) for c in result.cells)) for n in names]
+    lines.append("  " + "  ".join(n.ljust(w) for n, w in zip(names, width)) + "    mean     std   n")
+    for c in result.cells:
+        std = "    -" if math.isnan(c["std"]) else f"{c['std']:.4f}"
+        lines.append("  " + "  ".join(str(c[n]).ljust(w) for n, w in zip(names, width))
+                     + f"  {c['mean']:.4f}  {std}  {c['n']}")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------- Dask
+
+class _DaskExecutor(Executor):
+    """A Dask client's executor whose ``shutdown`` also closes the client."""
+
+    def __init__(self, client):
+        self.client = client
+        self._executor = client.get_executor()
+
+    def submit(self, fn, /, *args, **kwargs):
+        return self._executor.submit(fn, *args, **kwargs)
+
+    def map(self, fn, *iterables, timeout=None, chunksize=1):
+        return self._executor.map(fn, *iterables, timeout=timeout)
+
+    def shutdown(self, wait=True, *, cancel_futures=False):
+        self._executor.shutdown(wait=wait and not cancel_futures)
+        self.client.close()
+
+
+def connect(address: str, *, timeout: float = 10.0) -> Executor:
+    """An executor that runs trials on the Dask scheduler at ``address`` ("tcp://host:8786").
+
+    Pass it as ``executor=`` to ``sweep``, ``reproduce`` or ``run_trials``. Its ``shutdown``
+    (or leaving a ``with connect(...) as executor:`` block) closes the connection; otherwise it
+    closes when the process ends. Every worker needs this package installed, the same
+    version. ImportError (with the pip command) if dask is not installed; ValueError naming
+    the scheduler if the address is malformed or no scheduler answers within ``timeout`` s.
+    """
+    if not isinstance(address, str) or not address.strip():
+        raise ValueError(f"scheduler must be an address like tcp://host:8786, got {address!r}")
+    if not (isinstance(timeout, numbers.Real) and math.isfinite(timeout) and timeout > 0):
+        raise ValueError(f"timeout must be a number of seconds > 0, got {timeout!r}")
+    try:
+        from dask.distributed import Client
+        from distributed.comm import parse_address, parse_host_port
+    except ImportError:
+        raise ImportError(f"a Dask scheduler needs dask.distributed: {DASK_HINT}") from None
+    try:
+        scheme, location = parse_address(address)
+        if scheme == "tcp":  # knock first: the common failure, without a half-made Client
+            socket.create_connection(parse_host_port(location), timeout=timeout).close()
+    except ValueError as error:
+        raise ValueError(f"scheduler must be an address like tcp://host:8786, got {address!r} "
+                         f"({error})") from None
+    except OSError as error:
+        raise ValueError(f"scheduler: nothing answers at {address!r} ({error.strerror or error})") from None
+    failure = None
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
+    except Exception as error:  # timeout, something else listening there, TLS without settings...
+        failure = f"scheduler: no Dask scheduler answered at {address!r}: {type(error).__name__}: {error}"
+    if failure is not None:
+        # the half-made Client closes itself when collected: let it while its event loop runs,
+        # not at exit (20 s and a traceback)
+        gc.collect()
+        raise ValueError(failure[:300])
+    return _DaskExecutor(client)
