@@ -1,4 +1,4 @@
-"""Command line: ``python -m sandbox {demo, run, reproduce, bench, gif, actions} ...``. Parsing only; the work is elsewhere.
+"""Command line: ``python -m sandbox {demo, run, reproduce, sweep, bench, gif, actions, downstream} ...``. Parsing only; the work is elsewhere.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.
@@ -41,6 +41,9 @@ def _build_parser() -> _Parser:
     run.add_argument("--trials", type=int, default=1, help="number of trials (seeds), >= 1")
     run.add_argument("--seed", type=int, default=0, help="seed of the first trial; trial k uses seed + k")
     run.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    run.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
+                          "(wins over --workers; needs the dask extra)")
     run.add_argument("--out", required=True, type=Path, help="folder for the results")
 
     rep = sub.add_parser("reproduce", help="every figure and table of the paper (resumable)")
@@ -50,6 +53,26 @@ def _build_parser() -> _Parser:
                      help="folder for figures, Table 2, summary.json and data/ "
                           "(default: figures/ for paper, runs/quick-figures/ for quick)")
     rep.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    rep.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
+                          "(wins over --workers; needs the dask extra)")
+
+    swp = sub.add_parser("sweep", help="one algorithm over a grid of its parameters, many seeds (resumable)")
+    swp.add_argument("--algorithm", choices=PRESETS, default="A", help="the preset the grid modifies")
+    swp.add_argument("--grid", action="append", required=True, metavar="NAME=V1,V2,...",
+                     help="a parameter of the explorer and its values, e.g. r_r=0.1,0.3,0.5; "
+                          "repeat for more parameters (every combination runs)")
+    swp.add_argument("--resets", type=int, default=200, help="episodes per trial, >= 1 (paper: 200)")
+    swp.add_argument("--steps-per-reset", type=int, default=50_000,
+                     help="steps of 0.02 s per episode, >= 1 (paper: 50,000)")
+    swp.add_argument("--trials", type=int, default=3, help="trials (seeds) per grid cell, >= 1 (default 3)")
+    swp.add_argument("--seed", type=int, default=0, help="seed of the first trial; trial k uses seed + k")
+    swp.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    swp.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
+                          "(wins over --workers; needs the dask extra)")
+    swp.add_argument("--out", required=True, type=Path,
+                     help="folder for trials/ (resumable), sweep.csv, sweep_cells.csv and sweep.json")
 
     gif = sub.add_parser("gif", help="a GIF of an explorer's behaviour after learning")
     gif.add_argument("--algorithm", choices=PRESETS, default="A")
@@ -76,6 +99,18 @@ def _build_parser() -> _Parser:
     act.add_argument("--seed", type=int, default=None, help="only the trial of this seed")
     act.add_argument("--out", required=True, type=Path, help="the JSON file for the base action set")
 
+    down = sub.add_parser("downstream", help="the discovered set as the action set of a Q-learner "
+                                             "(box 1 into region 2), against other sets")
+    down.add_argument("--scale", choices=("paper", "quick"), default="paper",
+                      help="paper: source trials of 200 x 1000 s (cached), 10 seeds; quick: a smoke test")
+    down.add_argument("--seeds", type=int, default=None, help="learning runs per action set, >= 1")
+    down.add_argument("--episodes", type=int, default=None, help="training episodes per run, >= 1")
+    down.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    down.add_argument("--cache", type=Path, default=Path("runs/downstream"),
+                      help="folder for the source trials and the learning results (default runs/downstream)")
+    down.add_argument("--out", type=Path, default=Path("figures"),
+                      help="folder for downstream_learning.png and the GIFs (default figures)")
+
     bench = sub.add_parser("bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
@@ -101,16 +136,30 @@ def main(argv: list[str] | None = None) -> int:
                 plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
                                 steps_per_reset=args.steps_per_reset, trials=args.trials,
                                 seed=args.seed, workers=args.workers, out=args.out)
-            except ValueError as error:
+                executor = _executor(args)
+            except (ValueError, ImportError) as error:
                 return _usage_error(args, str(error))
-            execute_run(plan)
+            execute_run(plan, executor=executor)
         elif args.command == "reproduce":
             from .reproduce import check_reproduce, reproduce
             try:
                 check_reproduce(args.scale, args.out, args.workers)
-            except ValueError as error:
+                executor = _executor(args)
+            except (ValueError, ImportError) as error:
                 return _usage_error(args, str(error))
-            reproduce(args.scale, args.out, workers=args.workers)
+            reproduce(args.scale, args.out, workers=args.workers, executor=executor)
+        elif args.command == "sweep":
+            from .sweep import format_cells, parse_grid, plan_sweep, run_sweep, trial_seeds
+            try:
+                plan = plan_sweep(parse_grid(args.grid), trial_seeds(args.trials, args.seed),
+                                  algorithm=args.algorithm, resets=args.resets,
+                                  steps_per_reset=args.steps_per_reset, workers=args.workers, out=args.out)
+                executor = _executor(args)
+            except (ValueError, ImportError) as error:
+                return _usage_error(args, str(error))
+            result = run_sweep(plan, executor=executor)
+            print(format_cells(result))
+            print(f"tables written to {plan.out}/ (sweep.csv, sweep_cells.csv, sweep.json)")
         elif args.command == "gif":
             from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
             try:
@@ -140,6 +189,18 @@ def main(argv: list[str] | None = None) -> int:
             action_set.save(args.out)
             print(format_table(action_set))
             print(f"base action set written to {args.out}")
+        elif args.command == "downstream":
+            from .downstream import EmptyActionSet, plan_downstream, run_downstream
+            try:
+                plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds,
+                                       episodes=args.episodes, workers=args.workers)
+            except ValueError as error:
+                return _usage_error(args, str(error))
+            try:
+                run_downstream(plan)
+            except EmptyActionSet as error:
+                print(f"sandbox downstream: {error}", file=sys.stderr)
+                return 1
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)
@@ -148,6 +209,14 @@ def main(argv: list[str] | None = None) -> int:
               f"(run the same command again to resume)", file=sys.stderr)
         return 130
     return 0
+
+
+def _executor(args):
+    """The executor of ``--scheduler`` (a Dask cluster), or None: local worker processes."""
+    if getattr(args, "scheduler", None) is None:
+        return None
+    from .sweep import connect
+    return connect(args.scheduler)
 
 
 def _usage_error(args, message: str) -> int:

@@ -1,0 +1,201 @@
+"""Downstream learning: the SMDP update, determinism, the task's goal check, the hand-designed
+set, and the command line at a tiny scale."""
+
+
+import numpy as np
+import pytest
+
+from sandbox.actions import measure_effect
+from sandbox.cli import main
+from sandbox.downstream import (BoxTask, Comparison, FragmentSet, LearnerParams, Outcome,
+                                TaskParams, compare, hand_designed_set, kept_set, q_learning,
+                                random_set, smdp_update)
+
+
+# ------------------------------------------------------------------ the update, no physics
+
+class Chain:
+    """States 0 -> 1 -> 2 (terminal goal). Fragment 0 "short": 0.5 s, one state to the right.
+    Fragment 1 "long": 2 s, also one to the right. Reward 1 on reaching state 2, else 0."""
+
+    n_states, n_actions = 3, 2
+    durations = (0.5, 2.0)
+
+    def reset(self):
+        self.s = 0
+        return 0
+
+    def step(self, action):
+        self.s += 1
+        done = self.s == 2
+        return Outcome(self.s, 1.0 if done else 0.0, self.durations[action], done, False)
+
+
+def test_one_update_by_hand():
+    q = np.zeros((3, 2))
+    q[1] = [0.5, 0.2]
+    delta = smdp_update(q, 0, 1, Outcome(1, 0.3, 2.5, False, False), alpha=0.5, gamma=0.9)
+    target = 0.3 + 0.9 ** 2.5 * 0.5  # R + gamma^tau max_a' Q(s', a'), tau = 2.5 s
+    assert delta == pytest.approx(target)
+    assert q[0, 1] == pytest.approx(0.5 * target)
+    # terminal: no bootstrap, even though Q(s', .) is not zero
+    q[2] = [7.0, 7.0]
+    smdp_update(q, 1, 0, Outcome(2, 1.0, 0.5, True, False), alpha=0.5, gamma=0.9)
+    assert q[1, 0] == pytest.approx(0.5 + 0.5 * (1.0 - 0.5))
+    # a truncation is not terminal: it bootstraps
+    q2 = np.zeros((3, 2))
+    q2[2] = [0.0, 4.0]
+    smdp_update(q2, 1, 1, Outcome(2, 0.0, 1.0, False, True), alpha=1.0, gamma=0.5)
+    assert q2[1, 1] == pytest.approx(0.5 * 4.0)
+
+
+def test_q_learning_reaches_the_hand_computed_values_on_the_chain():
+    # Q*(1, a) = 1 (either fragment ends at the goal); Q*(0, a) = gamma^tau_a * 1.
+    # Counting one discount per action instead of gamma^tau would give 0.8 for both.
+    learner = LearnerParams(episodes=300, alpha=0.5, gamma=0.8, epsilon=1.0, eval_episodes=0)
+    run = q_learning(Chain(), learner, np.random.default_rng(3))
+    expected = np.array([[0.8 ** 0.5, 0.8 ** 2.0], [1.0, 1.0], [0.0, 0.0]])
+    np.testing.assert_allclose(run.q, expected, atol=1e-6)
+    assert run.success.all() and run.actions.min() == 2
+
+
+def test_the_greedy_policy_prefers_the_short_fragment():
+    learner = LearnerParams(episodes=40, alpha=0.5, gamma=0.8, epsilon=0.5, eval_every=40,
+                            eval_episodes=3)
+    run = q_learning(Chain(), learner, np.random.default_rng(0))
+    assert run.q[0, 0] > run.q[0, 1]
+    assert run.eval_success.tolist() == [1.0]
+
+
+# ------------------------------------------------------------------ determinism
+
+TINY_TASK = TaskParams(time_limit_steps=400)
+TINY_LEARNER = LearnerParams(episodes=4, eval_every=2, eval_episodes=1)
+
+
+def test_same_seed_same_run_other_seed_other_run():
+    fs = random_set(4, np.random.default_rng(0))
+    runs = [q_learning(BoxTask(TINY_TASK, fs), TINY_LEARNER, np.random.default_rng(s))
+            for s in (5, 5, 6)]
+    a, b, c = runs
+    for field in ("q", "success", "time_s", "actions", "eval_success", "eval_time_s"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    assert not np.array_equal(a.actions, c.actions)
+
+
+def test_compare_does_not_depend_on_the_workers():
+    sets = [random_set(3, np.random.default_rng(1)), random_set(3, np.random.default_rng(2))]
+    one = compare(sets, TINY_TASK, TINY_LEARNER, [0, 1], workers=1)
+    two = compare(sets, TINY_TASK, TINY_LEARNER, [0, 1], workers=2)
+    assert one.success.shape == (2, 2, 4) and one.eval_success.shape == (2, 2, 2)
+    np.testing.assert_array_equal(one.time_s, two.time_s)
+    np.testing.assert_array_equal(one.q[1][1], two.q[1][1])
+
+
+# ------------------------------------------------------------------ the task
+
+def _still(steps=5):
+    return FragmentSet("still", ("stay",), (np.zeros((steps, 2)),))
+
+
+def test_box_teleported_into_the_goal_region_is_success_and_terminal():
+    env = BoxTask(TaskParams(), _still())
+    env.reset()
+    env.world.boxes[0].position = (5.0, 8.5)  # the middle of region 2
+    out = env.step(0)
+    assert out.terminal and not out.truncated
+    assert out.reward == 1.0
+    assert out.steps == 1 and out.duration == pytest.approx(0.02)  # the clock stops at the goal
+    assert env.success(np.array([2, 5, 5])) and not env.success(np.array([5, 2, 2]))
+
+
+def test_box_elsewhere_is_no_success_and_the_time_limit_truncates():
+    env = BoxTask(TaskParams(time_limit_steps=8), _still(5))
+    env.reset()
+    env.world.boxes[0].position = (1.5, 5.0)  # region 4: not the goal
+    first, second = env.step(0), env.step(0)
+    assert not first.terminal and not first.truncated and first.reward == 0.0
+    assert not second.terminal and second.truncated
+    assert second.steps == 3 and second.time_s == pytest.approx(8 * 0.02)
+
+
+def test_state_with_the_last_action():
+    fs = random_set(3, np.random.default_rng(0))
+    plain, memory = BoxTask(TaskParams(), fs), BoxTask(TaskParams(last_action=True), fs)
+    s0 = plain.reset()
+    assert memory.n_states == plain.n_states * 4
+    assert memory.reset() == s0 * 4  # no action yet
+    assert memory.step(2).state == plain.step(2).state * 4 + 3
+
+
+def test_task_rejects_a_goal_the_box_starts_in():
+    with pytest.raises(ValueError, match="starts in region 5"):
+        TaskParams(goal_region=5)
+    with pytest.raises(ValueError, match="goal_region must be a region 1..9"):
+        TaskParams(goal_region=10)
+
+
+# ------------------------------------------------------------------ the action sets
+
+def test_the_hand_designed_set_does_what_its_names_say():
+    fs = hand_designed_set()
+    assert fs.labels == ("forward", "backward", "turn left 90°", "turn right 90°")
+    assert fs.lengths.tolist() == [50] * 4
+    fwd, back, left, right = (measure_effect(a) for a in fs.fragments)
+    assert fwd.forward_m > 0.5 and abs(fwd.sideways_m) < 0.01 and abs(fwd.turn_deg) < 1
+    assert back.forward_m < -0.5 and abs(back.turn_deg) < 1
+    assert left.turn_deg == pytest.approx(90, abs=15) and left.distance_m < 0.05
+    assert right.turn_deg == pytest.approx(-90, abs=15) and right.distance_m < 0.05
+
+
+def test_kept_set_takes_the_most_played():
+    class Trial:
+        fragments = [{"id": i, "plays": p, "v": v, "actions": np.full((10, 2), 0.1 * i)}
+                     for i, (p, v) in enumerate([(3, 0), (9, 1), (3, 5), (1, 9)])]
+    fs = kept_set(Trial(), 3)
+    assert fs.sources == (1, 2, 0)  # 9 plays, then 3 plays with more credit, then 3 plays
+    assert fs.labels[0] == "I_1 (9 plays)"
+
+
+# ------------------------------------------------------------------ the command line
+
+def test_cli_at_a_tiny_scale_writes_the_figure_and_the_gifs(tmp_path, capsys):
+    out, cache = tmp_path / "out", tmp_path / "cache"
+    code = main(["downstream", "--scale", "quick", "--seeds", "1", "--episodes", "3",
+                 "--workers", "1", "--out", str(out), "--cache", str(cache)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "| A (discovered) |" in printed and "state = s(t) + last action" in printed
+    png = out / "downstream_learning.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    gifs = sorted(out.glob("gif_base_action_*.gif"))
+    assert gifs and (out / "gif_downstream_policy.gif").exists()
+    assert all(p.read_bytes()[:6] == b"GIF89a" and p.stat().st_size < 1_000_000
+               for p in [*gifs, out / "gif_downstream_policy.gif"])
+    c = Comparison.load(cache / "comparison_quick_sensor")
+    assert c.names[0] == "A (discovered)" and c.success.shape == (4, 1, 3)
+
+
+@pytest.mark.parametrize("args, must_name", [
+    (["--seeds", "0"], "--seeds must be an integer >= 1, got 0"),
+    (["--episodes", "-3"], "--episodes must be an integer >= 1"),
+    (["--workers", "0"], "workers must be >= 1"),
+    (["--scale", "huge"], "invalid choice: 'huge'"),
+    (["--seeds", "many"], "invalid int value: 'many'"),
+])
+def test_cli_bad_input_exits_2_with_one_line(tmp_path, capsys, args, must_name):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as stop:
+        raise SystemExit(main(["downstream", *args, "--out", str(out), "--cache", str(tmp_path / "c")]))
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert must_name in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()
+
+
+def test_cli_unwritable_out(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["downstream", "--out", str(blocker / "sub"), "--cache", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert "--out must be a writable folder" in err and len(err.strip().splitlines()) == 1
