@@ -1,7 +1,7 @@
 """``python -m sandbox bench``: what one physics step costs, bare and inside the full loop.
 
 Measured in one run on the same world, so the figures can be read as ratios:
-    bare_step_us       pymunk's ``space.step(dt)`` alone, on a world driven as in a trial
+    bare_step_us       pymunk's ``space.step(dt)`` alone, on a world replaying A's pieces
     raw_step_us        Chipmunk's cpSpaceStep through cffi, the same way (what the loop calls)
     loop_us            the full trial loop per step: Algorithm A (r_r = 0.3), world, recording
     ratio              loop_us / bare_step_us
@@ -31,24 +31,35 @@ from .experiment import record_episode, run_trial, run_trials
 from .world import World
 
 
-def _bare_step_us(steps: int) -> tuple[float, float]:
-    """pymunk's ``space.step`` and the raw cpSpaceStep, on a world driven as in a trial.
+def _pieces_of_a(steps: int) -> list[np.ndarray]:
+    """The pieces Algorithm A (r_r = 0.3) plays in its first ``steps`` steps, seed 0."""
+    world = World()
+    explorer = Explorer(preset("A"), 3, 9, np.random.default_rng(0), max_episode_steps=steps)
+    explorer.start_episode(world.reset())
+    pieces = []
+    while explorer.episode_step < steps:
+        actions = explorer.next_piece().actions[: steps - explorer.episode_step]
+        explorer.observe(world.run(actions))
+        pieces.append(actions)
+    return pieces
 
-    The robot plays Algorithm Random's pieces: the first step of each piece goes through
+
+def _bare_step_us(pieces: list[np.ndarray]) -> tuple[float, float]:
+    """pymunk's ``space.step`` and the raw cpSpaceStep, on a world driven as in the loop.
+
+    The robot replays Algorithm A's pieces: the first step of each piece goes through
     ``world.run`` (untimed; it aims the wheel tracks), the rest of the piece is timed bare
-    steps holding those wheel velocities. So the world visits the states of a real trial.
+    steps holding those wheel velocities. So the world visits states like the loop's
+    (pushes, contacts), without any Python between the timed steps.
     """
     figures = []
     for step_call in ("space.step", "cpSpaceStep"):
         world = World()
-        explorer = Explorer(preset("random"), 3, 9, np.random.default_rng(0), max_episode_steps=steps)
-        explorer.start_episode(world.reset())
         space, raw_space, dt = world.space, world.space._space, world.params.dt
         step = space.step if step_call == "space.step" else functools.partial(_cp.cpSpaceStep, raw_space)
         timed, elapsed = 0, 0.0
-        while timed < steps:
-            piece = explorer.next_piece()
-            world.run(piece.actions[:1])
+        for piece in pieces:
+            world.run(piece[:1])
             n = len(piece) - 1
             started = time.perf_counter()
             for _ in range(n):
@@ -111,8 +122,9 @@ def measure(quick: bool = False) -> dict:
     steps = 50_000 if quick else 200_000
     repeats = 3 if quick else 5
     bare, raw, loop = [], [], []
+    pieces = _pieces_of_a(steps)
     for _ in range(repeats):
-        b, r = _bare_step_us(steps)
+        b, r = _bare_step_us(pieces)
         bare.append(b)
         raw.append(r)
         loop.append(_loop_us(steps))
