@@ -27,11 +27,11 @@ Step indexing (eq 13, sec 2.4).
     The action of step t produces the sensor value s(t) read after that step. A discovery at
     step t extracts I_i = the l_u actions ending with step t (steps t-l_u+1 .. t inclusive);
     this is how we read the paper's F[t - l_u : t].
-eq 14 time base and coefficients.
-    a_j(tau) = b_j + sum_{k=1..n_k} c_kj cos(k t) + d_kj sin(k t) with t = 2 pi tau / l,
-    tau = 0 .. l-1, so every fragment holds whole periods. n_k = 3 by default; b, c, d are
-    drawn from U(-1, 1) afresh for every fragment, and the sum is clipped to [-1, 1] (the
-    actuator range).
+eq 14 time base and coefficients (``time_base``, ``coefficients``; docs/decisions.md).
+    a_j(tau) = b_j + sum_{k=1..n_k} c_kj cos(k t) + d_kj sin(k t), tau = 0 .. l-1 steps, with
+    t = 2 pi tau / l ("periods": every fragment holds whole periods), t = tau * step_s
+    ("seconds") or t = tau ("steps"). n_k = 3; b, c, d are drawn afresh for every fragment
+    from U(-1, 1) ("symmetric") or U(0, 1) ("positive"), and the sum is clipped to [-1, 1].
 eqs 15-16 length l of F_p.
     F'_p is never built in advance: pieces g(j) are drawn lazily, one after the other, as the
     last one ends. The reset every 50,000 steps is the cut F'_p[0 : l] of eq 16; the world
@@ -69,16 +69,16 @@ Discard rule (eq 18, "discard when w_i < w", w = 0 in Table 1).
                   (3) judged plays: a fragment that never contributed in 3 plays goes.
     birth_credit  u_i = v_i = len(I_i) at birth (the extracted occurrence counts as used and
                   credited); judged as after_window, discard if w_i < w (meant with w > 0).
+    base_rate     judged as after_window; discard if w_i = P(A | I_i) < P(A), the trial's
+                  running base rate (eq 19: steps inside a discovery window / steps played),
+                  once I_i has been played enough to tell: u_i P(A) >= base_rate_k (the
+                  credit a fragment of average worth would have earned by now).
 
     A play is judged at the end of the first ``observe()`` call by which its window has
     closed. Discarding happens between pieces, so a copy being played is never cut; a
     discarded I_i may still receive credit for steps it already played.
 
-    The default was chosen from a study of every reading (10 trials x 20 episodes of 1000 s,
-    README "The discard rule"): "after_plays" is the reading under which A keeps a small set
-    of fragments (0-10) and still finds about twice as many bins as Random; "after_window"
-    discards most fragments on their first unlucky play, "birth_credit" (w = 0.1) empties U_I
-    and falls back to Random, "literal" equals A'.
+    Which reading is A's default, and why, is in docs/protocol.md and docs/decisions.md.
 
 Plumbing worth knowing
 ----------------------
@@ -101,7 +101,9 @@ from types import MappingProxyType
 import numpy as np
 
 __all__ = [
+    "COEFFICIENTS",
     "DISCARD_READINGS",
+    "TIME_BASES",
     "PRESETS",
     "ActionFragment",
     "Explorer",
@@ -113,7 +115,9 @@ __all__ = [
     "preset",
 ]
 
-DISCARD_READINGS = ("never", "literal", "after_window", "after_plays", "birth_credit")
+DISCARD_READINGS = ("never", "literal", "after_window", "after_plays", "birth_credit", "base_rate")
+TIME_BASES = ("periods", "seconds", "steps")  # eq 14: t = 2 pi tau / l, tau * step_s, tau
+COEFFICIENTS = ("symmetric", "positive")  # eq 14: b, c, d ~ U(-1, 1) or U(0, 1)
 PRESETS = ("random", "A", "A'")
 _PRESET_ALIASES = MappingProxyType({
     "random": "random", "Random": "random",
@@ -134,6 +138,17 @@ def _check_int(name: str, value, low: int) -> None:
         raise ValueError(f"{name} must be an integer >= {low}, got {_show(value)}")
 
 
+def _check_choice(name: str, value, choices: tuple) -> None:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {_show(value)}")
+
+
+def _check_positive(name: str, value, high: float) -> None:
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 < value <= high
+    if not ok:  # also catches nan
+        raise ValueError(f"{name} must be in (0, {high:g}], got {_show(value)}")
+
+
 def _check_unit(name: str, value) -> None:
     ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 <= value <= 1
     if not ok:  # also catches nan
@@ -152,6 +167,13 @@ class ExplorerParams:
     extract: False switches extraction off: Algorithm Random.
     discard: reading of the discard rule, one of DISCARD_READINGS ("never" = Algorithm A').
     grace_plays: judged plays before a fragment may be discarded ("after_plays" only).
+    base_rate_k: steps of credit, u_i P(A), before a fragment may be discarded ("base_rate").
+    time_base: eq 14's t, one of TIME_BASES.
+    coefficients: eq 14's coefficient range, one of COEFFICIENTS.
+    step_s: s per step, eq 14's t with time_base "seconds" (the world's dt, 0.02 s).
+
+    Fields added after the first stored trials (``LEGACY``) are left out of ``to_dict`` while
+    they hold the value those trials implied, so their stored keys stay valid.
     """
 
     l_u: int = 50
@@ -163,6 +185,10 @@ class ExplorerParams:
     extract: bool = True
     discard: str = "after_plays"
     grace_plays: int = 3
+    base_rate_k: float = 3.0
+    time_base: str = "periods"
+    coefficients: str = "symmetric"
+    step_s: float = 0.02
 
     def __post_init__(self) -> None:
         _check_int("l_u", self.l_u, 1)
@@ -175,18 +201,22 @@ class ExplorerParams:
         _check_int("n_k", self.n_k, 0)
         if not isinstance(self.extract, (bool, np.bool_)):
             raise ValueError(f"extract must be True or False, got {_show(self.extract)}")
-        if self.discard not in DISCARD_READINGS:
-            raise ValueError(f"discard must be one of {', '.join(DISCARD_READINGS)}, "
-                             f"got {self.discard!r}")
+        _check_choice("discard", self.discard, DISCARD_READINGS)
         _check_int("grace_plays", self.grace_plays, 1)
+        _check_positive("base_rate_k", self.base_rate_k, 1000.0)
+        _check_choice("time_base", self.time_base, TIME_BASES)
+        _check_choice("coefficients", self.coefficients, COEFFICIENTS)
+        _check_positive("step_s", self.step_s, 1.0)
         # store plain Python numbers (numpy scalars would not survive json.dumps)
         for name, kind in (("l_u", int), ("r_r", float), ("w", float), ("l_min", int),
-                           ("l_max", int), ("n_k", int), ("extract", bool), ("grace_plays", int)):
+                           ("l_max", int), ("n_k", int), ("extract", bool), ("grace_plays", int),
+                           ("base_rate_k", float), ("step_s", float)):
             object.__setattr__(self, name, kind(getattr(self, name)))
 
     def to_dict(self) -> dict:
-        """Plain JSON-able dict of the fields."""
-        return dataclasses.asdict(self)
+        """Plain JSON-able dict of the fields (those still at their ``LEGACY`` value left out)."""
+        d = dataclasses.asdict(self)
+        return {k: v for k, v in d.items() if k not in LEGACY or LEGACY[k] != v}
 
     @classmethod
     def from_dict(cls, d: dict) -> ExplorerParams:
@@ -197,6 +227,11 @@ class ExplorerParams:
             raise ValueError(f"unknown ExplorerParams field(s) {unknown}; "
                              f"allowed: {', '.join(sorted(known))}")
         return cls(**d)
+
+
+# Fields added after the first stored trials, with the value those trials implied.
+LEGACY = MappingProxyType({"base_rate_k": 3.0, "time_base": "periods",
+                           "coefficients": "symmetric", "step_s": 0.02})
 
 
 def preset(name: str, **overrides) -> ExplorerParams:
@@ -302,32 +337,47 @@ class ActionFragment:
 
 # --------------------------------------------------------------------------- eq 14
 
-def _fourier_basis(l: int, n_k: int) -> np.ndarray:  # noqa: E741 - the paper's symbol
-    """Columns [1, cos(k t) for k = 1..n_k, sin(k t) for k = 1..n_k], t = 2 pi tau / l."""
-    t = 2.0 * np.pi * np.arange(l) / l
+def _fourier_basis(l: int, n_k: int, time_base: str = "periods",  # noqa: E741
+                   step_s: float = 0.02) -> np.ndarray:
+    """Columns [1, cos(k t) for k = 1..n_k, sin(k t) for k = 1..n_k] at tau = 0 .. l-1 steps.
+
+    t = 2 pi tau / l ("periods"), tau * step_s ("seconds") or tau ("steps").
+    """
+    tau = np.arange(l, dtype=float)
+    t = {"periods": 2.0 * np.pi * tau / l, "seconds": tau * step_s, "steps": tau}[time_base]
     kt = np.outer(t, np.arange(1, n_k + 1))
     return np.hstack([np.ones((l, 1)), np.cos(kt), np.sin(kt)])
 
 
-def _fourier_signal(basis: np.ndarray, rng: np.random.Generator, n_actuators: int) -> np.ndarray:
-    """Eq 14 on a precomputed basis: rows of coeffs are b, c_1..c_nk, d_1..d_nk, all U(-1, 1)."""
-    coeffs = rng.uniform(-1.0, 1.0, size=(basis.shape[1], n_actuators))
+def _fourier_signal(basis: np.ndarray, rng: np.random.Generator, n_actuators: int,
+                    low: float = -1.0) -> np.ndarray:
+    """Eq 14 on a precomputed basis: rows of coeffs are b, c_1..c_nk, d_1..d_nk, U(low, 1)."""
+    coeffs = rng.uniform(low, 1.0, size=(basis.shape[1], n_actuators))
     signal = basis @ coeffs
     return np.clip(signal, -1.0, 1.0, out=signal)
 
 
+_COEFFICIENT_LOW = MappingProxyType({"symmetric": -1.0, "positive": 0.0})
+
+
 def f_rnd(l: int, rng: np.random.Generator,  # noqa: E741 - the paper's symbol
-          n_actuators: int = 2, n_k: int = 3) -> np.ndarray:
+          n_actuators: int = 2, n_k: int = 3, *, time_base: str = "periods",
+          coefficients: str = "symmetric", step_s: float = 0.02) -> np.ndarray:
     """Random action fragment f_rnd(l) of eq 14: (l, n_actuators) signals in [-1, 1].
 
-    a_j(tau) = b_j + sum_{k=1..n_k} (c_kj cos(k t) + d_kj sin(k t)), t = 2 pi tau / l,
-    tau = 0 .. l-1 (whole periods over the fragment). b, c, d ~ U(-1, 1) are drawn afresh on
-    every call (one ``rng.uniform`` call); the sum is clipped to the actuator range [-1, 1].
+    a_j(tau) = b_j + sum_{k=1..n_k} (c_kj cos(k t) + d_kj sin(k t)), tau = 0 .. l-1 steps,
+    t as ``time_base`` says (default: t = 2 pi tau / l, whole periods over the fragment).
+    b, c, d ~ U(-1, 1) ("symmetric") or U(0, 1) ("positive") are drawn afresh on every call
+    (one ``rng.uniform`` call); the sum is clipped to the actuator range [-1, 1].
     """
     _check_int("l", l, 1)
     _check_int("n_actuators", n_actuators, 1)
     _check_int("n_k", n_k, 0)
-    return _fourier_signal(_fourier_basis(l, n_k), rng, n_actuators)
+    _check_choice("time_base", time_base, TIME_BASES)
+    _check_choice("coefficients", coefficients, COEFFICIENTS)
+    _check_positive("step_s", step_s, 1.0)
+    return _fourier_signal(_fourier_basis(l, n_k, time_base, step_s), rng, n_actuators,
+                           _COEFFICIENT_LOW[coefficients])
 
 
 # --------------------------------------------------------------------------- histogram bins
@@ -381,6 +431,8 @@ class ExtractedFragment:
     plays: number of plays (a prefix cut by a reset counts as a play).
     judged: plays whose credit window has closed and that were judged.
     discarded_step: total step at which it left U_I, -1 while it is in U_I.
+    parent: id of the I_k whose copy was being played at the discovery step (the step that
+        found the new value), -1 if that step came from f_rnd: the fragment's lineage.
     """
 
     id: int
@@ -391,6 +443,7 @@ class ExtractedFragment:
     plays: int
     judged: int
     discarded_step: int
+    parent: int = -1
 
     @property
     def w(self) -> float:
@@ -401,17 +454,19 @@ class ExtractedFragment:
 class _Record:
     """The explorer's working, mutable copy of an ExtractedFragment."""
 
-    __slots__ = ("id", "actions", "born_step", "u", "v", "plays", "judged", "discarded_step")
+    __slots__ = ("id", "actions", "born_step", "u", "v", "plays", "judged", "discarded_step",
+                 "parent")
 
-    def __init__(self, id_: int, actions: np.ndarray, born_step: int, u: int, v: int) -> None:
+    def __init__(self, id_: int, actions: np.ndarray, born_step: int, u: int, v: int,
+                 parent: int) -> None:
         self.id, self.actions, self.born_step = id_, actions, born_step
-        self.u, self.v = u, v
+        self.u, self.v, self.parent = u, v, parent
         self.plays = self.judged = 0
         self.discarded_step = -1
 
     def snapshot(self) -> ExtractedFragment:
         return ExtractedFragment(self.id, self.actions, self.born_step, self.u, self.v,
-                                 self.plays, self.judged, self.discarded_step)
+                                 self.plays, self.judged, self.discarded_step, self.parent)
 
 
 class Explorer:
@@ -459,11 +514,13 @@ class Explorer:
         self._ep_credited = np.zeros(max_episode_steps, dtype=bool)
         self._ep_step = 0
         self._total_steps = 0
+        self._window_steps = 0  # steps inside some discovery's window: P(A) = this / total
         self._n_episodes = 0
 
         # eq 14 basis for every random length l_g, computed once
-        self._basis = {length: _fourier_basis(length, params.n_k)
+        self._basis = {length: _fourier_basis(length, params.n_k, params.time_base, params.step_s)
                        for length in range(params.l_min, params.l_max + 1)}
+        self._coefficient_low = _COEFFICIENT_LOW[params.coefficients]
 
         self._records: list[_Record] = []      # every I_i ever extracted, index = id
         self._pool: list[_Record] = []         # U_I
@@ -506,6 +563,17 @@ class Explorer:
     def n_fragments(self) -> int:
         """n(U_I), cheaper than len(fragments)."""
         return len(self._pool)
+
+    @property
+    def all_fragments(self) -> list[ExtractedFragment]:
+        """Every I_i extracted so far, kept or discarded, as snapshots, in extraction order."""
+        return [r.snapshot() for r in self._records]
+
+    @property
+    def base_rate(self) -> float:
+        """P(A) of eq 19 for the whole trial so far: share of the steps played that lie in
+        some discovery's window t-l_u+1 .. t (0 before the first step)."""
+        return self._window_steps / self._total_steps if self._total_steps else 0.0
 
     @property
     def discarded(self) -> list[ExtractedFragment]:
@@ -567,7 +635,8 @@ class Explorer:
             piece = Piece(record.actions, record.id)
         else:
             l_g = int(rng.integers(p.l_min, p.l_max + 1))
-            piece = Piece(_frozen(_fourier_signal(self._basis[l_g], rng, self.n_actuators)), -1)
+            signal = _fourier_signal(self._basis[l_g], rng, self.n_actuators, self._coefficient_low)
+            piece = Piece(_frozen(signal), -1)
         self._piece = piece
         return piece
 
@@ -650,6 +719,7 @@ class Explorer:
         source = self._ep_source[lo:t + 1]
         credited = self._ep_credited[lo:t + 1]
         fresh = source[(source >= 0) & ~credited]
+        self._window_steps += len(credited) - int(np.count_nonzero(credited))
         credited[:] = True                         # each step is credited at most once
         if fresh.size:
             ids, counts = np.unique(fresh, return_counts=True)
@@ -661,7 +731,8 @@ class Explorer:
         lo = max(0, t - self._p.l_u + 1)
         actions = _frozen(self._ep_actions[lo:t + 1].copy())
         credit = len(actions) if self._p.discard == "birth_credit" else 0
-        record = _Record(len(self._records), actions, global_step, u=credit, v=credit)
+        parent = int(self._ep_source[t])
+        record = _Record(len(self._records), actions, global_step, u=credit, v=credit, parent=parent)
         self._records.append(record)
         self._pool.append(record)                  # usable from the next piece
 
@@ -678,6 +749,9 @@ class Explorer:
             drop = w_i <= p.w
         elif p.discard == "after_plays":
             drop = record.judged >= p.grace_plays and w_i <= p.w
+        elif p.discard == "base_rate":
+            base = self.base_rate
+            drop = record.u * base >= p.base_rate_k and w_i < base
         else:  # "never"
             drop = False
         if drop:

@@ -71,7 +71,8 @@ __all__ = [
     "T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "SAMPLE_TRAJECTORY_S",
     "motion_vectors", "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for",
     "TrialSummary", "summarize", "as_summary", "cover_rate_band", "final_std", "final_mean",
-    "mean_band", "ui_size_band", "peak_mass", "group", "total_heatmap",
+    "mean_band", "ui_size_band", "peak_mass", "group", "total_heatmap", "share_within",
+    "lineage_share",
 ]
 
 T_PRIMES = (20, 50, 100, 150)  # steps, the intervals t' of Fig 13; Table 1's t' = 50
@@ -80,7 +81,9 @@ THETA_BINS = 72  # columns of a heat map: 5 degrees each over (-pi, pi]
 MAG_BINS = 40  # rows of a heat map: [0, mag_max] in 40 equal parts
 SAMPLE_TRAJECTORY_S = 200.0  # s, length of the trajectory stretch kept for Fig 6
 
-_FORMAT = "sandbox.TrialSummary/1"
+_FORMAT = "sandbox.TrialSummary/2"
+_READABLE = ("sandbox.TrialSummary/1", _FORMAT)  # /1 lacks the per-episode box figures,
+# the lineage and the kept fragments: they load empty
 
 
 # --------------------------------------------------------------------------- eq 21
@@ -245,6 +248,21 @@ class TrialSummary(CoverRate):
     wall_time_s: float  # s, computing time of the trial
     sample_trajectory: np.ndarray  # (J0, 2) float32: robot x, y (m), sampled every sample_every
     trajectory_episode: int = 0  # the episode sample_trajectory comes from (its first J0 samples)
+    box_travel: np.ndarray = None  # (resets, n_boxes) float32: path of each box per episode, m
+    box_wall_distance: np.ndarray = None  # (resets, n_boxes) float32: closest approach to a wall, m
+    lineage: np.ndarray = None  # (R, 7) int64: experiment.LINEAGE_COLUMNS of every I_i extracted
+    fragment_actions: np.ndarray = None  # (sum l_i, 2) float: the final U_I's actuator arrays ...
+    fragment_meta: np.ndarray = None  # (K, 6) int64: id, u, v, plays, born_step, l_i of each
+
+    def __post_init__(self) -> None:
+        n_boxes = int(self.world["n_boxes"])
+        empty = {"box_travel": np.zeros((0, n_boxes), np.float32),
+                 "box_wall_distance": np.zeros((0, n_boxes), np.float32),
+                 "lineage": np.zeros((0, 7), np.int64), "fragment_actions": np.zeros((0, 2)),
+                 "fragment_meta": np.zeros((0, 6), np.int64)}
+        for name, value in empty.items():
+            if getattr(self, name) is None:
+                setattr(self, name, value)
 
     # ----------------------------------------------------------------- derived
     @property
@@ -288,6 +306,26 @@ class TrialSummary(CoverRate):
         """m, top of the magnitude axis of this trial's heat maps at t'."""
         return mag_max_for(self.world, t_prime)
 
+    def kept_fragments(self) -> list[dict]:
+        """The final U_I as TrialResult.fragments: {"id", "actions", "u", "v", "plays", "born_step"}."""
+        starts = np.concatenate([[0], np.cumsum(self.fragment_meta[:, 5])]).astype(int)
+        return [{"id": int(m[0]), "u": int(m[1]), "v": int(m[2]), "plays": int(m[3]),
+                 "born_step": int(m[4]), "actions": self.fragment_actions[starts[i]:starts[i + 1]]}
+                for i, m in enumerate(self.fragment_meta)]
+
+    def top_lineage_share(self) -> float:
+        """Share of all plays of extracted fragments taken by the most played lineage (a
+        fragment and everything cut from its copies); nan if nothing was played (lock-in)."""
+        return lineage_share(self.lineage)
+
+    def world_figures(self, wall_distance_m: float = 1.0) -> dict:
+        """The Random-only richness figures (as TrialResult.world_summary), per episode."""
+        near = self.box_wall_distance < wall_distance_m
+        return {"box_travel_m_per_episode": float(self.box_travel.mean()),
+                "share_episodes_any_box_near_wall": float(near.any(axis=1).mean()),
+                "discoveries_per_episode": len(self.discoveries) / self.resets,
+                "theta_share_within_90deg": share_within(self.heatmaps[50])}
+
     def ui_size_at(self, times_s) -> np.ndarray:
         """n(U_I) at the given times (s): the value after the last change at or before them."""
         steps, sizes = self.ui_size[:, 0], self.ui_size[:, 1]
@@ -302,7 +340,9 @@ class TrialSummary(CoverRate):
     def _arrays(self) -> dict:
         arrays = {"discoveries": self.discoveries, "initial_bins": self.initial_bins,
                   "ui_size": self.ui_size, "quarter_heatmaps": self.quarter_heatmaps,
-                  "sample_trajectory": self.sample_trajectory}
+                  "sample_trajectory": self.sample_trajectory, "box_travel": self.box_travel,
+                  "box_wall_distance": self.box_wall_distance, "lineage": self.lineage,
+                  "fragment_actions": self.fragment_actions, "fragment_meta": self.fragment_meta}
         for t_prime, counts in self.heatmaps.items():
             arrays[f"heatmap_t{int(t_prime)}"] = counts
         return arrays
@@ -339,7 +379,7 @@ class TrialSummary(CoverRate):
         """Read what ``save`` wrote (no pickles): an exact round trip."""
         npz, js = _paths(path)
         meta = json.loads(js.read_text())
-        if meta.get("format") != _FORMAT:
+        if meta.get("format") not in _READABLE:
             raise ValueError(f"{js} is not a {_FORMAT} file (format {meta.get('format')!r})")
         with np.load(npz, allow_pickle=False) as z:
             a = {k: z[k] for k in z.files}
@@ -353,6 +393,8 @@ class TrialSummary(CoverRate):
             n_discarded=meta["n_discarded"], wall_time_s=meta["wall_time_s"],
             sample_trajectory=a["sample_trajectory"],
             trajectory_episode=meta["trajectory_episode"],
+            **{k: a[k] for k in ("box_travel", "box_wall_distance", "lineage", "fragment_actions",
+                                 "fragment_meta") if k in a},
         )
 
     def __eq__(self, other) -> bool:
@@ -428,6 +470,14 @@ def summarize(result: TrialResult, t_primes: Sequence[int] = T_PRIMES) -> TrialS
         n_fragments=len(result.fragments), n_discarded=int(result.n_discarded),
         wall_time_s=float(result.wall_time_s), sample_trajectory=trajectory,
         trajectory_episode=max(last, 0),
+        box_travel=np.asarray(result.box_travel, dtype=np.float32),
+        box_wall_distance=np.asarray(result.box_wall_distance, dtype=np.float32),
+        lineage=np.asarray(result.lineage, dtype=np.int64),
+        fragment_actions=np.concatenate([np.asarray(f["actions"], float).reshape(-1, 2)
+                                         for f in result.fragments] or [np.zeros((0, 2))]),
+        fragment_meta=np.array([[f["id"], f["u"], f["v"], f["plays"], f["born_step"],
+                                 len(f["actions"])] for f in result.fragments],
+                               dtype=np.int64).reshape(-1, 6),
     )
 
 
@@ -516,6 +566,34 @@ def peak_mass(counts: np.ndarray, centres: Iterable[float] = (0.0, np.pi / 2, -n
         inside = np.abs(d) <= half_width + 1e-12
         out[c] = float(per_col[inside].sum() / total) if total > 0 else math.nan
     return out
+
+
+def share_within(counts: np.ndarray, half_width: float = np.pi / 2) -> float:
+    """Share of a heat map's vectors whose theta column centre lies within +-half_width of 0
+    (default: |theta| < pi / 2, the band of Random in Figs 8c and 12); nan if empty."""
+    per_col = np.asarray(counts, dtype=float).sum(axis=0)
+    centres = -np.pi + (np.arange(len(per_col)) + 0.5) * 2 * np.pi / len(per_col)
+    total = per_col.sum()
+    return float(per_col[np.abs(centres) < half_width].sum() / total) if total > 0 else math.nan
+
+
+def lineage_share(lineage: np.ndarray) -> float:
+    """Share of all plays of extracted fragments taken by the most played lineage.
+
+    lineage: (R, >= 3) rows (id, parent, plays, ...) in extraction order (a parent always
+    comes before its child). A lineage is a root cut from f_rnd material (parent -1) and
+    every fragment cut from copies of its members. nan if no fragment was ever played.
+    """
+    lineage = np.asarray(lineage)
+    if len(lineage) == 0 or lineage[:, 2].sum() == 0:
+        return math.nan
+    root: dict[int, int] = {}
+    for fid, parent in lineage[:, :2].tolist():
+        root[fid] = fid if parent < 0 else root.get(parent, parent)
+    plays: dict[int, int] = {}
+    for fid, n in zip(lineage[:, 0].tolist(), lineage[:, 2].tolist()):
+        plays[root[fid]] = plays.get(root[fid], 0) + n
+    return max(plays.values()) / float(lineage[:, 2].sum())
 
 
 def group(summaries, key: Callable[[TrialSummary], object] | None = None) -> dict:

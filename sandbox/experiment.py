@@ -16,24 +16,97 @@ Results are saved as ``.npz`` (arrays) + ``.json`` (metadata), written atomicall
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import json
 import os
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .algorithm import Explorer, ExplorerParams, bin_index, preset
+from .algorithm import COEFFICIENTS, TIME_BASES, Explorer, ExplorerParams, bin_index, preset
 from .files import atomic_write, atomic_write_text
-from .world import World, WorldParams
+from .world import MOTORS, World, WorldParams
 
-__all__ = ["Config", "CoverRate", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
+__all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
            "as_config", "validate_run_size", "SAMPLE_EVERY"]
 
 SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
+# Columns of TrialResult.lineage: every I_i extracted, kept or discarded (parent -1: cut from
+# f_rnd material; discarded_step -1: still in U_I at the end).
+LINEAGE_COLUMNS = ("id", "parent", "plays", "u", "v", "born_step", "discarded_step")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One reading of the choices the text leaves open, as a named pair (docs/protocol.md).
+
+    time_base, coefficients: eq 14's t and coefficient range (``algorithm.py``).
+    motor: the wheel model, "speed" or "dc" (``world.py``).
+    solver_iterations: Chipmunk's velocity iterations, part of the world.
+    """
+
+    name: str
+    time_base: str = "periods"
+    coefficients: str = "symmetric"
+    motor: str = "speed"
+    solver_iterations: int = 10
+
+    def __post_init__(self) -> None:
+        for field_name, choices in (("time_base", TIME_BASES), ("coefficients", COEFFICIENTS),
+                                    ("motor", MOTORS)):
+            if getattr(self, field_name) not in choices:
+                raise ValueError(f"{field_name} must be one of {', '.join(choices)}, "
+                                 f"got {getattr(self, field_name)!r}")
+
+    def world(self, base: WorldParams = WorldParams()) -> WorldParams:
+        """``base`` with this setting's motor and solver iterations."""
+        return dataclasses.replace(base, motor=self.motor, solver_iterations=self.solver_iterations)
+
+    def explorer(self, params: ExplorerParams, world: WorldParams = WorldParams()) -> ExplorerParams:
+        """``params`` with this setting's eq 14 (t in seconds uses the world's dt)."""
+        return dataclasses.replace(params, time_base=self.time_base, coefficients=self.coefficients,
+                                   step_s=world.dt)
+
+    def config(self, params: "ExplorerParams | str", name: str = "", **overrides) -> "Config":
+        """A Config of this setting: ``params`` (or a preset name with ``overrides``)."""
+        if isinstance(params, str):
+            name = name or _preset_label(params)
+            params = preset(params, **overrides)
+        world = self.world()
+        return Config(self.explorer(params, world), world, name)
+
+    def choices(self) -> dict:
+        """The four choices by name (what a claims-map row varies)."""
+        return {"time_base": self.time_base, "coefficients": self.coefficients,
+                "motor": self.motor, "solver_iterations": self.solver_iterations}
+
+
+def _candidate_settings() -> dict[str, Setting]:
+    """"original" (the first landed world, 10 iterations) and every combination of eq 14's
+    time base and coefficients with the two motors at 5 solver iterations (the fewest that
+    keep every physics test of tests/test_world.py within its tolerance)."""
+    out = {"original": Setting("original")}
+    for time_base, coefficients, motor in itertools.product(TIME_BASES, COEFFICIENTS, MOTORS):
+        name = f"{time_base}-{coefficients}-{motor}"
+        out[name] = Setting(name, time_base, coefficients, motor, solver_iterations=5)
+    return out
+
+
+SETTINGS = MappingProxyType(_candidate_settings())
+DEFAULT_SETTING = "original"
+
+
+def setting(name: str) -> Setting:
+    """The setting called ``name`` (one of SETTINGS); ValueError naming the choices."""
+    if name not in SETTINGS:
+        raise ValueError(f"setting must be one of {', '.join(SETTINGS)}, got {name!r}")
+    return SETTINGS[name]
 
 
 @dataclass(frozen=True)
@@ -43,6 +116,11 @@ class Config:
     explorer: ExplorerParams = field(default_factory=lambda: preset("A"))
     world: WorldParams = field(default_factory=WorldParams)
     name: str = ""  # a label for tables and plots, e.g. "A" or "A r_r=0.5"
+
+    def __post_init__(self) -> None:
+        if self.explorer.time_base == "seconds" and self.explorer.step_s != self.world.dt:
+            raise ValueError(f"step_s must equal the world's dt = {self.world.dt} s with "
+                             f"time_base 'seconds', got {self.explorer.step_s}")
 
     def to_dict(self) -> dict:
         return {"name": self.name, "explorer": self.explorer.to_dict(), "world": self.world.to_dict()}
@@ -131,6 +209,8 @@ class TrialResult(CoverRate):
     fragments: list[dict]  # final U_I: {"id", "actions" (l, 2) array, "u", "v", "plays", "born_step"}
     n_discarded: int  # fragments discarded over the trial
     wall_time_s: float = 0.0
+    # (R, 7) int64, one row per I_i ever extracted: LINEAGE_COLUMNS
+    lineage: np.ndarray = field(default_factory=lambda: np.zeros((0, len(LINEAGE_COLUMNS)), np.int64))
 
     @property
     def dt(self) -> float:
@@ -181,6 +261,7 @@ class TrialResult(CoverRate):
             "fragment_lengths": np.array([len(a) for a in frag_actions], dtype=np.int64),
             "fragment_meta": np.array([[f["id"], f["u"], f["v"], f["plays"], f["born_step"]]
                                        for f in self.fragments], dtype=np.int64).reshape(-1, 5),
+            "lineage": self.lineage,
         }
         meta = {
             "format": "sandbox.TrialResult/1", "config": self.config.to_dict(), "seed": int(self.seed),
@@ -211,6 +292,7 @@ class TrialResult(CoverRate):
             box_travel=a["box_travel"], box_wall_distance=a["box_wall_distance"],
             ui_size=a["ui_size"], fragments=fragments, n_discarded=meta["n_discarded"],
             wall_time_s=meta["wall_time_s"],
+            lineage=a.get("lineage", np.zeros((0, len(LINEAGE_COLUMNS)), np.int64)),
         )
 
 
@@ -282,8 +364,15 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
         poses=poses, box_travel=box_travel, box_wall_distance=box_wall,
         ui_size=np.array(ui_size, dtype=np.int64).reshape(-1, 2),
         fragments=fragments, n_discarded=len(explorer.discarded),
-        wall_time_s=time.perf_counter() - started,
+        wall_time_s=time.perf_counter() - started, lineage=lineage_array(explorer),
     )
+
+
+def lineage_array(explorer: Explorer) -> np.ndarray:
+    """(R, 7) int64: LINEAGE_COLUMNS of every I_i the explorer extracted."""
+    rows = [(f.id, f.parent, f.plays, f.u, f.v, f.born_step, f.discarded_step)
+            for f in explorer.all_fragments]
+    return np.array(rows, dtype=np.int64).reshape(-1, len(LINEAGE_COLUMNS))
 
 
 @dataclass

@@ -15,7 +15,14 @@ Robot (Fig 4a, "two drive wheels and one caster wheel", 10 kg, 10 Nm per wheel):
     circle). In Chipmunk this is a PivotJoint between the robot and a kinematic "ground
     track" body per wheel whose velocity is the commanded wheel velocity, with max_bias = 0
     (no position correction) and max_force = F_max. The caster carries the rest of the
-    weight and is taken as frictionless. Known limit: when a wheel slips at an angle to its
+    weight and is taken as frictionless. ``motor = "dc"`` reads "10 Nm torque at maximum" as
+    a voltage-controlled DC motor instead: the wheel force is F = F_stall (u - v_wheel /
+    v_max) with F_stall = tau_max / r_wheel, so the robot alone approaches its target speed
+    with time constants tau_v = m v_max / (2 F_stall) (driving) and
+    tau_w = 2 I v_max / (F_stall b^2) (turning, b = wheel track), still traction-limited
+    (no sideways slip, |F| <= mu_w N_wheel). Per step the track is set to the robot's exact
+    DC response over dt (an exponential step of each mode); under extra load (a box, a wall)
+    the wheel holds that response up to the traction limit. Known limit: when a wheel slips at an angle to its
     heading (the robot shoved sideways and forwards at once), Chipmunk caps the joint's
     impulse along its own stiffest direction, so the friction force is not exactly opposite
     the slip; pure forward or sideways slip is exact (tests/test_world.py).
@@ -42,12 +49,15 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk_cffi import lib as _cp
 
-__all__ = ["WorldParams", "World", "region_of"]
+__all__ = ["WorldParams", "World", "region_of", "MOTORS"]
 
 # Collision filter categories: solid bodies collide with solid bodies; region sensors only
 # with box-centre points.
 _SOLID, _REGION, _POINT = 0b001, 0b010, 0b100
 _MAY_BE_ZERO = ("wheel_friction", "box_floor_friction", "contact_friction", "elasticity")
+MOTORS = ("speed", "dc")  # speed-controlled wheels, or voltage-controlled DC motors
+# Fields added after the first stored trials, with the value those trials implied.
+LEGACY = {"motor": "speed"}
 _REGION_TYPE0 = 100  # collision_type of region r is _REGION_TYPE0 + r
 _POINT_TYPE0 = 200  # collision_type of box i's centre point is _POINT_TYPE0 + i
 
@@ -74,6 +84,7 @@ class WorldParams:
     max_wheel_speed: float = 2.0  # m/s, v_max: rim speed at command u = 1
     drive_load_share: float = 0.8  # share of the robot's weight on the two drive wheels
     wheel_friction: float = 0.8  # mu_w, rubber tyre on the floor
+    motor: str = "speed"  # one of MOTORS: "speed" (servo) or "dc" (F = F_stall (u - v / v_max))
 
     n_boxes: int = 3
     box_mass: float = 1.0  # kg (section 3.1)
@@ -101,6 +112,8 @@ class WorldParams:
                 raise ValueError(f"{f.name} must be >= 0, got {value!r}")
             if f.name not in _MAY_BE_ZERO and not value > 0:
                 raise ValueError(f"{f.name} must be > 0, got {value!r}")
+        if self.motor not in MOTORS:
+            raise ValueError(f"motor must be one of {', '.join(MOTORS)}, got {self.motor!r}")
         if not 0 <= self.elasticity <= 1:
             raise ValueError(f"elasticity must be in [0, 1], got {self.elasticity!r}")
         if not 0 < self.drive_load_share <= 1:
@@ -133,6 +146,23 @@ class WorldParams:
                    self.wheel_friction * self.wheel_normal_force)
 
     @property
+    def stall_force(self) -> float:
+        """F_stall = tau_max / r_wheel, N: a DC wheel's force at standstill and u = 1."""
+        return self.max_wheel_torque / self.wheel_radius
+
+    @property
+    def robot_moment(self) -> float:
+        """I = m (length^2 + width^2) / 12, kg m^2: the robot's moment about its centre."""
+        return self.robot_mass * (self.robot_length**2 + self.robot_width**2) / 12
+
+    @property
+    def dc_time_constants(self) -> tuple[float, float]:
+        """(tau_v, tau_w), s: the DC-driven robot's driving and turning time constants."""
+        f, v = self.stall_force, self.max_wheel_speed
+        return (self.robot_mass * v / (2 * f),
+                2 * self.robot_moment * v / (f * self.wheel_track**2))
+
+    @property
     def region_size(self) -> float:
         """m, side of one of the square sensor regions."""
         return self.field_size / self.regions_per_side
@@ -142,9 +172,11 @@ class WorldParams:
         return self.regions_per_side**2
 
     def to_dict(self) -> dict:
+        """Plain JSON-able dict; fields still at their ``LEGACY`` value are left out, so the
+        keys of trials stored before those fields existed stay valid."""
         d = asdict(self)
         d["box_start_angles_deg"] = list(self.box_start_angles_deg)
-        return d
+        return {k: v for k, v in d.items() if k not in LEGACY or LEGACY[k] != v}
 
     @classmethod
     def from_dict(cls, d: dict) -> "WorldParams":
@@ -315,7 +347,11 @@ class World:
             raise ValueError("actions must be finite and in [-1, 1]")
         start_region = list(self._region)
         self._events.clear()
-        self._advance((a * self.params.max_wheel_speed).tolist())
+        commands = (a * self.params.max_wheel_speed).tolist()
+        if self.params.motor == "dc":
+            self._advance_dc(commands)
+        else:
+            self._advance(commands)
         sensors = np.empty((len(a), self.params.n_boxes), dtype=np.int64)
         sensors[:] = start_region
         for step, box, region in self._events:
@@ -345,6 +381,45 @@ class World:
             s = sin(heading)
             set_velocity(left, (c * v_left, s * v_left))
             set_velocity(right, (c * v_right, s * v_right))
+            step(space, dt)
+            if i == sample_at:
+                self._record_sample()
+                sample_at += every
+        self.steps += len(commands)
+
+    def _advance_dc(self, commands: list) -> None:
+        """The per-step loop with DC motors: each track gets the robot's exact DC response.
+
+        The commanded rim speeds give the target speed v_t = (v_l + v_r) / 2 and spin
+        w_t = (v_r - v_l) / b; over one step the robot's forward speed and spin relax towards
+        them as exp(-dt / tau) (``WorldParams.dc_time_constants``), and the tracks are set to
+        the wheel speeds of that new state, aimed along the heading it will have.
+        """
+        p = self.params
+        dt, half_b, b = p.dt, p.wheel_track / 2, p.wheel_track
+        tau_v, tau_w = p.dc_time_constants
+        keep_v, keep_w = math.exp(-dt / tau_v), math.exp(-dt / tau_w)
+        space, robot = self.space._space, self.robot._body
+        left, right = self._tracks[0]._body, self._tracks[1]._body
+        get_angle, get_spin = _cp.cpBodyGetAngle, _cp.cpBodyGetAngularVelocity
+        get_velocity = _cp.cpBodyGetVelocity
+        set_velocity, step = _cp.cpBodySetVelocity, _cp.cpSpaceStep
+        cos, sin = math.cos, math.sin
+        cell = self._step_in_piece
+        every = self.sample_every
+        sample_at = every - 1 - self.steps % every if every else -1
+        for i, (v_left, v_right) in enumerate(commands):
+            cell[0] = i
+            angle, velocity = get_angle(robot), get_velocity(robot)
+            c, s = cos(angle), sin(angle)
+            v_t, w_t = (v_left + v_right) / 2, (v_right - v_left) / b
+            v = v_t + (velocity.x * c + velocity.y * s - v_t) * keep_v
+            w = w_t + (get_spin(robot) - w_t) * keep_w
+            heading = angle + w * dt
+            c, s = cos(heading), sin(heading)
+            vl, vr = v - w * half_b, v + w * half_b
+            set_velocity(left, (c * vl, s * vl))
+            set_velocity(right, (c * vr, s * vr))
             step(space, dt)
             if i == sample_at:
                 self._record_sample()

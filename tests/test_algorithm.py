@@ -485,7 +485,7 @@ def test_table_1_defaults():
     ("n_k", -1, "n_k must be an integer >= 0, got -1"),
     ("extract", 1, "extract must be True or False, got 1"),
     ("discard", "foo", "discard must be one of never, literal, after_window, after_plays, "
-                       "birth_credit, got 'foo'"),
+                       "birth_credit, base_rate, got 'foo'"),
     ("grace_plays", 0, "grace_plays must be an integer >= 1, got 0"),
 ])
 def test_validation_names_the_parameter_and_its_range(field, value, message):
@@ -511,7 +511,7 @@ def test_params_are_frozen_and_round_trip_through_a_dict():
 def test_presets_aliases_and_overrides():
     assert PRESETS == ("random", "A", "A'")
     assert set(DISCARD_READINGS) == {"never", "literal", "after_window", "after_plays",
-                                     "birth_credit"}
+                                     "birth_credit", "base_rate"}
     assert preset("A") == ExplorerParams()
     assert preset("A'") == ExplorerParams(discard="never")
     rnd = preset("random")

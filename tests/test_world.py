@@ -640,3 +640,77 @@ def test_box_at_rest_on_a_boundary_keeps_its_reset_sensor_value():
     s0 = world.reset()
     sensors = drive(world, (0.0, 0.0), 5)
     assert (sensors == s0).all()
+
+
+# ------------------------------------------------------------- DC motor (motor = "dc")
+DC = dataclasses.replace(P, motor="dc")
+
+
+def test_dc_derived_quantities():
+    """F_stall = tau / r; tau_v = m v_max / (2 F_stall); tau_w = 2 I v_max / (F_stall b^2)."""
+    f = DC.max_wheel_torque / DC.wheel_radius
+    moment = DC.robot_mass * (DC.robot_length**2 + DC.robot_width**2) / 12
+    assert DC.stall_force == pytest.approx(100.0) == pytest.approx(f)
+    tau_v, tau_w = DC.dc_time_constants
+    assert tau_v == pytest.approx(DC.robot_mass * DC.max_wheel_speed / (2 * f))
+    assert tau_w == pytest.approx(2 * moment * DC.max_wheel_speed / (f * DC.wheel_track**2))
+    assert WorldParams.from_dict(DC.to_dict()) == DC
+    assert "motor" not in P.to_dict() and DC.to_dict()["motor"] == "dc"
+
+
+@pytest.mark.parametrize("u", [1.0, -0.5])
+def test_dc_top_speed_is_u_v_max(u):
+    """Held for 1.5 s (15 tau_v), the DC-driven robot runs at u v_max, heading unchanged."""
+    world = World(DC)
+    park_boxes(world)
+    drive(world, (u, u), n_steps(1.5))
+    assert robot_speed(world) == pytest.approx(u * DC.max_wheel_speed, rel=1e-3)
+    assert abs(world.robot.angle) < 1e-9
+
+
+def test_dc_time_constant_below_the_traction_limit():
+    """From u = 0.5 cruising to u = 0.7, the force 2 F_stall (0.7 - v / v_max) < 2 mu N, so
+    v(t) = v1 + (v0 - v1) exp(-t / tau_v) exactly (no saturation)."""
+    world = World(DC)
+    park_boxes(world)
+    drive(world, (0.5, 0.5), n_steps(3.0))
+    v0, v1 = 0.5 * DC.max_wheel_speed, 0.7 * DC.max_wheel_speed
+    tau_v = DC.dc_time_constants[0]
+    assert DC.stall_force * 0.2 < DC.wheel_max_force
+    for k in range(1, 26):
+        drive(world, (0.7, 0.7), 1)
+        expected = v1 + (v0 - v1) * math.exp(-k * DC.dt / tau_v)
+        assert robot_speed(world) == pytest.approx(expected, rel=1e-3)
+
+
+def test_dc_stall_force_sets_the_first_acceleration():
+    """From rest, a wheel pushes with F_stall u (below traction at u = 0.2: a = 2 F_stall u / m)
+    or with mu N where F_stall u exceeds it (u = 1: a = 2 mu N / m)."""
+    for u, force in ((0.2, DC.stall_force * 0.2), (1.0, DC.wheel_max_force)):
+        world = World(DC)
+        park_boxes(world)
+        drive(world, (u, u), 1)
+        a = robot_speed(world) / DC.dt
+        tau_v = DC.dc_time_constants[0]
+        # one exact DC step averages the falling force over dt: factor (1 - e^-x) / x
+        x = DC.dt / tau_v
+        expected = 2 * force / DC.robot_mass * ((1 - math.exp(-x)) / x if u < 1 else 1.0)
+        assert a == pytest.approx(expected, rel=1e-3)
+
+
+def test_dc_yaw_rate_and_turning_time_constant():
+    """(-u, u) turns in place; the spin approaches 2 u v_max / b with tau_w."""
+    world = World(DC)
+    park_boxes(world)
+    u = 0.2  # F_stall u < mu N: no saturation
+    w1 = 2 * u * DC.max_wheel_speed / DC.wheel_track
+    tau_w = DC.dc_time_constants[1]
+    for k in range(1, 11):
+        drive(world, (-u, u), 1)
+        # 0.5 %: the wheels are aimed along a heading one step ahead, a discretisation error
+        assert world.robot.angular_velocity == pytest.approx(w1 * (1 - math.exp(-k * DC.dt / tau_w)),
+                                                              rel=5e-3)
+    drive(world, (-u, u), n_steps(2.0))
+    assert world.robot.angular_velocity == pytest.approx(w1, rel=1e-4)
+    x, y, _ = world.robot_pose()
+    assert math.hypot(x - 5.0, y - 5.0) < 1e-3  # m, after 2 s of spinning in place
