@@ -234,6 +234,10 @@ LEGACY = MappingProxyType({"base_rate_k": 3.0, "time_base": "periods",
                            "coefficients": "symmetric", "step_s": 0.02})
 
 
+# Algorithm A's discard reading (docs/protocol.md, stage "select").
+A_READING = MappingProxyType({"discard": "after_plays"})
+
+
 def preset(name: str, **overrides) -> ExplorerParams:
     """Parameters of the paper's three algorithms (sec 3.1), with optional field overrides.
 
@@ -245,7 +249,7 @@ def preset(name: str, **overrides) -> ExplorerParams:
     if canonical is None:
         raise ValueError(f"algorithm must be one of {', '.join(PRESETS)}, got {name!r}")
     base = {
-        "A": ExplorerParams(),
+        "A": ExplorerParams(**A_READING),
         "A'": ExplorerParams(discard="never"),
         "random": ExplorerParams(r_r=1.0, extract=False, discard="never"),
     }[canonical]

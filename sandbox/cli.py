@@ -1,4 +1,4 @@
-"""Command line: ``python -m sandbox {demo, run, reproduce, sweep, bench, gif, actions, downstream} ...``. Parsing only; the work is elsewhere.
+"""Command line: ``python -m sandbox {demo, run, reproduce, sweep, claims, bench, gif, actions, downstream} ...``. Parsing only; the work is elsewhere.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.
@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from .algorithm import DISCARD_READINGS, PRESETS
+from .experiment import DEFAULT_SETTING, SETTINGS, setting
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,6 +45,9 @@ def _build_parser() -> _Parser:
     run.add_argument("--scheduler", metavar="ADDRESS", default=None,
                      help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
                           "(wins over --workers; needs the dask extra)")
+    run.add_argument("--setting", default=None, metavar="NAME",
+                     help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
+                          + ", ".join(SETTINGS))
     run.add_argument("--out", required=True, type=Path, help="folder for the results")
 
     rep = sub.add_parser("reproduce", help="every figure and table of the paper (resumable)")
@@ -52,6 +56,9 @@ def _build_parser() -> _Parser:
     rep.add_argument("--out", type=Path, default=None,
                      help="folder for figures, Table 2, summary.json and data/ "
                           "(default: figures/ for paper, runs/quick-figures/ for quick)")
+    rep.add_argument("--setting", default=None, metavar="NAME",
+                     help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
+                          + ", ".join(SETTINGS))
     rep.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     rep.add_argument("--scheduler", metavar="ADDRESS", default=None,
                      help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
@@ -71,6 +78,9 @@ def _build_parser() -> _Parser:
     swp.add_argument("--scheduler", metavar="ADDRESS", default=None,
                      help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
                           "(wins over --workers; needs the dask extra)")
+    swp.add_argument("--setting", default=None, metavar="NAME",
+                     help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
+                          + ", ".join(SETTINGS))
     swp.add_argument("--out", required=True, type=Path,
                      help="folder for trials/ (resumable), sweep.csv, sweep_cells.csv and sweep.json")
 
@@ -111,6 +121,23 @@ def _build_parser() -> _Parser:
     down.add_argument("--out", type=Path, default=Path("figures"),
                       help="folder for downstream_learning.png and the GIFs (default figures)")
 
+    clm = sub.add_parser("claims", help="the pre-registered protocol (docs/protocol.md): world "
+                                        "calibrated on Random, discard reading, seven verdicts, "
+                                        "claims map (resumable)")
+    clm.add_argument("--scale", choices=("medium", "quick"), default="quick",
+                     help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
+    clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default="map",
+                     help="the last stage to run (default map: all)")
+    clm.add_argument("--out", type=Path, default=None,
+                     help="folder for claims.json and the figures "
+                          "(default: figures/ for medium, runs/quick-claims/ for quick)")
+    clm.add_argument("--store", type=Path, default=None,
+                     help="folder of the stages' trials (default: runs/fidelity/ for medium, "
+                          "OUT/store for quick)")
+    clm.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    clm.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="run the trials on the Dask scheduler at ADDRESS (needs the dask extra)")
+
     bench = sub.add_parser("bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
@@ -135,7 +162,8 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
                                 steps_per_reset=args.steps_per_reset, trials=args.trials,
-                                seed=args.seed, workers=args.workers, out=args.out)
+                                seed=args.seed, workers=args.workers, out=args.out,
+                                setting_name=args.setting or DEFAULT_SETTING)
                 executor = _executor(args)
             except (ValueError, ImportError) as error:
                 return _usage_error(args, str(error))
@@ -144,16 +172,19 @@ def main(argv: list[str] | None = None) -> int:
             from .reproduce import check_reproduce, reproduce
             try:
                 check_reproduce(args.scale, args.out, args.workers)
+                setting(args.setting or DEFAULT_SETTING)
                 executor = _executor(args)
             except (ValueError, ImportError) as error:
                 return _usage_error(args, str(error))
-            reproduce(args.scale, args.out, workers=args.workers, executor=executor)
+            reproduce(args.scale, args.out, workers=args.workers, executor=executor,
+                      setting_name=args.setting or DEFAULT_SETTING)
         elif args.command == "sweep":
             from .sweep import format_cells, parse_grid, plan_sweep, run_sweep, trial_seeds
             try:
                 plan = plan_sweep(parse_grid(args.grid), trial_seeds(args.trials, args.seed),
                                   algorithm=args.algorithm, resets=args.resets,
-                                  steps_per_reset=args.steps_per_reset, workers=args.workers, out=args.out)
+                                  steps_per_reset=args.steps_per_reset, workers=args.workers, out=args.out,
+                                  setting_name=args.setting or DEFAULT_SETTING)
                 executor = _executor(args)
             except (ValueError, ImportError) as error:
                 return _usage_error(args, str(error))
@@ -201,6 +232,20 @@ def main(argv: list[str] | None = None) -> int:
             except EmptyActionSet as error:
                 print(f"sandbox downstream: {error}", file=sys.stderr)
                 return 1
+        elif args.command == "claims":
+            from .fidelity import FrozenChoiceError, plan_claims, run_claims
+            try:
+                plan = plan_claims(args.scale, args.out, args.store, args.until, args.workers)
+                executor = _executor(args)
+            except (ValueError, ImportError) as error:
+                return _usage_error(args, str(error))
+            try:
+                doc = run_claims(plan, executor=executor)
+            except FrozenChoiceError as error:
+                print(f"sandbox claims: {error}", file=sys.stderr)
+                return 1
+            for cid, item in doc.get("claims", {}).get("verdicts", {}).items():
+                print(f"{cid} {item['verdict']['verdict']:9s} {item['text']}")
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)

@@ -99,7 +99,7 @@ def _candidate_settings() -> dict[str, Setting]:
 
 
 SETTINGS = MappingProxyType(_candidate_settings())
-DEFAULT_SETTING = "original"
+DEFAULT_SETTING = "seconds-symmetric-speed"  # frozen by the calibration (docs/protocol.md)
 
 
 def setting(name: str) -> Setting:

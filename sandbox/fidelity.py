@@ -13,18 +13,27 @@ Sizes are a ``FidelityScale``: ``medium`` is the protocol's, ``quick`` a smoke t
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
 import sys
+import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
 
 import numpy as np
 
 from .analysis import TrialSummary, share_within
 from .experiment import SETTINGS, Config, Setting, setting
+from .files import atomic_write, atomic_write_text, check_writable_folder
 from .store import Job, TrialStore
 
-__all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "calibration_jobs",
-           "calibrate", "choose_setting"]
+__all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
+           "calibration_jobs", "calibrate", "choose_setting", "select", "choose_reading",
+           "claims_stage", "map_stage", "claim_descriptions", "evaluate_claims", "contrast",
+           "ClaimsPlan", "plan_claims", "run_claims", "FrozenChoiceError"]
 
 
 @dataclass(frozen=True)
@@ -138,3 +147,398 @@ def calibrate(scale: FidelityScale, store: TrialStore, *, workers: int | None = 
     return {"scale": scale.name, "criteria": dict(CRITERIA),
             "seeds": [j.seed for j in jobs["original"]], "rows": rows,
             "choice": choose_setting(rows)}
+
+
+# --------------------------------------------------------------------------- stage 2: select
+READINGS = {  # docs/protocol.md, section 2, in the protocol's order (the tie-break)
+    "after_plays": {"discard": "after_plays"},
+    "after_window": {"discard": "after_window"},
+    "base_rate k=3": {"discard": "base_rate", "base_rate_k": 3.0},
+    "base_rate k=10": {"discard": "base_rate", "base_rate_k": 10.0},
+}
+MIN_MEDIAN_FRAGMENTS = 5  # A keeps a set
+TIE_MARGIN = 0.005  # final r_s
+
+
+def trial_config(setting_name: str, algorithm: str, reading: str | None = None,
+                 r_r: float = 0.3) -> Config:
+    """The one way every stage names and builds a trial's config (so stages share trials).
+
+    algorithm: "random", "A" or "A'"; reading: a key of READINGS (A only)."""
+    s = setting(setting_name)
+    if algorithm == "random":
+        return s.config("random", name=f"Random [{s.name}]")
+    overrides = dict(READINGS[reading]) if algorithm == "A" else {}
+    label = "A" if algorithm == "A" else "A'"
+    tail = f" / {reading}" if algorithm == "A" else ""
+    return s.config(algorithm, name=f"{label} r_r={r_r} [{s.name}{tail}]", r_r=r_r, **overrides)
+
+
+def selection_jobs(scale: FidelityScale, setting_name: str) -> dict[str, list[Job]]:
+    seeds = range(SELECTION_SEED0, SELECTION_SEED0 + scale.selection_trials)
+    return {reading: [Job(trial_config(setting_name, "A", reading), seed, scale.selection_resets,
+                          scale.steps_per_reset) for seed in seeds]
+            for reading in READINGS}
+
+
+def reading_row(reading: str, summaries: list[TrialSummary]) -> dict:
+    rates = [s.final_cover_rate for s in summaries]
+    sizes = [s.n_fragments for s in summaries]
+    return {"reading": reading, **READINGS[reading], "final_cover_rate": rates,
+            "final_cover_rate_mean": float(np.mean(rates)), "final_n_fragments": sizes,
+            "median_final_n_fragments": float(np.median(sizes)),
+            "top_lineage_share": [s.top_lineage_share() for s in summaries],
+            "seeds": [s.seed for s in summaries]}
+
+
+def choose_reading(rows: list[dict]) -> dict:
+    """The protocol's rule: among readings with median final n(U_I) >= 5, the highest mean
+    final r_s (within 0.005: the first listed); if none keeps 5, the highest median n(U_I)."""
+    keeping = [r for r in rows if r["median_final_n_fragments"] >= MIN_MEDIAN_FRAGMENTS]
+    if keeping:
+        top = max(r["final_cover_rate_mean"] for r in keeping)
+        best = next(r for r in keeping if r["final_cover_rate_mean"] >= top - TIE_MARGIN)
+        return {"reading": best["reading"], "keeps_a_set": True,
+                "reason": f"{len(keeping)} of {len(rows)} readings keep a median of >= "
+                          f"{MIN_MEDIAN_FRAGMENTS} fragments; the highest mean final r_s "
+                          f"(ties within {TIE_MARGIN}: the first listed)"}
+    best = max(rows, key=lambda r: r["median_final_n_fragments"])
+    return {"reading": best["reading"], "keeps_a_set": False,
+            "reason": "no reading keeps a median of 5 fragments; the highest median n(U_I)"}
+
+
+def select(scale: FidelityScale, store: TrialStore, setting_name: str, *,
+           workers: int | None = None, executor: Executor | None = None) -> dict:
+    """Stage 2: A with every candidate reading on the selection seeds; the frozen reading."""
+    jobs = selection_jobs(scale, setting_name)
+    print(f"select: A with {len(jobs)} readings on {setting_name}", file=sys.stderr, flush=True)
+    store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
+    rows = [reading_row(r, _load_all(store, js)) for r, js in jobs.items()]
+    return {"scale": scale.name, "setting": setting_name, "rows": rows,
+            "choice": choose_reading(rows)}
+
+
+# --------------------------------------------------------------------------- stage 3: claims
+DELTA_RS = 0.03  # cover-rate margin (22 of 729 bins)
+DELTA_SD = float(np.log(1.25))  # std-ratio margin, log units
+DELTA_KAPPA = 0.1  # heat-map contrast margin, log units
+THETA_SHARE = CRITERIA["R1_theta_share_min"]
+CENTRES = {"forward": 0.0, "backward": np.pi, "left": np.pi / 2, "right": -np.pi / 2}
+CLAIM_GROUPS = ("Random", "A'", "A", "A r_r=0.1", "A r_r=0.7")
+CLAIM_TEXT = {
+    "C1": "A > A' > Random for the entire time (eq 22)",
+    "C2": "A finds more than Random at the end (paper: +0.092 at 200 x 10^3 s)",
+    "C3": "Table 2: std A' > std A > std Random",
+    "C4": "A's heat map has four peaks (forward, backward, +-90 deg); Random lies within +-pi/2",
+    "C5": "Fig 10: A's turn peaks appear from the second quarter on and then stay",
+    "C6": "r_s rises as r_r falls from 0.7 to 0.3, flat from 0.3 to 0.1",
+    "C7": "structure in the heat map only when t' = l_u = 50",
+}
+
+
+def claim_configs(setting_name: str, reading: str, a_prime_as_a: bool = False) -> dict[str, Config]:
+    """The five groups of the claims; with ``a_prime_as_a`` the A groups are A' (map column)."""
+    a = (lambda r: trial_config(setting_name, "A'", r_r=r)) if a_prime_as_a else \
+        (lambda r: trial_config(setting_name, "A", reading, r))
+    return {"Random": trial_config(setting_name, "random"), "A'": trial_config(setting_name, "A'"),
+            "A": a(0.3), "A r_r=0.1": a(0.1), "A r_r=0.7": a(0.7)}
+
+
+def contrast(counts: np.ndarray, centre: float) -> float:
+    """kappa_c (docs/protocol.md): log of the mean count per column within 15 deg of ``centre``
+    over the mean per column 20-50 deg from it on either side (+0.5 per column, so the log
+    stays finite on tiny heat maps)."""
+    per_col = np.asarray(counts, dtype=float).sum(axis=0)
+    n = len(per_col)
+    centres = -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n
+    d = np.abs(np.angle(np.exp(1j * (centres - centre))))
+    inner = per_col[d <= np.radians(15) + 1e-9].mean() + 0.5
+    flank = per_col[(d >= np.radians(20) - 1e-9) & (d <= np.radians(50) + 1e-9)].mean() + 0.5
+    return float(np.log(inner / flank))
+
+
+def checkpoints_s(scale: FidelityScale, dt: float = 0.02) -> np.ndarray:
+    """s, the ends of episodes R/5, 2R/5, ..., R (protocol: 10, 20, ..., 50)."""
+    per = scale.claim_resets // 5
+    return np.arange(1, 6) * per * scale.steps_per_reset * dt
+
+
+def _rates(group: list[TrialSummary], times: np.ndarray) -> np.ndarray:
+    return np.array([s.cover_rate_at(times) for s in group])
+
+
+def _kappas(group: list[TrialSummary], t_prime: int = 50) -> dict[str, np.ndarray]:
+    return {name: np.array([contrast(s.heatmaps[t_prime], c) for s in group])
+            for name, c in CENTRES.items()}
+
+
+def _turn(group: list[TrialSummary], quarter: int) -> np.ndarray:
+    return np.array([(contrast(s.quarter_heatmaps[quarter], np.pi / 2)
+                      + contrast(s.quarter_heatmaps[quarter], -np.pi / 2)) / 2 for s in group])
+
+
+def _structure(group: list[TrialSummary], t_prime: int) -> np.ndarray:
+    k = _kappas(group, t_prime)
+    return np.mean([k[name] for name in CENTRES], axis=0)
+
+
+def claim_descriptions(groups: dict[str, list[TrialSummary]], checkpoints: np.ndarray) -> dict:
+    """The seven claims as stored descriptions {"kind", "arguments"} (verdicts.describe) of the
+    protocol's tests on the per-trial values of ``groups`` (keys: CLAIM_GROUPS)."""
+    from .verdicts import describe
+    labels = [f"{t / 1e3:g}e3 s" for t in checkpoints]
+    r = {name: _rates(g, checkpoints) for name, g in groups.items()}
+    final = {name: v[:, -1] for name, v in r.items()}
+    pairs = [(f"A - A' at {lab}", r["A"][:, k], r["A'"][:, k], False) for k, lab in enumerate(labels)]
+    pairs += [(f"A' - Random at {lab}", r["A'"][:, k], r["Random"][:, k], False)
+              for k, lab in enumerate(labels)]
+    kappa = _kappas(groups["A"])
+    zeros = np.zeros(len(groups["A"]))
+    share = np.array([share_within(s.heatmaps[50]) for s in groups["Random"]])
+    q = {k: _turn(groups["A"], k) for k in range(4)}
+    structure = {t: _structure(groups["A"], t) for t in (20, 50, 100, 150)}
+
+    def d(kind, **arguments):
+        return describe(kind, arguments)
+
+    return {
+        "C1": d("greater_family", claim="C1", pairs=pairs, margin=DELTA_RS,
+                statistic="r_s of A minus A' and of A' minus Random at each checkpoint"),
+        "C2": d("greater", claim="C2", x=final["A"], y=final["Random"], margin=DELTA_RS,
+                statistic="final r_s of A minus Random"),
+        "C3": d("sd_greater", claim="C3", margin=DELTA_SD,
+                pairs=[("std A' / std A", final["A'"], final["A"]),
+                       ("std A / std Random", final["A"], final["Random"])],
+                statistic="log ratio of the standard deviations of the final r_s"),
+        "C4": d("combine", claim="C4", statistic="A's four peaks and Random's band", verdicts=[
+            d("greater_family", claim="C4a", margin=DELTA_KAPPA,
+              pairs=[(f"kappa_{name} of A", kappa[name], zeros, True) for name in CENTRES],
+              statistic="heat-map contrast kappa_c of A at t' = 50 (log units)"),
+            d("at_least", claim="C4b", x=share, threshold=THETA_SHARE,
+              statistic="share of Random's motion vectors with |theta| < pi/2 at t' = 50")]),
+        "C5": d("combine", claim="C5", statistic="turn contrast of A per time quarter", verdicts=[
+            d("greater", claim="C5a", x=q[1], y=q[0], paired=True, margin=DELTA_KAPPA,
+              statistic="kappa_turn of A in the 2nd quarter minus the 1st"),
+            d("equivalent", claim="C5b", x=q[3], y=q[2], paired=True, margin=DELTA_KAPPA,
+              statistic="kappa_turn of A in the 4th quarter minus the 3rd")]),
+        "C6": d("combine", claim="C6", statistic="r_s against r_r", verdicts=[
+            d("greater_throughout", claim="C6a", x=r["A"], y=r["A r_r=0.7"], margin=DELTA_RS,
+              labels=labels, statistic="r_s of A (r_r = 0.3) minus A (r_r = 0.7) at each checkpoint"),
+            d("equivalent", claim="C6b", x=final["A r_r=0.1"], y=final["A"], margin=DELTA_RS,
+              statistic="final r_s of A (r_r = 0.1) minus A (r_r = 0.3)")]),
+        "C7": d("greater_family", claim="C7", margin=DELTA_KAPPA,
+                pairs=[(f"S(50) - S({t})", structure[50], structure[t], True) for t in (20, 100, 150)],
+                statistic="structure index S(t') = mean of the four kappa_c, t' = 50 against the others"),
+    }
+
+
+def evaluate_claims(descriptions: dict) -> dict:
+    """{claim id: Verdict} of stored descriptions, with the protocol's TestSpec. A test that
+    cannot be computed (e.g. too few distinct values for a bootstrap of a standard
+    deviation: small runs only) is "undecided", and its statistic says why."""
+    from .verdicts import TestSpec, Verdict, evaluate
+    out = {}
+    for cid, dsc in descriptions.items():
+        try:
+            out[cid] = evaluate(dsc["kind"], dsc["arguments"], TestSpec())
+        except ValueError as error:
+            out[cid] = Verdict(claim=cid, verdict="undecided", statistic=f"not computable: {error}",
+                               test=dsc["kind"], rule="a test that cannot be computed decides nothing",
+                               effect=float("nan"), ci_low=float("nan"), ci_high=float("nan"),
+                               level=0.95, n=())
+    return out
+
+
+def claim_jobs(scale: FidelityScale, configs: dict[str, Config], trials: int) -> dict[str, list[Job]]:
+    seeds = range(CLAIM_SEED0, CLAIM_SEED0 + trials)
+    return {group: [Job(c, seed, scale.claim_resets, scale.steps_per_reset) for seed in seeds]
+            for group, c in configs.items()}
+
+
+def lock_in(group: list[TrialSummary]) -> dict:
+    """Per trial: n(U_I) at the end, fragments discarded, the most played lineage's share of
+    plays (lock-in), and n(U_I) at the five checkpoints."""
+    return {"seeds": [s.seed for s in group], "final_n_fragments": [s.n_fragments for s in group],
+            "n_discarded": [s.n_discarded for s in group],
+            "top_lineage_share": [s.top_lineage_share() for s in group],
+            "final_cover_rate": [s.final_cover_rate for s in group]}
+
+
+def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, reading: str, *,
+                 workers: int | None = None, executor: Executor | None = None) -> dict:
+    """Stage 3: the five groups on fresh seeds; the seven verdicts with their descriptions."""
+    jobs = claim_jobs(scale, claim_configs(setting_name, reading), scale.claim_trials)
+    print(f"claims: {len(jobs)} groups x {scale.claim_trials} trials on {setting_name} / {reading}",
+          file=sys.stderr, flush=True)
+    store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
+    groups = {g: _load_all(store, js) for g, js in jobs.items()}
+    times = checkpoints_s(scale)
+    descriptions = claim_descriptions(groups, times)
+    verdicts = evaluate_claims(descriptions)
+    return {"setting": setting_name, "reading": reading, "trials": scale.claim_trials,
+            "resets": scale.claim_resets, "steps_per_reset": scale.steps_per_reset,
+            "seeds": jobs["A"] and [j.seed for j in jobs["A"]], "checkpoints_s": times.tolist(),
+            "verdicts": {cid: {"text": CLAIM_TEXT[cid], "verdict": v.to_dict(),
+                               "description": descriptions[cid]} for cid, v in verdicts.items()},
+            "lock_in": {g: lock_in(groups[g]) for g in ("A", "A'", "A r_r=0.1", "A r_r=0.7")},
+            "cover_rate_at_checkpoints": {g: {"mean": _rates(v, times).mean(axis=0).tolist(),
+                                              "std": _rates(v, times).std(axis=0, ddof=1).tolist()}
+                                          for g, v in groups.items()}}
+
+
+# --------------------------------------------------------------------------- stage 4: map
+MAP_READINGS = ("after_plays", "after_window")  # + the new reading (base_rate, k as chosen)
+_CHOICES = ("time_base", "coefficients", "motor")
+
+
+def map_settings(chosen: str) -> list[str]:
+    """"original", "original" at the new solver iterations, each single change of the chosen
+    setting's choices applied to it, and the chosen setting (no repeats)."""
+    base = "periods-symmetric-speed"
+    target = setting(chosen)
+    names = ["original", base]
+    for choice in _CHOICES:
+        changed = dict(setting(base).choices(), **{choice: getattr(target, choice)})
+        names.append(f"{changed['time_base']}-{changed['coefficients']}-{changed['motor']}")
+    names.append(chosen)
+    return list(dict.fromkeys(names))
+
+
+def map_columns(reading: str) -> list[str]:
+    new = reading if reading.startswith("base_rate") else "base_rate k=3"
+    return [*MAP_READINGS, new, "A'"]
+
+
+def map_stage(scale: FidelityScale, store: TrialStore, chosen_setting: str, reading: str, *,
+              workers: int | None = None, executor: Executor | None = None,
+              settings: list[str] | None = None) -> dict:
+    """Stage 4: the seven verdicts per (setting, column) cell, ``map_trials`` trials each."""
+    settings = settings or map_settings(chosen_setting)
+    columns = map_columns(reading)
+    cells_jobs = {}
+    for s in settings:
+        for column in columns:
+            configs = claim_configs(s, column, a_prime_as_a=True) if column == "A'" else \
+                claim_configs(s, column)
+            cells_jobs[(s, column)] = claim_jobs(scale, configs, scale.map_trials)
+    all_jobs = [j for cell in cells_jobs.values() for js in cell.values() for j in js]
+    print(f"map: {len(settings)} settings x {len(columns)} columns, "
+          f"{len({j.key for j in all_jobs})} trials", file=sys.stderr, flush=True)
+    store.run_missing(all_jobs, workers=workers, executor=executor)
+    times = checkpoints_s(scale)
+    cells = []
+    for (s, column), jobs in cells_jobs.items():
+        verdicts = evaluate_claims(claim_descriptions({g: _load_all(store, js) for g, js in jobs.items()},
+                                                      times))
+        cells.append({"setting": s, "column": column,
+                      "verdicts": {c: v.verdict for c, v in verdicts.items()},
+                      "effects": {c: v.to_dict()["effect"] for c, v in verdicts.items()}})
+    return {"trials": scale.map_trials, "resets": scale.claim_resets,
+            "episode_s": scale.steps_per_reset * 0.02, "settings": settings, "columns": columns,
+            "chosen": {"setting": chosen_setting, "column": reading}, "cells": cells}
+
+
+# --------------------------------------------------------------------------- the command
+STAGES = ("calibrate", "select", "claims", "map")
+
+
+@dataclass(frozen=True)
+class ClaimsPlan:
+    """A validated ``python -m sandbox claims``: nothing runs before it exists."""
+
+    scale: FidelityScale
+    out: Path  # claims.json, claims_map.png, calibration_random.png
+    store: Path  # the trial store of every stage (not committed)
+    until: str  # the last stage to run
+    workers: int | None
+
+
+def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None",
+                until: str = "map", workers: int | None = None) -> ClaimsPlan:
+    """Validate; default folders: figures/ and runs/fidelity/ (medium), runs/quick-claims/ (quick)."""
+    if scale not in FIDELITY_SCALES:
+        raise ValueError(f"scale must be one of {', '.join(FIDELITY_SCALES)}, got {scale!r}")
+    if until not in STAGES:
+        raise ValueError(f"until must be one of {', '.join(STAGES)}, got {until!r}")
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    medium = scale == "medium"
+    out = Path(out if out is not None else ("figures" if medium else "runs/quick-claims"))
+    store = Path(store if store is not None else ("runs/fidelity" if medium else out / "store"))
+    check_writable_folder(out)
+    check_writable_folder(store, "--store")
+    return ClaimsPlan(FIDELITY_SCALES[scale], out, store, until, workers)
+
+
+def _frozen_check(plan: ClaimsPlan, what: str, chosen: str, frozen: str, where: str) -> None:
+    """At the protocol's scale the code's default must already be the rule's choice."""
+    if plan.scale.name == "medium" and chosen != frozen:
+        raise FrozenChoiceError(f"the protocol chose {what} {chosen!r} but the code's default is "
+                                f"{frozen!r}: freeze it in {where} (and commit) before the next stage")
+
+
+class FrozenChoiceError(RuntimeError):
+    """A stage's choice is not yet the code's default (the protocol's order)."""
+
+
+def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
+    """Run (or resume) the stages up to ``plan.until``; write claims.json after each stage."""
+    from .algorithm import A_READING
+    from .experiment import DEFAULT_SETTING
+    started = time.perf_counter()
+    store = TrialStore(plan.store / "trials")
+    path = plan.out / "claims.json"
+    doc = {"format": "sandbox.Claims/1", "scale": plan.scale.name, "protocol": "docs/protocol.md",
+           "claims_text": dict(CLAIM_TEXT), "bootstrap": {"B": 10_000, "seed": 20261216, "alpha": 0.05}}
+    kw = dict(workers=plan.workers, executor=executor)
+
+    def write(stage: str) -> None:
+        doc["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
+        doc.update(_provenance(started))
+        atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))
+        _draw(plan.out, doc)
+        print(f"{stage}: written to {path}", file=sys.stderr, flush=True)
+
+    doc["calibration"] = calibrate(plan.scale, store, **kw)
+    chosen = doc["calibration"]["choice"]["setting"]
+    write("calibrate")
+    if plan.until == "calibrate":
+        return doc
+    _frozen_check(plan, "the setting", chosen, DEFAULT_SETTING, "sandbox/experiment.py DEFAULT_SETTING")
+    doc["selection"] = select(plan.scale, store, chosen, **kw)
+    reading = doc["selection"]["choice"]["reading"]
+    write("select")
+    if plan.until == "select":
+        return doc
+    _frozen_check(plan, "the discard reading", reading,
+                  next((r for r, v in READINGS.items() if v == dict(A_READING)), str(dict(A_READING))),
+                  "sandbox/algorithm.py A_READING")
+    doc["setting"], doc["reading"] = chosen, reading
+    doc["claims"] = claims_stage(plan.scale, store, chosen, reading, **kw)
+    write("claims")
+    if plan.until == "claims":
+        return doc
+    doc["map"] = map_stage(plan.scale, store, chosen, reading, **kw)
+    write("map")
+    return doc
+
+
+def _draw(out: Path, doc: dict) -> None:
+    from .claims_map import calibration_figure, claims_map_figure
+    figures = {"calibration_random": lambda: calibration_figure(doc["calibration"])}
+    if "map" in doc:
+        figures["claims_map"] = lambda: claims_map_figure(doc)
+    for name, make in figures.items():
+        fig = make()
+        atomic_write(out / f"{name}.png",
+                     lambda f: fig.savefig(f, format="png", dpi=120, metadata={"Software": None}))
+
+
+def _provenance(started: float) -> dict:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    return {"commit": commit, "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "wall_time_s": round(time.perf_counter() - started, 1), "cores": os.cpu_count()}

@@ -21,9 +21,10 @@ from typing import Callable
 import numpy as np
 
 from . import plots
-from .algorithm import preset
+from .algorithm import A_READING, preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass
-from .experiment import Config, TrialResult, record_episode, run_trials, validate_run_size
+from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, run_trials, setting,
+                         validate_run_size)
 from .files import atomic_write, atomic_write_text, check_writable_folder
 from .store import Job, TrialStore
 
@@ -51,8 +52,10 @@ def _label(algorithm: str, overrides: dict) -> str:
 
 
 def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: int, trials: int,
-             seed: int, workers: int | None, out: Path) -> RunPlan:
+             seed: int, workers: int | None, out: Path,
+             setting_name: str = DEFAULT_SETTING) -> RunPlan:
     """Validate everything; raise ValueError naming the parameter and its range."""
+    chosen = setting(setting_name)
     params = preset(algorithm, **overrides)
     validate_run_size(resets, steps_per_reset)
     if trials < 1:
@@ -60,7 +63,8 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     check_writable_folder(Path(out))
-    return RunPlan(Config(explorer=params, name=_label(algorithm, overrides)),
+    world = chosen.world()
+    return RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))
 
 
@@ -172,28 +176,44 @@ SCALES = {
 RANDOM_RATES = (0.1, 0.3, 0.5, 0.7)  # Fig 11-12; Random stands for r_r = 1.0
 
 
-def paper_configs() -> list[Config]:
+@dataclass(frozen=True)
+class Choices:
+    """The setting (world + eq 14) and A's discard reading a reproduction runs on."""
+
+    setting: str = DEFAULT_SETTING
+    a_reading: tuple = tuple(sorted(A_READING.items()))  # (field, value) pairs, e.g. discard
+
+    @classmethod
+    def from_summary(cls, summary: dict) -> "Choices":
+        """What a summary.json was made with (before these were recorded: the first world)."""
+        return cls(summary.get("setting", "original"),
+                   tuple(sorted(summary.get("a_reading", {"discard": "after_plays"}).items())))
+
+
+def paper_configs(choices: Choices = Choices()) -> list[Config]:
     """Fig 7-13: A, A' and Random (Table 1), and A with r_r = 0.1, 0.5, 0.7."""
-    configs = [Config(preset("A"), name="A"), Config(preset("A'"), name="A'"),
-               Config(preset("random"), name="Random")]
-    configs += [Config(preset("A", r_r=r), name=f"A r_r={r}") for r in RANDOM_RATES if r != 0.3]
+    s, a = setting(choices.setting), dict(choices.a_reading)
+    configs = [s.config("A", name="A", **a), s.config("A'", name="A'"),
+               s.config("random", name="Random")]
+    configs += [s.config("A", name=f"A r_r={r}", r_r=r, **a) for r in RANDOM_RATES if r != 0.3]
     return configs
 
 
-def study_configs() -> list[Config]:
+def study_configs(choices: Choices = Choices()) -> list[Config]:
     """Every reading of the discard rule (eq 18 with w = 0), plus Random for scale."""
-    configs = [Config(preset("A", discard=d), name=f"discard={d}")
+    s = setting(choices.setting)
+    configs = [s.config("A", name=f"discard={d}", discard=d)
                for d in ("never", "literal", "after_window", "after_plays")]
-    configs.append(Config(preset("A", discard="birth_credit", w=0.1), name="discard=birth_credit w=0.1"))
-    configs.append(Config(preset("random"), name="Random"))
+    configs.append(s.config("A", name="discard=birth_credit w=0.1", discard="birth_credit", w=0.1))
+    configs.append(s.config("random", name="Random"))
     return configs
 
 
-def _jobs(scale: Scale) -> tuple[list[Job], list[Job]]:
+def _jobs(scale: Scale, choices: Choices) -> tuple[list[Job], list[Job]]:
     main = [Job(c, seed, scale.resets, scale.steps_per_reset)
-            for c in paper_configs() for seed in range(scale.trials)]
+            for c in paper_configs(choices) for seed in range(scale.trials)]
     study = [Job(c, seed, scale.study_resets, scale.steps_per_reset)
-             for c in study_configs() for seed in range(scale.study_trials)]
+             for c in study_configs(choices) for seed in range(scale.study_trials)]
     return main, study
 
 
@@ -219,25 +239,29 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -
 
 def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers: int | None = None,
               executor: Executor | None = None,
-              on_trial: Callable[[Job, TrialSummary], None] | None = None) -> Reproduction:
+              on_trial: Callable[[Job, TrialSummary], None] | None = None,
+              setting_name: str = DEFAULT_SETTING) -> Reproduction:
     """Run (or resume) the paper's protocol and write every figure, Table 2 and summary.json.
 
     Trials already in ``out/data/trials`` for exactly the same job are reused; every new
     trial is stored the moment it finishes. ``on_trial`` is called after each store.
     """
     out = check_reproduce(scale, out, workers)
+    setting(setting_name)  # ValueError naming the settings
+    choices = Choices(setting_name)
     sc = SCALES[scale]
     started = time.perf_counter()
     store = TrialStore(out / "data" / "trials")
-    main_jobs, study_jobs = _jobs(sc)
+    main_jobs, study_jobs = _jobs(sc, choices)
     jobs = list({j.key: j for j in main_jobs + study_jobs}.values())
     print(f"reproduce --scale {scale}: {len(jobs)} trials", file=sys.stderr, flush=True)
     computed = store.run_missing(jobs, workers=workers, executor=executor, on_trial=on_trial)
-    results = _stored(sc, store)
-    record = record_episode("A", seed=0, steps=sc.record_steps, learned_resets=sc.record_learned,
+    results = _stored(sc, store, choices)
+    record = record_episode(main_jobs[0].config, seed=0, steps=sc.record_steps, learned_resets=sc.record_learned,
                             steps_per_reset=sc.steps_per_reset)
     _write_figures(out, results, record)
     summary = _summary(results)
+    summary.update({"setting": choices.setting, "a_reading": dict(choices.a_reading)})
     summary.update(_provenance(started))
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
@@ -249,6 +273,7 @@ class StoredResults:
     """The stored summaries of a reproduction, grouped as the figures use them."""
 
     scale: Scale
+    choices: Choices
     main: dict[str, list[TrialSummary]]  # "A", "A'", "Random", "A r_r=0.1", ...
     study: dict[str, list[TrialSummary]]  # "discard=never", ..., "Random"
 
@@ -264,17 +289,17 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
     is an error naming the folder: run ``python -m sandbox reproduce`` first.
     """
     out = Path(out)
-    if scale is None:
-        summary_path = out / "summary.json"
-        if not summary_path.exists():
-            raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
-        scale = json.loads(summary_path.read_text())["scale"]
-    return _stored(SCALES[scale], TrialStore(out / "data" / "trials"))
+    summary_path = out / "summary.json"
+    if not summary_path.exists():
+        raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
+    summary = json.loads(summary_path.read_text())
+    scale = scale or summary["scale"]
+    return _stored(SCALES[scale], TrialStore(out / "data" / "trials"), Choices.from_summary(summary))
 
 
-def _stored(sc: Scale, store: TrialStore) -> StoredResults:
+def _stored(sc: Scale, store: TrialStore, choices: Choices) -> StoredResults:
     """Every trial of the scale's protocol from the store, grouped by config name."""
-    main_jobs, study_jobs = _jobs(sc)
+    main_jobs, study_jobs = _jobs(sc, choices)
 
     def grouped(jobs: list[Job]) -> dict[str, list[TrialSummary]]:
         summaries = []
@@ -286,7 +311,7 @@ def _stored(sc: Scale, store: TrialStore) -> StoredResults:
             summaries.append(summary)
         return group(summaries)
 
-    return StoredResults(sc, grouped(main_jobs), grouped(study_jobs))
+    return StoredResults(sc, choices, grouped(main_jobs), grouped(study_jobs))
 
 
 def _save_figure(fig, path: Path) -> None:

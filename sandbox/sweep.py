@@ -50,7 +50,7 @@ import numpy as np
 
 from .algorithm import ExplorerParams, preset
 from .analysis import TrialSummary
-from .experiment import Config, as_config, validate_run_size
+from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
 from .files import check_writable_folder
 from .store import Job, TrialStore
@@ -106,9 +106,13 @@ def _is_values(values) -> bool:
 
 def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm: str = "A",
                resets: int = 200, steps_per_reset: int = 50_000, workers: int | None = None,
-               out: "str | Path") -> SweepPlan:
-    """Validate everything and build every config; raise ValueError naming the parameter."""
-    base = preset(algorithm)  # ValueError: algorithm must be one of ...
+               out: "str | Path", setting_name: str = DEFAULT_SETTING) -> SweepPlan:
+    """Validate everything and build every config; raise ValueError naming the parameter.
+
+    setting_name: the world and eq 14 reading (experiment.SETTINGS) every cell runs on."""
+    chosen = setting(setting_name)  # ValueError: setting must be one of ...
+    world = chosen.world()
+    base = chosen.explorer(preset(algorithm), world)  # ValueError: algorithm must be one of ...
     label = as_config(algorithm).name
     if not isinstance(grid, Mapping) or not grid:
         raise ValueError(f"grid must map parameter names to lists of values "
@@ -141,7 +145,7 @@ def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm:
                              f"{cell[name]!r}); every value of a parameter must be different")
         seen[key] = index
         name = " ".join([label, *(f"{k}={v}" for k, v in key)])
-        cells.append(Config(explorer=params, name=name))
+        cells.append(Config(explorer=params, world=world, name=name))
     normalized = {k: tuple(dict.fromkeys(getattr(c.explorer, k) for c in cells)) for k in values}
     seeds = _check_seeds(seeds)
     validate_run_size(resets, steps_per_reset)

@@ -160,6 +160,36 @@ def test_f_rnd_follows_eq_14_with_whole_periods():
     np.testing.assert_allclose(got, expected, atol=1e-12)
 
 
+@pytest.mark.parametrize("time_base, coefficients", [("seconds", "positive"), ("steps", "symmetric"),
+                                                     ("periods", "positive")])
+def test_f_rnd_time_bases_and_coefficient_ranges(time_base, coefficients):
+    """Eq 14 with t = tau * 0.02 s or t = tau (steps), coefficients from U(0, 1) or U(-1, 1)."""
+    l, n_k = 12, 3
+    got = f_rnd(l, np.random.default_rng(5), n_actuators=2, n_k=n_k, time_base=time_base,
+                coefficients=coefficients)
+    low = 0.0 if coefficients == "positive" else -1.0
+    coeffs = np.random.default_rng(5).uniform(low, 1, size=(1 + 2 * n_k, 2))
+    b, c, d = coeffs[0], coeffs[1:1 + n_k], coeffs[1 + n_k:]
+    for tau in range(l):
+        t = {"seconds": tau * 0.02, "steps": float(tau), "periods": 2 * math.pi * tau / l}[time_base]
+        for j in range(2):
+            a = b[j] + sum(c[k - 1, j] * math.cos(k * t) + d[k - 1, j] * math.sin(k * t)
+                           for k in range(1, n_k + 1))
+            assert got[tau, j] == pytest.approx(min(1.0, max(-1.0, a)), abs=1e-12)
+    if time_base == "seconds":  # at tau = 0 the sum is b + sum c >= 0: it starts forward
+        assert (got[0] >= 0).all()
+
+
+def test_explorer_draws_its_random_pieces_with_the_setting_of_eq_14():
+    params = ExplorerParams(r_r=1.0, l_min=20, l_max=20, time_base="steps", coefficients="positive")
+    ex = Explorer(params, n_sensors=1, n_values=5, rng=np.random.default_rng(4), max_episode_steps=99)
+    ex.start_episode(np.array([1]))
+    rng = np.random.default_rng(4)
+    assert int(rng.integers(20, 21)) == 20  # l_g (U_I is empty: no draw of eq 17's choice)
+    expected = f_rnd(20, rng, time_base="steps", coefficients="positive")
+    np.testing.assert_array_equal(ex.next_piece().actions, expected)
+
+
 def test_f_rnd_shape_range_and_fresh_coefficients():
     rng = np.random.default_rng(1)
     a, b = f_rnd(50, rng), f_rnd(50, rng)
@@ -406,6 +436,44 @@ def test_after_plays_waits_for_grace_plays():
     assert ex.n_fragments == 0
     gone = ex.discarded[0]
     assert (gone.judged, gone.u, gone.discarded_step) == (2, 5, 8)
+
+
+def test_base_rate_discards_a_fragment_below_p_a_only_after_enough_plays():
+    """I_0 never earns credit; P(A) = 2 window steps / steps played. With k = 1.5 a play is
+    judged once its window closes, and I_0 goes only when u_0 P(A) >= 1.5: judged after
+    plays 2..5 with u P = 4*2/7, 6*2/9, 8*2/11 (< 1.5, kept), then 10*2/13 = 1.54 (gone)."""
+    ex = discard_scenario("base_rate", base_rate_k=1.5)
+    assert ex.base_rate == pytest.approx(2 / 3)
+    for plays in range(1, 5):
+        p, _ = play(ex, [2, 2])
+        assert p.source == 0 and ex.n_fragments == 1 and ex.fragments[0].judged == plays - 1
+    play(ex, [2, 2])                           # play 5: play 4 judged at u = 10, P = 2/13
+    assert ex.n_fragments == 0
+    gone = ex.discarded[0]
+    assert (gone.u, gone.v, gone.judged, gone.discarded_step) == (10, 0, 4, 13)
+    assert ex.base_rate == pytest.approx(2 / 13)
+
+
+def test_base_rate_keeps_a_fragment_above_p_a_and_drops_one_below():
+    """Hand-followed run (k = 0.5, seed 0): after 18 steps P(A) = 2/18; I_0's first play finds
+    value 3 (window 17..18), I_1's finds 4 (window 19..20): 5 window steps. Then 14 plays
+    without discovery: at 50 steps P(A) = 5/50 = 0.1. I_0 (v = 2 of u = 16, w = 0.125 >= 0.1)
+    stays; I_1 (w = 1/8 below P(A) = 0.139 when judged) and I_2 (never credited) went."""
+    ex = scripted(discard="base_rate", l_u=2, length=3, base_rate_k=0.5)
+    ex.start_episode(np.array([1]))
+    for _ in range(5):
+        play(ex, [1, 1, 1])
+    assert play(ex, [1, 1, 2])[1] == [2] and ex.base_rate == pytest.approx(2 / 18)
+    assert play(ex, [3, 3])[0].source == 0
+    assert play(ex, [4, 4])[0].source == 1
+    for _ in range(14):
+        play(ex, [4, 4])
+    assert ex.total_steps == 50 and ex.base_rate == pytest.approx(0.1)
+    (kept,) = ex.fragments
+    assert (kept.id, kept.u, kept.v) == (0, 16, 2) and kept.w >= ex.base_rate
+    assert [f.id for f in ex.discarded] == [1, 2]
+    assert ex.discarded[0].w < 0.139
+    assert [f.parent for f in ex.all_fragments] == [-1, 0, 1]  # I_1 cut from I_0's copy ...
 
 
 def test_birth_credit_starts_with_u_equal_v():
