@@ -235,7 +235,7 @@ LEGACY = MappingProxyType({"base_rate_k": 3.0, "time_base": "periods",
 
 
 # Algorithm A's discard reading (docs/protocol.md, stage "select").
-A_READING = MappingProxyType({"discard": "after_plays"})
+A_READING = MappingProxyType({"discard": "base_rate", "base_rate_k": 3.0})
 
 
 def preset(name: str, **overrides) -> ExplorerParams:

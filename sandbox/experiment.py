@@ -132,14 +132,14 @@ class Config:
 
 
 def as_config(config: "Config | ExplorerParams | str") -> Config:
-    """Accept a Config, an ExplorerParams, or a preset name ("random", "A", "A'")."""
+    """Accept a Config, an ExplorerParams (on the first world, as given), or a preset name
+    ("random", "A", "A'": on the frozen setting DEFAULT_SETTING)."""
     if isinstance(config, Config):
         return config
     if isinstance(config, ExplorerParams):
         return Config(explorer=config)
-    if isinstance(config, str):
-        params = preset(config)
-        return Config(explorer=params, name=_preset_label(config))
+    if isinstance(config, str):  # a preset on the frozen setting
+        return setting(DEFAULT_SETTING).config(config)
     raise TypeError(f"config must be a Config, ExplorerParams or preset name, got {type(config).__name__}")
 
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from . import render
 from .algorithm import preset
-from .experiment import Config, record_episode
+from .experiment import DEFAULT_SETTING, record_episode, setting
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
            "make_gifs", "FIGURE_GIFS"]
@@ -148,7 +148,7 @@ def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int =
 
 
 def _record(request: GifRequest):
-    config = Config(preset(request.algorithm), name=request.label)
+    config = setting(DEFAULT_SETTING).config(request.algorithm, name=request.label)
     return record_episode(config, request.seed, steps=request.steps,
                           learned_resets=request.learned_episodes,
                           steps_per_reset=request.steps_per_reset)

@@ -67,7 +67,7 @@ from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Re
 from . import analysis
 from .algorithm import ExplorerParams, f_rnd
 from .analysis import TrialSummary
-from .experiment import TrialResult
+from .experiment import DEFAULT_SETTING, TrialResult, setting
 
 __all__ = [
     "ALGORITHM_COLOURS", "DISCARD_COLOURS", "PAPER_TABLE2", "HEATMAP_CMAP", "RR_CMAP",
@@ -278,16 +278,18 @@ def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
     [l_min, l_max], concatenated, for both wheels. Every fragment draws fresh coefficients.
 
     The draws are those of Algorithm Random's first pieces with the same seed (l_g, then the
-    coefficients, from one ``np.random.default_rng(seed)``).
+    coefficients, from one ``np.random.default_rng(seed)``), on the frozen setting's eq 14
+    unless ``params`` says otherwise.
     """
     if isinstance(n_fragments, bool) or not isinstance(n_fragments, int) or n_fragments < 1:
         raise ValueError(f"n_fragments must be an integer >= 1, got {n_fragments!r}")
-    p = params if params is not None else ExplorerParams()
+    p = params if params is not None else setting(DEFAULT_SETTING).config("random").explorer
     rng = np.random.default_rng(seed)
     pieces = []
     for _ in range(n_fragments):
         l_g = int(rng.integers(p.l_min, p.l_max + 1))
-        pieces.append(f_rnd(l_g, rng, n_actuators=2, n_k=p.n_k))
+        pieces.append(f_rnd(l_g, rng, n_actuators=2, n_k=p.n_k, time_base=p.time_base,
+                            coefficients=p.coefficients, step_s=p.step_s))
     signal = np.concatenate(pieces)
     bounds = np.cumsum([0] + [len(x) for x in pieces])
     t = np.arange(len(signal)) * dt

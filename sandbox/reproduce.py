@@ -140,8 +140,8 @@ def demo(workers: int | None = None) -> list[TrialResult]:
     seeds, resets, steps = range(3), 30, 50_000
     print(f"Demo: Random, A and A', {len(seeds)} trials each of {resets} episodes x "
           f"{steps * 0.02:.0f} s (the paper: 10 trials of 200 episodes).", flush=True)
-    configs = [Config(preset("random"), name="Random"), Config(preset("A"), name="A"),
-               Config(preset("A'"), name="A'")]
+    s = setting(DEFAULT_SETTING)
+    configs = [s.config("random"), s.config("A"), s.config("A'")]
     progress = _Progress(len(configs) * len(seeds), resets * steps)
     results = run_trials(configs, seeds, resets=resets, steps_per_reset=steps,
                          workers=workers, on_result=progress)

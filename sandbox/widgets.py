@@ -45,7 +45,8 @@ from matplotlib.figure import Figure
 
 from . import analysis, plots
 from .algorithm import ExplorerParams, preset
-from .experiment import SAMPLE_EVERY, Config, TrialResult, run_trial, validate_run_size
+from .experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
+                         validate_run_size)
 
 __all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "notebook_scale",
            "find_repo_root", "figure_png", "PAPER", "compare_cover_rate", "compare_heatmaps",
@@ -184,7 +185,7 @@ class ExperimentPanel:
                       w=float(c["w"].value), **extra)
 
     def config(self) -> Config:
-        return Config(self.params(), name=self._label())
+        return setting(DEFAULT_SETTING).config(self.params(), name=self._label())
 
     def _label(self) -> str:
         c = self.controls
@@ -212,7 +213,7 @@ class ExperimentPanel:
         if self.baseline and self.algorithm != "random":
             key = (self.seed, self.episodes, self.steps_per_reset)
             if key != self._baseline_key:
-                self.baseline_result = run_trial(Config(preset("random"), name="Random"),
+                self.baseline_result = run_trial(setting(DEFAULT_SETTING).config("random"),
                                                  self.seed, **size)
                 self._baseline_key = key
         self.redraw()

@@ -13,7 +13,6 @@ from sandbox import fidelity
 from sandbox.analysis import THETA_BINS, MAG_BINS, share_within
 from sandbox.fidelity import (CRITERIA, choose_reading, choose_setting, contrast, evaluate_claims,
                               plan_claims, run_claims)
-from sandbox.verdicts import Verdict, evaluate
 
 
 def row(name, theta, wall, travel=4.0, disc=2.0):

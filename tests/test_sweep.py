@@ -16,7 +16,7 @@ import pytest
 
 from sandbox.algorithm import preset
 from sandbox.analysis import summarize
-from sandbox.experiment import Config, run_trial, run_trials
+from sandbox.experiment import DEFAULT_SETTING, Config, run_trial, run_trials, setting
 from sandbox.sweep import DASK_HINT, connect, parse_grid, plan_sweep, sweep, trial_seeds
 
 SIZE = dict(resets=2, steps_per_reset=4_000)  # 160 s of robot time: ~50 ms a trial
@@ -67,7 +67,8 @@ def test_one_row_per_cell_and_seed_and_one_aggregate_per_cell(local_sweep):
     assert [(r["l_max"], r["r_r"]) for r in rows[::2]] == [(30, 0.1), (30, 0.5), (50, 0.1), (50, 0.5)]
     assert len({r["final_cover_rate"] for r in rows}) > 1  # the parameters do change the result
     # a row is the trial run by hand
-    direct = summarize(run_trial(preset("A", l_max=50, r_r=0.1), 1, **SIZE))
+    direct = summarize(run_trial(setting(DEFAULT_SETTING).config(preset("A", l_max=50, r_r=0.1)), 1,
+                                 **SIZE))
     assert rows[5]["final_cover_rate"] == direct.final_cover_rate
     np.testing.assert_array_equal(local_sweep.summaries[5].discoveries, direct.discoveries)
     assert [c["name"] for c in cells] == CELLS

@@ -9,7 +9,7 @@ import pytest
 
 from sandbox import analysis
 from sandbox.algorithm import preset
-from sandbox.experiment import run_trial
+from sandbox.experiment import DEFAULT_SETTING, run_trial, setting
 from sandbox.widgets import (CONTROLS, ExperimentPanel, compare_cover_rate, compare_discard,
                              compare_heatmaps, compare_random_rate, compare_time_interval,
                              find_repo_root, fragment_table, notebook_scale, peak_table)
@@ -25,7 +25,8 @@ def drawn(panel):
 
 
 def expected(params, seed, episodes, steps, t_prime):
-    result = run_trial(params, seed, resets=episodes, steps_per_reset=steps)
+    result = run_trial(setting(DEFAULT_SETTING).config(params), seed, resets=episodes,
+                       steps_per_reset=steps)
     t, r = result.cover_rate_curve()
     counts = analysis.heatmap_counts(result.poses, t_prime, result.sample_every,
                                      analysis.mag_max_for(result.config.world, t_prime))
@@ -108,7 +109,7 @@ def test_sliders_wait_for_release_and_cover_the_paper_symbols():
 def test_baseline_is_random_and_rerun_only_when_seed_or_length_change():
     p = ExperimentPanel(**SMALL)
     base = p.baseline_result
-    assert base.config.explorer == preset("random")
+    assert base.config.explorer == setting(DEFAULT_SETTING).config("random").explorer
     np.testing.assert_array_equal(p.baseline_line.get_ydata(), base.cover_rate_curve()[1])
     p.controls["r_r"].value = 0.0
     assert p.baseline_result is base
