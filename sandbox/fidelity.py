@@ -13,6 +13,7 @@ Sizes are a ``FidelityScale``: ``medium`` is the protocol's, ``quick`` a smoke t
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import subprocess
@@ -79,13 +80,32 @@ def calibration_jobs(scale: FidelityScale) -> dict[str, list[Job]]:
             for name in ("original", *CANDIDATES)}
 
 
-def world_row(name: str, summaries: list[TrialSummary]) -> dict:
-    """The Random figures of one setting, pooled over its trials, and R1-R3."""
+# Descriptive probes, never candidates (docs/protocol.md, deviation 4): what would it take to
+# meet R1? Each is a setting with one constant of the world changed: (label, setting, field, value).
+PROBES = (("periods-positive-dc, v_max 0.5 m/s", "periods-positive-dc", "max_wheel_speed", 0.5),
+          ("periods-positive-dc, wheel track 1.2 m", "periods-positive-dc", "wheel_track", 1.2))
+
+
+def probe_jobs(scale: FidelityScale) -> dict[str, list[Job]]:
+    """Random on each probe world, with the calibration's seeds and size."""
+    seeds = range(CALIBRATION_SEED0, CALIBRATION_SEED0 + scale.calibration_trials)
+    out = {}
+    for label, name, field_name, value in PROBES:
+        base = _random(setting(name))
+        world = dataclasses.replace(base.world, **{field_name: value})
+        config = Config(base.explorer, world, f"Random [{label}]")
+        out[label] = [Job(config, seed, scale.calibration_resets, scale.steps_per_reset) for seed in seeds]
+    return out
+
+
+def world_row(name: str, summaries: list[TrialSummary], choices: dict | None = None) -> dict:
+    """The Random figures of one setting (or probe: its ``choices``), pooled over its
+    trials, and R1-R3."""
     heat = np.sum([s.heatmaps[50] for s in summaries], axis=0)
     travel = np.concatenate([s.box_travel.ravel() for s in summaries])
     near = np.concatenate([(s.box_wall_distance < 1.0).any(axis=1) for s in summaries])
     discoveries = sum(len(s.discoveries) for s in summaries) / sum(s.resets for s in summaries)
-    row = {"setting": name, **setting(name).choices(),
+    row = {"setting": name, **(choices or setting(name).choices()),
            "theta_share_within_90deg": share_within(heat),
            "share_episodes_box_near_wall": float(near.mean()),
            "box_travel_m_per_episode": float(travel.mean()),
@@ -144,9 +164,14 @@ def calibrate(scale: FidelityScale, store: TrialStore, *, workers: int | None = 
     print(f"calibrate: Random on {len(jobs)} settings", file=sys.stderr, flush=True)
     store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
     rows = [world_row(name, _load_all(store, js)) for name, js in jobs.items()]
+    probes = probe_jobs(scale)
+    store.run_missing([j for js in probes.values() for j in js], workers=workers, executor=executor)
     return {"scale": scale.name, "criteria": dict(CRITERIA),
             "seeds": [j.seed for j in jobs["original"]], "rows": rows,
-            "choice": choose_setting(rows)}
+            "choice": choose_setting(rows),
+            "probes": [world_row(label, _load_all(store, js),
+                                 {**setting(name).choices(), field_name: value})
+                       for (label, name, field_name, value), js in zip(PROBES, probes.values())]}
 
 
 # --------------------------------------------------------------------------- stage 2: select
@@ -332,6 +357,17 @@ def claim_descriptions(groups: dict[str, list[TrialSummary]], checkpoints: np.nd
     }
 
 
+def sensitivity_descriptions(descriptions: dict) -> dict:
+    """Not pre-registered (docs/protocol.md, deviation 3): the "throughout" families C1 and
+    C6a judged without the equivalence branch, so that a small absolute difference at an
+    early checkpoint (when every cover rate is still small) cannot fail them by itself."""
+    c1 = json.loads(json.dumps(descriptions["C1"]))
+    c1["arguments"]["margin"] = None
+    c6a = json.loads(json.dumps(descriptions["C6"]["arguments"]["verdicts"][0]))
+    c6a["arguments"]["margin"] = None
+    return {"C1": c1, "C6a": c6a}
+
+
 def evaluate_claims(descriptions: dict) -> dict:
     """{claim id: Verdict} of stored descriptions, with the protocol's TestSpec. A test that
     cannot be computed (e.g. too few distinct values for a bootstrap of a standard
@@ -375,11 +411,17 @@ def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, rea
     times = checkpoints_s(scale)
     descriptions = claim_descriptions(groups, times)
     verdicts = evaluate_claims(descriptions)
+    sensitivity = sensitivity_descriptions(descriptions)
     return {"setting": setting_name, "reading": reading, "trials": scale.claim_trials,
             "resets": scale.claim_resets, "steps_per_reset": scale.steps_per_reset,
             "seeds": jobs["A"] and [j.seed for j in jobs["A"]], "checkpoints_s": times.tolist(),
             "verdicts": {cid: {"text": CLAIM_TEXT[cid], "verdict": v.to_dict(),
                                "description": descriptions[cid]} for cid, v in verdicts.items()},
+            "sensitivity": {
+                "note": "not pre-registered (docs/protocol.md, deviation 3): the 'throughout' "
+                        "families without the equivalence branch",
+                "verdicts": {cid: {"verdict": v.to_dict(), "description": sensitivity[cid]}
+                             for cid, v in evaluate_claims(sensitivity).items()}},
             "lock_in": {g: lock_in(groups[g]) for g in ("A", "A'", "A r_r=0.1", "A r_r=0.7")},
             "cover_rate_at_checkpoints": {g: {"mean": _rates(v, times).mean(axis=0).tolist(),
                                               "std": _rates(v, times).std(axis=0, ddof=1).tolist()}

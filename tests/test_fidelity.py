@@ -78,7 +78,7 @@ def test_contrast_of_a_peak_and_of_a_flat_map():
     # the backward centre wraps around +-pi: columns 177.5 and -177.5 are inside
     back = heatmap({177.5: 70.0, -177.5: 70.0})
     assert contrast(back, np.pi) == pytest.approx(math.log(((4 * 10 + 2 * 70) / 6 + 0.5) / 10.5))
-    assert share_within(peak) == pytest.approx((34 * 10 + 2 * 110) / (70 * 10 + 2 * 110))
+    assert share_within(peak) == pytest.approx((35 * 10 + 110) / (70 * 10 + 2 * 110))  # 87.5 in, 92.5 out
 
 
 def test_bad_arguments_name_the_parameter(tmp_path):

@@ -43,9 +43,9 @@ def test_gif_after_learning_and_odd_sizes(tmp_path):
 
 def test_base_actions_plays_the_fragments_in_U_I(tmp_path):
     out = tmp_path / "base.gif"
-    args = dict(seed=0, learned_resets=1, steps_per_reset=3000)
+    args = dict(seed=3, learned_resets=1, steps_per_reset=3000)
     assert main(["gif", "--algorithm", "A'", "--seconds", "0.1", "--every", "5", "--base-actions",
-                 "--seed", "0", "--learned-episodes", "1", "--steps-per-reset", "3000",
+                 "--seed", "3", "--learned-episodes", "1", "--steps-per-reset", "3000",
                  "--dpi", "30", "--out", str(out)]) == 0
     kept = record_episode("A'", steps=5, **args).fragments
     assert kept, "the test needs a trial that keeps a fragment"
@@ -64,7 +64,7 @@ def test_empty_U_I_is_one_line_exit_1(tmp_path, capsys):
 
 def test_all_writes_the_three_figure_gifs(tmp_path):
     assert main(["gif", "--all", "--seconds", "0.2", "--every", "5", "--learned-episodes", "1",
-                 "--steps-per-reset", "3000", "--seed", "7", "--dpi", "30",
+                 "--steps-per-reset", "20000", "--seed", "4", "--dpi", "30",
                  "--out", str(tmp_path)]) == 0
     for name in gifs.FIGURE_GIFS:
         assert frames(tmp_path / name) >= 2

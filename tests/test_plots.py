@@ -16,7 +16,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from sandbox import analysis as an  # noqa: E402
 from sandbox import plots  # noqa: E402
 from sandbox.algorithm import ExplorerParams, f_rnd, preset  # noqa: E402
-from sandbox.experiment import Config, record_episode, run_trial  # noqa: E402
+from sandbox.experiment import DEFAULT_SETTING, Config, record_episode, run_trial, setting  # noqa: E402
 
 SIZE = dict(resets=2, steps_per_reset=3000)  # 2 episodes of 60 s
 
@@ -65,9 +65,10 @@ def test_fig01_draws_fresh_f_rnd_fragments_back_to_back():
     fig = plots.fig01_random_motion(seed=4, n_fragments=5)
     assert isinstance(fig, Figure) and "Fig. 1" in suptitle(fig) and "eq 14" in suptitle(fig)
     assert len(fig.axes) == 2
-    p = ExplorerParams()
+    p = setting(DEFAULT_SETTING).config("random").explorer  # the frozen setting's eq 14
     rng = np.random.default_rng(4)
-    pieces = [f_rnd(int(rng.integers(p.l_min, p.l_max + 1)), rng) for _ in range(5)]
+    pieces = [f_rnd(int(rng.integers(p.l_min, p.l_max + 1)), rng, time_base=p.time_base,
+                    coefficients=p.coefficients, step_s=p.step_s) for _ in range(5)]
     want = np.concatenate(pieces)
     for j, ax in enumerate(fig.axes):
         (line,) = by_gid(ax.lines, f"a{j + 1}")

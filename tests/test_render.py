@@ -42,7 +42,7 @@ def record():
 @pytest.fixture(scope="module")
 def record_with_extraction():
     """Long enough for Algorithm A to extract and then play an I_i (checked in the test)."""
-    return record_episode("A", seed=0, steps=1100)
+    return record_episode("A", seed=1, steps=1100)
 
 
 def _view(**kwargs):

@@ -14,8 +14,8 @@ from sandbox.widgets import (CONTROLS, ExperimentPanel, compare_cover_rate, comp
                              compare_heatmaps, compare_random_rate, compare_time_interval,
                              find_repo_root, fragment_table, notebook_scale, peak_table)
 
-# seed 7 finds new sensor values within 6000 steps, so r_r and l_u change what happens
-SMALL = dict(seed=7, episodes=1, steps_per_reset=6000)
+# seed 3 finds new sensor values within 6000 steps, so r_r and l_u change what happens
+SMALL = dict(seed=3, episodes=1, steps_per_reset=6000)
 
 
 def drawn(panel):
@@ -59,7 +59,7 @@ def test_first_draw_is_run_trial(panel):
 @pytest.mark.parametrize("name, value, params", [
     ("r_r", 0.0, preset("A", r_r=0.0)),
     ("l_u", 20, preset("A", l_u=20)),
-    ("seed", 3, preset("A")),
+    ("seed", 5, preset("A")),
     ("episodes", 2, preset("A")),
     ("algorithm", "A'", preset("A'")),
     ("algorithm", "random", preset("random")),
