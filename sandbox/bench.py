@@ -5,6 +5,8 @@ Measured in one run on the same world, so the figures can be read as ratios:
     raw_step_us        Chipmunk's cpSpaceStep through cffi, the same way (what the loop calls)
     loop_us            the full trial loop per step: Algorithm A (r_r = 0.3), world, recording
     ratio              loop_us / bare_step_us
+    (all four on the frozen setting's world, DEFAULT_SETTING; "original_..." the same on the
+    first world, 10 solver iterations, for comparison)
     speedup_2_workers  throughput of 2 worker processes over 1, two equal trials
     slider_response_s  one move of a widgets.ExperimentPanel slider at its default settings:
                        rerun of its small trial + redraw of the PNG (what a student waits for)
@@ -26,15 +28,15 @@ import numpy as np
 
 from pymunk._chipmunk_cffi import lib as _cp
 
-from .algorithm import Explorer, preset
-from .experiment import record_episode, run_trial, run_trials
-from .world import World
+from .algorithm import Explorer
+from .experiment import DEFAULT_SETTING, Config, record_episode, run_trial, run_trials, setting
+from .world import World, WorldParams
 
 
-def _pieces_of_a(steps: int) -> list[np.ndarray]:
+def _pieces_of_a(steps: int, config: Config) -> list[np.ndarray]:
     """The pieces Algorithm A (r_r = 0.3) plays in its first ``steps`` steps, seed 0."""
-    world = World()
-    explorer = Explorer(preset("A"), 3, 9, np.random.default_rng(0), max_episode_steps=steps)
+    world = World(config.world)
+    explorer = Explorer(config.explorer, 3, 9, np.random.default_rng(0), max_episode_steps=steps)
     explorer.start_episode(world.reset())
     pieces = []
     while explorer.episode_step < steps:
@@ -44,7 +46,7 @@ def _pieces_of_a(steps: int) -> list[np.ndarray]:
     return pieces
 
 
-def _bare_step_us(pieces: list[np.ndarray]) -> tuple[float, float]:
+def _bare_step_us(pieces: list[np.ndarray], params: WorldParams) -> tuple[float, float]:
     """pymunk's ``space.step`` and the raw cpSpaceStep, on a world driven as in the loop.
 
     The robot replays Algorithm A's pieces: the first step of each piece goes through
@@ -54,7 +56,7 @@ def _bare_step_us(pieces: list[np.ndarray]) -> tuple[float, float]:
     """
     figures = []
     for step_call in ("space.step", "cpSpaceStep"):
-        world = World()
+        world = World(params)
         space, raw_space, dt = world.space, world.space._space, world.params.dt
         step = space.step if step_call == "space.step" else functools.partial(_cp.cpSpaceStep, raw_space)
         timed, elapsed = 0, 0.0
@@ -70,8 +72,8 @@ def _bare_step_us(pieces: list[np.ndarray]) -> tuple[float, float]:
     return figures[0], figures[1]
 
 
-def _loop_us(steps: int) -> float:
-    result = run_trial(preset("A"), seed=0, resets=1, steps_per_reset=steps)
+def _loop_us(steps: int, config: Config) -> float:
+    result = run_trial(config, seed=0, resets=1, steps_per_reset=steps)
     return result.wall_time_s / steps * 1e6
 
 
@@ -85,11 +87,11 @@ def _speedup_2_workers(steps: int, repeats: int) -> float:
     for _ in range(repeats):
         with ProcessPoolExecutor(max_workers=1) as pool:
             started = time.perf_counter()
-            run_trials([preset("A")], [0], executor=pool, **kwargs)
+            run_trials(["A"], [0], executor=pool, **kwargs)
             one.append(time.perf_counter() - started)
         with ProcessPoolExecutor(max_workers=2) as pool:
             started = time.perf_counter()
-            run_trials([preset("A")], [0, 0], executor=pool, **kwargs)
+            run_trials(["A"], [0, 0], executor=pool, **kwargs)
             two.append(time.perf_counter() - started)
     return 2 * min(one) / min(two)
 
@@ -121,19 +123,24 @@ def measure(quick: bool = False) -> dict:
     machine is shared and noisy, and the minimum is the least disturbed estimate."""
     steps = 50_000 if quick else 200_000
     repeats = 3 if quick else 5
-    bare, raw, loop = [], [], []
-    pieces = _pieces_of_a(steps)
-    for _ in range(repeats):
-        b, r = _bare_step_us(pieces)
-        bare.append(b)
-        raw.append(r)
-        loop.append(_loop_us(steps))
-    bare_us, loop_us = min(bare), min(loop)
+    step_figures = {}
+    for prefix, name in (("", DEFAULT_SETTING), ("original_", "original")):
+        config = setting(name).config("A")
+        bare, raw, loop = [], [], []
+        pieces = _pieces_of_a(steps, config)
+        for _ in range(repeats):
+            b, r = _bare_step_us(pieces, config.world)
+            bare.append(b)
+            raw.append(r)
+            loop.append(_loop_us(steps, config))
+        bare_us, loop_us = min(bare), min(loop)
+        step_figures.update({f"{prefix}bare_step_us": round(bare_us, 3),
+                             f"{prefix}raw_step_us": round(min(raw), 3),
+                             f"{prefix}loop_us": round(loop_us, 3),
+                             f"{prefix}ratio": round(loop_us / bare_us, 3)})
     return {
-        "bare_step_us": round(bare_us, 3),
-        "raw_step_us": round(min(raw), 3),
-        "loop_us": round(loop_us, 3),
-        "ratio": round(loop_us / bare_us, 3),
+        "setting": DEFAULT_SETTING,
+        **step_figures,
         "speedup_2_workers": round(_speedup_2_workers(2 * steps, repeats), 3),
         "slider_response_s": round(_slider_response_s(repeats), 3),
         "gif_500_frames_s": round(_gif_500_frames_s(), 3),

@@ -424,3 +424,37 @@ def calibration_figure(calibration: dict) -> Figure:
     for ax, drawn, drawn_numbers, radii in to_number:
         _place_numbers(fig, ax, drawn, drawn_numbers, radii, 8.5)
     return fig
+
+
+def lock_in_figure(claims: dict) -> Figure:
+    """Lock-in per trial (claims.json "claims" "lock_in"): for each group, the share of all
+    plays of extracted fragments taken by its most played lineage (left; 1 = one fragment
+    and its copies did everything) and n(U_I) at the end of the run (right), one dot a trial."""
+    stage = claims["claims"]
+    groups = stage["lock_in"]
+    fig = _figure(10, 3.6)
+    left, right = fig.subplots(1, 2)
+    rng = np.random.default_rng(0)  # horizontal jitter only
+    for k, (name, g) in enumerate(groups.items()):
+        share = np.array([np.nan if x is None else x for x in g["top_lineage_share"]], dtype=float)
+        sizes = np.asarray(g["final_n_fragments"], dtype=float)
+        colour = ALGORITHM_COLOURS.get(name.split()[0], "0.3")
+        for ax, values in ((left, share), (right, sizes)):
+            x = k + rng.uniform(-0.18, 0.18, len(values))
+            ax.scatter(x, values, s=14, color=colour, alpha=0.75, lw=0, gid=f"lock:{name}")
+            finite = values[np.isfinite(values)]
+            if finite.size:
+                ax.hlines(np.median(finite), k - 0.3, k + 0.3, color="black", lw=1.5)
+    for ax, label in ((left, "most played lineage's share of plays"), (right, "n(U_I) at the end")):
+        ax.set_xticks(range(len(groups)), list(groups), fontsize=9)
+        ax.set_ylabel(label)
+        ax.grid(axis="y", alpha=0.3)
+    left.set_ylim(0, 1.05)
+    right.set_yscale("symlog", linthresh=10)
+    top = max((max(g["final_n_fragments"], default=0) for g in groups.values()), default=0)
+    right.set_ylim(0, max(top, 1) * 1.5)
+    fig.suptitle(f"Lock-in: {stage['trials']} trials per group × {stage['resets']} episodes "
+                 f"(bars: medians)", fontsize=11)
+    _footnote(fig, f"setting {stage['setting']}, A's reading {stage['reading']}; a lineage is a "
+                   f"fragment cut from f_rnd material and every fragment cut from its copies")
+    return fig

@@ -82,7 +82,7 @@ from matplotlib.figure import Figure
 from . import plots
 from .actions import BaseActionSet, base_action_set, empty_field, measure_effect
 from .algorithm import ExplorerParams, bin_index, f_rnd, preset
-from .experiment import Config, EpisodeRecord, TrialResult, as_config, run_trial
+from .experiment import DEFAULT_SETTING, Config, EpisodeRecord, TrialResult, as_config, run_trial, setting
 from .files import atomic_write, atomic_write_text
 from .world import World, WorldParams, region_of
 
@@ -143,7 +143,7 @@ class TaskParams:
     goal_reward: float = 1.0
     time_cost: float = 0.0
     last_action: bool = False
-    world: WorldParams = field(default_factory=WorldParams)
+    world: WorldParams = field(default_factory=lambda: setting(DEFAULT_SETTING).world())
 
     def __post_init__(self):
         if not isinstance(self.world, WorldParams):
@@ -489,10 +489,11 @@ def hand_designed_set(params: WorldParams = WorldParams(), steps: int = 50,
 
 def random_set(k: int, rng: np.random.Generator, explorer: ExplorerParams = ExplorerParams()) -> FragmentSet:
     """``k`` random Fourier fragments f_rnd (eq 14), lengths uniform in [l_min, l_max] of
-    ``explorer`` (10-50 steps), n_k of ``explorer``."""
+    ``explorer`` (10-50 steps), n_k and the eq 14 setting of ``explorer``."""
     _check_int("k", k, 1)
     lengths = [int(rng.integers(explorer.l_min, explorer.l_max + 1)) for _ in range(k)]
-    frags = tuple(f_rnd(n, rng, n_k=explorer.n_k) for n in lengths)
+    frags = tuple(f_rnd(n, rng, n_k=explorer.n_k, time_base=explorer.time_base,
+                        coefficients=explorer.coefficients, step_s=explorer.step_s) for n in lengths)
     return FragmentSet("random f_rnd", tuple(f"f_rnd {i + 1} ({n} steps)" for i, n in enumerate(lengths)),
                        frags)
 

@@ -376,7 +376,8 @@ def evaluate_claims(descriptions: dict) -> dict:
     out = {}
     for cid, dsc in descriptions.items():
         try:
-            out[cid] = evaluate(dsc["kind"], dsc["arguments"], TestSpec())
+            with np.errstate(invalid="ignore", divide="ignore"):  # a nan replicate is an error below
+                out[cid] = evaluate(dsc["kind"], dsc["arguments"], TestSpec())
         except ValueError as error:
             out[cid] = Verdict(claim=cid, verdict="undecided", statistic=f"not computable: {error}",
                                test=dsc["kind"], rule="a test that cannot be computed decides nothing",

@@ -226,6 +226,18 @@ def _heat_norm(images: Sequence[np.ndarray]) -> PowerNorm:
     return PowerNorm(gamma=_HEAT_GAMMA, vmin=0.0, vmax=vmax if vmax > 0 else 1.0)
 
 
+PER_PANEL_QUANTILE = 0.995  # a per-panel colour scale saturates at this quantile of its bins
+PER_PANEL_NOTE = (f"colour scale per panel (compare shapes, not brightness), saturating at the "
+                  f"{100 * PER_PANEL_QUANTILE:g}th percentile of its bins")
+
+
+def _panel_norm(image: np.ndarray) -> PowerNorm:
+    """A panel's own scale: one hot bin of one trial cannot darken the rest."""
+    vmax = float(np.quantile(image, PER_PANEL_QUANTILE)) if image.size else 0.0
+    vmax = vmax if vmax > 0 else (float(image.max()) if image.size and image.max() > 0 else 1.0)
+    return PowerNorm(gamma=_HEAT_GAMMA, vmin=0.0, vmax=vmax)
+
+
 def _draw_heatmap(ax, counts: np.ndarray, mag_max: float, norm, title: str,
                   guides: bool = True, labels: tuple[bool, bool] = (True, True)):
     """One heat-map panel; returns the AxesImage (its array is the share per bin)."""
@@ -767,20 +779,25 @@ def table2(groups) -> tuple[str, str]:
 # --------------------------------------------------------------------------- Figs 8-10, 12-13
 
 def _heat_panels(fig: Figure, panels: Sequence[tuple[str, np.ndarray, float]], ncols: int,
-                 guides: bool = True):
-    """panels: (title, counts, mag_max). Returns the axes (flat) and the images."""
+                 guides: bool = True, per_panel: bool = False):
+    """panels: (title, counts, mag_max). Returns the axes (flat) and the images.
+
+    per_panel: each panel its own colour scale (``_panel_norm``), for figures whose panels
+    are compared by shape; else one scale and one colour bar for all."""
     nrows = math.ceil(len(panels) / ncols)
     axes = np.atleast_1d(fig.subplots(nrows, ncols, squeeze=False)).ravel()
     shares = [_shares(c) for _, c, _ in panels]
-    norm = _heat_norm(shares)
+    shared = _heat_norm(shares)
     images = []
     for n, (ax, (title, counts, mag_max)) in enumerate(zip(axes, panels)):
         row, col = divmod(n, ncols)
+        norm = _panel_norm(shares[n]) if per_panel else shared
         images.append(_draw_heatmap(ax, counts, mag_max, norm, title, guides=guides,
                                     labels=(row == nrows - 1 or n + ncols >= len(panels), col == 0)))
     for ax in axes[len(panels):]:
         ax.set_visible(False)
-    _heat_colourbar(fig, images[0], list(axes[:len(panels)]))
+    if not per_panel:
+        _heat_colourbar(fig, images[0], list(axes[:len(panels)]))
     return axes[:len(panels)], images
 
 
@@ -812,10 +829,6 @@ def fig09_heatmaps_per_trial(groups, t_prime: int = 50) -> Figure:
     nrows = len(groups)
     fig = _figure(min(2.3 * ncols + 1.5, 24), 2.3 * nrows + 1.0)
     axes = fig.subplots(nrows, ncols, squeeze=False)
-    panels = [(name, n, s) for name, runs in groups.items() for n, s in enumerate(runs)]
-    shares = [_shares(s.heatmaps[t_prime]) if t_prime in s.heatmaps else np.zeros(1)
-              for _, _, s in panels]
-    norm = _heat_norm(shares)
     images = []
     for r, (name, runs) in enumerate(groups.items()):
         mag_max = _mag_max(runs, t_prime)
@@ -826,16 +839,16 @@ def fig09_heatmaps_per_trial(groups, t_prime: int = 50) -> Figure:
                 continue
             s = runs[c]
             counts = analysis.total_heatmap([s], t_prime)
-            images.append(_draw_heatmap(ax, counts, mag_max, norm, f"seed {s.seed}", guides=False,
+            images.append(_draw_heatmap(ax, counts, mag_max, _panel_norm(_shares(counts)),
+                                        f"seed {s.seed}", guides=False,
                                         labels=(r == nrows - 1, c == 0)))
             if c == 0:
                 ax.set_ylabel(f"({chr(97 + r)}) {name}\n|q| (m)")
             ax.tick_params(labelsize=7)
-    _heat_colourbar(fig, images[0], [a for a in axes.ravel() if a.get_visible()])
     first = next(iter(groups.values()))
     fig.suptitle(f"Fig. 9 — Motion-vector heat map of each trial ({_tprime_note(t_prime, first)})",
                  fontsize=11)
-    _footnote(fig, _scale_note(groups))
+    _footnote(fig, f"{_scale_note(groups)}; {PER_PANEL_NOTE}")
     return fig
 
 
@@ -868,11 +881,11 @@ def fig12_heatmaps_rr(groups_by_rr, t_prime: int = 50) -> Figure:
               for rr, runs in groups.items()]
     ncols = min(len(panels), 5)
     fig = _figure(3.6 * ncols + 1.2, 3.9 * math.ceil(len(panels) / ncols) + 0.6)
-    _heat_panels(fig, panels, ncols=ncols)
+    _heat_panels(fig, panels, ncols=ncols, per_panel=True)
     first = next(iter(groups.values()))
     fig.suptitle(f"Fig. 12 — Motion-vector heat map of various $r_r$ values "
                  f"({_tprime_note(t_prime, first)})", fontsize=11)
-    _footnote(fig, _scale_note({f"r_r={k:g}": v for k, v in groups.items()}))
+    _footnote(fig, f"{_scale_note({f'r_r={k:g}': v for k, v in groups.items()})}; {PER_PANEL_NOTE}")
     return fig
 
 
@@ -883,11 +896,11 @@ def fig13_heatmaps_tprime(summaries, t_primes: Sequence[int] = analysis.T_PRIMES
     panels = [(_tprime_note(t, runs), analysis.total_heatmap(runs, t), _mag_max(runs, t))
               for t in t_primes]
     fig = _figure(3.7 * len(panels) + 1.2, 4.2)
-    _heat_panels(fig, panels, ncols=len(panels))
+    _heat_panels(fig, panels, ncols=len(panels), per_panel=True)
     name = runs[0].name or "A"
     fig.suptitle(f"Fig. 13 — Motion-vector heat map of various time intervals t', Algorithm {name} "
                  f"($l_u$ = {runs[0].explorer['l_u']} steps)", fontsize=11)
-    _footnote(fig, _scale_note({name: runs}))
+    _footnote(fig, f"{_scale_note({name: runs})}; {PER_PANEL_NOTE}")
     return fig
 
 

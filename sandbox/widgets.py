@@ -592,3 +592,121 @@ def fragment_table(fragments: Sequence[Mapping], limit: int = 12) -> str:
     if len(ordered) > limit:
         rows.append(f"| … {len(ordered) - limit} more | | | | | |")
     return "\n".join(rows)
+
+
+# --------------------------------------------------------------------------- the claims (notebook 09)
+
+_SYMBOL = MappingProxyType({"holds": "✓ holds", "fails": "✗ fails", "undecided": "? undecided"})
+
+
+def _num(x, digits: int = 3) -> str:
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+
+
+def calibration_table(claims: Mapping) -> str:
+    """Markdown: every world tried on Random (claims.json "calibration"), R1-R3, the choice,
+    and the descriptive probes (which choose nothing)."""
+    cal = claims["calibration"]
+    c = cal["criteria"]
+    mark = {True: "✓", False: "✗"}
+    lines = [f"| setting | θ share (R1 ≥ {c['R1_theta_share_min']:g}) | box near a wall "
+             f"(R2 ≥ {c['R2_near_wall_episodes_min']:g}) | box travel, m (R3 ≥ {c['R3_box_travel_min_m']:g}) "
+             f"| discoveries (R3 ≥ {c['R3_discoveries_min']:g}) | passes |", "|---|---:|---:|---:|---:|:---:|"]
+    rows = [(r, "") for r in cal["rows"]] + [(r, " (probe)") for r in cal.get("probes", [])]
+    for r, note in rows:
+        name = f"**{r['setting']}**" if r["setting"] == cal["choice"]["setting"] else r["setting"]
+        lines.append(f"| {name}{note} | {r['theta_share_within_90deg']:.3f} {mark[r['R1']]} | "
+                     f"{r['share_episodes_box_near_wall']:.2f} {mark[r['R2']]} | "
+                     f"{r['box_travel_m_per_episode']:.2f} | {r['discoveries_per_episode']:.2f} "
+                     f"{mark[r['R3']]} | {mark[r['passes']]} |")
+    first = cal["rows"][0]
+    lines.append("")
+    lines.append(f"Random only, {first['trials']} trials × {first['episodes_per_trial']} episodes per "
+                 f"setting (seeds {cal['seeds'][0]}–{cal['seeds'][-1]}). Frozen: "
+                 f"**{cal['choice']['setting']}** — {cal['choice']['reason']}.")
+    return "\n".join(lines)
+
+
+def selection_table(claims: Mapping) -> str:
+    """Markdown: A with each candidate discard reading on the selection seeds, and the choice."""
+    sel = claims["selection"]
+    lines = ["| reading | mean final r_s | median final n(U_I) | n(U_I) per trial | "
+             "most played lineage's share of plays (median) |", "|---|---:|---:|---|---:|"]
+    for r in sel["rows"]:
+        name = f"**{r['reading']}**" if r["reading"] == sel["choice"]["reading"] else r["reading"]
+        shares = [x for x in r["top_lineage_share"] if x is not None and math.isfinite(x)]
+        lines.append(f"| {name} | {r['final_cover_rate_mean']:.3f} | {r['median_final_n_fragments']:g} | "
+                     f"{', '.join(map(str, r['final_n_fragments']))} | "
+                     f"{_num(float(np.median(shares)) if shares else None, 2)} |")
+    lines.append("")
+    lines.append(f"Algorithm A on `{sel['setting']}`, seeds {sel['rows'][0]['seeds'][0]}–"
+                 f"{sel['rows'][0]['seeds'][-1]}. Frozen: **{sel['choice']['reading']}** — "
+                 f"{sel['choice']['reason']}.")
+    return "\n".join(lines)
+
+
+def claims_table(claims: Mapping, sensitivity: bool = True) -> str:
+    """Markdown: the seven verdicts of the 30-trial stage with effect, 95 % CI and rule."""
+    stage = claims["claims"]
+    lines = ["| claim | the paper says | verdict | effect [95 % CI] | statistic |", "|---|---|---|---|---|"]
+    for cid, item in stage["verdicts"].items():
+        v = item["verdict"]
+        lines.append(f"| {cid} | {item['text']} | {_SYMBOL[v['verdict']]} | {_num(v['effect'])} "
+                     f"[{_num(v['ci_low'])}, {_num(v['ci_high'])}] | {v['statistic']} |")
+    lines.append("")
+    lines.append(f"{stage['trials']} fresh trials per configuration (seeds {stage['seeds'][0]}–"
+                 f"{stage['seeds'][-1]}) × {stage['resets']} episodes of "
+                 f"{stage['steps_per_reset'] * 0.02:g} s, on `{stage['setting']}` with A's reading "
+                 f"`{stage['reading']}`; bootstrap B = {claims['bootstrap']['B']:,}, seed "
+                 f"{claims['bootstrap']['seed']}, α = {claims['bootstrap']['alpha']} per claim (Holm). "
+                 f"For a claim in parts the effect is its first part's.")
+    if sensitivity and "sensitivity" in stage:
+        extra = ", ".join(f"{cid} {_SYMBOL[x['verdict']['verdict']]}"
+                          for cid, x in stage["sensitivity"]["verdicts"].items())
+        lines.append(f"Sensitivity ({stage['sensitivity']['note']}): {extra}.")
+    return "\n".join(lines)
+
+
+class ClaimsMapPanel:
+    """Pick a setting and a discard reading: the seven verdicts of that cell of the claims map
+    (claims.json "map", 10 trials per cell) beside the decisive 30-trial verdicts. It reads
+    the stored verdicts; nothing is rerun."""
+
+    def __init__(self, claims: Mapping):
+        self.claims = claims
+        m = claims["map"]
+        self.cells = {(c["setting"], c["column"]): c for c in m["cells"]}
+        style = {"description_width": "initial"}
+        self.setting = ipywidgets.ToggleButtons(options=list(m["settings"]), value=m["chosen"]["setting"],
+                                                description="setting", style=style)
+        self.column = ipywidgets.ToggleButtons(options=list(m["columns"]), value=m["chosen"]["column"],
+                                               description="discard reading", style=style)
+        self.table = ipywidgets.HTML()
+        for w in (self.setting, self.column):
+            w.observe(lambda change: self.redraw(), names="value")
+        self.redraw()
+
+    def verdicts(self) -> dict:
+        """{claim: verdict} of the chosen cell; {} if that cell was not run."""
+        cell = self.cells.get((self.setting.value, self.column.value))
+        return dict(cell["verdicts"]) if cell else {}
+
+    def redraw(self) -> None:
+        cell = self.verdicts()
+        decisive = self.claims.get("claims", {}).get("verdicts", {})
+        colour = {"holds": "#c7ead9", "fails": "#f6d0bd", "undecided": "#eeeeee"}
+        rows = []
+        for cid, text in self.claims["claims_text"].items():
+            here = cell.get(cid, "not run")
+            best = decisive.get(cid, {}).get("verdict", {}).get("verdict", "not run")
+            rows.append(f"<tr><td><b>{cid}</b></td><td>{text}</td>"
+                        f"<td style='background:{colour.get(here, '#fff')}'>{_SYMBOL.get(here, here)}</td>"
+                        f"<td style='background:{colour.get(best, '#fff')}'>{_SYMBOL.get(best, best)}</td></tr>")
+        m = self.claims["map"]
+        self.table.value = (
+            "<table><tr><th>claim</th><th>the paper says</th>"
+            f"<th>{self.setting.value} / {self.column.value}<br>({m['trials']} trials)</th>"
+            "<th>decisive<br>(30 trials)</th></tr>" + "".join(rows) + "</table>")
+
+    def _repr_mimebundle_(self, **kwargs):
+        return ipywidgets.VBox([self.setting, self.column, self.table])._repr_mimebundle_(**kwargs)

@@ -1,11 +1,17 @@
-"""Shared fixtures: one quick reproduction per test session (reproduce and notebooks read it)."""
+"""Shared fixtures: one quick reproduction and one quick claims run per test session, in one
+folder (reproduce, fidelity and the notebooks read them)."""
 
 import pytest
 
+from sandbox.fidelity import plan_claims, run_claims
 from sandbox.reproduce import reproduce
 
 
 @pytest.fixture(scope="session")
 def quick_reproduction(tmp_path_factory):
-    """``reproduce --scale quick`` into a temporary folder, made once (about 10 s)."""
-    return reproduce("quick", tmp_path_factory.mktemp("quick-figures"), workers=2)
+    """``reproduce --scale quick`` and ``claims --scale quick`` into a temporary folder, made
+    once (claims.json beside summary.json, as in figures/)."""
+    out = tmp_path_factory.mktemp("quick-figures")
+    result = reproduce("quick", out, workers=2)
+    result.claims = run_claims(plan_claims("quick", out, None, workers=2))
+    return result

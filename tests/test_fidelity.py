@@ -91,10 +91,8 @@ def test_bad_arguments_name_the_parameter(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def quick_claims(tmp_path_factory):
-    out = tmp_path_factory.mktemp("claims")
-    doc = run_claims(plan_claims("quick", out, None, workers=2))
-    return out, doc
+def quick_claims(quick_reproduction):
+    return quick_reproduction.out, quick_reproduction.claims
 
 
 def test_quick_claims_write_every_stage_and_field(quick_claims):

@@ -29,7 +29,7 @@ def test_the_notebooks_are_there():
     assert NAMES == ["00_overview.ipynb", "01_world_and_sensor.ipynb", "02_random_motion.ipynb",
                      "03_fragments_extraction_discard.ipynb", "04_cover_rate.ipynb",
                      "05_motion_vectors.ipynb", "06_random_rate.ipynb", "07_time_interval.ipynb",
-                     "08_downstream_learning.ipynb"]
+                     "08_downstream_learning.ipynb", "09_which_choices_carry_the_claims.ipynb"]
 
 
 @pytest.mark.parametrize("name", NAMES)
