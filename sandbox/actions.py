@@ -50,6 +50,7 @@ __all__ = ["ActionSetParams", "Effect", "BaseAction", "BaseActionSet", "empty_fi
 
 _FORMAT = "sandbox.BaseActionSet/1"
 _TRIAL_FORMAT = "sandbox.TrialResult/1"  # what TrialResult.save writes into its .json
+_SUMMARY_FORMAT = "sandbox.TrialSummary/2"  # a stored summary that keeps its final U_I
 _EMPTY_MARGIN_M = 0.05  # m, gap left between the box ring and the field's edge in empty_field
 _TOUCH_M = 0.01  # m, a box moved this much, or a wall this close, obstructs (Effect.obstructed)
 
@@ -410,7 +411,7 @@ def base_action_set(results: "Sequence[TrialResult] | TrialResult", params: Worl
         rules: grouping and naming rules.
         files: the file each result was loaded from, recorded in ``sources`` (optional).
     """
-    if isinstance(results, TrialResult):
+    if not isinstance(results, (list, tuple)):
         results = [results]
     results = list(results)
     if not results:
@@ -475,11 +476,14 @@ def format_table(action_set: BaseActionSet) -> str:
 
 
 # ---------------------------------------------------------------------- files
-def trial_files(folder: "str | os.PathLike", seed: int | None = None) -> list[Path]:
-    """The trials in ``folder`` (written by ``python -m sandbox run --out``): every ``*.json``
-    in it that ``TrialResult.save`` wrote and whose ``.npz`` is beside it, sorted by name,
-    only those of ``seed`` if given. Returns the paths without suffix (``TrialResult.load``
-    takes them). Raises ValueError naming ``--from`` (or ``--seed``) when there is none."""
+def trial_files(folder: "str | os.PathLike", seed: int | None = None,
+                name: str | None = None) -> list[Path]:
+    """The trials in ``folder``: every ``*.json`` in it that ``TrialResult.save`` wrote
+    (``python -m sandbox run --out``) or that a trial store holds as a summary with its final
+    U_I (``figures/data/trials``), with its ``.npz`` beside it, sorted by name; only those of
+    ``seed`` and of the config ``name`` if given (a store holds every configuration: there
+    ``name`` defaults to "A"). Returns the paths without suffix. Raises ValueError naming
+    ``--from`` (or ``--seed``) when there is none."""
     folder = Path(folder)
     if not folder.is_dir():
         raise ValueError(f"--from must be a folder of trial results, got {str(folder)!r} (no such folder)")
@@ -490,8 +494,12 @@ def trial_files(folder: "str | os.PathLike", seed: int | None = None) -> list[Pa
         except (OSError, UnicodeDecodeError, ValueError):
             continue
         stem = path.with_name(path.name[: -len(".json")])
-        if not (isinstance(meta, dict) and meta.get("format") == _TRIAL_FORMAT
-                and stem.with_name(stem.name + ".npz").is_file()):
+        kind = meta.get("format") if isinstance(meta, dict) else None
+        if kind not in (_TRIAL_FORMAT, _SUMMARY_FORMAT) or not stem.with_name(stem.name + ".npz").is_file():
+            continue
+        wanted = name if name is not None or kind == _TRIAL_FORMAT else "A"
+        if wanted is not None and meta.get("name") != wanted and \
+                meta.get("config", {}).get("name") != wanted:
             continue
         seeds.add(meta.get("seed"))
         if seed is None or meta.get("seed") == seed:
@@ -505,15 +513,23 @@ def trial_files(folder: "str | os.PathLike", seed: int | None = None) -> list[Pa
     return found
 
 
-def load_trials(files: Sequence) -> list[TrialResult]:
-    """``TrialResult.load`` each path of ``trial_files``; a broken trial is a ValueError."""
+def load_trials(files: Sequence) -> list:
+    """Load each path of ``trial_files`` (a TrialResult, or a TrialSummary from a store); a
+    broken trial, or trials of different worlds pooled together, is a ValueError."""
+    from .analysis import TrialSummary
     results = []
     for stem in files:
         try:
-            results.append(TrialResult.load(stem))
-        except (OSError, ValueError, KeyError, TypeError) as error:
+            meta = json.loads(Path(f"{stem}.json").read_text())
+            load = TrialSummary.load if meta.get("format") == _SUMMARY_FORMAT else TrialResult.load
+            results.append(load(stem))
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
             raise ValueError(f"--from holds a trial that cannot be read: {str(stem)!r}.json/.npz "
                              f"({type(error).__name__}: {error})") from None
+    worlds = {json.dumps(r.config.world.to_dict(), sort_keys=True) for r in results}
+    if len(worlds) > 1:
+        raise ValueError(f"--from pools trials of {len(worlds)} different worlds: pick one "
+                         f"setting's trials (--seed, or a folder of one run)")
     return results
 
 

@@ -313,6 +313,12 @@ class TrialSummary(CoverRate):
                  "born_step": int(m[4]), "actions": self.fragment_actions[starts[i]:starts[i + 1]]}
                 for i, m in enumerate(self.fragment_meta)]
 
+    @property
+    def fragments(self) -> list[dict]:
+        """The final U_I, as ``TrialResult.fragments`` (so ``actions.base_action_set`` takes a
+        summary too); empty for summaries stored before format /2."""
+        return self.kept_fragments()
+
     def top_lineage_share(self) -> float:
         """Share of all plays of extracted fragments taken by the most played lineage (a
         fragment and everything cut from its copies); nan if nothing was played (lock-in)."""

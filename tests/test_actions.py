@@ -10,8 +10,8 @@ import pymunk
 import pytest
 
 from sandbox.actions import (ActionSetParams, BaseAction, BaseActionSet, Effect, action_set_gif,
-                             base_action_set, empty_field, format_table, group_effects,
-                             measure_effect, measure_effects, name_effect)
+                             base_action_set, empty_field, format_table, group_effects, load_trials,
+                             measure_effect, measure_effects, name_effect, trial_files)
 from sandbox.cli import main
 from sandbox.experiment import Config, TrialResult
 from sandbox.world import WorldParams
@@ -306,3 +306,26 @@ def test_cli_no_traceback_from_a_real_process(tmp_path):
     assert proc.stderr.strip().splitlines() == [
         f"sandbox actions: error: --from must be a folder of trial results, "
         f"got {str(tmp_path / 'x')!r} (no such folder)"]
+
+
+def test_a_store_of_summaries_rebuilds_the_same_set_as_the_trials(tmp_path):
+    """The compact summaries keep the final U_I, so `actions --from figures/data/trials`
+    gives the set the full results give; only config "A" is pooled from a store."""
+    from sandbox.analysis import summarize
+    from sandbox.experiment import run_trial, setting
+    from sandbox.store import Job, TrialStore
+    store = TrialStore(tmp_path / "trials")
+    configs = [setting("original").config("A'", name="A"), setting("original").config("random")]
+    results = {}
+    for config in configs:
+        result = run_trial(config, 3, resets=1, steps_per_reset=3000)
+        store.save(Job(config, 3, 1, 3000), summarize(result))
+        results[config.name] = result
+    assert results["A"].fragments, "the trial should keep fragments"
+    files = trial_files(tmp_path / "trials")
+    assert len(files) == 1
+    from_store = base_action_set(load_trials(files))
+    direct = base_action_set(results["A"])
+    assert [b.name for b in from_store] == [b.name for b in direct]
+    for a, b in zip(from_store, direct):
+        np.testing.assert_array_equal(a.actions, b.actions)
