@@ -805,9 +805,11 @@ def source_trial(algorithm: str, scale: DownstreamScale, cache: "str | os.PathLi
 
 
 def build_sets(a_result: TrialResult, aprime_result: TrialResult, random_seed: int = 0,
-               params: WorldParams = WorldParams()) -> tuple[list[FragmentSet], BaseActionSet]:
+               params: WorldParams | None = None) -> tuple[list[FragmentSet], BaseActionSet]:
     """The four sets of the comparison (module docstring) and A's base action set.
-    K = len(A's base action set) for the random and A' sets; the hand-designed set has 4."""
+    K = len(A's base action set) for the random and A' sets; the hand-designed set has 4.
+    params: the world the sets are measured in (default: the A trial's own world)."""
+    params = a_result.config.world if params is None else params
     a_set = base_action_set(a_result, params)
     discovered = discovered_set(a_set)
     k = len(discovered)

@@ -34,8 +34,7 @@ Conventions
 -----------
 Colours: A blue, A' orange, Random grey (``ALGORITHM_COLOURS``, Okabe-Ito, colour-blind
 safe); r_r on the sequential "viridis" scale (``rr_colour``); discard readings in
-``DISCARD_COLOURS`` ("after_plays", the default reading of A, is A's blue; "never" is A''s
-orange).
+``DISCARD_COLOURS`` ("base_rate", A's reading, is A's blue; "never" is A''s orange).
 Cover-rate curves: the mean over trials is exact (a step function evaluated at every
 discovery time of the group); the band is +-1 sample standard deviation (ddof = 1), not drawn
 for a single trial. Time is in 10^3 s, as in the paper.
@@ -65,7 +64,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from . import analysis
-from .algorithm import ExplorerParams, f_rnd
+from .algorithm import A_READING, ExplorerParams, f_rnd
 from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, TrialResult, setting
 
@@ -82,7 +81,7 @@ __all__ = [
 ALGORITHM_COLOURS = MappingProxyType({"A": "#0072B2", "A'": "#E69F00", "Random": "#555555"})
 DISCARD_COLOURS = MappingProxyType({
     "never": "#E69F00", "literal": "#D55E00", "after_window": "#009E73",
-    "after_plays": "#0072B2", "birth_credit": "#CC79A7",
+    "after_plays": "#56B4E9", "birth_credit": "#CC79A7", "base_rate": "#0072B2",
 })
 _OTHER_COLOURS = ("#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442", "#000000")
 _ACTUATOR_COLOURS = ("#0072B2", "#D55E00")  # a_1 (left wheel), a_2 (right wheel)
@@ -489,6 +488,7 @@ _DISCARD_TEXT = MappingProxyType({
     "after_window": "once a play's credit window ($l_u$ steps) has closed: $w_k \\leq w$ → discard $I_k$",
     "after_plays": "as after_window, from judged play {g} on: $w_k \\leq w$ → discard $I_k$",
     "birth_credit": "$u_k = v_k = l_u$ at birth; after the window: $w_k < w$ → discard $I_k$",
+    "base_rate": "after the window, once $u_k P(A) \\geq k$: $w_k < P(A)$ → discard $I_k$",
 })
 
 
@@ -496,9 +496,10 @@ def fig03_flowchart(discard: str | None = None, grace_plays: int | None = None) 
     """Fig 3: the flowchart of the proposed algorithm (sections 2.4-2.5), boxes and arrows.
 
     discard: the reading of the discard rule shown in the judge box (ExplorerParams.discard;
-    default: the default reading); the paper's words "w_i < w, w = 0" are shown beside it.
+    default: A's reading, algorithm.A_READING); the paper's words "w_i < w, w = 0" are shown
+    beside it.
     """
-    discard = ExplorerParams().discard if discard is None else discard
+    discard = A_READING["discard"] if discard is None else discard
     grace_plays = ExplorerParams().grace_plays if grace_plays is None else int(grace_plays)
     if discard not in _DISCARD_TEXT:
         raise ValueError(f"discard must be one of {', '.join(_DISCARD_TEXT)}, got {discard!r}")

@@ -262,6 +262,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     _write_figures(out, results, record)
     summary = _summary(results)
     summary.update({"setting": choices.setting, "a_reading": dict(choices.a_reading)})
+    summary.update(_world_calibration(out / "claims.json"))
     summary.update(_provenance(started))
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
@@ -390,6 +391,21 @@ def _summary(results: StoredResults) -> dict:
                                               "final_n_fragments": [s.n_fragments for s in g]}
                                        for name, g in study_groups.items()}},
     }
+
+
+def _world_calibration(claims_path: Path) -> dict:
+    """Every world tried on Random and the one frozen (``python -m sandbox claims``), if run."""
+    if not claims_path.exists():
+        return {}
+    calibration = json.loads(claims_path.read_text()).get("calibration")
+    if not calibration:
+        return {}
+    keep = ("setting", "time_base", "coefficients", "motor", "solver_iterations",
+            "theta_share_within_90deg", "share_episodes_box_near_wall", "box_travel_m_per_episode",
+            "discoveries_per_episode", "R1", "R2", "R3", "passes")
+    return {"world_calibration": {
+        "source": claims_path.name, "criteria": calibration["criteria"], "choice": calibration["choice"],
+        "rows": [{k: r[k] for k in keep} for r in calibration["rows"] + calibration.get("probes", [])]}}
 
 
 def _provenance(started: float) -> dict:

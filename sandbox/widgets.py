@@ -44,7 +44,7 @@ from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
 from . import analysis, plots
-from .algorithm import ExplorerParams, preset
+from .algorithm import A_READING, ExplorerParams, preset
 from .experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
                          validate_run_size)
 
@@ -569,9 +569,10 @@ def compare_discard(summary: Mapping) -> str:
         s = d["final_cover_rate"]
         rows.append(f"| {name} | {s['mean']:.4f} ± {s['std']:.4f} | "
                     f"{', '.join(str(n) for n in d['final_n_fragments'])} |")
-    default = ExplorerParams().discard
-    return "\n".join([f"The default reading of this project is `{default}` "
-                      f"(``ExplorerParams.discard``).", "", *rows, "",
+    default = ", ".join(f"{k} = {v}" for k, v in A_READING.items())
+    return "\n".join([f"Algorithm A's reading in this project is `{default}` "
+                      f"(``algorithm.A_READING``, chosen by the protocol's selection stage).", "",
+                      *rows, "",
                       f"Study: {study['trials']} trials × {study['resets']} episodes × "
                       f"{summary['steps_per_reset'] * summary['dt_s']:g} s per reading "
                       f"(scale `{summary['scale']}`; not in the paper)."])

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from sandbox import analysis as an  # noqa: E402
 from sandbox import plots  # noqa: E402
-from sandbox.algorithm import ExplorerParams, f_rnd, preset  # noqa: E402
+from sandbox.algorithm import A_READING, f_rnd, preset  # noqa: E402
 from sandbox.experiment import DEFAULT_SETTING, Config, record_episode, run_trial, setting  # noqa: E402
 
 SIZE = dict(resets=2, steps_per_reset=3000)  # 2 episodes of 60 s
@@ -135,7 +135,7 @@ def test_fig03_flowchart_shows_the_reading_of_the_discard_rule():
     assert {"start", "generate", "play", "undiscovered", "extract", "update", "judge",
             "reset?", "reset", "end"} <= gids
     text = " ".join(t.get_text() for t in fig.axes[0].texts)
-    default = ExplorerParams().discard
+    default = A_READING["discard"]
     assert "eqs 15–17" in text and "eq 14" in text and f"'{default}'" in text and "w = 0" in text
     never = " ".join(t.get_text() for t in plots.fig03_flowchart("never").axes[0].texts)
     assert "never discarded" in never

@@ -231,7 +231,7 @@ def test_random_rate_verdict():
 
 def test_discard_table_and_time_interval():
     text = compare_discard(_summary(0.3, 0.25, 0.2, True))
-    assert "| discard=never | 0.0500 ± 0.0100 | 1, 2 |" in text and "`after" in text
+    assert "| discard=never | 0.0500 ± 0.0100 | 1, 2 |" in text and "`discard = base_rate" in text
     runs = [analysis.summarize(run_trial("A", 7, resets=1, steps_per_reset=6000))]
     text = compare_time_interval(runs)
     assert ("Agrees" in text or "Differs" in text) and "| t' = 150 (3 s) |" in text
