@@ -15,20 +15,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import subprocess
 import sys
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
 from .analysis import TrialSummary, share_within
 from .experiment import SETTINGS, Config, Setting, setting
-from .files import atomic_write, atomic_write_text, check_writable_folder
+from .files import atomic_write_text, check_writable_folder, provenance, save_png
 from .store import Job, TrialStore
 
 __all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
@@ -537,7 +534,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
 
     def write(stage: str) -> None:
         doc["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
-        doc.update(_provenance(started))
+        doc.update(provenance(started))
         atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))
         _draw(plan.out, doc)
         print(f"{stage}: written to {path}", file=sys.stderr, flush=True)
@@ -572,16 +569,4 @@ def _draw(out: Path, doc: dict) -> None:
     if "map" in doc:
         figures["claims_map"] = lambda: claims_map_figure(doc)
     for name, make in figures.items():
-        fig = make()
-        atomic_write(out / f"{name}.png",
-                     lambda f: fig.savefig(f, format="png", dpi=120, metadata={"Software": None}))
-
-
-def _provenance(started: float) -> dict:
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                check=True, cwd=Path(__file__).parent).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    return {"commit": commit, "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "wall_time_s": round(time.perf_counter() - started, 1), "cores": os.cpu_count()}
+        save_png(make(), out / f"{name}.png")

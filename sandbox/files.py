@@ -1,13 +1,17 @@
-"""Atomic writes: a result on disk is either complete or absent, never half written."""
+"""Atomic writes: a result on disk is either complete or absent, never half written; and the
+provenance stamped on what is written (commit, date, wall time)."""
 
 from __future__ import annotations
 
 import os
+import subprocess
 import tempfile
+import time
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import BinaryIO, Callable
 
-__all__ = ["atomic_write", "atomic_write_text", "check_writable_folder"]
+__all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "provenance"]
 
 
 def atomic_write(path: "str | os.PathLike", write: Callable[[BinaryIO], object]) -> Path:
@@ -42,3 +46,22 @@ def check_writable_folder(folder: "str | os.PathLike", option: str = "--out") ->
         raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} "
                          f"({error.strerror})") from None
     return folder
+
+
+def save_png(fig, path: "str | os.PathLike", dpi: float = 120) -> Path:
+    """A matplotlib figure as a PNG at ``path``, atomically, with no software stamp (so the
+    same figure gives the same bytes)."""
+    return atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=dpi,
+                                                   metadata={"Software": None}))
+
+
+def provenance(started: float) -> dict:
+    """The commit of this code, the date, the wall time since ``started``
+    (``time.perf_counter()``, s) and the cores: stamped on summary.json and claims.json."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    return {"commit": commit, "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "wall_time_s": round(time.perf_counter() - started, 1), "cores": os.cpu_count()}

@@ -8,13 +8,10 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Callable
 
@@ -25,7 +22,7 @@ from .algorithm import A_READING, preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass
 from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, run_trials, setting,
                          validate_run_size)
-from .files import atomic_write, atomic_write_text, check_writable_folder
+from .files import atomic_write_text, check_writable_folder, provenance, save_png
 from .store import Job, TrialStore
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
@@ -263,7 +260,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     summary = _summary(results)
     summary.update({"setting": choices.setting, "a_reading": dict(choices.a_reading)})
     summary.update(_world_calibration(out / "claims.json"))
-    summary.update(_provenance(started))
+    summary.update(provenance(started))
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
     return Reproduction(summary, computed, out)
@@ -315,10 +312,6 @@ def _stored(sc: Scale, store: TrialStore, choices: Choices) -> StoredResults:
     return StoredResults(sc, choices, grouped(main_jobs), grouped(study_jobs))
 
 
-def _save_figure(fig, path: Path) -> None:
-    atomic_write(path, lambda f: fig.savefig(f, format="png", dpi=120, metadata={"Software": None}))
-
-
 def _by_rr(groups: dict[str, list]) -> dict[float, list]:
     """Fig 11-12: A for each r_r, Random standing for r_r = 1.0."""
     by_rr = {0.3: groups["A"]}
@@ -351,7 +344,7 @@ def _write_figures(out: Path, results: StoredResults, record) -> None:
     }
     for name, make in figures.items():
         fig = make()
-        _save_figure(fig, out / f"{name}.png")
+        save_png(fig, out / f"{name}.png")
     csv, markdown = plots.table2(first_three)
     atomic_write_text(out / "table2_std.csv", csv)
     atomic_write_text(out / "table2_std.md", markdown)
@@ -406,13 +399,3 @@ def _world_calibration(claims_path: Path) -> dict:
     return {"world_calibration": {
         "source": claims_path.name, "criteria": calibration["criteria"], "choice": calibration["choice"],
         "rows": [{k: r[k] for k in keep} for r in calibration["rows"] + calibration.get("probes", [])]}}
-
-
-def _provenance(started: float) -> dict:
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                check=True, cwd=Path(__file__).parent).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    return {"commit": commit, "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "wall_time_s": round(time.perf_counter() - started, 1), "cores": os.cpu_count()}
