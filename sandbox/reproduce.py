@@ -367,6 +367,7 @@ def _summary(results: StoredResults) -> dict:
     order = (means["A"] > means["A'"]) & (means["A'"] > means["Random"])
     gap = float(means["A"][-1] - means["Random"][-1])
     return {
+        "claims_at_this_scale": _claims_description(results),
         "scale": sc.name, "trials": sc.trials, "resets": sc.resets, "steps_per_reset": sc.steps_per_reset,
         "dt_s": first.dt, "duration_s": end, "n_bins": n_bins,
         "configs": {name: {"final_cover_rate": _stats([s.final_cover_rate for s in g]),
@@ -384,6 +385,22 @@ def _summary(results: StoredResults) -> dict:
                                               "final_n_fragments": [s.n_fragments for s in g]}
                                        for name, g in study_groups.items()}},
     }
+
+
+def _claims_description(results: StoredResults) -> dict:
+    """The protocol's seven tests (fidelity.claim_descriptions) on this reproduction's trials,
+    as description: the decisive verdicts come from ``python -m sandbox claims``. The
+    checkpoints are the ends of episodes R/5, 2R/5, ..., R."""
+    from .fidelity import claim_descriptions, evaluate_claims
+    sc, g = results.scale, results.main
+    episodes = sorted({max(1, round(k * sc.resets / 5)) for k in range(1, 6)})
+    times = np.array(episodes) * sc.steps_per_reset * g["A"][0].dt
+    groups = {name: g[name] for name in ("Random", "A'", "A", "A r_r=0.1", "A r_r=0.7")}
+    verdicts = evaluate_claims(claim_descriptions(groups, times))
+    return {"note": "description only: the protocol's tests on these trials (docs/protocol.md)",
+            "checkpoints_s": times.tolist(),
+            "verdicts": {cid: {k: v.to_dict()[k] for k in ("verdict", "effect", "ci_low", "ci_high", "n")}
+                         for cid, v in verdicts.items()}}
 
 
 def _world_calibration(claims_path: Path) -> dict:
