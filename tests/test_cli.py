@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sandbox.cli import main
-from sandbox.experiment import TrialResult, run_trial
+from sandbox.experiment import TrialResult, run_trial, setting
 
 TINY = ["--resets", "2", "--steps-per-reset", "1500"]
 
@@ -25,6 +25,7 @@ TINY = ["--resets", "2", "--steps-per-reset", "1500"]
     (["--algorithm", "B"], "invalid choice: 'B'"),
     (["--algorithm", "A", "--discard", "sometimes"], "invalid choice: 'sometimes'"),
     (["--algorithm", "A", "--rr", "lots"], "invalid float value: 'lots'"),
+    (["--algorithm", "A", "--setting", "fast"], "setting must be one of original, "),
 ])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, must_name):
     with pytest.raises(SystemExit) as stop:
@@ -43,6 +44,26 @@ def test_unwritable_out_is_a_clear_error(tmp_path, capsys):
     assert main(["run", "--algorithm", "A", *TINY, "--out", str(blocker / "sub")]) == 2
     err = capsys.readouterr().err
     assert "--out must be a writable folder" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", [["reproduce", "--scale", "quick"],
+                                     ["sweep", "--grid", "r_r=0.1"],
+                                     ["run", "--algorithm", "A"]])
+def test_every_command_with_a_setting_rejects_an_unknown_one(tmp_path, capsys, command):
+    assert main([*command, "--setting", "moon", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "setting must be one of original" in err and len(err.strip().splitlines()) == 1
+
+
+def test_run_on_a_named_setting_stores_its_world(tmp_path):
+    out = tmp_path / "o"
+    assert main(["run", "--algorithm", "random", *TINY, "--setting", "periods-positive-dc",
+                 "--out", str(out)]) == 0
+    saved = TrialResult.load(out / "Random_seed0")
+    assert saved.config.world.motor == "dc" and saved.config.world.solver_iterations == 5
+    assert saved.config.explorer.coefficients == "positive"
+    again = run_trial(setting("periods-positive-dc").config("random"), 0, resets=2, steps_per_reset=1500)
+    np.testing.assert_array_equal(saved.poses, again.poses)
 
 
 def test_no_traceback_from_a_real_process(tmp_path):

@@ -5,9 +5,9 @@ from dataclasses import replace
 
 import pytest
 
-from sandbox.algorithm import preset
+from sandbox.algorithm import A_READING, preset
 from sandbox.analysis import summarize
-from sandbox.experiment import Config, run_trial
+from sandbox.experiment import DEFAULT_SETTING, Config, run_trial
 from sandbox.reproduce import SCALES, paper_configs, reproduce, study_configs
 from sandbox.store import Job, TrialStore
 
@@ -41,7 +41,8 @@ def test_every_paper_item_is_written(uninterrupted):
 def test_summary_has_every_field(uninterrupted):
     s = json.loads((uninterrupted.out / "summary.json").read_text())
     for key in ("scale", "trials", "resets", "steps_per_reset", "configs", "gap_A_minus_Random_final",
-                "order_A_gt_Aprime_gt_Random", "heatmap_peak_mass_t50", "discard_study", *PROVENANCE):
+                "order_A_gt_Aprime_gt_Random", "heatmap_peak_mass_t50", "discard_study", *PROVENANCE,
+                "setting", "a_reading", "claims_at_this_scale"):
         assert key in s, key
     sc = SCALES["quick"]
     assert (s["scale"], s["trials"], s["resets"], s["steps_per_reset"]) == ("quick", sc.trials, sc.resets,
@@ -55,6 +56,8 @@ def test_summary_has_every_field(uninterrupted):
     assert set(s["discard_study"]["readings"]) == {c.name for c in study_configs()}
     for masses in s["heatmap_peak_mass_t50"].values():
         assert all(0 <= m <= 1 for m in masses.values())
+    assert s["setting"] == DEFAULT_SETTING and s["a_reading"] == dict(A_READING)
+    assert sorted(s["claims_at_this_scale"]["verdicts"]) == [f"C{i}" for i in range(1, 8)]
 
 
 def test_interrupted_run_resumes_without_recomputing(tmp_path, uninterrupted):
