@@ -771,7 +771,10 @@ class DownstreamScale:
 
 
 DOWNSTREAM_SCALES = MappingProxyType({
-    "paper": DownstreamScale("paper", 200, 50_000, seeds=10, learner=LearnerParams(episodes=400)),
+    # paper: seed 4 is the first of the reproduction's A seeds (figures/summary.json) whose
+    # U_I is not empty after 200 episodes under A's reading base_rate (seeds 0-3 keep none)
+    "paper": DownstreamScale("paper", 200, 50_000, seeds=10, source_seed=4,
+                             learner=LearnerParams(episodes=400)),
     # quick: seed 7 is a seed whose short A trial keeps fragments (most keep none that early)
     "quick": DownstreamScale("quick", 4, 10_000, seeds=2, source_seed=7, block=5, gif_dpi=40.0,
                              learner=LearnerParams(episodes=20, eval_every=10, eval_episodes=2)),

@@ -39,9 +39,10 @@ Cover-rate curves: the mean over trials is exact (a step function evaluated at e
 discovery time of the group); the band is +-1 sample standard deviation (ddof = 1), not drawn
 for a single trial. Time is in 10^3 s, as in the paper.
 Heat maps: the image of a panel is the share of that panel's motion vectors in each bin
-(counts / total, so it sums to 1); all panels of one figure share one colour scale (one
-colour bar), with a square-root colour map (PowerNorm, gamma = 0.5) so that weaker structure
-stays visible beside strong peaks. x = theta (rad) over (-pi, pi], y = |q| (m) over
+(counts / total, so it sums to 1), on a square-root colour map (PowerNorm, gamma = 0.5) so
+that weaker structure stays visible beside strong peaks. Figs 8, 9, 12 and 13, whose panels
+are compared by shape, give each panel its own scale, saturating at its 99.5th percentile bin
+(said in the caption); Fig 10's quarters share one scale and one colour bar. x = theta (rad) over (-pi, pi], y = |q| (m) over
 [0, v_max t' dt]; the grid is analysis.THETA_BINS x analysis.MAG_BINS. theta > 0 is a left
 (counter-clockwise) turn.
 Scale: every figure made from trials says at the bottom how big the run was (trials x
@@ -805,8 +806,8 @@ def _heat_panels(fig: Figure, panels: Sequence[tuple[str, np.ndarray, float]], n
 def fig08_heatmaps(groups, t_prime: int = 50) -> Figure:
     """Fig 8: one motion-vector heat map per algorithm, all vectors of all its trials.
 
-    Each image is the share of the group's vectors per bin; one colour scale for the figure
-    (see the module docstring).
+    Each image is the share of the group's vectors per bin, each panel on its own colour
+    scale (compared by shape; one stationary bin of one algorithm would darken the rest).
     """
     groups = _as_groups(groups)
     panels = []
@@ -815,11 +816,11 @@ def fig08_heatmaps(groups, t_prime: int = 50) -> Figure:
                        f"({chr(97 + n)}) {name}", analysis.total_heatmap(runs, t_prime),
                        _mag_max(runs, t_prime)))
     fig = _figure(4.2 * len(panels) + 1.2, 4.4)
-    _heat_panels(fig, panels, ncols=len(panels))
+    _heat_panels(fig, panels, ncols=len(panels), per_panel=True)
     first = next(iter(groups.values()))
     fig.suptitle(f"Fig. 8 — Motion-vector heat map of each algorithm ({_tprime_note(t_prime, first)})",
                  fontsize=11)
-    _footnote(fig, _scale_note(groups))
+    _footnote(fig, f"{_scale_note(groups)}; {PER_PANEL_NOTE}")
     return fig
 
 

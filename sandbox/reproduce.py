@@ -261,6 +261,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     summary.update({"setting": choices.setting, "a_reading": dict(choices.a_reading)})
     summary.update(_world_calibration(out / "claims.json"))
     summary.update(provenance(started))
+    _keep_compute_time(summary, out / "summary.json", computed)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
     return Reproduction(summary, computed, out)
@@ -385,6 +386,17 @@ def _summary(results: StoredResults) -> dict:
                                               "final_n_fragments": [s.n_fragments for s in g]}
                                        for name, g in study_groups.items()}},
     }
+
+
+def _keep_compute_time(summary: dict, old_path: Path, computed: list) -> None:
+    """A call that computed no trial only redrew: keep the stored computing time (s) and
+    record the redraw's beside it."""
+    if computed or not old_path.exists():
+        return
+    old = json.loads(old_path.read_text())
+    if old.get("scale") == summary["scale"] and "wall_time_s" in old:
+        summary["redraw_wall_time_s"] = summary["wall_time_s"]
+        summary["wall_time_s"] = old["wall_time_s"]
 
 
 def _claims_description(results: StoredResults) -> dict:

@@ -254,8 +254,7 @@ def test_fig08_images_are_the_share_of_vectors_per_bin(groups):
     fig = plots.fig08_heatmaps(groups, t_prime=50)
     assert "Fig. 8" in suptitle(fig)
     axes = heat_axes(fig)
-    assert len(axes) == 3 and len(fig.axes) == 4  # + the shared colour bar
-    vmax = 0.0
+    assert len(axes) == 3 and len(fig.axes) == 3  # each panel its own scale: no colour bar
     for ax, (name, runs) in zip(axes, groups.items()):
         counts = sum(s.heatmaps[50] for s in runs)
         im = ax.images[0]
@@ -263,8 +262,10 @@ def test_fig08_images_are_the_share_of_vectors_per_bin(groups):
         assert np.asarray(im.get_array()).sum() == pytest.approx(1.0)
         np.testing.assert_allclose(im.get_extent(), (-np.pi, np.pi, 0.0, 2.0))  # v_max t' dt
         assert name in ax.get_title()
-        vmax = max(vmax, float((counts / counts.sum()).max()))
-    assert all(ax.images[0].norm.vmax == pytest.approx(vmax) for ax in axes)  # one colour scale
+        share = counts / counts.sum()  # the panel's own scale saturates at its 99.5th percentile
+        top = np.quantile(share, plots.PER_PANEL_QUANTILE)
+        assert im.norm.vmax == pytest.approx(top if top > 0 else share.max())
+    assert "colour scale per panel" in footnote(fig)
     np.testing.assert_allclose(axes[0].get_xticks(), [-np.pi, -np.pi / 2, 0, np.pi / 2, np.pi])
     assert "|q| (m)" in axes[0].get_ylabel() and "θ (rad)" in axes[0].get_xlabel()
 

@@ -106,3 +106,14 @@ def test_a_stored_trial_is_reused_only_for_the_same_job(tmp_path):
     identity["seed"] = 99
     record.write_text(json.dumps(identity))
     assert job not in store
+
+
+def test_a_redraw_keeps_the_computing_time(tmp_path, uninterrupted):
+    import shutil
+    out = tmp_path / "copy"
+    shutil.copytree(uninterrupted.out, out)
+    before = json.loads((out / "summary.json").read_text())
+    again = reproduce("quick", out, workers=1)
+    assert again.computed == []
+    after = json.loads((out / "summary.json").read_text())
+    assert after["wall_time_s"] == before["wall_time_s"] and "redraw_wall_time_s" in after
