@@ -52,7 +52,7 @@ def _build_parser() -> _Parser:
 
     rep = sub.add_parser("reproduce", help="every figure and table of the paper (resumable)")
     rep.add_argument("--scale", choices=("paper", "quick"), default="quick",
-                     help="paper: section 3's protocol (about 25 min on 2 cores); quick: the same, small")
+                     help="paper: section 3's protocol (about 28 min on 2 cores); quick: the same, small")
     rep.add_argument("--out", type=Path, default=None,
                      help="folder for figures, Table 2, summary.json and data/ "
                           "(default: figures/ for paper, runs/quick-figures/ for quick)")
