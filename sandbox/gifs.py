@@ -11,7 +11,7 @@ with ``base_actions`` it plays instead the fragments I_i that the explorer kept 
 end of that recording, one after another from the start pose (``render.fragment_gif``), the
 most played first. ``make_gifs`` writes the three GIFs of ``figures/``::
 
-    python -m sandbox gif --all --out figures        # gif_A_learned, gif_A_base_actions, gif_random
+    python -m sandbox gif --all --seed 2 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
 
 Sizes: a frame shows ``every`` steps of 0.02 s; a recording of ``seconds`` has
 ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give a
