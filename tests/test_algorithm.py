@@ -488,11 +488,11 @@ def test_birth_credit_starts_with_u_equal_v():
 
 
 def test_a_and_a_prime_differ_only_in_discard():
-    _, _, a = run_trial(preset("A", l_u=10, l_min=5, l_max=10), seed=4)
+    _, _, a = run_trial(preset("A", l_u=10, l_min=5, l_max=10, discard="after_plays"), seed=4)
     _, _, a_prime = run_trial(preset("A'", l_u=10, l_min=5, l_max=10), seed=4)
     assert a_prime.discarded == [] and a_prime.n_fragments > 0
     assert len(a.discarded) > 0
-    for f in a.discarded:                      # every discard met the rule w_i <= w = 0
+    for f in a.discarded:                      # every discard met after_plays: w_i <= w = 0
         assert f.v == 0 and f.judged >= 1
     for f in a.fragments + a.discarded + a_prime.fragments:
         assert 0 <= f.v <= f.u
@@ -580,14 +580,14 @@ def test_presets_aliases_and_overrides():
     assert PRESETS == ("random", "A", "A'")
     assert set(DISCARD_READINGS) == {"never", "literal", "after_window", "after_plays",
                                      "birth_credit", "base_rate"}
-    assert preset("A") == ExplorerParams()
+    assert preset("A") == ExplorerParams(discard="base_rate", base_rate_k=3.0)  # A_READING
     assert preset("A'") == ExplorerParams(discard="never")
     rnd = preset("random")
     assert (rnd.r_r, rnd.extract, rnd.discard) == (1.0, False, "never")
     assert preset("a") == preset("A")
     assert preset("a'") == preset("A_prime") == preset("Aprime") == preset("A'")
     assert preset("Random") == rnd
-    assert preset("A", r_r=0.5).r_r == 0.5 and preset("A", r_r=0.5).discard == "after_plays"
+    assert preset("A", r_r=0.5).r_r == 0.5 and preset("A", r_r=0.5).discard == "base_rate"
     with pytest.raises(ValueError, match=r"algorithm must be one of random, A, A', got 'x'"):
         preset("x")
     with pytest.raises(ValueError, match="r_r must be in"):
