@@ -20,11 +20,12 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
 from .analysis import TrialSummary, share_within
-from .experiment import SETTINGS, Config, Setting, setting
+from .experiment import SETTINGS, Config, setting
 from .files import atomic_write_text, check_writable_folder, provenance, save_png
 from .store import Job, TrialStore
 
@@ -49,30 +50,26 @@ class FidelityScale:
     map_trials: int  # per map cell (protocol: 10, the first of the claim seeds)
 
 
-FIDELITY_SCALES = {
+FIDELITY_SCALES = MappingProxyType({
     "medium": FidelityScale("medium", 50_000, 10, 20, 10, 50, 30, 50, 10),
     "quick": FidelityScale("quick", 2_000, 2, 2, 2, 3, 3, 5, 2),
-}
+})
 CALIBRATION_SEED0, SELECTION_SEED0, CLAIM_SEED0 = 1000, 2000, 3000
 
 # The candidate settings of stage 1, in the protocol's order ("original" is the reference).
 CANDIDATES = tuple(name for name in SETTINGS if name != "original")
-CRITERIA = {  # docs/protocol.md, section 1
+CRITERIA = MappingProxyType({  # docs/protocol.md, section 1
     "R1_theta_share_min": 0.90,  # share of motion vectors with |theta| < pi/2 at t' = 50
     "R2_near_wall_episodes_min": 0.50,  # episodes with a box within 1 m of a wall
     "R3_box_travel_min_m": 3.0,  # m per box per episode
     "R3_discoveries_min": 1.5,  # per episode
-}
-
-
-def _random(s: Setting) -> Config:
-    return s.config("random", name=f"Random [{s.name}]")
+})
 
 
 def calibration_jobs(scale: FidelityScale) -> dict[str, list[Job]]:
     """Random on "original" and every candidate: {setting name: jobs}."""
     seeds = range(CALIBRATION_SEED0, CALIBRATION_SEED0 + scale.calibration_trials)
-    return {name: [Job(_random(setting(name)), seed, scale.calibration_resets, scale.steps_per_reset)
+    return {name: [Job(trial_config(name, "random"), seed, scale.calibration_resets, scale.steps_per_reset)
                    for seed in seeds]
             for name in ("original", *CANDIDATES)}
 
@@ -88,7 +85,7 @@ def probe_jobs(scale: FidelityScale) -> dict[str, list[Job]]:
     seeds = range(CALIBRATION_SEED0, CALIBRATION_SEED0 + scale.calibration_trials)
     out = {}
     for label, name, field_name, value in PROBES:
-        base = _random(setting(name))
+        base = trial_config(name, "random")
         world = dataclasses.replace(base.world, **{field_name: value})
         config = Config(base.explorer, world, f"Random [{label}]")
         out[label] = [Job(config, seed, scale.calibration_resets, scale.steps_per_reset) for seed in seeds]
@@ -172,12 +169,12 @@ def calibrate(scale: FidelityScale, store: TrialStore, *, workers: int | None = 
 
 
 # --------------------------------------------------------------------------- stage 2: select
-READINGS = {  # docs/protocol.md, section 2, in the protocol's order (the tie-break)
+READINGS = MappingProxyType({  # docs/protocol.md, section 2, in the protocol's order (tie-break)
     "after_plays": {"discard": "after_plays"},
     "after_window": {"discard": "after_window"},
     "base_rate k=3": {"discard": "base_rate", "base_rate_k": 3.0},
     "base_rate k=10": {"discard": "base_rate", "base_rate_k": 10.0},
-}
+})
 MIN_MEDIAN_FRAGMENTS = 5  # A keeps a set
 TIE_MARGIN = 0.005  # final r_s
 
@@ -412,7 +409,7 @@ def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, rea
     sensitivity = sensitivity_descriptions(descriptions)
     return {"setting": setting_name, "reading": reading, "trials": scale.claim_trials,
             "resets": scale.claim_resets, "steps_per_reset": scale.steps_per_reset,
-            "seeds": jobs["A"] and [j.seed for j in jobs["A"]], "checkpoints_s": times.tolist(),
+            "seeds": [j.seed for j in jobs["A"]], "checkpoints_s": times.tolist(),
             "verdicts": {cid: {"text": CLAIM_TEXT[cid], "verdict": v.to_dict(),
                                "description": descriptions[cid]} for cid, v in verdicts.items()},
             "sensitivity": {
