@@ -710,4 +710,8 @@ class ClaimsMapPanel:
             "<th>decisive<br>(30 trials)</th></tr>" + "".join(rows) + "</table>")
 
     def _repr_mimebundle_(self, **kwargs):
-        return ipywidgets.VBox([self.setting, self.column, self.table])._repr_mimebundle_(**kwargs)
+        """The live widgets, with the chosen cell's table as static HTML for an exported page."""
+        bundle = ipywidgets.VBox([self.setting, self.column, self.table])._repr_mimebundle_(**kwargs)
+        bundle = dict(bundle) if bundle else {}
+        bundle["text/html"] = self.table.value
+        return bundle
