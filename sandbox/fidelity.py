@@ -140,30 +140,19 @@ def choose_setting(rows: list[dict]) -> dict:
     raise ValueError("no calibration rows")
 
 
-def _load_all(store: TrialStore, jobs: list[Job]) -> list[TrialSummary]:
-    out = []
-    for job in jobs:
-        summary = store.load(job)
-        if summary is None:
-            raise FileNotFoundError(f"trial {job.config.name!r} seed {job.seed} missing from "
-                                    f"{store.folder}")
-        out.append(summary)
-    return out
-
-
 def calibrate(scale: FidelityScale, store: TrialStore, *, workers: int | None = None,
               executor: Executor | None = None) -> dict:
     """Stage 1: run (or resume) Random on every setting; the table and the frozen setting."""
     jobs = calibration_jobs(scale)
     print(f"calibrate: Random on {len(jobs)} settings", file=sys.stderr, flush=True)
     store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
-    rows = [world_row(name, _load_all(store, js)) for name, js in jobs.items()]
+    rows = [world_row(name, store.load_all(js)) for name, js in jobs.items()]
     probes = probe_jobs(scale)
     store.run_missing([j for js in probes.values() for j in js], workers=workers, executor=executor)
     return {"scale": scale.name, "criteria": dict(CRITERIA),
             "seeds": [j.seed for j in jobs["original"]], "rows": rows,
             "choice": choose_setting(rows),
-            "probes": [world_row(label, _load_all(store, js),
+            "probes": [world_row(label, store.load_all(js),
                                  {**setting(name).choices(), field_name: value})
                        for (label, name, field_name, value), js in zip(PROBES, probes.values())]}
 
@@ -232,7 +221,7 @@ def select(scale: FidelityScale, store: TrialStore, setting_name: str, *,
     jobs = selection_jobs(scale, setting_name)
     print(f"select: A with {len(jobs)} readings on {setting_name}", file=sys.stderr, flush=True)
     store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
-    rows = [reading_row(r, _load_all(store, js)) for r, js in jobs.items()]
+    rows = [reading_row(r, store.load_all(js)) for r, js in jobs.items()]
     return {"scale": scale.name, "setting": setting_name, "rows": rows,
             "choice": choose_reading(rows)}
 
@@ -402,7 +391,7 @@ def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, rea
     print(f"claims: {len(jobs)} groups x {scale.claim_trials} trials on {setting_name} / {reading}",
           file=sys.stderr, flush=True)
     store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
-    groups = {g: _load_all(store, js) for g, js in jobs.items()}
+    groups = {g: store.load_all(js) for g, js in jobs.items()}
     times = checkpoints_s(scale)
     descriptions = claim_descriptions(groups, times)
     verdicts = evaluate_claims(descriptions)
@@ -465,7 +454,7 @@ def map_stage(scale: FidelityScale, store: TrialStore, chosen_setting: str, read
     times = checkpoints_s(scale)
     cells = []
     for (s, column), jobs in cells_jobs.items():
-        verdicts = evaluate_claims(claim_descriptions({g: _load_all(store, js) for g, js in jobs.items()},
+        verdicts = evaluate_claims(claim_descriptions({g: store.load_all(js) for g, js in jobs.items()},
                                                       times))
         cells.append({"setting": s, "column": column,
                       "verdicts": {c: v.verdict for c, v in verdicts.items()},

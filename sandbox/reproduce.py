@@ -301,14 +301,7 @@ def _stored(sc: Scale, store: TrialStore, choices: Choices) -> StoredResults:
     main_jobs, study_jobs = _jobs(sc, choices)
 
     def grouped(jobs: list[Job]) -> dict[str, list[TrialSummary]]:
-        summaries = []
-        for job in jobs:
-            summary = store.load(job)
-            if summary is None:
-                raise FileNotFoundError(f"trial {job.config.name!r} seed {job.seed} is not stored in "
-                                        f"{store.folder}: run `python -m sandbox reproduce --scale {sc.name}`")
-            summaries.append(summary)
-        return group(summaries)
+        return group(store.load_all(jobs, f"run `python -m sandbox reproduce --scale {sc.name}`"))
 
     return StoredResults(sc, choices, grouped(main_jobs), grouped(study_jobs))
 

@@ -77,6 +77,18 @@ class TrialStore:
         identity = path.with_name(path.name + ".job.json")
         atomic_write_text(identity, json.dumps(job.identity(), indent=1, sort_keys=True))
 
+    def load_all(self, jobs: list[Job], hint: str = "") -> list[TrialSummary]:
+        """The stored summary of every job, in order; FileNotFoundError naming the first one
+        missing (and ``hint``: the command that would run it)."""
+        out = []
+        for job in jobs:
+            summary = self.load(job)
+            if summary is None:
+                raise FileNotFoundError(f"trial {job.config.name!r} seed {job.seed} is not stored in "
+                                        f"{self.folder}{': ' + hint if hint else ''}")
+            out.append(summary)
+        return out
+
     def __contains__(self, job: Job) -> bool:
         return self.load(job) is not None
 
