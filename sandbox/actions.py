@@ -40,7 +40,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from .experiment import TrialResult
-from .files import atomic_write_text
+from .files import DamagedFile, atomic_write_text, read_json, sha256_of
 from .world import World, WorldParams
 
 __all__ = ["ActionSetParams", "Effect", "BaseAction", "BaseActionSet", "empty_field",
@@ -483,20 +483,29 @@ def trial_files(folder: "str | os.PathLike", seed: int | None = None,
     U_I (``figures/data/trials``), with its ``.npz`` beside it, sorted by name; only those of
     ``seed`` and of the config ``name`` if given (a store holds every configuration: there
     ``name`` defaults to "A"). Returns the paths without suffix. Raises ValueError naming
-    ``--from`` (or ``--seed``) when there is none."""
+    ``--from`` (or ``--seed``) when there is none, and naming the file when a trial is
+    damaged: a .json beside an .npz that is not JSON, or a trial's .json without its .npz."""
     folder = Path(folder)
     if not folder.is_dir():
         raise ValueError(f"--from must be a folder of trial results, got {str(folder)!r} (no such folder)")
     found, seeds = [], set()
     for path in sorted(folder.glob("*.json")):
-        try:
-            meta = json.loads(path.read_text())
-        except (OSError, UnicodeDecodeError, ValueError):
-            continue
         stem = path.with_name(path.name[: -len(".json")])
-        kind = meta.get("format") if isinstance(meta, dict) else None
-        if kind not in (_TRIAL_FORMAT, _SUMMARY_FORMAT) or not stem.with_name(stem.name + ".npz").is_file():
+        has_npz = stem.with_name(stem.name + ".npz").is_file()
+        try:
+            meta = read_json(path)
+        except DamagedFile as damage:
+            if has_npz:  # a trial's own .json: never skip it silently
+                raise ValueError(f"--from holds a damaged trial: {damage}") from None
+            continue  # some other file
+        except OSError:
             continue
+        kind = meta.get("format") if isinstance(meta, dict) else None
+        if kind not in (_TRIAL_FORMAT, _SUMMARY_FORMAT):
+            continue
+        if not has_npz:
+            raise ValueError(f"--from holds a damaged trial: {str(path)!r} has no "
+                             f"{stem.name + '.npz'!r} beside it")
         wanted = name if name is not None or kind == _TRIAL_FORMAT else "A"
         if wanted is not None and meta.get("name") != wanted and \
                 meta.get("config", {}).get("name") != wanted:
@@ -514,14 +523,16 @@ def trial_files(folder: "str | os.PathLike", seed: int | None = None,
 
 
 def load_trials(files: Sequence) -> list:
-    """Load each path of ``trial_files`` (a TrialResult, or a TrialSummary from a store); a
-    broken trial, or trials of different worlds pooled together, is a ValueError."""
+    """Load each path of ``trial_files`` (a TrialResult, or a TrialSummary from a store, checked
+    against the sha256 in its job record); a broken trial, or trials of different worlds or
+    sizes (resets x steps_per_reset) pooled together, is a ValueError naming ``--from``."""
     from .analysis import TrialSummary
     results = []
     for stem in files:
         try:
-            meta = json.loads(Path(f"{stem}.json").read_text())
+            meta = read_json(f"{stem}.json")
             load = TrialSummary.load if meta.get("format") == _SUMMARY_FORMAT else TrialResult.load
+            _check_store_record(Path(stem))
             results.append(load(stem))
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
             raise ValueError(f"--from holds a trial that cannot be read: {str(stem)!r}.json/.npz "
@@ -530,7 +541,28 @@ def load_trials(files: Sequence) -> list:
     if len(worlds) > 1:
         raise ValueError(f"--from pools trials of {len(worlds)} different worlds: pick one "
                          f"setting's trials (--seed, or a folder of one run)")
+    sizes = {}  # (resets, steps_per_reset) -> the first file of that size
+    for stem, r in zip(files, results):
+        sizes.setdefault((int(r.resets), int(r.steps_per_reset)), stem)
+    if len(sizes) > 1:
+        shown = "; ".join(f"{a} x {b} in {str(stem)!r}" for (a, b), stem in sizes.items())
+        raise ValueError(f"--from pools trials of {len(sizes)} different sizes (resets x "
+                         f"steps_per_reset: {shown}): pick trials of one size (--seed, or a "
+                         f"folder of one run)")
     return results
+
+
+def _check_store_record(stem: Path) -> None:
+    """A trial store entry (``<key>.job.json`` beside it) must match the sha256 its record
+    holds for its .npz and .json (sandbox/store.py); DamagedFile naming the file if not."""
+    record = stem.with_name(stem.name + ".job.json")
+    if not record.exists():
+        return
+    checksums = read_json(record).get("sha256") or {}
+    for kind, expected in checksums.items():
+        path = stem.with_name(f"{stem.name}.{kind}")
+        if sha256_of(path) != expected:
+            raise DamagedFile(path, "its sha256 differs from the one in the store's job record")
 
 
 def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:

@@ -100,6 +100,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .limits import MAX_FRAGMENT_STEPS, check_int
+
 __all__ = [
     "COEFFICIENTS",
     "DISCARD_READINGS",
@@ -191,11 +193,10 @@ class ExplorerParams:
     step_s: float = 0.02
 
     def __post_init__(self) -> None:
-        _check_int("l_u", self.l_u, 1)
+        for name in ("l_u", "l_min", "l_max"):  # bounded: f_rnd precomputes a basis per length
+            check_int(name, getattr(self, name), 1, MAX_FRAGMENT_STEPS)
         _check_unit("r_r", self.r_r)
         _check_unit("w", self.w)
-        _check_int("l_min", self.l_min, 1)
-        _check_int("l_max", self.l_max, 1)
         if self.l_min > self.l_max:
             raise ValueError(f"l_min must be <= l_max (got l_min={self.l_min}, l_max={self.l_max})")
         _check_int("n_k", self.n_k, 0)

@@ -64,7 +64,7 @@ import numpy as np
 
 from .algorithm import ExplorerParams
 from .experiment import Config, CoverRate, TrialResult
-from .files import atomic_write, atomic_write_text
+from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from .world import WorldParams
 
 __all__ = [
@@ -382,26 +382,32 @@ class TrialSummary(CoverRate):
 
     @classmethod
     def load(cls, path: "str | os.PathLike") -> "TrialSummary":
-        """Read what ``save`` wrote (no pickles): an exact round trip."""
+        """Read what ``save`` wrote (no pickles): an exact round trip.
+
+        A file that cannot be decoded (truncated, garbage, a field missing) is a
+        ``files.DamagedFile`` naming it; a file of another format a ValueError."""
         npz, js = _paths(path)
-        meta = json.loads(js.read_text())
-        if meta.get("format") not in _READABLE:
-            raise ValueError(f"{js} is not a {_FORMAT} file (format {meta.get('format')!r})")
-        with np.load(npz, allow_pickle=False) as z:
-            a = {k: z[k] for k in z.files}
-        return cls(
-            name=meta["name"], seed=meta["seed"], explorer=meta["explorer"], world=meta["world"],
-            resets=meta["resets"], steps_per_reset=meta["steps_per_reset"],
-            sample_every=meta["sample_every"], discoveries=a["discoveries"],
-            initial_bins=a["initial_bins"], ui_size=a["ui_size"],
-            heatmaps={int(t): a[f"heatmap_t{int(t)}"] for t in meta["t_primes"]},
-            quarter_heatmaps=a["quarter_heatmaps"], n_fragments=meta["n_fragments"],
-            n_discarded=meta["n_discarded"], wall_time_s=meta["wall_time_s"],
-            sample_trajectory=a["sample_trajectory"],
-            trajectory_episode=meta["trajectory_episode"],
-            **{k: a[k] for k in ("box_travel", "box_wall_distance", "lineage", "fragment_actions",
-                                 "fragment_meta") if k in a},
-        )
+        meta = read_json(js)
+        if not isinstance(meta, dict) or meta.get("format") not in _READABLE:
+            kind = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+            raise ValueError(f"{js} is not a {_FORMAT} file (format {kind!r})")
+        with reading(js):
+            scalars = dict(name=meta["name"], seed=meta["seed"], explorer=meta["explorer"],
+                           world=meta["world"], resets=meta["resets"],
+                           steps_per_reset=meta["steps_per_reset"], sample_every=meta["sample_every"],
+                           n_fragments=meta["n_fragments"], n_discarded=meta["n_discarded"],
+                           wall_time_s=meta["wall_time_s"], trajectory_episode=meta["trajectory_episode"])
+            t_primes = [int(t) for t in meta["t_primes"]]
+        a = read_npz(npz)
+        with reading(npz):
+            arrays = dict(discoveries=a["discoveries"], initial_bins=a["initial_bins"],
+                          ui_size=a["ui_size"], quarter_heatmaps=a["quarter_heatmaps"],
+                          sample_trajectory=a["sample_trajectory"],
+                          heatmaps={t: a[f"heatmap_t{t}"] for t in t_primes},
+                          **{k: a[k] for k in ("box_travel", "box_wall_distance", "lineage",
+                                               "fragment_actions", "fragment_meta") if k in a})
+        with reading(js):  # __post_init__ reads the world dict
+            return cls(**scalars, **arrays)
 
     def __eq__(self, other) -> bool:
         """Field by field; arrays must match in shape, dtype and every value."""

@@ -22,7 +22,6 @@ import json
 import os
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -30,6 +29,7 @@ from pymunk._chipmunk_cffi import lib as _cp
 
 from .algorithm import Explorer
 from .experiment import DEFAULT_SETTING, Config, record_episode, run_trial, run_trials, setting
+from .workers import local_pool
 from .world import World, WorldParams
 
 
@@ -85,11 +85,11 @@ def _speedup_2_workers(steps: int, repeats: int) -> float:
     kwargs = dict(resets=1, steps_per_reset=steps)
     one, two = [], []
     for _ in range(repeats):
-        with ProcessPoolExecutor(max_workers=1) as pool:
+        with local_pool(1) as pool:
             started = time.perf_counter()
             run_trials(["A"], [0], executor=pool, **kwargs)
             one.append(time.perf_counter() - started)
-        with ProcessPoolExecutor(max_workers=2) as pool:
+        with local_pool(2) as pool:
             started = time.perf_counter()
             run_trials(["A"], [0, 0], executor=pool, **kwargs)
             two.append(time.perf_counter() - started)

@@ -1,4 +1,6 @@
-"""Command line: ``python -m sandbox {demo, run, reproduce, sweep, claims, bench, gif, actions, downstream} ...``. Parsing only; the work is elsewhere.
+"""Command line of the base-action sandbox: python -m sandbox SUBCOMMAND [OPTIONS].
+
+This module only parses; each subcommand's work is in its own module.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.
@@ -12,6 +14,9 @@ from pathlib import Path
 
 from .algorithm import DISCARD_READINGS, PRESETS
 from .experiment import DEFAULT_SETTING, SETTINGS, setting
+from .files import DamagedFile, WriteError
+from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
+                     MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -21,26 +26,43 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _path(text: str) -> Path:
+    """A path option's value; an empty one would silently mean the current folder."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty")
+    return Path(text)
+
+
+_SIZE = (f"episodes per trial, 1-{MAX_RESETS:,} (default 200, the paper's)",
+         f"steps of 0.02 s per episode, 1-{MAX_STEPS_PER_RESET:,} (default 50,000, the paper's)")
+_SEED = f"seed of the first trial, 0-{MAX_SEED:,}; trial k uses seed + k (default 0)"
+
+
+def _command(sub, name: str, help: str) -> _Parser:
+    """A subcommand whose one-line ``help`` also heads its own ``--help``."""
+    return sub.add_parser(name, help=help, description=help)
+
+
 def _build_parser() -> _Parser:
     parser = _Parser(prog="sandbox", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    demo = sub.add_parser("demo", help="about a minute: cover rate of Random vs A")
+    demo = _command(sub, "demo", help="about a minute: cover rate of Random, A and A'")
     demo.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
 
-    run = sub.add_parser("run", help="run trials of one algorithm and save them")
+    run = _command(sub, "run", help="run trials of one algorithm and save them")
     run.add_argument("--algorithm", required=True, choices=PRESETS)
     run.add_argument("--rr", type=float, help="r_r, random rate of eq 17, in [0, 1] (default 0.3)")
-    run.add_argument("--lu", type=int, help="l_u, extraction length in steps, >= 1 (default 50)")
+    run.add_argument("--lu", type=int, help=f"l_u, extraction length in steps, 1-{MAX_FRAGMENT_STEPS:,} (default 50)")
     run.add_argument("--w", type=float, help="w, discard threshold of eq 18, in [0, 1] (default 0)")
-    run.add_argument("--lmin", type=int, help="l_min, shortest f_rnd fragment in steps (default 10)")
-    run.add_argument("--lmax", type=int, help="l_max, longest f_rnd fragment in steps (default 50)")
+    run.add_argument("--lmin", type=int, help=f"l_min, shortest f_rnd fragment in steps, 1-{MAX_FRAGMENT_STEPS:,} (default 10)")
+    run.add_argument("--lmax", type=int, help=f"l_max, longest f_rnd fragment in steps, l_min-{MAX_FRAGMENT_STEPS:,} (default 50)")
     run.add_argument("--discard", choices=DISCARD_READINGS, help="reading of the discard rule")
-    run.add_argument("--resets", type=int, default=200, help="episodes per trial, >= 1 (paper: 200)")
+    run.add_argument("--resets", type=int, default=200, help=_SIZE[0])
     run.add_argument("--steps-per-reset", type=int, default=50_000,
-                     help="steps of 0.02 s per episode, >= 1 (paper: 50,000)")
-    run.add_argument("--trials", type=int, default=1, help="number of trials (seeds), >= 1")
-    run.add_argument("--seed", type=int, default=0, help="seed of the first trial; trial k uses seed + k")
+                     help=_SIZE[1])
+    run.add_argument("--trials", type=int, default=1, help=f"number of trials (seeds), 1-{MAX_TRIALS:,} (default 1)")
+    run.add_argument("--seed", type=int, default=0, help=_SEED)
     run.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     run.add_argument("--scheduler", metavar="ADDRESS", default=None,
                      help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
@@ -48,12 +70,12 @@ def _build_parser() -> _Parser:
     run.add_argument("--setting", default=None, metavar="NAME",
                      help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
                           + ", ".join(SETTINGS))
-    run.add_argument("--out", required=True, type=Path, help="folder for the results")
+    run.add_argument("--out", required=True, type=_path, help="folder for the results")
 
-    rep = sub.add_parser("reproduce", help="every figure and table of the paper (resumable)")
+    rep = _command(sub, "reproduce", help="every figure and table of the paper (resumable)")
     rep.add_argument("--scale", choices=("paper", "quick"), default="quick",
-                     help="paper: section 3's protocol (about 28 min on 2 cores); quick: the same, small")
-    rep.add_argument("--out", type=Path, default=None,
+                     help="paper: section 3's protocol (about 28 min on 2 cores); quick: the same, small (default)")
+    rep.add_argument("--out", type=_path, default=None,
                      help="folder for figures, Table 2, summary.json and data/ "
                           "(default: figures/ for paper, runs/quick-figures/ for quick)")
     rep.add_argument("--setting", default=None, metavar="NAME",
@@ -64,16 +86,17 @@ def _build_parser() -> _Parser:
                      help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
                           "(wins over --workers; needs the dask extra)")
 
-    swp = sub.add_parser("sweep", help="one algorithm over a grid of its parameters, many seeds (resumable)")
+    swp = _command(sub, "sweep", help="one algorithm over a grid of its parameters, many seeds (resumable)")
     swp.add_argument("--algorithm", choices=PRESETS, default="A", help="the preset the grid modifies")
     swp.add_argument("--grid", action="append", required=True, metavar="NAME=V1,V2,...",
                      help="a parameter of the explorer and its values, e.g. r_r=0.1,0.3,0.5; "
                           "repeat for more parameters (every combination runs)")
-    swp.add_argument("--resets", type=int, default=200, help="episodes per trial, >= 1 (paper: 200)")
+    swp.add_argument("--resets", type=int, default=200, help=_SIZE[0])
     swp.add_argument("--steps-per-reset", type=int, default=50_000,
-                     help="steps of 0.02 s per episode, >= 1 (paper: 50,000)")
-    swp.add_argument("--trials", type=int, default=3, help="trials (seeds) per grid cell, >= 1 (default 3)")
-    swp.add_argument("--seed", type=int, default=0, help="seed of the first trial; trial k uses seed + k")
+                     help=_SIZE[1])
+    swp.add_argument("--trials", type=int, default=3,
+                     help=f"trials (seeds) per grid cell, 1-{MAX_TRIALS:,} (default 3)")
+    swp.add_argument("--seed", type=int, default=0, help=_SEED)
     swp.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     swp.add_argument("--scheduler", metavar="ADDRESS", default=None,
                      help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
@@ -81,64 +104,84 @@ def _build_parser() -> _Parser:
     swp.add_argument("--setting", default=None, metavar="NAME",
                      help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
                           + ", ".join(SETTINGS))
-    swp.add_argument("--out", required=True, type=Path,
+    swp.add_argument("--out", required=True, type=_path,
                      help="folder for trials/ (resumable), sweep.csv, sweep_cells.csv and sweep.json")
 
-    gif = sub.add_parser("gif", help="a GIF of an explorer's behaviour after learning")
+    gif = _command(sub, "gif", help="a GIF of an explorer's behaviour after learning")
     gif.add_argument("--algorithm", choices=PRESETS, default="A")
-    gif.add_argument("--seed", type=int, default=0, help="the trial's seed, >= 0")
-    gif.add_argument("--seconds", type=float, default=30.0, help="s of the recorded episode (default 30)")
+    gif.add_argument("--seed", type=int, default=0, help=f"the trial's seed, 0-{MAX_SEED:,} (default 0)")
+    gif.add_argument("--seconds", type=float, default=30.0,
+                     help=f"s of the recorded episode, 0.02-{MAX_GIF_SECONDS:g} (default 30)")
     gif.add_argument("--learned-episodes", type=int, default=20,
-                     help="episodes of learning before the recorded one, >= 0 (default 20)")
+                     help=f"episodes of learning before the recorded one, 0-{MAX_RESETS:,} (default 20)")
     gif.add_argument("--steps-per-reset", type=int, default=50_000,
-                     help="steps of 0.02 s per learning episode, >= 1 (paper: 50,000)")
-    gif.add_argument("--every", type=int, default=5, help="steps per frame, >= 1 (default 5)")
+                     help=f"steps of 0.02 s per learning episode, 1-{MAX_STEPS_PER_RESET:,} (default 50,000)")
+    gif.add_argument("--every", type=int, default=5, help="steps per frame, 1-1,000 (default 5)")
     gif.add_argument("--fps", type=int, default=20, help="frames per second, 1-100 (default 20)")
     gif.add_argument("--dpi", type=float, default=70.0, help="resolution, 10-300 (default 70)")
     gif.add_argument("--base-actions", action="store_true",
                      help="play the fragments kept in U_I one after another instead")
     gif.add_argument("--max-fragments", type=int, default=8,
-                     help="with --base-actions: at most this many, the most played (default 8)")
+                     help=f"with --base-actions: at most this many, the most played, 1-{MAX_GIF_FRAGMENTS} (default 8)")
     gif.add_argument("--all", action="store_true",
                      help="write gif_A_learned, gif_A_base_actions and gif_random into the folder --out")
-    gif.add_argument("--out", required=True, type=Path, help="the GIF file (with --all: a folder)")
+    gif.add_argument("--out", required=True, type=_path, help="the GIF file, *.gif (with --all: a folder)")
 
-    act = sub.add_parser("actions", help="the base action set discovered by finished trials")
-    act.add_argument("--from", dest="source", metavar="DIR", required=True, type=Path,
-                     help="folder of trials written by 'sandbox run --out' (all its trials are pooled)")
+    act = _command(sub, "actions", help="the base action set discovered by finished trials")
+    act.add_argument("--from", dest="source", metavar="DIR", required=True, type=_path,
+                     help="folder of trials written by 'sandbox run --out' (all its trials are "
+                          "pooled), or a reproduction's store, e.g. figures/data/trials (its A trials)")
     act.add_argument("--seed", type=int, default=None, help="only the trial of this seed")
-    act.add_argument("--out", required=True, type=Path, help="the JSON file for the base action set")
+    act.add_argument("--out", required=True, type=_path, help="the JSON file for the base action set")
 
-    down = sub.add_parser("downstream", help="the discovered set as the action set of a Q-learner "
+    down = _command(sub, "downstream", help="the discovered set as the action set of a Q-learner "
                                              "(box 1 into region 2), against other sets")
     down.add_argument("--scale", choices=("paper", "quick"), default="paper",
                       help="paper: source trials of 200 x 1000 s (cached), 10 seeds; quick: a smoke test")
-    down.add_argument("--seeds", type=int, default=None, help="learning runs per action set, >= 1")
-    down.add_argument("--episodes", type=int, default=None, help="training episodes per run, >= 1")
+    down.add_argument("--seeds", type=int, default=None,
+                      help=f"learning runs per action set, 1-{MAX_LEARNING_SEEDS:,} (default: paper 10, quick 2)")
+    down.add_argument("--episodes", type=int, default=None,
+                      help=f"training episodes per run, 1-{MAX_EPISODES:,} (default: paper 400, quick 20)")
     down.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    down.add_argument("--cache", type=Path, default=Path("runs/downstream"),
-                      help="folder for the source trials and the learning results (default runs/downstream)")
-    down.add_argument("--out", type=Path, default=Path("figures"),
-                      help="folder for downstream_learning.png and the GIFs (default figures)")
+    down.add_argument("--cache", type=_path, default=None,
+                      help="folder for the source trials and the learning results "
+                           "(default: runs/downstream/ for paper, runs/quick-downstream/cache/ for quick)")
+    down.add_argument("--out", type=_path, default=None,
+                      help="folder for downstream_learning.png and the GIFs "
+                           "(default: figures/ for paper, runs/quick-downstream/ for quick)")
 
-    clm = sub.add_parser("claims", help="the pre-registered protocol (docs/protocol.md): world "
+    clm = _command(sub, "claims", help="the pre-registered protocol (docs/protocol.md): world "
                                         "calibrated on Random, discard reading, seven verdicts, "
                                         "claims map (resumable)")
     clm.add_argument("--scale", choices=("medium", "quick"), default="quick",
                      help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
     clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default="map",
                      help="the last stage to run (default map: all)")
-    clm.add_argument("--out", type=Path, default=None,
+    clm.add_argument("--out", type=_path, default=None,
                      help="folder for claims.json and the figures "
                           "(default: figures/ for medium, runs/quick-claims/ for quick)")
-    clm.add_argument("--store", type=Path, default=None,
+    clm.add_argument("--store", type=_path, default=None,
                      help="folder of the stages' trials (default: runs/fidelity/ for medium, "
                           "OUT/store for quick)")
     clm.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     clm.add_argument("--scheduler", metavar="ADDRESS", default=None,
                      help="run the trials on the Dask scheduler at ADDRESS (needs the dask extra)")
 
-    bench = sub.add_parser("bench", help="speed benchmark")
+    grid = _command(sub, "slider-grid", help="the stored r_r x l_u grid behind the notebooks' slider "
+                                              "panel (docs/slider_grid.md; resumable)")
+    grid.add_argument("--scale", choices=("paper", "quick"), default="paper",
+                      help="paper: 46 cells x 10 seeds x 20 episodes (about 40 min on 2 cores); "
+                           "quick: a smoke test (default paper)")
+    grid.add_argument("--out", type=_path, default=None,
+                      help="folder for slider_grid.npz/.json (default: figures/data/ for paper, "
+                           "runs/quick-slider-grid/ for quick)")
+    grid.add_argument("--store", type=_path, default=None,
+                      help="folder of the grid's trials (default: runs/slider-grid/ for paper, OUT/store for quick)")
+    grid.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    grid.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                      help="run the trials on the Dask scheduler at ADDRESS (needs the dask extra)")
+
+    bench = _command(sub, "bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
     return parser
@@ -199,7 +242,7 @@ def main(argv: list[str] | None = None) -> int:
                                      steps_per_reset=args.steps_per_reset, every=args.every,
                                      fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
                                      max_fragments=args.max_fragments)
-                check_out(args.out, folder=args.all)
+                check_out(args.out, folder=args.all, request=request)
             except ValueError as error:
                 return _usage_error(args, str(error))
             try:
@@ -246,6 +289,15 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             for cid, item in doc.get("claims", {}).get("verdicts", {}).items():
                 print(f"{cid} {item['verdict']['verdict']:9s} {item['text']}")
+        elif args.command == "slider-grid":
+            from .slider_grid import check_grid, make_grid
+            try:
+                check_grid(args.scale, args.out, args.store)
+                executor = _executor(args)
+            except (ValueError, ImportError) as error:
+                return _usage_error(args, str(error))
+            grid = make_grid(args.scale, args.out, args.store, workers=args.workers, executor=executor)
+            print(grid.provenance_line())
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)
@@ -253,6 +305,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sandbox {args.command}: interrupted; finished trials are saved "
               f"(run the same command again to resume)", file=sys.stderr)
         return 130
+    except (WriteError, DamagedFile) as error:  # a full disk, a file damaged outside a store
+        print(f"sandbox {args.command}: error: {error}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -70,7 +70,6 @@ import math
 import numbers
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
@@ -83,7 +82,13 @@ from . import plots
 from .actions import BaseActionSet, base_action_set, empty_field, measure_effect
 from .algorithm import ExplorerParams, bin_index, f_rnd, preset
 from .experiment import DEFAULT_SETTING, Config, EpisodeRecord, TrialResult, as_config, run_trial, setting
-from .files import atomic_write, atomic_write_text
+from .files import (DamagedFile, atomic_write, atomic_write_text, check_writable_folder, move_aside,
+                    read_json, read_npz, reading, remove_stale_tmp)
+from .limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
+                     check_int)
+from .manifest import Producer, guard
+from .manifest import record as manifest_record
+from .workers import local_pool
 from .world import World, WorldParams, region_of
 
 __all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "FragmentSet", "Outcome", "SmdpTask", "BoxTask",
@@ -104,7 +109,9 @@ class EmptyActionSet(ValueError):
     """A source trial kept no fragment in U_I, so there is no action set to learn with."""
 
 
-def _check_int(name: str, value, low: int) -> int:
+def _check_int(name: str, value, low: int, high: int | None = None) -> int:
+    if high is not None:
+        return check_int(name, value, low, high)
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
         raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
     return int(value)
@@ -212,8 +219,9 @@ class LearnerParams:
 
     def __post_init__(self):
         for name in ("episodes", "eval_every"):
-            object.__setattr__(self, name, _check_int(name, getattr(self, name), 1))
-        object.__setattr__(self, "eval_episodes", _check_int("eval_episodes", self.eval_episodes, 0))
+            object.__setattr__(self, name, _check_int(name, getattr(self, name), 1, MAX_EPISODES))
+        object.__setattr__(self, "eval_episodes",
+                           _check_int("eval_episodes", self.eval_episodes, 0, MAX_EPISODES))
         object.__setattr__(self, "alpha", _check_real("alpha", self.alpha, 0.0, 1.0, open_low=True))
         object.__setattr__(self, "gamma", _check_real("gamma", self.gamma, 0.0, 1.0))
         object.__setattr__(self, "epsilon", _check_real("epsilon", self.epsilon, 0.0, 1.0))
@@ -560,15 +568,20 @@ class Comparison:
 
     @classmethod
     def load(cls, path: "str | os.PathLike") -> "Comparison":
+        """Read what ``save`` wrote (no pickles); a file that cannot be decoded is a
+        ``files.DamagedFile`` naming it."""
         path = Path(path)
-        meta = json.loads(path.with_name(path.name + ".json").read_text())
-        with np.load(path.with_name(path.name + ".npz")) as z:
-            a = {k: z[k] for k in z.files}
-        q = [[a[f"q_{i}_{j}"] for j in range(len(a["seeds"]))]
-             for i in range(len(meta["names"])) if f"q_{i}_0" in a]
-        return cls(meta["names"], a["k"], a["seeds"], a["success"], a["time_s"], a["eval_at"],
-                   a["eval_success"], a["eval_time_s"], meta["task"], meta["learner"],
-                   meta["wall_time_s"], q)
+        js, npz = path.with_name(path.name + ".json"), path.with_name(path.name + ".npz")
+        meta = read_json(js)
+        with reading(js):
+            n_sets = len(meta["names"])
+        a = read_npz(npz)
+        with reading(npz):
+            q = [[a[f"q_{i}_{j}"] for j in range(len(a["seeds"]))] for i in range(n_sets) if f"q_{i}_0" in a]
+            arrays = [a[k] for k in ("k", "seeds", "success", "time_s", "eval_at", "eval_success",
+                                     "eval_time_s")]
+        with reading(js):
+            return cls(meta["names"], *arrays, meta["task"], meta["learner"], meta["wall_time_s"], q)
 
 
 def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParams,
@@ -585,7 +598,7 @@ def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParam
     if workers == 1 or len(jobs) == 1:
         runs = [_learn_job(*job) for job in jobs]
     else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+        with local_pool(min(workers, len(jobs))) as pool:
             runs = list(pool.map(_learn_job, *zip(*jobs)))
     shape = (len(sets), len(seeds))
 
@@ -762,9 +775,10 @@ class DownstreamScale:
     gif_dpi: float = 60.0
 
     def __post_init__(self):
-        for n, low in (("source_resets", 1), ("source_steps", 1), ("seeds", 1), ("source_seed", 0),
-                       ("random_seed", 0), ("block", 1)):
-            _check_int(n, getattr(self, n), low)
+        for n, low, high in (("source_resets", 1, MAX_RESETS), ("source_steps", 1, MAX_STEPS_PER_RESET),
+                             ("seeds", 1, MAX_LEARNING_SEEDS), ("source_seed", 0, MAX_SEED),
+                             ("random_seed", 0, MAX_SEED), ("block", 1, MAX_EPISODES)):
+            _check_int(n, getattr(self, n), low, high)
         if not isinstance(self.learner, LearnerParams):
             raise TypeError("learner must be a LearnerParams")
         _check_real("gif_dpi", self.gif_dpi, 10.0, 300.0)
@@ -789,22 +803,35 @@ def source_trial(algorithm: str, scale: DownstreamScale, cache: "str | os.PathLi
     (``TrialResult.save``) and read back from there the next time; a trial depends only on
     its config and seed, so the cache holds exactly what a rerun would compute. A cached trial
     whose stored config differs from today's preset and WorldParams is run again (a change
-    of the code's physics is not detected: delete the cache folder after one).
+    of the code's physics is not detected: delete the cache folder after one). A damaged one
+    is moved into ``cache/damaged/`` with one line on stderr (``files.move_aside``) and run again.
     """
     if algorithm not in ("A", "A'"):
         raise ValueError(f"algorithm must be 'A' or \"A'\", got {algorithm!r}")
     label = "Aprime" if algorithm == "A'" else "A"
     stem = Path(cache) / f"{label}_seed{scale.source_seed}_{scale.source_resets}x{scale.source_steps}"
-    if stem.with_name(stem.name + ".json").exists() and stem.with_name(stem.name + ".npz").exists():
-        cached = TrialResult.load(stem)
-        if cached.config.to_dict() == as_config(algorithm).to_dict():
-            return cached  # else the parameters changed since it was stored: run it again
+    cached = _cached_trial(stem)
+    if cached is not None and cached.config.to_dict() == as_config(algorithm).to_dict():
+        return cached  # else absent, damaged, or the parameters changed since it was stored
     if log:
         log(f"running the source trial {algorithm} seed {scale.source_seed}: {scale.source_resets} x "
             f"{scale.source_steps} steps (cached in {stem}.json/.npz) ...")
     result = run_trial(algorithm, scale.source_seed, scale.source_resets, scale.source_steps)
     result.save(stem)
     return result
+
+
+def _cached_trial(stem: Path) -> TrialResult | None:
+    """The TrialResult stored at ``stem`` (.json + .npz), or None if absent or damaged (then
+    moved aside, with one line on stderr)."""
+    files = [stem.with_name(stem.name + ".json"), stem.with_name(stem.name + ".npz")]
+    if not all(f.exists() for f in files):
+        return None
+    try:
+        return TrialResult.load(stem)
+    except DamagedFile as damage:
+        move_aside(files, damage, what="damaged cached trial")
+        return None
 
 
 def build_sets(a_result: TrialResult, aprime_result: TrialResult, random_seed: int = 0,
@@ -832,34 +859,41 @@ class DownstreamPlan:
     task: TaskParams = field(default_factory=TaskParams)
 
 
-def plan_downstream(scale: str = "paper", out="figures", cache="runs/downstream", *,
+def plan_downstream(scale: str = "paper", out=None, cache=None, *,
                     seeds: int | None = None, episodes: int | None = None,
                     workers: int | None = None) -> DownstreamPlan:
-    """Validate everything before anything runs; a ValueError names the option and its range."""
+    """Validate everything before anything runs or is created; a ValueError names the option
+    and its range. ``out``/``cache`` default to figures/ and runs/downstream/ at paper scale,
+    and to runs/quick-downstream/ (figures and cache) at any smaller scale: a quick run never
+    writes into figures/."""
     if scale not in DOWNSTREAM_SCALES:
         raise ValueError(f"--scale must be one of {', '.join(DOWNSTREAM_SCALES)}, got {scale!r}")
     sc = DOWNSTREAM_SCALES[scale]
     if seeds is not None:
-        if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-            raise ValueError(f"--seeds must be an integer >= 1, got {seeds!r}")
-        sc = DownstreamScale(**{**sc.__dict__, "seeds": seeds})
+        sc = replace(sc, seeds=check_int("--seeds", seeds, 1, MAX_LEARNING_SEEDS))
     if episodes is not None:
-        if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-            raise ValueError(f"--episodes must be an integer >= 1, got {episodes!r}")
-        sc = DownstreamScale(**{**sc.__dict__, "learner": LearnerParams(
-            **{**sc.learner.to_dict(), "episodes": episodes})})
+        sc = replace(sc, learner=replace(sc.learner, episodes=check_int("--episodes", episodes, 1,
+                                                                          MAX_EPISODES)))
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ValueError(f"--workers must be an integer >= 1, got {workers!r}")
-    for option, folder in (("--out", Path(out)), ("--cache", Path(cache))):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            probe = folder / ".write-test"
-            probe.write_bytes(b"")
-            probe.unlink()
-        except OSError as error:
-            raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} "
-                             f"({error.strerror})") from None
-    return DownstreamPlan(sc, Path(out), Path(cache), workers)
+    paper = scale == "paper"
+    out = Path(out if out is not None else ("figures" if paper else "runs/quick-downstream"))
+    cache = Path(cache if cache is not None else ("runs/downstream" if paper else "runs/quick-downstream/cache"))
+    check_writable_folder(out, "--out")
+    check_writable_folder(cache, "--cache")
+    guard(out, _producer(sc))
+    return DownstreamPlan(sc, out, cache, workers)
+
+
+def _producer(sc: DownstreamScale) -> Producer:
+    """Sized by the computation: learning runs x episodes x the source trial's steps."""
+    base = DOWNSTREAM_SCALES[sc.name]
+    options = "".join(f" --{name} {mine}" for name, mine, theirs in
+                      (("seeds", sc.seeds, base.seeds), ("episodes", sc.learner.episodes, base.learner.episodes))
+                      if mine != theirs)
+    return Producer("downstream", f"python -m sandbox downstream --scale {sc.name}{options}",
+                    f"{sc.name} scale: {sc.seeds} seeds x {sc.learner.episodes} episodes",
+                    float(sc.seeds * sc.learner.episodes * sc.source_resets * sc.source_steps))
 
 
 def best_seed(c: Comparison, i: int = 0) -> tuple[int, float, float]:
@@ -876,7 +910,7 @@ def best_seed(c: Comparison, i: int = 0) -> tuple[int, float, float]:
 def _source_trials(sc: DownstreamScale, cache: Path, workers: int | None, log) -> list[TrialResult]:
     """A and A' (cached); the two run side by side when both are missing and workers allow."""
     if (workers or os.cpu_count() or 1) > 1:
-        with ProcessPoolExecutor(max_workers=2) as pool:
+        with local_pool(2) as pool:
             futures = [pool.submit(source_trial, name, sc, cache) for name in ("A", "A'")]
             if log:
                 log(f"source trials A and A' seed {sc.source_seed}, {sc.source_resets} x "
@@ -899,6 +933,8 @@ def run_downstream(plan: DownstreamPlan, log=print) -> dict:
 
     sc, timings = plan.scale, {}
     started = time.perf_counter()
+    for folder in (plan.out, plan.cache):  # the .tmp files of a run killed while writing
+        remove_stale_tmp(folder)
     a_result, aprime_result = _source_trials(sc, plan.cache, plan.workers, log)
     timings["source_trials_s"] = time.perf_counter() - started
 
@@ -959,6 +995,7 @@ def run_downstream(plan: DownstreamPlan, log=print) -> dict:
                "sets": {fs.name: list(fs.labels) for fs in sets}, "tables_markdown": tables,
                "policy_gif": policy, "timings_s": timings}
     atomic_write_text(plan.cache / f"summary_{sc.name}.json", json.dumps(summary, indent=1))
+    manifest_record(plan.out, _producer(sc), [figure, policy_gif, *gifs])
     for table in tables:
         log(table + "\n")
     log(f"gif_downstream_policy.gif: greedy policy over A's set, state = {policy['state']}, seed "
@@ -1047,6 +1084,8 @@ class Panel:
         return self.comparison
 
     def _ipython_display_(self):
-        from IPython.display import display
+        """A static picture of the curves and the table (an exported page keeps it), then the
+        live panel (``widgets.show_panel``)."""
+        from .widgets import show_panel
 
-        display(self.widget)
+        show_panel(self.widget, bytes(self.image.value), self.table.value)

@@ -21,7 +21,7 @@ import itertools
 import json
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from pathlib import Path
@@ -30,7 +30,9 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from .algorithm import COEFFICIENTS, TIME_BASES, Explorer, ExplorerParams, bin_index, preset
-from .files import atomic_write, atomic_write_text
+from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
+from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed
+from .workers import local_pool, stop_pool
 from .world import MOTORS, World, WorldParams
 
 __all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
@@ -148,13 +150,13 @@ def _preset_label(name: str) -> str:
 
 
 def validate_run_size(resets: int, steps_per_reset: int, sample_every: int = SAMPLE_EVERY) -> None:
-    """Raise ValueError naming the parameter and its allowed range."""
-    if not (isinstance(resets, (int, np.integer)) and resets >= 1):
-        raise ValueError(f"resets must be an integer >= 1, got {resets!r}")
-    if not (isinstance(steps_per_reset, (int, np.integer)) and steps_per_reset >= 1):
-        raise ValueError(f"steps_per_reset must be an integer >= 1, got {steps_per_reset!r}")
-    if not (isinstance(sample_every, (int, np.integer)) and sample_every >= 1):
-        raise ValueError(f"sample_every must be an integer >= 1, got {sample_every!r}")
+    """Raise ValueError naming the parameter and its allowed range (bounds: ``limits``)."""
+    check_int("resets", resets, 1, MAX_RESETS)
+    check_int("steps_per_reset", steps_per_reset, 1, MAX_STEPS_PER_RESET)
+    check_int("sample_every", sample_every, 1, MAX_STEPS_PER_RESET)
+    if resets * steps_per_reset > MAX_TRIAL_STEPS:
+        raise ValueError(f"resets x steps_per_reset must be <= {MAX_TRIAL_STEPS:,} steps per trial, "
+                         f"got {resets:,} x {steps_per_reset:,}")
 
 
 class CoverRate:
@@ -275,25 +277,30 @@ class TrialResult(CoverRate):
 
     @classmethod
     def load(cls, path: "str | os.PathLike") -> "TrialResult":
+        """Read what ``save`` wrote (no pickles); a file that cannot be decoded (truncated,
+        garbage, a field missing) is a ``files.DamagedFile`` naming it."""
         path = Path(path)
-        meta = json.loads(_with(path, ".json").read_text())
-        with np.load(_with(path, ".npz"), allow_pickle=False) as z:
-            a = {k: z[k] for k in z.files}
-        starts = np.concatenate([[0], np.cumsum(a["fragment_lengths"])])
-        fragments = [
-            {"id": int(m[0]), "u": int(m[1]), "v": int(m[2]), "plays": int(m[3]), "born_step": int(m[4]),
-             "actions": a["fragment_actions"][starts[i]:starts[i + 1]]}
-            for i, m in enumerate(a["fragment_meta"])
-        ]
-        return cls(
-            config=Config.from_dict(meta["config"]), seed=meta["seed"], resets=meta["resets"],
-            steps_per_reset=meta["steps_per_reset"], sample_every=meta["sample_every"],
-            discoveries=a["discoveries"], initial_bins=a["initial_bins"], poses=a["poses"],
-            box_travel=a["box_travel"], box_wall_distance=a["box_wall_distance"],
-            ui_size=a["ui_size"], fragments=fragments, n_discarded=meta["n_discarded"],
-            wall_time_s=meta["wall_time_s"],
-            lineage=a.get("lineage", np.zeros((0, len(LINEAGE_COLUMNS)), np.int64)),
-        )
+        js, npz = _with(path, ".json"), _with(path, ".npz")
+        meta = read_json(js)
+        with reading(js):
+            scalars = dict(config=Config.from_dict(meta["config"]), seed=meta["seed"],
+                           resets=meta["resets"], steps_per_reset=meta["steps_per_reset"],
+                           sample_every=meta["sample_every"], n_discarded=meta["n_discarded"],
+                           wall_time_s=meta["wall_time_s"])
+        a = read_npz(npz)
+        with reading(npz):
+            starts = np.concatenate([[0], np.cumsum(a["fragment_lengths"])])
+            fragments = [
+                {"id": int(m[0]), "u": int(m[1]), "v": int(m[2]), "plays": int(m[3]),
+                 "born_step": int(m[4]), "actions": a["fragment_actions"][starts[i]:starts[i + 1]]}
+                for i, m in enumerate(a["fragment_meta"])
+            ]
+            return cls(
+                **scalars, discoveries=a["discoveries"], initial_bins=a["initial_bins"],
+                poses=a["poses"], box_travel=a["box_travel"], box_wall_distance=a["box_wall_distance"],
+                ui_size=a["ui_size"], fragments=fragments,
+                lineage=a.get("lineage", np.zeros((0, len(LINEAGE_COLUMNS)), np.int64)),
+            )
 
 
 def _with(path: Path, suffix: str) -> Path:
@@ -315,6 +322,7 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
     """
     config = as_config(config)
     validate_run_size(resets, steps_per_reset, sample_every)
+    check_seed(seed)
     started = time.perf_counter()
     rng = np.random.default_rng(seed)
     world = World(config.world, sample_every=sample_every)
@@ -471,7 +479,7 @@ def run_trials(configs: Sequence["Config | ExplorerParams | str"], seeds: Iterab
         on_result: called with each TrialResult as it finishes (any order).
     """
     configs = [as_config(c) for c in configs]
-    seeds = [int(s) for s in seeds]
+    seeds = [check_seed(s) for s in seeds]
     validate_run_size(resets, steps_per_reset, sample_every)
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
@@ -486,13 +494,17 @@ def run_trials(configs: Sequence["Config | ExplorerParams | str"], seeds: Iterab
                 on_result(results[-1])
         return results
     own = executor is None
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs))) if own else executor
+    pool = local_pool(min(workers, len(jobs))) if own else executor
     try:
         futures = [pool.submit(run_trial, c, s, **kwargs) for c, s in jobs]
         if on_result is not None:
             for f in as_completed(futures):
                 on_result(f.result())
         return [f.result() for f in futures]
+    except BaseException:
+        if own:  # Ctrl-C or a failed trial: do not wait for the running ones
+            stop_pool(pool)
+        raise
     finally:
         if own:
             pool.shutdown(cancel_futures=True)

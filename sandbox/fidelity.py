@@ -26,7 +26,9 @@ import numpy as np
 
 from .analysis import TrialSummary, share_within
 from .experiment import SETTINGS, Config, setting
-from .files import atomic_write_text, check_writable_folder, provenance, save_png
+from .files import atomic_write_text, check_writable_folder, provenance, remove_stale_tmp, save_png
+from .manifest import Producer, guard
+from .manifest import record as manifest_record
 from .store import Job, TrialStore
 
 __all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
@@ -493,7 +495,12 @@ def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None"
     store = Path(store if store is not None else ("runs/fidelity" if medium else out / "store"))
     check_writable_folder(out)
     check_writable_folder(store, "--store")
+    guard(out, _producer(scale))
     return ClaimsPlan(FIDELITY_SCALES[scale], out, store, until, workers)
+
+
+def _producer(scale: str) -> Producer:
+    return Producer.of_scale("claims", f"python -m sandbox claims --scale {scale}", scale)
 
 
 def _frozen_check(plan: ClaimsPlan, what: str, chosen: str, frozen: str, where: str) -> None:
@@ -512,6 +519,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     from .algorithm import A_READING
     from .experiment import DEFAULT_SETTING
     started = time.perf_counter()
+    remove_stale_tmp(plan.out)  # left by a run killed while writing
     store = TrialStore(plan.store / "trials")
     path = plan.out / "claims.json"
     doc = {"format": "sandbox.Claims/1", "scale": plan.scale.name, "protocol": "docs/protocol.md",
@@ -521,8 +529,8 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     def write(stage: str) -> None:
         doc["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
         doc.update(provenance(started))
-        atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))
-        _draw(plan.out, doc)
+        written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
+        manifest_record(plan.out, _producer(plan.scale.name), written + _draw(plan.out, doc))
         print(f"{stage}: written to {path}", file=sys.stderr, flush=True)
 
     doc["calibration"] = calibrate(plan.scale, store, **kw)
@@ -549,10 +557,10 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     return doc
 
 
-def _draw(out: Path, doc: dict) -> None:
+def _draw(out: Path, doc: dict) -> list[Path]:
+    """The calibration figure and, once the map stage is done, the claims map; their paths."""
     from .claims_map import calibration_figure, claims_map_figure
     figures = {"calibration_random": lambda: calibration_figure(doc["calibration"])}
     if "map" in doc:
         figures["claims_map"] = lambda: claims_map_figure(doc)
-    for name, make in figures.items():
-        save_png(make(), out / f"{name}.png")
+    return [save_png(make(), out / f"{name}.png") for name, make in figures.items()]

@@ -1,31 +1,90 @@
-"""Atomic writes: a result on disk is either complete or absent, never half written; and the
-provenance stamped on what is written (commit, date, wall time)."""
+"""Atomic writes: a result on disk is either complete or absent, never half written; reading
+stored results back, where a damaged file is an error naming it; and the provenance stamped
+on what is written (commit, date, wall time).
+
+Policy (the store, the downstream cache and ``run --out`` follow it):
+- a write goes to ``.<name>.<random>.tmp`` beside the target and is renamed over it, so the
+  previous file stays intact until the new one is complete; a failed write (a full disk)
+  removes its temporary file and raises ``WriteError`` naming the target;
+- a file that cannot be decoded raises ``DamagedFile`` naming it; a cache that finds one
+  moves it into ``damaged/`` (``move_aside``: nothing is deleted) and computes it again;
+- ``remove_stale_tmp`` clears the temporary files a killed process left behind.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import hashlib
+import json
 import os
+import re
 import subprocess
+import sys
 import tempfile
 import time
+import zipfile
+import zlib
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import BinaryIO, Callable
+from typing import BinaryIO, Callable, Iterable, Iterator
 
-__all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "provenance"]
+import numpy as np
+
+__all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "provenance",
+           "WriteError", "DamagedFile", "reading", "read_json", "read_npz", "sha256_of", "move_aside",
+           "remove_stale_tmp", "STALE_TMP_AGE_S"]
+
+STALE_TMP_AGE_S = 600.0  # s: a temporary file this old belongs to no live writer
+_TMP_NAME = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")  # mkstemp(prefix=".<name>.", suffix=".tmp")
+
+
+class WriteError(OSError):
+    """A file could not be written (e.g. the disk is full); what was stored before is intact.
+
+    ``str(error)`` is one line naming the file; ``errno`` is the cause's (ENOSPC: disk full).
+    """
+
+    def __str__(self) -> str:
+        hint = "; free some space and run the same command again" if self.errno == errno.ENOSPC else ""
+        return f"cannot write {self.filename}: {self.strerror} (what was stored before is unchanged{hint})"
+
+
+class DamagedFile(ValueError):
+    """A stored file that cannot be decoded (truncated, garbage, edited, wrong checksum)."""
+
+    def __init__(self, path: "str | os.PathLike", reason: str):
+        self.path, self.reason = Path(path), " ".join(str(reason).split())  # one line
+        super().__init__(f"{self.path} is damaged ({self.reason})")
+
+
+# Errors that mean "these bytes are not what was written": JSON or zip decoding, a missing
+# key or a wrong type in what was read. OSError (permissions, a vanished disk) is not one.
+_DECODE_ERRORS = (ValueError, KeyError, TypeError, IndexError, AttributeError, EOFError,
+                  zipfile.BadZipFile, zlib.error)
 
 
 def atomic_write(path: "str | os.PathLike", write: Callable[[BinaryIO], object]) -> Path:
-    """Call ``write(f)`` on a temporary file beside ``path``, then rename it over ``path``."""
+    """Call ``write(f)`` on a temporary file beside ``path``, then rename it over ``path``.
+
+    Any OSError (ENOSPC: disk full) removes the temporary file and becomes a ``WriteError``
+    naming ``path``; the file that was at ``path`` is untouched.
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = None
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
         with os.fdopen(fd, "wb") as f:
             write(f)
         os.chmod(tmp, 0o644)  # mkstemp makes it private; results are for everyone to read
         os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
+    except BaseException as error:
+        if tmp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+        if isinstance(error, OSError) and not isinstance(error, WriteError):
+            raise WriteError(error.errno or errno.EIO, error.strerror or str(error), str(path)) from error
         raise
     return path
 
@@ -36,16 +95,20 @@ def atomic_write_text(path: "str | os.PathLike", text: str) -> Path:
 
 
 def check_writable_folder(folder: "str | os.PathLike", option: str = "--out") -> Path:
-    """Create ``folder`` if needed and check a file can be written there (ValueError if not)."""
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as error:
-        raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} "
-                         f"({error.strerror})") from None
-    return folder
+    """Check that ``folder`` exists and is writable, or could be created: ValueError naming
+    ``option`` if not. Creates nothing (a command checks all its inputs before it writes)."""
+    if not str(folder).strip():  # Path("") would be the current folder
+        raise ValueError(f"{option} must be a folder, got an empty path")
+    folder = existing = Path(folder)
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        why = f"the file {str(existing)!r} is in the way"
+    elif not os.access(existing, os.W_OK | os.X_OK):
+        why = f"{str(existing)!r} is not writable"
+    else:
+        return folder
+    raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} ({why})")
 
 
 def save_png(fig, path: "str | os.PathLike", dpi: float = 120) -> Path:
@@ -65,3 +128,89 @@ def provenance(started: float) -> dict:
         commit = "unknown"
     return {"commit": commit, "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "wall_time_s": round(time.perf_counter() - started, 1), "cores": os.cpu_count()}
+
+
+# --------------------------------------------------------------------------- reading back
+@contextlib.contextmanager
+def reading(path: "str | os.PathLike") -> Iterator[None]:
+    """Inside this block a decoding error of ``path`` becomes ``DamagedFile`` naming it."""
+    try:
+        yield
+    except DamagedFile:
+        raise
+    except _DECODE_ERRORS as error:
+        raise DamagedFile(path, f"{type(error).__name__}: {error}") from None
+
+
+def read_json(path: "str | os.PathLike"):
+    """The JSON at ``path``; DamagedFile naming it if it is not JSON (FileNotFoundError if absent)."""
+    path = Path(path)
+    text = path.read_bytes()
+    with reading(path):
+        return json.loads(text)
+
+
+def read_npz(path: "str | os.PathLike") -> dict:
+    """Every array of the .npz at ``path`` (no pickles), read in full; DamagedFile naming it if
+    the zip or an array in it is damaged (FileNotFoundError if absent)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(errno.ENOENT, "no such file", str(path))
+    with reading(path), np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def sha256_of(path: "str | os.PathLike") -> str:
+    """Hex sha256 of the file's bytes (the content checksum a store records)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def move_aside(paths: Iterable["str | os.PathLike"], reason: str, what: str = "damaged file",
+               then: str = "it will be computed again") -> list[Path]:
+    """Move the files of one damaged entry into ``damaged/`` beside them (nothing is deleted)
+    and say so in ONE line on stderr, naming them and ``reason``. Files already gone (another
+    process moved them) are skipped. Returns the new paths.
+
+    ``damaged/<UTC time>_<name>`` keeps every move apart, so a file damaged twice keeps both.
+    """
+    paths = [Path(p) for p in paths]
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S.%fZ")
+    moved = []
+    for path in paths:
+        target = path.parent / "damaged" / f"{stamp}_{path.name}"
+        try:
+            target.parent.mkdir(exist_ok=True)
+            os.replace(path, target)
+        except FileNotFoundError:
+            continue
+        except OSError as error:  # e.g. a read-only folder: say what is damaged, in one line
+            raise WriteError(error.errno or errno.EIO, f"{error.strerror} while moving a damaged "
+                             f"file aside: {' '.join(str(reason).split())}", str(target)) from None
+        moved.append(target)
+    if moved:
+        names = ", ".join(p.name for p in paths)
+        print(f"{what}: {' '.join(str(reason).split())}; moved {names} to {moved[0].parent}/; {then}",
+              file=sys.stderr, flush=True)
+    return moved
+
+
+def remove_stale_tmp(folder: "str | os.PathLike", min_age_s: float = STALE_TMP_AGE_S) -> list[Path]:
+    """Remove the temporary files ``atomic_write`` leaves when its process is killed mid-write
+    (``.<name>.<8 chars>.tmp`` in ``folder``, not below it) that are older than ``min_age_s``
+    (s; a live writer's file is seconds old). Nothing else is touched. Returns what it removed."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    now, removed = time.time(), []
+    for path in folder.iterdir():
+        if not _TMP_NAME.match(path.name) or not path.is_file():
+            continue
+        with contextlib.suppress(FileNotFoundError):
+            if now - path.stat().st_mtime >= min_age_s:
+                path.unlink()
+                removed.append(path)
+    return removed

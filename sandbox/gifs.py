@@ -22,13 +22,17 @@ from __future__ import annotations
 
 import math
 import numbers
-import tempfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from . import render
 from .algorithm import preset
 from .experiment import DEFAULT_SETTING, record_episode, setting
+from .files import check_writable_folder, remove_stale_tmp
+from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
+                     MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS)
+from .manifest import Producer, guard
+from .manifest import record as manifest_record
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
            "make_gifs", "FIGURE_GIFS"]
@@ -77,22 +81,25 @@ class GifRequest:
     def __post_init__(self) -> None:
         preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
         checks = [
-            ("seed", _is_int(self.seed) and self.seed >= 0, "an integer >= 0"),
-            ("seconds", _is_real(self.seconds) and round(self.seconds / 0.02) >= 1,
-             "a number of seconds >= 0.02"),
-            ("learned_episodes", _is_int(self.learned_episodes) and self.learned_episodes >= 0,
-             "an integer >= 0"),
-            ("steps_per_reset", _is_int(self.steps_per_reset) and self.steps_per_reset >= 1,
-             "an integer >= 1"),
-            ("every", _is_int(self.every) and self.every >= 1, "an integer >= 1"),
+            ("seed", _is_int(self.seed) and 0 <= self.seed <= MAX_SEED, f"an integer in [0, {MAX_SEED:,}]"),
+            ("seconds", _is_real(self.seconds) and 0.02 <= self.seconds <= MAX_GIF_SECONDS,
+             f"a number of seconds in [0.02, {MAX_GIF_SECONDS:g}]"),
+            ("learned_episodes", _is_int(self.learned_episodes) and 0 <= self.learned_episodes <= MAX_RESETS,
+             f"an integer in [0, {MAX_RESETS:,}]"),
+            ("steps_per_reset", _is_int(self.steps_per_reset) and 1 <= self.steps_per_reset <= MAX_STEPS_PER_RESET,
+             f"an integer in [1, {MAX_STEPS_PER_RESET:,}]"),
+            ("every", _is_int(self.every) and 1 <= self.every <= 1000, "an integer in [1, 1,000]"),
             ("fps", _is_int(self.fps) and 1 <= self.fps <= 100, "an integer in [1, 100]"),
             ("dpi", _is_real(self.dpi) and 10 <= self.dpi <= 300, "a number in [10, 300]"),
-            ("max_fragments", _is_int(self.max_fragments) and self.max_fragments >= 1,
-             "an integer >= 1"),
+            ("max_fragments", _is_int(self.max_fragments) and 1 <= self.max_fragments <= MAX_GIF_FRAGMENTS,
+             f"an integer in [1, {MAX_GIF_FRAGMENTS}]"),
         ]
         for name, ok, allowed in checks:
             if not ok:
                 raise ValueError(f"{name} must be {allowed}, got {getattr(self, name)!r}")
+        if self.learned_episodes * self.steps_per_reset > MAX_TRIAL_STEPS:
+            raise ValueError(f"learned_episodes x steps_per_reset must be <= {MAX_TRIAL_STEPS:,} steps, "
+                             f"got {self.learned_episodes:,} x {self.steps_per_reset:,}")
         if self.base_actions and not preset(self.algorithm).extract:
             raise ValueError(f"base_actions needs an algorithm that extracts fragments (A or A'), "
                              f"got {self.algorithm!r}")
@@ -107,23 +114,31 @@ class GifRequest:
         return _LABELS.get(self.algorithm, self.algorithm)
 
 
-def check_out(out, folder: bool = False) -> Path:
-    """The output path, its folder created; ValueError naming --out if it cannot be written.
+def check_out(out, folder: bool = False, request: "GifRequest | None" = None) -> Path:
+    """The output path; ValueError naming --out if it cannot be written, or (given the
+    ``request``) if it would replace a GIF made with more learning. Creates nothing.
 
     folder: ``out`` is a folder (``make_gifs``), else a GIF file.
     """
     out = Path(out)
-    target = out if folder else out.parent
     if not folder and out.is_dir():
         raise ValueError(f"--out must be a GIF file, got the folder {str(out)!r}")
-    try:
-        target.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=target):
-            pass
-    except OSError as error:
-        why = "a file is in the way" if isinstance(error, FileExistsError) else error.strerror
-        raise ValueError(f"--out must be in a writable folder, got {str(out)!r} ({why})") from None
+    if not folder and out.suffix.lower() != ".gif":
+        raise ValueError(f"--out must be a file ending in .gif, got {str(out)!r}")
+    target = check_writable_folder(out if folder else out.parent)
+    if request is not None:
+        guard(target, _producer(request, folder), FIGURE_GIFS if folder else [out.name])
     return out
+
+
+def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
+    """Sized by the learning before the recorded episode (episodes x steps per episode)."""
+    options = (" --all" if every_gif else f" --algorithm {request.algorithm}") + \
+        f" --seed {request.seed} --learned-episodes {request.learned_episodes}" \
+        f" --steps-per-reset {request.steps_per_reset}"
+    return Producer("gif", f"python -m sandbox gif{options}",
+                    f"{request.learned_episodes} episodes x {request.steps_per_reset:,} steps of learning",
+                    float(request.learned_episodes * request.steps_per_reset))
 
 
 def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int = 20,
@@ -163,8 +178,14 @@ def _draw(request: GifRequest, record, path) -> Path:
 
 
 def make_gif(request: GifRequest, path) -> Path:
-    """Learn, record and draw one GIF (see the module docstring); return its path."""
-    return _draw(request, _record(request), path)
+    """Learn, record and draw one GIF (see the module docstring); return its path. Noted in
+    the folder's MANIFEST.json; refused (ValueError) over a GIF made with more learning."""
+    path = Path(path)
+    guard(path.parent, _producer(request), [path.name])
+    remove_stale_tmp(path.parent)
+    written = _draw(request, _record(request), path)
+    manifest_record(path.parent, _producer(request), [written])
+    return written
 
 
 def make_gifs(out="figures", request: GifRequest | None = None) -> list[Path]:
@@ -174,9 +195,13 @@ def make_gifs(out="figures", request: GifRequest | None = None) -> list[Path]:
     Algorithm Random, which learns nothing, with the same seed and length."""
     base = request if request is not None else GifRequest()
     out = Path(out)
+    guard(out, _producer(base, True), FIGURE_GIFS)
+    remove_stale_tmp(out)
     a = replace(base, algorithm="A", base_actions=False)
-    record = _record(a)
-    return [_draw(a, record, out / FIGURE_GIFS[0]),
-            _draw(replace(a, base_actions=True, every=max(1, base.every // 2)), record,
-                  out / FIGURE_GIFS[1]),
-            make_gif(replace(a, algorithm="random"), out / FIGURE_GIFS[2])]
+    random, record = replace(a, algorithm="random"), _record(a)
+    paths = [_draw(a, record, out / FIGURE_GIFS[0]),
+             _draw(replace(a, base_actions=True, every=max(1, base.every // 2)), record,
+                   out / FIGURE_GIFS[1]),
+             _draw(random, _record(random), out / FIGURE_GIFS[2])]
+    manifest_record(out, _producer(base, True), paths)
+    return paths

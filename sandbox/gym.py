@@ -57,7 +57,7 @@ from gymnasium.utils import RecordConstructorArgs
 from .render import RgbRenderer
 from .world import World, WorldParams
 
-__all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions"]
+__all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions", "make_vector_env"]
 
 ENV_ID = "sandbox/BoxPush-v0"
 TASKS = (None, "box_to_region", "novelty")
@@ -303,5 +303,13 @@ class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
         return self.env.unwrapped.play(self.fragments[int(action)])
 
 
+def make_vector_env(num_envs: int = 1, **kwargs) -> gymnasium.vector.SyncVectorEnv:
+    """``num_envs`` copies of ``BoxPushEnv(**kwargs)`` stepped in turn: the vector entry point
+    behind ``gymnasium.make_vec(ENV_ID, num_envs, vectorization_mode="vector_entry_point")``."""
+    _positive_int("num_envs", num_envs)
+    return gymnasium.vector.SyncVectorEnv([lambda: BoxPushEnv(**kwargs) for _ in range(num_envs)])
+
+
 if ENV_ID not in gymnasium.registry:  # re-importing (reload, notebooks) must not warn
-    gymnasium.register(id=ENV_ID, entry_point="sandbox.gym:BoxPushEnv")
+    gymnasium.register(id=ENV_ID, entry_point="sandbox.gym:BoxPushEnv",
+                       vector_entry_point="sandbox.gym:make_vector_env")

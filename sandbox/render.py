@@ -22,12 +22,18 @@ Speed: GIFs and RGB arrays are grabbed by blitting (``_Blitter``): the static la
 regions, walls, axes) is drawn once and again only when the lit regions change; per frame only
 the moving artists are drawn over it. GIFs are written with Pillow (what matplotlib's
 PillowWriter uses) with one palette for all frames, so colours do not flicker.
+
+Notebook cells: ``to_jshtml`` (an animation) and ``gif_html`` (a GIF) give HTML that needs no
+kernel and no network, so it also plays in a page exported with ``jupyter nbconvert --to html``.
 """
 
 from __future__ import annotations
 
+import base64
 import math
+import re
 from collections import deque
+from html import escape as html_escape
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +50,7 @@ from .files import atomic_write
 from .world import World, WorldParams, region_of
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
-           "frame_figure", "animate", "to_jshtml", "save_gif", "fragment_gif", "render_rgb",
+           "frame_figure", "animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif", "render_rgb",
            "piece_label", "piece_color", "MARGIN_M"]
 
 # ----------------------------------------------------------------------------- palette (RGB 0..1)
@@ -563,14 +569,61 @@ def animate(record: EpisodeRecord, *, every: int = 5, fps: int = 20, trail_s: fl
                          blit=False, cache_frame_data=False)
 
 
+# The control icons of matplotlib's jshtml player, drawn inline (16 x 16, currentColor) in
+# place of its Font Awesome <i> tags, whose stylesheet comes from a CDN (blank offline).
+_BAR = '<rect x="{}" y="2" width="2.5" height="12"/>'
+_ICONS = {
+    "fa fa-minus": '<rect x="2" y="7" width="12" height="2"/>',
+    "fa fa-plus": '<rect x="2" y="7" width="12" height="2"/><rect x="7" y="2" width="2" height="12"/>',
+    "fa fa-play": '<path d="M4 2L14 8L4 14Z"/>',
+    "fa fa-play fa-flip-horizontal": '<path d="M12 2L2 8L12 14Z"/>',
+    "fa fa-pause": '<rect x="3" y="2" width="4" height="12"/><rect x="9" y="2" width="4" height="12"/>',
+    "fa fa-step-forward": '<path d="M3 2L11 8L3 14Z"/>' + _BAR.format(11),
+    "fa fa-step-backward": _BAR.format(2.5) + '<path d="M13 2L5 8L13 14Z"/>',
+    "fa fa-fast-forward": '<path d="M1 2L7 8L1 14Z"/><path d="M7 2L13 8L7 14Z"/>' + _BAR.format(12.5),
+    "fa fa-fast-backward": _BAR.format(1) + '<path d="M9 2L3 8L9 14Z"/><path d="M15 2L9 8L15 14Z"/>',
+}
+_FA_LINK = re.compile(r"<link\b[^>]*font-awesome[^>]*>\s*", re.IGNORECASE)
+_FA_ICON = re.compile(r'<i class="(fa [^"]*)"></i>')
+
+
+def _svg_icon(match: "re.Match") -> str:
+    shape = _ICONS.get(match.group(1), '<circle cx="8" cy="8" r="4"/>')  # an unknown icon: a dot
+    return ('<svg viewBox="0 0 16 16" width="1em" height="1em" fill="currentColor" '
+            f'aria-hidden="true" style="vertical-align:-0.125em">{shape}</svg>')
+
+
 def to_jshtml(anim: FuncAnimation, *, default_mode: str = "loop") -> str:
     """HTML + JavaScript that plays the animation with no kernel (kept by a saved notebook).
+
+    Self-contained: matplotlib's player links Font Awesome from a CDN for its button icons;
+    here that link is dropped and every icon is an inline SVG, so the controls keep their
+    icons offline and in an exported page (``jupyter nbconvert --to html``).
 
     The frames are embedded as PNGs; matplotlib stops embedding at
     rcParams["animation.embed_limit"] (20 MB by default): keep animations for notebooks short
     (a larger ``every``, a ``stop``, a smaller ``dpi``) rather than raising the limit.
     """
-    return anim.to_jshtml(default_mode=default_mode)
+    html = anim.to_jshtml(default_mode=default_mode)
+    return _FA_ICON.sub(_svg_icon, _FA_LINK.sub("", html))
+
+
+def gif_html(gif, *, alt: str = "animated GIF") -> "IPython.display.HTML":
+    """A GIF for a notebook cell, as ``<img src="data:image/gif;base64,...">`` HTML.
+
+    ``gif``: the GIF's bytes or a path to it. IPython's ``Image`` of a GIF gives an
+    ``image/gif`` output that ``jupyter nbconvert --to html`` leaves out; HTML is shown by
+    JupyterLab, VS Code and the exported page alike (the GIF keeps playing there).
+    """
+    from IPython.display import HTML  # only a notebook needs IPython
+
+    data = gif if isinstance(gif, (bytes, bytearray, memoryview)) else Path(gif).read_bytes()
+    data = bytes(data)
+    if not data.startswith((b"GIF87a", b"GIF89a")):
+        raise ValueError(f"gif must be the bytes of a GIF file (or its path), got {data[:6]!r}...")
+    encoded = base64.b64encode(data).decode("ascii")
+    return HTML(f'<img src="data:image/gif;base64,{encoded}" alt="{html_escape(alt)}" '
+                'style="max-width:100%">')
 
 
 def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, start: int = 0,

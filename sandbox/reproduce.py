@@ -22,7 +22,11 @@ from .algorithm import A_READING, preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass
 from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, run_trials, setting,
                          validate_run_size)
-from .files import atomic_write_text, check_writable_folder, provenance, save_png
+from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
+                    remove_stale_tmp, save_png)
+from .limits import MAX_TRIALS, check_int, check_seed
+from .manifest import Producer, guard
+from .manifest import record as manifest_record
 from .store import Job, TrialStore
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
@@ -55,19 +59,46 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     chosen = setting(setting_name)
     params = preset(algorithm, **overrides)
     validate_run_size(resets, steps_per_reset)
-    if trials < 1:
-        raise ValueError(f"trials must be >= 1, got {trials}")
+    check_int("trials", trials, 1, MAX_TRIALS)
+    check_seed(seed, trials)
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
-    check_writable_folder(Path(out))
+    check_writable_folder(out)
     world = chosen.world()
-    return RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
+    plan = RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))
+    _check_same_size(plan)
+    return plan
 
 
 def _file_stem(result: TrialResult) -> str:
-    safe = "".join(ch if ch.isalnum() or ch in "=._-" else "_" for ch in result.config.name)
-    return f"{safe}_seed{result.seed}"
+    return _trial_stem(result.config.name, result.seed)
+
+
+def _trial_stem(name: str, seed: int) -> str:
+    """``<name>_seed<k>``: the file name (without suffix) of a trial in ``run --out``."""
+    safe = "".join(ch if ch.isalnum() or ch in "=._-" else "_" for ch in name)
+    return f"{safe}_seed{seed}"
+
+
+def _check_same_size(plan: RunPlan) -> None:
+    """``run`` replaces a trial of the same name and seed in ``--out`` only if it has the same
+    size (resets x steps_per_reset): else ``actions --from`` would pool mixed sizes. A
+    ValueError naming the file, before anything is computed."""
+    for seed in plan.seeds:
+        path = plan.out / f"{_trial_stem(plan.config.name, seed)}.json"
+        if not path.exists():
+            continue
+        try:
+            meta = read_json(path)
+            size = (int(meta["resets"]), int(meta["steps_per_reset"]))
+        except (DamagedFile, KeyError, TypeError, ValueError) as error:
+            raise ValueError(f"--out holds a trial that cannot be read, {str(path)!r} ({error}): "
+                             f"move it away or choose another --out") from None
+        if size != (plan.resets, plan.steps_per_reset):
+            raise ValueError(f"--out already holds {str(path)!r} of {size[0]} x {size[1]} steps "
+                             f"(resets x steps_per_reset); this run is {plan.resets} x "
+                             f"{plan.steps_per_reset}: choose another --out or move that trial away")
 
 
 class _Progress:
@@ -91,6 +122,7 @@ def execute_run(plan: RunPlan, executor: Executor | None = None) -> list[TrialRe
 
     ``executor`` (e.g. ``sandbox.sweep.connect(address)`` for a Dask cluster) wins over
     ``plan.workers``."""
+    remove_stale_tmp(plan.out)  # left by a run killed mid-write
     progress = _Progress(len(plan.seeds), plan.resets * plan.steps_per_reset)
 
     def store(result: TrialResult) -> None:
@@ -231,7 +263,12 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out if out is not None else ("figures" if scale == "paper" else "runs/quick-figures"))
     check_writable_folder(out)
+    guard(out, _producer(scale))
     return out
+
+
+def _producer(scale: str) -> Producer:
+    return Producer.of_scale("reproduce", f"python -m sandbox reproduce --scale {scale}", scale)
 
 
 def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers: int | None = None,
@@ -256,14 +293,15 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     results = _stored(sc, store, choices)
     record = record_episode(main_jobs[0].config, seed=0, steps=sc.record_steps, learned_resets=sc.record_learned,
                             steps_per_reset=sc.steps_per_reset)
-    _write_figures(out, results, record)
+    written = _write_figures(out, results, record)
     summary = _summary(results)
     summary.update({"setting": choices.setting, "a_reading": dict(choices.a_reading)})
     summary.update(_world_calibration(out / "claims.json"))
     summary.update(provenance(started))
     _keep_compute_time(summary, out / "summary.json", computed)
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
-    print(f"figures, Table 2 and summary.json written to {out}/", file=sys.stderr)
+    written.append(atomic_write_text(out / "summary.json", json.dumps(summary, indent=1)))
+    manifest_record(out, _producer(scale), written)
+    print(f"figures, Table 2 and summary.json written to {out}/")
     return Reproduction(summary, computed, out)
 
 
@@ -314,7 +352,9 @@ def _by_rr(groups: dict[str, list]) -> dict[float, list]:
     return dict(sorted(by_rr.items()))
 
 
-def _write_figures(out: Path, results: StoredResults, record) -> None:
+def _write_figures(out: Path, results: StoredResults, record) -> list[Path]:
+    """Every figure and Table 2 into ``out``; returns the paths written."""
+    remove_stale_tmp(out)  # the .<name>.*.tmp of a run killed while drawing
     groups = results.main
     first_three = {k: groups[k] for k in ("A", "A'", "Random")}
     params = groups["A"][0].world_params
@@ -336,12 +376,10 @@ def _write_figures(out: Path, results: StoredResults, record) -> None:
         "fig13_heatmaps_tprime": lambda: plots.fig13_heatmaps_tprime(groups["A"]),
         "study_discard_readings": lambda: plots.fig_discard_readings(results.study),
     }
-    for name, make in figures.items():
-        fig = make()
-        save_png(fig, out / f"{name}.png")
+    written = [save_png(make(), out / f"{name}.png") for name, make in figures.items()]
     csv, markdown = plots.table2(first_three)
-    atomic_write_text(out / "table2_std.csv", csv)
-    atomic_write_text(out / "table2_std.md", markdown)
+    return written + [atomic_write_text(out / "table2_std.csv", csv),
+                      atomic_write_text(out / "table2_std.md", markdown)]
 
 
 def _stats(values) -> dict:

@@ -5,23 +5,60 @@ size (resets, steps per reset, pose sampling). The key is a hash of exactly thos
 stored trial is reused only for the same job, and the job is written beside it and checked
 again on load. Each trial is stored the moment it finishes (atomic writes), so an
 interrupted reproduction resumes where it stopped and recomputes nothing finished.
+
+Record format
+-------------
+An entry is three files: ``<key>.npz`` (arrays) and ``<key>.json`` (the rest) of one
+TrialSummary, then the job record ``<key>.job.json``, written last, which makes the entry
+count as finished::
+
+    {"format": 1, "config": {...}, "seed": 0, "resets": 200, "steps_per_reset": 50000,
+     "sample_every": 10,                               <- the job: what the key hashes
+     "sha256": {"npz": "<hex>", "json": "<hex>"}}      <- content checksums of the two files
+
+The key hashes the job alone, so adding the checksums changed no key. A record without
+"sha256" (written before checksums existed) is trusted if its summary loads, and
+``run_missing`` adds the checksums to it in place (atomically), recomputing nothing.
+
+Damage policy: nothing lost, nothing silently wrong
+---------------------------------------------------
+An entry whose record is unreadable or names another job, whose .npz or .json is missing,
+fails its checksum or cannot be decoded is moved into ``<store>/damaged/`` (timestamped;
+nothing is deleted), reported in ONE line on stderr naming its files, and counts as
+missing, so ``run_missing`` computes it again. A failed write (a full disk) raises
+``files.WriteError`` (one line naming the file) and leaves every finished entry as it was.
+``run_missing`` first removes the temporary files of writers killed long ago
+(``files.remove_stale_tmp``).
+
+Several processes may share one store: while ``run_missing`` computes an entry it holds
+``<key>.lock`` (``fcntl.lockf``, removed when released; without fcntl, e.g. on Windows, there
+is no lock). A process that finds an entry locked computes its other jobs first, then waits
+for the lock and loads what the other process stored instead of computing it a second time.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import hashlib
 import json
 import os
 import sys
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+try:
+    import fcntl
+except ImportError:  # not a POSIX system: no locks (one process per store)
+    fcntl = None
+
 from .analysis import TrialSummary, summarize
 from .experiment import SAMPLE_EVERY, Config, run_trial
-from .files import atomic_write_text
+from .files import DamagedFile, atomic_write_text, move_aside, read_json, remove_stale_tmp, sha256_of
+from .workers import local_pool, stop_pool
 
 __all__ = ["Job", "TrialStore"]
 
@@ -59,23 +96,59 @@ class TrialStore:
     def _path(self, job: Job) -> Path:
         return self.folder / job.key
 
-    def load(self, job: Job) -> TrialSummary | None:
-        """The stored summary of this job, or None if absent or stored for another job."""
+    def _files(self, job: Job) -> tuple[Path, Path, Path]:
+        """The entry's job record, .npz and .json (the record first: it is moved first)."""
         path = self._path(job)
-        identity = path.with_name(path.name + ".job.json")
-        if not identity.exists() or not path.with_suffix(".npz").exists():
+        return (path.with_name(path.name + ".job.json"), path.with_name(path.name + ".npz"),
+                path.with_name(path.name + ".json"))
+
+    def load(self, job: Job, *, upgrade: bool = False) -> TrialSummary | None:
+        """The stored summary of this job, or None if it is not stored.
+
+        A damaged entry is moved aside with one line on stderr and is None too (module
+        docstring). ``upgrade``: add the checksums to a record written before them.
+        """
+        record_path, npz, js = self._files(job)
+        if not record_path.exists():
+            return None  # not stored (or interrupted before its record: it will be rewritten)
+        try:
+            record = read_json(record_path)
+            summary = self._verified(job, record)
+        except ValueError as damage:  # files.DamagedFile, or a summary of an unknown format
+            move_aside([record_path, npz, js], damage, what="damaged stored trial")
             return None
-        if json.loads(identity.read_text()) != json.loads(json.dumps(job.identity())):
-            return None
-        return TrialSummary.load(path)
+        if upgrade and "sha256" not in record:
+            self._write_record(job)
+        return summary
+
+    def _verified(self, job: Job, record) -> TrialSummary:
+        """The summary of an entry whose record is ``record``, checked against the job and
+        the checksums; DamagedFile naming the file that fails."""
+        record_path, npz, js = self._files(job)
+        identity = {k: v for k, v in record.items() if k != "sha256"} if isinstance(record, dict) else record
+        if identity != json.loads(json.dumps(job.identity())):
+            raise DamagedFile(record_path, "the record does not describe the job of its key")
+        for path in (npz, js):
+            if not path.exists():
+                raise DamagedFile(path, "missing")
+        checksums = record.get("sha256")
+        if checksums is not None:
+            for kind, path in (("npz", npz), ("json", js)):
+                if not isinstance(checksums, dict) or sha256_of(path) != checksums.get(kind):
+                    raise DamagedFile(path, "its sha256 differs from the one in the job record")
+        return TrialSummary.load(npz)
+
+    def _write_record(self, job: Job) -> None:
+        """The job record: the job and the sha256 of the stored .npz and .json (atomic)."""
+        record_path, npz, js = self._files(job)
+        record = {**job.identity(), "sha256": {"npz": sha256_of(npz), "json": sha256_of(js)}}
+        atomic_write_text(record_path, json.dumps(record, indent=1, sort_keys=True))
 
     def save(self, job: Job, summary: TrialSummary) -> None:
         """Store the summary first, then the job record that makes it count as finished."""
         self.folder.mkdir(parents=True, exist_ok=True)
-        path = self._path(job)
-        summary.save(path)
-        identity = path.with_name(path.name + ".job.json")
-        atomic_write_text(identity, json.dumps(job.identity(), indent=1, sort_keys=True))
+        summary.save(self._path(job))
+        self._write_record(job)
 
     def load_all(self, jobs: list[Job], hint: str = "") -> list[TrialSummary]:
         """The stored summary of every job, in order; FileNotFoundError naming the first one
@@ -100,8 +173,42 @@ class TrialStore:
         Runs on ``executor`` (any concurrent.futures.Executor, e.g. a Dask cluster's) or on
         ``workers`` local processes. Prints progress to stderr; calls ``on_trial`` after each
         store. Returns the keys of the jobs it computed.
+
+        Damaged entries count as missing; old records get their checksums. Each job is locked
+        while it runs: a job another process is computing is waited for and loaded, after
+        this process's own jobs (module docstring).
         """
-        jobs = [j for j in {j.key: j for j in jobs}.values() if j not in self]
+        remove_stale_tmp(self.folder)
+        jobs = [j for j in {j.key: j for j in jobs}.values() if self.load(j, upgrade=True) is None]
+        with _EntryLocks(self.folder) as locks:
+            mine, theirs = self._claim(jobs, locks)
+            computed = self._compute(mine, workers, executor, on_trial)
+            if theirs:
+                print(f"  waiting for {len(theirs)} trial(s) another process is computing in "
+                      f"{self.folder}", file=sys.stderr, flush=True)
+            while theirs:
+                locks.release_all()  # hold no lock while waiting: two processes never wait on each other
+                locks.wait(theirs[0].key)
+                mine, theirs = self._claim(theirs, locks)  # mine: a holder stopped before storing
+                computed += self._compute(mine, workers, executor, on_trial) if mine else []
+        return computed
+
+    def _claim(self, jobs: list[Job], locks: "_EntryLocks") -> tuple[list[Job], list[Job]]:
+        """Lock what no other process holds: (the jobs locked and still missing, the jobs
+        another process holds)."""
+        mine, theirs = [], []
+        for job in jobs:
+            if not locks.take(job.key, wait=False):
+                theirs.append(job)
+            elif self.load(job) is None:
+                mine.append(job)
+            else:  # another process stored it since we looked
+                locks.release(job.key)
+        return mine, theirs
+
+    def _compute(self, jobs: list[Job], workers: int | None, executor: Executor | None,
+                 on_trial: Callable[[Job, TrialSummary], None] | None) -> list[str]:
+        """Run ``jobs`` (none of them stored) and store each; the keys computed."""
         print(f"  {len(jobs)} trials to run", file=sys.stderr, flush=True)
         if not jobs:
             return []
@@ -109,7 +216,7 @@ class TrialStore:
         total, done_steps, computed = sum(steps), 0, []
         started = time.perf_counter()
         own = executor is None
-        pool = executor or ProcessPoolExecutor(max_workers=min(workers or os.cpu_count() or 1, len(jobs)))
+        pool = executor or local_pool(min(workers or os.cpu_count() or 1, len(jobs)))
         try:
             futures = {pool.submit(_run_job, j): (j, n) for j, n in zip(jobs, steps)}
             for future in as_completed(futures):
@@ -124,10 +231,82 @@ class TrialStore:
                       file=sys.stderr, flush=True)
                 if on_trial is not None:
                     on_trial(job, summary)
+        except BaseException:
+            if own:  # Ctrl-C or a failed trial: do not wait for the running ones
+                stop_pool(pool)
+            raise
         finally:
             if own:
                 pool.shutdown(wait=True, cancel_futures=True)
         return computed
+
+
+class _EntryLocks:
+    """The ``<key>.lock`` files (in the store folder) this process holds, all released on exit.
+
+    POSIX locks (``fcntl.lockf``) belong to the process: the system releases them when it
+    dies, so a killed run never leaves a store locked, and worker processes forked while a
+    lock is held do not inherit it (a ``flock`` would stay held by them). A lock file lives
+    only while it is held: the holder removes it before letting go, and a process that was
+    waiting on a removed file takes the new one instead (``_still_there``), so one entry is
+    never locked by two processes at once.
+    """
+
+    def __init__(self, folder: Path):
+        self.folder, self.held = folder, {}
+
+    def _file(self, key: str) -> Path:
+        return self.folder / f"{key}.lock"
+
+    def take(self, key: str, wait: bool) -> bool:
+        """Lock entry ``key``; with ``wait`` False give up at once (False) if another holds it."""
+        if fcntl is None:
+            return True
+        self.folder.mkdir(parents=True, exist_ok=True)
+        while True:
+            fd = os.open(self._file(key), os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.lockf(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            except OSError as error:
+                os.close(fd)
+                if error.errno in (errno.EACCES, errno.EAGAIN):  # held by another process
+                    return False
+                raise
+            if _still_there(fd, self._file(key)):
+                self.held[key] = fd
+                return True
+            os.close(fd)  # its holder removed it while we waited: lock the current one
+
+    def wait(self, key: str) -> None:
+        """Wait until no other process holds entry ``key`` (and do not keep it)."""
+        self.take(key, wait=True)
+        self.release(key)
+
+    def release(self, key: str) -> None:
+        fd = self.held.pop(key, None)
+        if fd is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self._file(key))  # while still holding it
+            os.close(fd)  # closing the file releases its lock
+
+    def release_all(self) -> None:
+        for key in list(self.held):
+            self.release(key)
+
+    def __enter__(self) -> "_EntryLocks":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release_all()
+
+
+def _still_there(fd: int, path: Path) -> bool:
+    """Is the file open as ``fd`` still the one at ``path``?"""
+    try:
+        here, there = os.fstat(fd), os.stat(path)
+    except FileNotFoundError:
+        return False
+    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
 
 
 def _run_job(job: Job) -> TrialSummary:

@@ -37,11 +37,15 @@ import gc
 import io
 import itertools
 import json
+import logging
 import math
 import numbers
 import socket
 import sys
-from concurrent.futures import Executor
+import threading
+import time
+from concurrent.futures import Executor, Future
+from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
@@ -52,14 +56,19 @@ from .algorithm import ExplorerParams, preset
 from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
-from .files import check_writable_folder
+from .files import check_writable_folder, remove_stale_tmp
+from .limits import MAX_TRIALS, check_int, check_seed
 from .store import Job, TrialStore
+from .workers import ClusterError
 
 __all__ = ["SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "sweep", "parse_grid",
-           "trial_seeds", "format_cells", "connect", "PARAMETERS", "DASK_HINT"]
+           "trial_seeds", "format_cells", "connect", "ClusterError", "PARAMETERS", "DASK_HINT"]
 
 PARAMETERS = tuple(f.name for f in dataclasses.fields(ExplorerParams))  # what a grid may vary
 DASK_HINT = "install the dask extra: pip install -e .[dask]"
+WORKER_TIMEOUT_S = 120.0  # default of connect(worker_timeout=) and --worker-timeout
+_WATCH_S = 0.5  # how often a Dask executor with unfinished work looks at its cluster
+_CLOSE_S = 5.0  # at most this long to close a client whose cluster went away
 _FORMAT = "sandbox.Sweep/1"
 
 
@@ -170,10 +179,8 @@ def _check_seeds(seeds) -> tuple[int, ...]:
 
 def trial_seeds(trials: int, seed: int = 0) -> range:
     """The seeds of ``trials`` trials from ``seed`` on (``--trials`` / ``--seed`` of the CLI)."""
-    if isinstance(trials, bool) or not isinstance(trials, numbers.Integral) or trials < 1:
-        raise ValueError(f"trials must be >= 1, got {trials!r}")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    check_int("trials", trials, 1, MAX_TRIALS)
+    check_seed(seed, trials)
     return range(int(seed), int(seed) + int(trials))
 
 
@@ -227,6 +234,7 @@ def run_sweep(plan: SweepPlan, *, executor: Executor | None = None,
     (e.g. ``connect(address)``) wins over ``plan.workers``; ``on_trial`` is called after each
     trial is stored.
     """
+    remove_stale_tmp(plan.out)  # the tables' .tmp files of a run killed while writing them
     store = TrialStore(plan.out / "trials")
     jobs = plan.jobs
     print(f"sweep {plan.algorithm} over {', '.join(plan.grid)}: {len(plan.cells)} cells x "
@@ -318,24 +326,135 @@ def format_cells(result: SweepResult) -> str:
 # ------------------------------------------------------------------------- Dask
 
 class _DaskExecutor(Executor):
-    """A Dask client's executor whose ``shutdown`` also closes the client."""
+    """Runs calls on a Dask client and watches the cluster while any call is unfinished.
 
-    def __init__(self, client):
-        self.client = client
-        self._executor = client.get_executor()
+    Each ``submit`` returns a plain concurrent.futures.Future that ends with the call's
+    result or error, or with ClusterError when the scheduler goes away or no worker is
+    connected for ``worker_timeout`` s, so the usual ``as_completed`` loops stop instead of
+    hanging. ``shutdown`` also closes the client.
+    """
+
+    def __init__(self, client, address: str, worker_timeout: float):
+        self.client, self.address, self.worker_timeout = client, address, worker_timeout
+        self._lock = threading.Lock()
+        self._unfinished: dict[Future, object] = {}  # our future -> its Dask future
+        self._failure: str | None = None
+        self._closing = False
+        self._stop = threading.Event()
+        self._watchdog = threading.Thread(target=self._watch, name="sandbox-dask-watchdog", daemon=True)
+        self._watchdog.start()
 
     def submit(self, fn, /, *args, **kwargs):
-        return self._executor.submit(fn, *args, **kwargs)
+        if self._closing:
+            raise RuntimeError("cannot schedule new futures after shutdown")
+        if self._failure is None and self.client.status != "running":
+            self._fail(f"the Dask scheduler at {self.address} went away")
+        if self._failure is not None:
+            raise ClusterError(self._failure)
+        future, task = Future(), self.client.submit(fn, *args, pure=False, **kwargs)
+        with self._lock:
+            self._unfinished[future] = task
+        task.add_done_callback(lambda task: self._settle(future, task))
+        return future
 
-    def map(self, fn, *iterables, timeout=None, chunksize=1):
-        return self._executor.map(fn, *iterables, timeout=timeout)
+    def _settle(self, future: Future, task) -> None:
+        """Dask's callback thread: hand the task's outcome to ``future``."""
+        if task.status == "cancelled" and not self._closing:  # the client lost the scheduler
+            self._fail(f"the Dask scheduler at {self.address} went away")
+            return
+        outcome, error = None, None
+        if task.status != "cancelled":
+            try:
+                outcome = task.result()
+            except BaseException as raised:  # the call's own error, or the cluster's while fetching
+                if task.status != "error" and self.client.status != "running":
+                    self._fail(f"the Dask scheduler at {self.address} went away")
+                    return
+                error = raised
+        with self._lock:
+            if self._unfinished.pop(future, None) is None:
+                return  # already failed
+        if task.status == "cancelled":  # by shutdown
+            future.cancel()
+            future.set_running_or_notify_cancel()  # wakes as_completed / wait
+        elif error is not None:
+            future.set_exception(error)
+        else:
+            future.set_result(outcome)
+
+    def _fail(self, reason: str) -> None:
+        """End every unfinished future with one ClusterError, refuse new work, close the client."""
+        with self._lock:
+            unfinished, self._unfinished = self._unfinished, {}
+            first = self._failure is None
+            if first:
+                n = len(unfinished)
+                self._failure = (f"{reason}: {n} trial{'s' * (n != 1)} unfinished" if n else reason) \
+                    + "; run the same command again to resume"
+        error = ClusterError(self._failure)
+        for future in unfinished:
+            future.set_exception(error)
+        if first:  # nothing left to wait for: cancel the queued tasks, stop reconnecting
+            self._stop.set()
+            self._close_quietly(list(unfinished.values()))
+
+    def _close_quietly(self, tasks: list) -> None:
+        """Close the client without Dask logging its reconnect loop's tracebacks to stderr."""
+        loggers = [logging.getLogger(name) for name in list(logging.Logger.manager.loggerDict)
+                   if name == "distributed" or name.startswith("distributed.")]
+        disabled = [logger.disabled for logger in loggers]
+        for logger in loggers:
+            logger.disabled = True
+        try:
+            if tasks and self.client.status == "running":
+                self.client.cancel(tasks)
+            self.client.close(timeout=_CLOSE_S)
+        except Exception:  # the process ends anyway; Dask cleans up at exit
+            pass
+        finally:
+            for logger, was in zip(loggers, disabled):
+                logger.disabled = was
+
+    def _watch(self) -> None:
+        """Every ``_WATCH_S`` while work is unfinished: is the scheduler there, has it a worker?"""
+        no_worker_since = None
+        while not self._stop.wait(_WATCH_S):
+            if not self._unfinished:
+                no_worker_since = None
+                continue
+            if self.client.status != "running":  # "connecting" after a lost scheduler, "closed"
+                self._fail(f"the Dask scheduler at {self.address} went away")
+                continue
+            try:
+                workers = len(self.client.scheduler_info()["workers"])
+            except Exception:  # the status says what happened on the next round
+                continue
+            now = time.monotonic()
+            if workers:
+                no_worker_since = None
+            elif no_worker_since is None:
+                no_worker_since = now
+            elif now - no_worker_since >= self.worker_timeout:
+                self._fail(f"no Dask worker for {self.worker_timeout:g} s at {self.address}")
 
     def shutdown(self, wait=True, *, cancel_futures=False):
-        self._executor.shutdown(wait=wait and not cancel_futures)
-        self.client.close()
+        if wait and not cancel_futures:
+            with self._lock:
+                unfinished = list(self._unfinished)
+            wait_futures(unfinished)  # ends too if the cluster goes away meanwhile
+        self._closing = True
+        self._stop.set()
+        with self._lock:
+            tasks = list(self._unfinished.values())
+        if self._failure is None and self.client.status == "running":
+            if tasks:
+                self.client.cancel(tasks)
+            self.client.close()
+        else:
+            self._close_quietly([])
 
 
-def connect(address: str, *, timeout: float = 10.0) -> Executor:
+def connect(address: str, *, timeout: float = 10.0, worker_timeout: float = WORKER_TIMEOUT_S) -> Executor:
     """An executor that runs trials on the Dask scheduler at ``address`` ("tcp://host:8786").
 
     Pass it as ``executor=`` to ``sweep``, ``reproduce`` or ``run_trials``. Its ``shutdown``
@@ -343,11 +462,14 @@ def connect(address: str, *, timeout: float = 10.0) -> Executor:
     closes when the process ends. Every worker needs this package installed, the same
     version. ImportError (with the pip command) if dask is not installed; ValueError naming
     the scheduler if the address is malformed or no scheduler answers within ``timeout`` s.
+    While trials are unfinished, ClusterError (one line) ends them if the scheduler goes
+    away, or if no worker is connected for ``worker_timeout`` s (``--worker-timeout``).
     """
     if not isinstance(address, str) or not address.strip():
         raise ValueError(f"scheduler must be an address like tcp://host:8786, got {address!r}")
-    if not (isinstance(timeout, numbers.Real) and math.isfinite(timeout) and timeout > 0):
-        raise ValueError(f"timeout must be a number of seconds > 0, got {timeout!r}")
+    for name, value in (("timeout", timeout), ("worker_timeout", worker_timeout)):
+        if isinstance(value, bool) or not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a number of seconds > 0, got {value!r}")
     try:
         from dask.distributed import Client
         from distributed.comm import parse_address, parse_host_port
@@ -372,4 +494,4 @@ def connect(address: str, *, timeout: float = 10.0) -> Executor:
         # not at exit (20 s and a traceback)
         gc.collect()
         raise ValueError(failure[:300])
-    return _DaskExecutor(client)
+    return _DaskExecutor(client, address, float(worker_timeout))

@@ -14,7 +14,15 @@ ExperimentPanel
     motion-vector heat map (eq 21, Fig 8), shown as a PNG in an ``ipywidgets.Image`` (no
     ipympl, no display server). A slider move reruns the trial (t' only redraws the heat map,
     since it does not change the run) and UPDATES the existing line and image artists.
-    ``continuous_update=False``: a run starts when the slider is released.
+    ``continuous_update=False``: a run starts when the slider is released. While U_I has
+    held no fragment in the run, r_r changes nothing (eq 17 only chooses between f_rnd and
+    U_I), and the panel says so ("U_I is empty: r_r has no effect yet").
+show_panel / snapshot_bundle
+    Outside a live notebook (``jupyter nbconvert --to html``, offline, no kernel) a widget is
+    blank. Displaying a panel therefore emits two outputs: a static picture of it as it is
+    now (its figure as PNG, in HTML), then the live widget; the live widget hides that
+    picture with a one-line ``<style>`` once a widget manager draws it, so a live notebook
+    shows the panel once and an exported page still shows its figure.
 NotebookScale / notebook_scale()
     The scale switch of the notebooks. ``SANDBOX_SCALE=quick`` (the tests set it) makes every
     heavy cell small; ``SANDBOX_FIGURES`` names the reproduction folder the figures are read
@@ -27,11 +35,13 @@ compare_* / fragment_table / peak_table
 
 from __future__ import annotations
 
+import base64
 import io
 import json
 import math
 import os
 import time
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -49,14 +59,57 @@ from .experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run
                          validate_run_size)
 
 __all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "notebook_scale",
-           "find_repo_root", "figure_png", "PAPER", "compare_cover_rate", "compare_heatmaps",
-           "compare_random_rate", "compare_discard", "compare_time_interval", "fragment_table",
-           "peak_table"]
+           "find_repo_root", "figure_png", "snapshot_bundle", "show_panel", "UI_EMPTY", "PAPER",
+           "compare_cover_rate", "compare_heatmaps", "compare_random_rate", "compare_discard",
+           "compare_time_interval", "fragment_table", "peak_table"]
 
 CONTROLS = ("algorithm", "r_r", "l_u", "w", "seed", "t_prime", "episodes")
 _ALGORITHMS = (("A", "A"), ("A'", "A'"), ("Random", "random"))
 _LABELS = MappingProxyType({"A": "A", "A'": "A'", "random": "Random"})
 _DEFAULT_EPISODES = 4  # of 50,000 steps: a slider move answers in 1-2 s (bench: slider_response_s)
+UI_EMPTY = "U_I is empty: r_r has no effect yet"
+
+
+# --------------------------------------------------------------------------- static fallback
+
+_SNAPSHOT = "sandbox-panel-snapshot"
+
+
+def snapshot_bundle(png: bytes = b"", html: str = "", *, key: str = "") -> dict:
+    """A display bundle (raw, for ``display(..., raw=True)``) with a static picture of a panel:
+    ``png`` (its figure now) as ``image/png`` and, with the ``html`` below it, as ``text/html``
+    in a ``<div class="sandbox-panel-snapshot" data-panel="key">``, which is what an exported
+    page (nbconvert prefers text/html) shows."""
+    parts = [f'<div class="{_SNAPSHOT}" data-panel="{key}">']
+    bundle = {"text/plain": "<the panel as it was drawn; its controls need a running kernel>"}
+    if png:
+        encoded = base64.b64encode(bytes(png)).decode("ascii")
+        bundle["image/png"] = encoded
+        parts.append(f'<img src="data:image/png;base64,{encoded}" alt="the panel\'s figure" '
+                     'style="display:block;max-width:100%">')
+    if html:
+        parts.append(f"<div>{html}</div>")
+    parts.append("<div style='font-size:85%;color:#666'>A picture of the live panel as it was "
+                 "run: its controls need a running kernel.</div></div>")
+    bundle["text/html"] = "".join(parts)
+    return bundle
+
+
+def _hide_snapshot(key: str) -> str:
+    return f'<style>.{_SNAPSHOT}[data-panel="{key}"] {{display: none}}</style>'
+
+
+def show_panel(widget, png: bytes = b"", html: str = "") -> None:
+    """Display a static picture of a panel (``snapshot_bundle``), then the live ``widget``
+    with an invisible HTML widget whose ``<style>`` hides that picture once the widget is
+    drawn: a live notebook shows the panel once; an exported page, where the widget stays
+    blank (offline, or no widget state), shows the picture."""
+    from IPython.display import display
+
+    key = uuid.uuid4().hex
+    display(snapshot_bundle(png, html, key=key), raw=True)
+    hide = ipywidgets.HTML(_hide_snapshot(key), layout=ipywidgets.Layout(display="none"))
+    display(ipywidgets.VBox([hide, widget]))
 
 
 # --------------------------------------------------------------------------- the panel
@@ -256,6 +309,10 @@ class ExperimentPanel:
             "title_r": ax_r.set_title("", fontsize=9.5),
             "title_h": ax_h.set_title("", fontsize=9.5),
             "suptitle": fig.suptitle("", fontsize=10.5),
+            "ui_empty": ax_r.text(0.5, 0.55, UI_EMPTY, transform=ax_r.transAxes, ha="center",
+                                  va="center", fontsize=9, color="#8a4b00", visible=False,
+                                  bbox=dict(boxstyle="round", fc="#fff4e0", ec="#e0a040"),
+                                  gid="ui_empty"),
         }
         return fig, line, baseline_line, heat, texts
 
@@ -305,10 +362,20 @@ class ExperimentPanel:
                                   "no motion vectors (episodes shorter than 3 t')")
         self._texts["title_h"].set_text(f"eq 21: motion vectors, t' = {self.t_prime} steps "
                                         f"= {self.t_prime * r.dt:g} s")
+        self._texts["ui_empty"].set_visible(self.ui_stayed_empty())
         self._texts["suptitle"].set_text(f"{r.config.name}, seed {r.seed}: {r.resets} episode"
                                          f"{'s' if r.resets != 1 else ''} × "
                                          f"{r.steps_per_reset * r.dt:g} s")
         self.image.value = figure_png(self.figure, self.dpi)
+
+    def ui_stayed_empty(self) -> bool:
+        """True if the drawn run is A or A' and U_I held no fragment at any step of it: every
+        piece was f_rnd, so r_r (eq 17) changed nothing."""
+        r = self.result
+        if r is None or self.algorithm == "random":
+            return False
+        sizes = np.asarray(r.ui_size)
+        return len(r.fragments) == 0 and (sizes.size == 0 or int(sizes[:, 1].max()) == 0)
 
     def _status_html(self) -> str:
         r = self.result
@@ -319,10 +386,24 @@ class ExperimentPanel:
             if self.baseline_result is not None and self.baseline:
                 parts.append(f"Random: {self.baseline_result.final_cover_rate:.4f}")
         parts.append(f"answered in {self.last_response_s:.1f} s")
-        return " · ".join(parts)
+        line = " · ".join(parts)
+        if self.ui_stayed_empty():
+            line += ("<br><b style='color:#8a4b00'>U<sub>I</sub> is empty: r<sub>r</sub> has "
+                     "no effect yet</b>: no fragment I<sub>i</sub> was extracted in this run, so "
+                     "every piece was f<sub>rnd</sub> (eq 14) whatever r<sub>r</sub> is; more "
+                     "episodes or another seed let the explorer extract one.")
+        return line
 
     def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
+        """The live widget, with the figure as image/png and static HTML beside it."""
+        bundle = dict(self.widget._repr_mimebundle_(**kwargs) or {})
+        static = snapshot_bundle(bytes(self.image.value), self.status.value)
+        bundle.update({k: static[k] for k in ("image/png", "text/html") if k in static})
+        return bundle
+
+    def _ipython_display_(self):
+        """A static picture of the panel (for an exported page), then the live panel."""
+        show_panel(self.widget, bytes(self.image.value), self.status.value)
 
 
 # --------------------------------------------------------------------------- scale switch
@@ -715,3 +796,8 @@ class ClaimsMapPanel:
         bundle = dict(bundle) if bundle else {}
         bundle["text/html"] = self.table.value
         return bundle
+
+    def _ipython_display_(self):
+        """The chosen cell's table as a static output (kept by an exported page even when the
+        notebook saved its widget state), then the live widgets (``show_panel``)."""
+        show_panel(ipywidgets.VBox([self.setting, self.column, self.table]), html=self.table.value)

@@ -329,3 +329,99 @@ def test_a_store_of_summaries_rebuilds_the_same_set_as_the_trials(tmp_path):
     assert [b.name for b in from_store] == [b.name for b in direct]
     for a, b in zip(from_store, direct):
         np.testing.assert_array_equal(a.actions, b.actions)
+
+
+# ------------------------------------------------------------------ damaged or mixed trials
+def copy_trial(src_stem, dst_stem):
+    import shutil
+    for suffix in (".json", ".npz"):
+        shutil.copy(f"{src_stem}{suffix}", f"{dst_stem}{suffix}")
+
+
+def actions_error(source, tmp_path, capsys):
+    capsys.readouterr()
+    code = main(["actions", "--from", str(source), "--out", str(tmp_path / "actions.json")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("sandbox actions: error:") and "--from" in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "actions.json").exists()
+    return err
+
+
+@pytest.mark.parametrize("damage", ["json garbage", "npz truncated", "npz missing"])
+def test_cli_a_damaged_trial_is_one_line_naming_the_file(tiny_run, tmp_path, capsys, damage):
+    source = tmp_path / "run"
+    source.mkdir()
+    copy_trial(tiny_run / "A__seed0", source / "A__seed0")
+    copy_trial(tiny_run / "A__seed0", source / "A__seed1")  # a second, sound trial
+    if damage == "json garbage":
+        bad = source / "A__seed1.json"
+        bad.write_text('{"format": "sandbox.TrialResult/1", "seed"')
+    elif damage == "npz truncated":
+        bad = source / "A__seed1.npz"
+        bad.write_bytes(bad.read_bytes()[:100])
+    else:
+        bad = source / "A__seed1.npz"
+        bad.unlink()
+    assert str(bad.name) in actions_error(source, tmp_path, capsys)
+
+
+def test_cli_an_edited_stored_summary_is_caught_by_its_checksum(tmp_path, capsys):
+    from sandbox.analysis import summarize
+    from sandbox.experiment import run_trial, setting
+    from sandbox.store import Job, TrialStore
+    store = TrialStore(tmp_path / "trials")
+    config = setting("original").config("A'", name="A")
+    job = Job(config, 3, 1, 3000)
+    store.save(job, summarize(run_trial(config, 3, resets=1, steps_per_reset=3000)))
+    npz = store.folder / f"{job.key}.npz"
+    with np.load(npz) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["fragment_actions"] = -arrays["fragment_actions"]  # a valid file, other moves
+    np.savez_compressed(npz, **arrays)
+    assert npz.name in actions_error(store.folder, tmp_path, capsys)
+
+
+def test_cli_actions_refuses_to_pool_trials_of_different_sizes(tiny_run, tmp_path, capsys):
+    from sandbox.experiment import run_trial
+    source = tmp_path / "run"
+    source.mkdir()
+    copy_trial(tiny_run / "A__seed0", source / "A__seed0")  # 2 x 3000
+    trial = TrialResult.load(tiny_run / "A__seed0")
+    run_trial(trial.config, 1, resets=1, steps_per_reset=3000).save(source / "A__seed1")
+    err = actions_error(source, tmp_path, capsys)
+    assert "different sizes" in err and "2 x 3000" in err and "1 x 3000" in err
+
+
+def test_cli_run_refuses_to_overwrite_a_trial_of_another_size_before_computing(
+        tiny_run, tmp_path, capsys, monkeypatch):
+    import sandbox.reproduce
+    out = tmp_path / "run"
+    out.mkdir()
+    copy_trial(tiny_run / "A__seed0", out / "A__seed0")
+    before = (out / "A__seed0.npz").read_bytes()
+
+    def no_computing(*args, **kwargs):
+        raise AssertionError("run computed before refusing")
+    monkeypatch.setattr(sandbox.reproduce, "run_trials", no_computing)
+    capsys.readouterr()
+    assert main(["run", "--algorithm", "A'", "--resets", "1", "--steps-per-reset", "3000",
+                 "--trials", "1", "--workers", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "--out" in err and str(out / "A__seed0.json") in err
+    assert "2 x 3000" in err and "1 x 3000" in err
+    assert (out / "A__seed0.npz").read_bytes() == before
+
+
+def test_cli_run_removes_stale_temporary_files(tmp_path):
+    import os
+    import time
+    out = tmp_path / "run"
+    out.mkdir()
+    stale = out / ".A__seed0.npz.x1y2z3w4.tmp"
+    stale.write_bytes(b"half")
+    os.utime(stale, (time.time() - 3600,) * 2)
+    assert main(["run", "--algorithm", "random", "--resets", "1", "--steps-per-reset", "200",
+                 "--trials", "1", "--workers", "1", "--out", str(out)]) == 0
+    assert not stale.exists() and (out / "Random_seed0.json").exists()

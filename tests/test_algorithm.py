@@ -542,14 +542,14 @@ def test_table_1_defaults():
 
 
 @pytest.mark.parametrize("field, value, message", [
-    ("l_u", 0, "l_u must be an integer >= 1, got 0"),
-    ("l_u", 2.5, "l_u must be an integer >= 1, got 2.5"),
+    ("l_u", 0, r"l_u must be an integer in \[1, 1,000\], got 0"),
+    ("l_u", 2.5, r"l_u must be an integer in \[1, 1,000\], got 2.5"),
     ("r_r", 1.5, r"r_r must be in \[0, 1\], got 1.5"),
     ("r_r", float("nan"), r"r_r must be in \[0, 1\], got nan"),
     ("w", -0.1, r"w must be in \[0, 1\], got -0.1"),
-    ("l_min", 0, "l_min must be an integer >= 1, got 0"),
+    ("l_min", 0, r"l_min must be an integer in \[1, 1,000\], got 0"),
     ("l_min", 60, r"l_min must be <= l_max \(got l_min=60, l_max=50\)"),
-    ("l_max", 0, "l_max must be an integer >= 1, got 0"),
+    ("l_max", 0, r"l_max must be an integer in \[1, 1,000\], got 0"),
     ("n_k", -1, "n_k must be an integer >= 0, got -1"),
     ("extract", 1, "extract must be True or False, got 1"),
     ("discard", "foo", "discard must be one of never, literal, after_window, after_plays, "

@@ -18,9 +18,9 @@ TINY = ["--resets", "2", "--steps-per-reset", "1500"]
     (["--algorithm", "A", "--lu", "0"], "l_u must be"),
     (["--algorithm", "A", "--lmin", "60"], "l_min must be <= l_max"),
     (["--algorithm", "A", "--w", "2"], "w must be in [0, 1]"),
-    (["--algorithm", "A", "--resets", "0"], "resets must be an integer >= 1"),
-    (["--algorithm", "A", "--steps-per-reset", "-5"], "steps_per_reset must be an integer >= 1"),
-    (["--algorithm", "A", "--trials", "0"], "trials must be >= 1"),
+    (["--algorithm", "A", "--resets", "0"], "resets must be an integer in [1, 10,000]"),
+    (["--algorithm", "A", "--steps-per-reset", "-5"], "steps_per_reset must be an integer in [1, 1,000,000]"),
+    (["--algorithm", "A", "--trials", "0"], "trials must be an integer in [1, 10,000]"),
     (["--algorithm", "A", "--workers", "0"], "workers must be >= 1"),
     (["--algorithm", "B"], "invalid choice: 'B'"),
     (["--algorithm", "A", "--discard", "sometimes"], "invalid choice: 'sometimes'"),
@@ -84,3 +84,38 @@ def test_run_writes_results_that_match_the_python_api(tmp_path, capsys):
     np.testing.assert_array_equal(saved.poses, again.poses)
     np.testing.assert_array_equal(saved.discoveries, again.discoveries)
     assert f"{again.final_cover_rate:.4f}" in printed
+
+
+def _help(*command: str) -> str:
+    import os
+    return subprocess.run([sys.executable, "-m", "sandbox", *command, "--help"], capture_output=True,
+                          text=True, env={**os.environ, "COLUMNS": "400"}, check=True).stdout
+
+
+def test_help_says_what_runs_not_how_the_code_is_split():
+    top = _help()
+    assert "Parsing only" not in top and "only parses" not in top
+    assert "Random, A and A'" in _help("demo")
+    assert "about 28 min on 2 cores" in _help("reproduce")  # the README's measured 1663 s
+    assert "(default 200, the paper's)" in _help("run")
+
+
+def test_reproduce_prints_where_it_wrote_on_stdout(quick_reproduction, capsys):
+    assert main(["reproduce", "--scale", "quick", "--out", str(quick_reproduction.out), "--workers", "1"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.strip() == f"figures, Table 2 and summary.json written to {quick_reproduction.out}/"
+
+
+def test_a_full_disk_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
+    import errno
+
+    import sandbox.files as files
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(files.tempfile, "mkstemp", full)
+    assert main(["run", "--algorithm", "random", *TINY, "--workers", "1", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert "No space left on device" in err[0] and "Random_seed0" in err[0] and "sandbox run: error:" in err[0]

@@ -1,6 +1,7 @@
 """The trial loop: determinism, bookkeeping of discoveries and cover rate, storage."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -94,11 +95,11 @@ def test_poses_are_sampled_inside_the_field(trial_a):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(resets=0), "resets must be an integer >= 1"),
-    (dict(steps_per_reset=0), "steps_per_reset must be an integer >= 1"),
+    (dict(resets=0), "resets must be an integer in [1, 10,000]"),
+    (dict(steps_per_reset=0), "steps_per_reset must be an integer in [1, 1,000,000]"),
 ])
 def test_bad_run_size_is_a_clear_error(kwargs, message):
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ValueError, match=re.escape(message)):
         run_trial("A", seed=0, **{**SMALL, **kwargs})
 
 

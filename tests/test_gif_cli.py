@@ -77,15 +77,15 @@ def test_python_api_matches_the_cli(tmp_path):
 
 
 @pytest.mark.parametrize("args, must_name", [
-    (["--seconds", "0"], "seconds must be a number of seconds >= 0.02"),
+    (["--seconds", "0"], "seconds must be a number of seconds in [0.02, 600]"),
     (["--seconds", "nan"], "seconds must be"),
-    (["--every", "0"], "every must be an integer >= 1"),
+    (["--every", "0"], "every must be an integer in [1, 1,000]"),
     (["--fps", "0"], "fps must be an integer in [1, 100]"),
     (["--dpi", "5000"], "dpi must be a number in [10, 300]"),
-    (["--learned-episodes", "-1"], "learned_episodes must be an integer >= 0"),
-    (["--steps-per-reset", "0"], "steps_per_reset must be an integer >= 1"),
-    (["--seed", "-2"], "seed must be an integer >= 0"),
-    (["--max-fragments", "0"], "max_fragments must be an integer >= 1"),
+    (["--learned-episodes", "-1"], "learned_episodes must be an integer in [0, 10,000]"),
+    (["--steps-per-reset", "0"], "steps_per_reset must be an integer in [1, 1,000,000]"),
+    (["--seed", "-2"], "seed must be an integer in [0, 4,294,967,295]"),
+    (["--max-fragments", "0"], "max_fragments must be an integer in [1, 100]"),
     (["--algorithm", "random", "--base-actions"], "base_actions needs an algorithm that extracts"),
     (["--algorithm", "B"], "invalid choice: 'B'"),
     (["--every", "many"], "invalid int value: 'many'"),
@@ -114,4 +114,4 @@ def test_no_traceback_from_a_real_process(tmp_path):
                            "--out", str(tmp_path / "x.gif")], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
-    assert proc.stderr.strip() == "sandbox gif: error: every must be an integer >= 1, got -3"
+    assert proc.stderr.strip() == "sandbox gif: error: every must be an integer in [1, 1,000], got -3"

@@ -397,3 +397,30 @@ def test_fragment_actions_refuse_wrappers_they_would_bypass():
     outside = gymnasium.wrappers.TimeLimit(inner, 2)
     outside.reset()
     assert [outside.step(0)[3] for _ in range(2)] == [False, True]  # counts fragments
+
+
+def test_make_vec_through_the_vector_entry_point_steps_like_single_envs():
+    vec = gymnasium.make_vec(sgym.ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    single = sgym.BoxPushEnv()
+    obs, _ = vec.reset(seed=0)
+    first, _ = single.reset(seed=0)
+    assert obs.shape == (2, 3) and (obs == first).all()
+    actions = np.array([[1.0, 1.0], [-1.0, 1.0]], dtype=np.float32)
+    for _ in range(50):
+        obs, *_ = vec.step(actions)
+    for _ in range(50):
+        alone, *_ = single.step(actions[0])
+    np.testing.assert_array_equal(obs[0], alone)
+    assert vec.unwrapped.envs[1].unwrapped.world.robot_pose()[2] != single.world.robot_pose()[2]
+    vec.close()
+
+
+def test_flatten_observation_turns_the_pose_dict_into_one_box_for_an_mlp_policy():
+    """What the README tells Stable-Baselines3 users with observe_pose=True (MlpPolicy needs a Box)."""
+    from gymnasium.wrappers import FlattenObservation
+    env = FlattenObservation(gymnasium.make(sgym.ENV_ID, observe_pose=True))
+    assert isinstance(env.observation_space, gymnasium.spaces.Box)
+    assert env.observation_space.shape == (4 + 3 * 9,)  # x, y, cos, sin, then one-hot regions
+    obs, _ = env.reset(seed=0)
+    assert obs[:2] == pytest.approx([5.0, 5.0]) and obs[2:4] == pytest.approx([1.0, 0.0])
+    assert obs[4:].reshape(3, 9).sum(axis=1).tolist() == [1, 1, 1]

@@ -9,7 +9,9 @@ Run:  cd /work/main && /tmp/venv/bin/python -m pytest tests/test_render.py -q
 
 from __future__ import annotations
 
+import base64
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -199,6 +201,32 @@ def test_to_jshtml_embeds_every_frame(record):
     html = render.to_jshtml(render.animate(record, every=5, stop=20, dpi=40))
     assert "<script" in html
     assert html.count("data:image/png;base64") == 4
+
+
+def test_to_jshtml_needs_no_network(record):
+    """matplotlib's player links Font Awesome from a CDN; ours draws its icons inline."""
+    html = render.to_jshtml(render.animate(record, every=5, stop=20, dpi=40))
+    code = re.sub(r'data:image/png;base64,[^"]*', "", html).lower()
+    for remote in ("font-awesome", "<link", "http:", "https:", 'class="fa'):
+        assert remote not in code
+    buttons = re.findall(r"<button[^>]*>(.*?)</button>", html, flags=re.S)
+    assert len(buttons) == 9
+    assert all(b.strip().startswith("<svg") and b.strip().endswith("</svg>") for b in buttons)
+    assert len({b for b in buttons}) == 9  # nine different icons
+    assert html.count("data:image/png;base64") == 4  # the frames are still all there
+
+
+def test_gif_html_embeds_the_gif(record, tmp_path):
+    path = render.save_gif(record, tmp_path / "a.gif", every=50, dpi=30)
+    data = path.read_bytes()
+    for given in (data, path, str(path)):
+        html = render.gif_html(given)._repr_html_()
+        src = re.fullmatch(r'<img src="data:image/gif;base64,([^"]+)" alt="[^"]*" style="[^"]*">',
+                           html)
+        assert src is not None, html[:80]
+        assert base64.b64decode(src.group(1)) == data
+    with pytest.raises(ValueError, match="GIF"):
+        render.gif_html(b"\x89PNG\r\n\x1a\n")
 
 
 # ----------------------------------------------------------------------------- GIF files

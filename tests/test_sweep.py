@@ -6,12 +6,14 @@ it; every other test here runs without dask.
 
 import csv
 import json
+import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
+
 import pytest
 
 from sandbox.algorithm import preset
@@ -146,8 +148,8 @@ def test_stored_trials_are_shared_whatever_the_grid_order(tmp_path, local_sweep)
 @pytest.mark.parametrize("grid, seeds, kwargs, must_name", [
     ({"rr": [0.1]}, SEEDS, {}, "grid parameter 'rr' is not a parameter of the explorer; allowed: l_u, r_r"),
     ({"r_r": [0.1, 1.5]}, SEEDS, {}, "r_r must be in [0, 1], got 1.5 (grid cell r_r=1.5)"),
-    ({"r_r": [0.1], "l_u": [25, 0]}, SEEDS, {}, "l_u must be an integer >= 1, got 0"),
-    ({"l_u": [25.5]}, SEEDS, {}, "l_u must be an integer >= 1, got 25.5"),
+    ({"r_r": [0.1], "l_u": [25, 0]}, SEEDS, {}, "l_u must be an integer in [1, 1,000], got 0"),
+    ({"l_u": [25.5]}, SEEDS, {}, "l_u must be an integer in [1, 1,000], got 25.5"),
     ({"l_min": [60], "l_max": [100, 50]}, SEEDS, {}, "l_min must be <= l_max (got l_min=60, l_max=50)"),
     ({"discard": ["never", "sometimes"]}, SEEDS, {}, "discard must be one of never, literal"),
     ({"r_r": 0.3}, SEEDS, {}, "grid['r_r'] must be a list of values, got 0.3"),
@@ -159,8 +161,8 @@ def test_stored_trials_are_shared_whatever_the_grid_order(tmp_path, local_sweep)
     ({"r_r": [0.1]}, [0, 0], {}, "seeds must be distinct integers >= 0"),
     ({"r_r": [0.1]}, [-1], {}, "seeds must be distinct integers >= 0"),
     ({"r_r": [0.1]}, SEEDS, {"algorithm": "B"}, "algorithm must be one of random, A, A'"),
-    ({"r_r": [0.1]}, SEEDS, {"resets": 0}, "resets must be an integer >= 1"),
-    ({"r_r": [0.1]}, SEEDS, {"steps_per_reset": 0}, "steps_per_reset must be an integer >= 1"),
+    ({"r_r": [0.1]}, SEEDS, {"resets": 0}, "resets must be an integer in [1, 10,000]"),
+    ({"r_r": [0.1]}, SEEDS, {"steps_per_reset": 0}, "steps_per_reset must be an integer in [1, 1,000,000]"),
     ({"r_r": [0.1]}, SEEDS, {"workers": 0}, "workers must be an integer >= 1"),
 ])
 def test_bad_input_raises_naming_the_parameter_before_anything_runs(tmp_path, grid, seeds, kwargs,
@@ -202,9 +204,9 @@ def test_parse_grid_errors_name_the_parameter(specs, must_name):
 
 def test_trial_seeds():
     assert trial_seeds(3, 5) == range(5, 8)
-    with pytest.raises(ValueError, match="trials must be >= 1, got 0"):
+    with pytest.raises(ValueError, match=re.escape("trials must be an integer in [1, 10,000], got 0")):
         trial_seeds(0)
-    with pytest.raises(ValueError, match="seed must be an integer >= 0, got -1"):
+    with pytest.raises(ValueError, match=re.escape("seed must be an integer in [0, 4,294,967,294]")):
         trial_seeds(2, -1)
 
 

@@ -1,21 +1,26 @@
 """The notebook panel without a browser: a slider move reruns the trial and moves the drawn
 artists to exactly what run_trial gives; the scale switch; the paper-vs-ours Markdown."""
 
+import base64
 import json
 import math
+import re
 
+import ipywidgets
 import numpy as np
 import pytest
 
 from sandbox import analysis
 from sandbox.algorithm import preset
 from sandbox.experiment import DEFAULT_SETTING, run_trial, setting
-from sandbox.widgets import (CONTROLS, ExperimentPanel, compare_cover_rate, compare_discard,
-                             compare_heatmaps, compare_random_rate, compare_time_interval,
-                             find_repo_root, fragment_table, notebook_scale, peak_table)
+from sandbox.widgets import (CONTROLS, UI_EMPTY, ClaimsMapPanel, ExperimentPanel,
+                             compare_cover_rate, compare_discard, compare_heatmaps,
+                             compare_random_rate, compare_time_interval, find_repo_root,
+                             fragment_table, notebook_scale, peak_table, snapshot_bundle)
 
 # seed 3 finds new sensor values within 6000 steps, so r_r and l_u change what happens
 SMALL = dict(seed=3, episodes=1, steps_per_reset=6000)
+WIDGET = "application/vnd.jupyter.widget-view+json"
 
 
 def drawn(panel):
@@ -244,3 +249,83 @@ def test_fragment_table():
     table = fragment_table(frags)
     assert "| I_4 | 50 | 2 | 100 | 25 | 0.250 |" in table and "| I_9 | 30 | 0 | 0 | 0 | n/a |" in table
     assert table.index("I_4") < table.index("I_9")
+
+
+# --------------------------------------------------------------------------- U_I empty, export
+
+QUICK = dict(seed=0, episodes=1, steps_per_reset=1000)  # the quick scale: U_I stays empty
+
+
+def test_panel_says_when_r_r_has_no_effect():
+    p = ExperimentPanel(**QUICK, baseline=False)
+    assert p.result.fragments == [] and int(p.result.ui_size[:, 1].max()) == 0
+    note = [t for t in p.line.axes.texts if t.get_gid() == "ui_empty"]
+    assert len(note) == 1 and note[0].get_visible() and note[0].get_text() == UI_EMPTY
+    assert "has no effect yet" in p.status.value
+    before = p.result.poses
+    p.controls["r_r"].value = 0.9  # the very same run: said again, not silently redrawn
+    np.testing.assert_array_equal(p.result.poses, before)
+    assert note[0].get_visible() and "has no effect yet" in p.status.value
+
+
+def test_no_such_note_once_U_I_held_a_fragment():
+    p = ExperimentPanel(**SMALL, baseline=False)  # seed 3 extracts within 6000 steps
+    assert int(p.result.ui_size[:, 1].max()) > 0
+    assert not p.ui_stayed_empty() and "no effect yet" not in p.status.value
+    assert not [t for t in p.line.axes.texts if t.get_gid() == "ui_empty" and t.get_visible()]
+    p.controls["algorithm"].value = "random"  # Random ignores r_r anyway: nothing to say
+    assert not p.ui_stayed_empty()
+
+
+def test_panel_bundle_carries_the_figure_as_png():
+    p = ExperimentPanel(**QUICK, baseline=False)
+    bundle = p._repr_mimebundle_()
+    png = base64.b64decode(bundle["image/png"])
+    assert png == bytes(p.image.value) and png.startswith(b"\x89PNG")
+    assert WIDGET in bundle
+    assert f'src="data:image/png;base64,{bundle["image/png"]}"' in bundle["text/html"]
+
+
+def shown(monkeypatch, panel):
+    """What displaying the panel in a notebook sends: [(object, kwargs), ...]."""
+    import IPython.display
+
+    calls = []
+    monkeypatch.setattr(IPython.display, "display", lambda obj, **kw: calls.append((obj, kw)))
+    panel._ipython_display_()
+    return calls
+
+
+def test_displaying_a_panel_sends_a_picture_then_the_live_widget(monkeypatch):
+    p = ExperimentPanel(**QUICK, baseline=False)
+    (picture, kw), (live, _) = shown(monkeypatch, p)
+    assert kw == {"raw": True}
+    assert base64.b64decode(picture["image/png"]) == bytes(p.image.value)
+    html = picture["text/html"]
+    key = re.search(r'<div class="sandbox-panel-snapshot" data-panel="(\w+)">', html).group(1)
+    assert f'data:image/png;base64,{picture["image/png"]}' in html and "no effect yet" in html
+    assert isinstance(live, ipywidgets.VBox) and live.children[1] is p.widget
+    hide = live.children[0]
+    assert hide.layout.display == "none"  # takes no room; its <style> hides the picture
+    assert hide.value == f'<style>.sandbox-panel-snapshot[data-panel="{key}"] {{display: none}}</style>'
+    (again, _), _ = shown(monkeypatch, p)  # each display hides only its own picture
+    assert key not in again["text/html"]
+
+
+def test_snapshot_bundle_without_a_figure():
+    bundle = snapshot_bundle(html="<table></table>", key="k")
+    assert "image/png" not in bundle and "<table></table>" in bundle["text/html"]
+    assert 'data-panel="k"' in bundle["text/html"]
+
+
+def test_claims_map_panel_displays_its_table_as_a_picture_too(monkeypatch):
+    claims = {"claims_text": {"C1": "A > A' > Random"},
+              "claims": {"verdicts": {"C1": {"verdict": {"verdict": "fails"}}}},
+              "map": {"trials": 10, "settings": ["s"], "columns": ["c"],
+                      "chosen": {"setting": "s", "column": "c"},
+                      "cells": [{"setting": "s", "column": "c", "verdicts": {"C1": "holds"}}]}}
+    p = ClaimsMapPanel(claims)
+    (picture, kw), (live, _) = shown(monkeypatch, p)
+    assert kw == {"raw": True} and p.table.value in picture["text/html"]
+    assert "✓ holds" in picture["text/html"] and "✗ fails" in picture["text/html"]
+    assert p.table in live.children[1].children

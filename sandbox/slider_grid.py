@@ -1,0 +1,260 @@
+"""The stored grid behind the r_r / l_u panel: Algorithm A over r_r x l_u, and Random beside
+it, many seeds per cell, reduced to what the panel draws (docs/slider_grid.md).
+
+One trial is too noisy to show the effect of r_r (eq 17): at 4 episodes, r_r = 0.3 is not
+even above Random. So the panel does not rerun a trial per slider move; it reads a grid
+computed once by the sweep machinery (``sweep.py``: resumable, Dask-ready) and reduced here
+to per-cell aggregates on a common time grid:
+
+    cover   (5, T)  r_s (eq 20): mean, 95 % interval of the mean (bootstrap), 2.5 / 97.5 %
+                    quantiles of single trials
+    ui      (3, T)  n(U_I): mean, 2.5 / 97.5 % quantiles of single trials
+    final   (3,)    final r_s: mean and the 95 % interval of the mean
+    heat    (P, 40, 72)  motion-vector heat maps (eq 21) summed over the seeds, one per t'
+
+The committed product is ``figures/data/slider_grid.npz`` + ``.json`` (well under 1 MB); the
+trials stay in ``runs/slider-grid/`` (not committed). ``python -m sandbox slider-grid``
+makes it (about 40 min on 2 cores from an empty store, seconds from a full one).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from concurrent.futures import Executor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from .analysis import TrialSummary
+from .experiment import DEFAULT_SETTING
+from .files import atomic_write, atomic_write_text, check_writable_folder, provenance, remove_stale_tmp
+from .manifest import Producer, guard
+from .manifest import record as manifest_record
+from .sweep import SweepPlan, plan_sweep
+from .verdicts import bootstrap_diff, bootstrap_stat, percentile_ci
+
+__all__ = ["GridSpec", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
+           "make_grid", "GRID_FILE"]
+
+GRID_FILE = "slider_grid"  # figures/data/slider_grid.npz + .json
+_FORMAT = "sandbox.SliderGrid/1"
+_BOOT = MappingProxyType({"B": 10_000, "seed": 20261216, "level": 0.95})  # docs/slider_grid.md
+_QUANTILES = (0.025, 0.975)  # the range where single trials fall
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """The pre-registered grid (docs/slider_grid.md). Sizes: episodes x steps of 0.02 s."""
+
+    name: str = "paper"
+    r_r: tuple[float, ...] = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+    l_u: tuple[int, ...] = (10, 25, 50, 75, 100)
+    seeds: tuple[int, ...] = tuple(range(4000, 4010))
+    resets: int = 20
+    steps_per_reset: int = 50_000
+    n_times: int = 201  # points of the common time grid, 0 .. resets x steps x dt
+    reference: tuple[float, int] = (0.3, 50)  # the paper's setting, drawn beside every cell
+    setting: str = DEFAULT_SETTING
+
+
+GRID_SCALES = MappingProxyType({
+    "paper": GridSpec(),
+    "quick": GridSpec("quick", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(4000, 4001, 4002), resets=2,
+                      steps_per_reset=2_000, n_times=21),
+})
+
+
+def grid_plans(spec: GridSpec, store: "str | Path", workers: int | None = None) -> tuple[SweepPlan, SweepPlan]:
+    """The two sweeps of the grid: A over r_r x l_u, and Random as one cell (its l_u is
+    unused: Random extracts nothing). Trials in ``store``/A/trials and ``store``/random/trials."""
+    store = Path(store)
+    kw = dict(resets=spec.resets, steps_per_reset=spec.steps_per_reset, workers=workers,
+              setting_name=spec.setting)
+    a = plan_sweep({"r_r": spec.r_r, "l_u": spec.l_u}, spec.seeds, algorithm="A", out=store / "A", **kw)
+    random = plan_sweep({"l_u": (50,)}, spec.seeds, algorithm="random", out=store / "random", **kw)
+    return a, random
+
+
+# ------------------------------------------------------------------------- one cell
+
+@dataclass(frozen=True)
+class Cell:
+    """The aggregate of one grid cell over its seeds (module docstring for the shapes)."""
+
+    label: str
+    cover: np.ndarray  # (5, T): mean, mean_lo, mean_hi, q_lo, q_hi of r_s
+    ui: np.ndarray  # (3, T): mean, q_lo, q_hi of n(U_I)
+    final: np.ndarray  # (3,): mean, lo, hi of the final r_s
+    heat: np.ndarray  # (P, 40, 72) counts summed over the seeds
+    n: int  # seeds
+
+
+def _aggregate(label: str, runs: list[TrialSummary], times: np.ndarray, t_primes: tuple,
+               rng: np.random.Generator) -> Cell:
+    cover = np.array([s.cover_rate_at(times) for s in runs])  # (n, T)
+    ui = np.array([s.ui_size_at(times) for s in runs], dtype=float)
+    boot = bootstrap_stat(cover, n_boot=_BOOT["B"], rng=rng)  # (B, T)
+    lo, hi = percentile_ci(boot, _BOOT["level"])
+    q_lo, q_hi = np.quantile(cover, _QUANTILES, axis=0, method="linear")
+    u_lo, u_hi = np.quantile(ui, _QUANTILES, axis=0, method="linear")
+    return Cell(label, cover=np.stack([cover.mean(axis=0), lo, hi, q_lo, q_hi]),
+                ui=np.stack([ui.mean(axis=0), u_lo, u_hi]),
+                final=np.array([cover[:, -1].mean(), lo[-1], hi[-1]]),
+                heat=np.stack([sum(s.heatmaps[t] for s in runs) for t in t_primes]).astype(np.int32),
+                n=len(runs))
+
+
+# ------------------------------------------------------------------------- the grid
+
+@dataclass(frozen=True)
+class SliderGrid:
+    """Every cell of a grid, ready to draw. ``a[i][j]`` is A at r_r[i], l_u[j]."""
+
+    spec: GridSpec
+    times_s: np.ndarray  # (T,) s
+    t_primes: tuple[int, ...]  # the stored t' of the heat maps, steps
+    mag_max: tuple[float, ...]  # the heat maps' magnitude range per t', m
+    a: tuple[tuple[Cell, ...], ...]
+    random: Cell
+    criterion: dict  # the registered test: r_s(reference) - r_s(Random) at the end
+    meta: dict = field(default_factory=dict)  # setting, discard reading, provenance
+
+    def snap(self, r_r: float, l_u: float) -> tuple[int, int]:
+        """The indices of the grid values nearest to (r_r, l_u): sliders move on the grid."""
+        return (int(np.argmin(np.abs(np.asarray(self.spec.r_r) - r_r))),
+                int(np.argmin(np.abs(np.asarray(self.spec.l_u) - l_u))))
+
+    def cell(self, r_r: float, l_u: float) -> Cell:
+        i, j = self.snap(r_r, l_u)
+        return self.a[i][j]
+
+    @property
+    def reference(self) -> Cell:
+        return self.cell(*self.spec.reference)
+
+    def provenance_line(self) -> str:
+        """Which world, reading, sizes and seeds the panel shows, and the registered test."""
+        s, c = self.spec, self.criterion
+        verdict = ("the 95 % interval excludes 0: the effect shows" if c["excludes_zero"]
+                   else "the 95 % interval includes 0: at this size the effect does not show")
+        return (f"grid: setting {s.setting}, A's discard reading {self.meta.get('a_reading', '?')}, "
+                f"{s.resets} episodes x {s.steps_per_reset * 0.02:,.0f} s, {len(s.seeds)} seeds per cell "
+                f"(seeds {s.seeds[0]}-{s.seeds[-1]}). r_s(r_r = {s.reference[0]}, l_u = {s.reference[1]})"
+                f" - r_s(Random) = {c['diff']:+.3f} [{c['lo']:+.3f}, {c['hi']:+.3f}]: {verdict}")
+
+    # --------------------------------------------------------------- storage
+    def save(self, folder: "str | os.PathLike") -> list[Path]:
+        """``folder``/slider_grid.npz (arrays) and .json (the rest), atomically."""
+        folder = Path(folder)
+        cells = [c for row in self.a for c in row] + [self.random]
+        arrays = {"times_s": self.times_s, "mag_max": np.array(self.mag_max)}
+        for key in ("cover", "ui", "final", "heat"):
+            arrays[key] = np.stack([getattr(c, key) for c in cells])
+        arrays["cover"] = arrays["cover"].astype(np.float32)  # 7 digits: far below the bands' width
+        arrays["ui"] = arrays["ui"].astype(np.float32)
+        meta = {"format": _FORMAT, "spec": asdict(self.spec), "t_primes": list(self.t_primes),
+                "labels": [c.label for c in cells], "n": [c.n for c in cells],
+                "criterion": self.criterion, **self.meta}
+        npz = atomic_write(folder / f"{GRID_FILE}.npz", lambda f: np.savez_compressed(f, **arrays))
+        return [npz, atomic_write_text(folder / f"{GRID_FILE}.json", json.dumps(meta, indent=1))]
+
+    @classmethod
+    def load(cls, folder: "str | os.PathLike") -> "SliderGrid":
+        """What ``save`` wrote. FileNotFoundError if absent; ValueError naming a damaged file."""
+        folder = Path(folder)
+        npz, js = folder / f"{GRID_FILE}.npz", folder / f"{GRID_FILE}.json"
+        if not (npz.exists() and js.exists()):
+            raise FileNotFoundError(f"no slider grid in {folder} (make it: python -m sandbox slider-grid)")
+        try:
+            meta = json.loads(js.read_text())
+            if meta.get("format") != _FORMAT:
+                raise ValueError(f"format {meta.get('format')!r}, not {_FORMAT}")
+            with np.load(npz, allow_pickle=False) as z:
+                a = {k: z[k] for k in z.files}
+            spec_d = meta.pop("spec")
+            spec = GridSpec(**{k: tuple(v) if isinstance(v, list) else v for k, v in spec_d.items()})
+            cells = [Cell(label, a["cover"][k].astype(float), a["ui"][k].astype(float), a["final"][k],
+                          a["heat"][k], n) for k, (label, n) in enumerate(zip(meta.pop("labels"), meta.pop("n")))]
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            raise ValueError(f"the slider grid in {folder} cannot be read ({type(error).__name__}: "
+                             f"{error}); make it again: python -m sandbox slider-grid") from None
+        n_l = len(spec.l_u)
+        rows = tuple(tuple(cells[i * n_l:(i + 1) * n_l]) for i in range(len(spec.r_r)))
+        t_primes = tuple(int(t) for t in meta.pop("t_primes"))
+        criterion = meta.pop("criterion")
+        meta.pop("format")
+        return cls(spec, a["times_s"], t_primes, tuple(float(m) for m in a["mag_max"]), rows,
+                   cells[-1], criterion, meta)
+
+
+def build_grid(spec: GridSpec, a_runs: dict, random_runs: list[TrialSummary], meta: dict | None = None
+               ) -> SliderGrid:
+    """Reduce the trials to the grid. ``a_runs[(r_r, l_u)]``: the cell's summaries."""
+    rng = np.random.default_rng(_BOOT["seed"])
+    first = random_runs[0]
+    times = np.linspace(0.0, spec.resets * spec.steps_per_reset * first.dt, spec.n_times)
+    t_primes = tuple(sorted(first.heatmaps))
+    rows = tuple(tuple(_aggregate(f"A r_r={r} l_u={l}", a_runs[(r, l)], times, t_primes, rng)
+                       for l in spec.l_u) for r in spec.r_r)
+    random = _aggregate("Random", random_runs, times, t_primes, rng)
+    ref = np.array([s.final_cover_rate for s in a_runs[spec.reference]])
+    base = np.array([s.final_cover_rate for s in random_runs])
+    lo, hi = percentile_ci(bootstrap_diff(ref, base, paired=False, n_boot=_BOOT["B"], rng=rng), _BOOT["level"])
+    criterion = {"what": f"final r_s(A r_r={spec.reference[0]} l_u={spec.reference[1]}) - r_s(Random)",
+                 "diff": float(ref.mean() - base.mean()), "lo": float(lo), "hi": float(hi),
+                 "excludes_zero": bool(lo > 0 or hi < 0), "bootstrap": dict(_BOOT)}
+    return SliderGrid(spec, times, t_primes, tuple(first.mag_max(t) for t in t_primes), rows, random,
+                      criterion, dict(meta or {}))
+
+
+def check_grid(scale: str, out=None, store=None) -> tuple[GridSpec, Path, Path]:
+    """The spec and the folders of ``make_grid``; ValueError naming the option if one is bad
+    or if ``out`` holds a grid of a larger scale. Creates nothing."""
+    if scale not in GRID_SCALES:
+        raise ValueError(f"--scale must be one of {', '.join(GRID_SCALES)}, got {scale!r}")
+    paper = scale == "paper"
+    out = Path(out if out is not None else ("figures/data" if paper else "runs/quick-slider-grid"))
+    store = Path(store if store is not None else ("runs/slider-grid" if paper else out / "store"))
+    check_writable_folder(out)
+    check_writable_folder(store, "--store")
+    guard(out, _producer(scale))
+    return GRID_SCALES[scale], out, store
+
+
+def _producer(scale: str) -> Producer:
+    return Producer.of_scale("slider-grid", f"python -m sandbox slider-grid --scale {scale}", scale)
+
+
+def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str | Path | None" = None, *,
+              workers: int | None = None, executor: Executor | None = None) -> SliderGrid:
+    """Run (or resume) the grid's trials and write the aggregate into ``out``.
+
+    Defaults: paper scale into figures/data with its trials in runs/slider-grid; quick scale
+    into runs/quick-slider-grid (never figures/). ValueError before anything runs if an
+    argument is bad, or if ``out`` holds a grid made at a larger scale."""
+    from .algorithm import A_READING
+    from .sweep import run_sweep
+    spec, out, store = check_grid(scale, out, store)
+    producer = _producer(scale)
+    plans = grid_plans(spec, store, workers)
+    started = time.perf_counter()
+    results = [run_sweep(plan, executor=executor) for plan in plans]
+    n = len(spec.seeds)
+    by_cell = {(cell.explorer.r_r, cell.explorer.l_u): results[0].summaries[k * n:(k + 1) * n]
+               for k, cell in enumerate(plans[0].cells)}  # the jobs' order: cell by cell, seed by seed
+    reading = ", ".join(f"{k} = {v}" for k, v in A_READING.items() if k != "discard")
+    grid = build_grid(spec, by_cell, results[1].summaries,
+                      {"setting": spec.setting, "a_reading": f"{A_READING['discard']} ({reading})",
+                       "trials_computed": sum(len(r.computed) for r in results),
+                       "store": str(store), **provenance(started)})
+    remove_stale_tmp(out)
+    written = grid.save(out)
+    manifest_record(out, producer, written)
+    print(f"slider grid written to {out}/{GRID_FILE}.npz/.json", file=sys.stderr)
+    return grid
+

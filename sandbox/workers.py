@@ -1,0 +1,150 @@
+"""Worker processes that die with their parent, a Ctrl-C that stays one clean line, and the
+error of a Dask cluster that went away.
+
+``local_pool`` is the ProcessPoolExecutor of every command that starts its own workers
+(run, reproduce, sweep, downstream, demo, bench, claims). Its workers exit when the parent
+dies, even by ``kill -9``: on Linux the kernel kills them (PR_SET_PDEATHSIG), elsewhere a
+thread in each worker notices the new parent within a second. They ignore SIGINT: Ctrl-C
+reaches the whole process group, and the parent alone decides. Left by an exception (a
+``with`` block, or ``stop_pool`` in an ``except``), the pool kills its workers at once
+instead of waiting for the trials they run.
+
+``interrupt_safely`` makes Ctrl-C raise KeyboardInterrupt only outside pymunk's cffi
+callbacks and finalizers, where it would be printed as "Exception ignored ..." and lost.
+``ClusterError`` is what a Dask executor (``sandbox.sweep.connect``) raises when its
+scheduler goes away, or no worker is connected for too long; the CLI prints it as one line.
+Floor: the bottom one (standard library only).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+__all__ = ["local_pool", "stop_pool", "interrupt_safely", "ClusterError"]
+
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+_PARENT_POLL_S = 1.0  # how often a worker looks for a new parent (the portable fallback)
+_RETRY_S = 0.001  # an interrupt that arrived inside a callback is retried this much later
+
+
+class ClusterError(RuntimeError):
+    """The Dask cluster went away under a run: its scheduler, or every worker for too long.
+
+    The message is one line saying which and how many trials were unfinished; the trials
+    stored so far stay stored, so running the same command again resumes.
+    """
+
+
+class _LocalPool(ProcessPoolExecutor):
+    """A ProcessPoolExecutor whose ``with`` block, left by an exception, kills its workers."""
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            stop_pool(self)
+        else:
+            self.shutdown(wait=True)
+        return False
+
+
+def local_pool(max_workers: int) -> ProcessPoolExecutor:
+    """``max_workers`` worker processes that exit when this process dies, and ignore SIGINT."""
+    context = multiprocessing.get_context()
+    method = context.get_start_method()
+    # PR_SET_PDEATHSIG fires when the *thread* that forked the worker exits. A fork pool
+    # forks all its workers at the first submit, in the submitting thread: the worker
+    # checks it was that thread's copy of the main thread (the one that lives as long as
+    # the process). Spawned or forkserver workers rely on the parent watch alone.
+    fork_thread = threading.main_thread().ident if method == "fork" else None
+    parent = os.getpid() if method in ("fork", "spawn") else None  # forkserver: not our child
+    return _LocalPool(max_workers=max_workers, mp_context=context, initializer=_init_worker,
+                      initargs=(parent, fork_thread))
+
+
+def stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Kill the pool's workers now, cancel what has not started; do not wait for anything."""
+    for process in list((getattr(pool, "_processes", None) or {}).values()):  # private, stable since 3.2
+        with contextlib.suppress(Exception):
+            process.kill()
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _init_worker(parent: int | None, fork_thread: int | None) -> None:
+    """Worker side, before the first task: ignore Ctrl-C, die with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if fork_thread is not None and threading.get_ident() == fork_thread and sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    ppid = os.getppid()
+    if parent is not None and ppid != parent:  # the parent died before we got here
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(ppid,), name="watch-parent", daemon=True).start()
+
+
+def _watch_parent(ppid: int) -> None:
+    while True:
+        time.sleep(_PARENT_POLL_S)
+        if os.getppid() != ppid:  # reparented: the parent is gone
+            os._exit(1)
+
+
+# --------------------------------------------------------------------------- Ctrl-C
+
+@contextlib.contextmanager
+def interrupt_safely():
+    """For the duration: Ctrl-C raises KeyboardInterrupt, but never inside a pymunk callback.
+
+    A KeyboardInterrupt raised inside a cffi callback (a collision handler, a finalizer) is
+    printed as "Exception ignored from cffi callback" and swallowed. The handler looks at the
+    interrupted stack; inside a callback it retries 1 ms later (SIGALRM), until the
+    interrupted frame is safe. Costs nothing until a signal arrives. Usable as a decorator.
+    A no-op off the main thread, without setitimer, or when SIGINT is not Python's default.
+    """
+    if (threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer")
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    pending = [False]
+
+    def on_signal(signum, frame):
+        if signum == signal.SIGALRM and not pending[0]:
+            return
+        if _in_callback(frame):
+            pending[0] = True
+            signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+            return
+        pending[0] = False
+        raise KeyboardInterrupt
+
+    previous_alarm = signal.signal(signal.SIGALRM, on_signal)
+    previous_int = signal.signal(signal.SIGINT, on_signal)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous_int)
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous_alarm)
+
+
+def _in_callback(frame) -> bool:
+    """Whether ``frame`` or a caller is a pymunk cffi callback or finalizer, or a ``__del__``."""
+    pymunk = sys.modules.get("pymunk")
+    root = os.path.dirname(pymunk.__file__) + os.sep if getattr(pymunk, "__file__", None) else None
+    while frame is not None:
+        code = frame.f_code
+        if code.co_name == "__del__":
+            return True
+        if root is not None and code.co_filename.startswith(root):
+            qualname = getattr(code, "co_qualname", None)  # Python >= 3.11
+            # _callbacks.py: every @ffi.def_extern; "<locals>": the ffi.gc finalizers
+            if qualname is None or code.co_filename.endswith("_callbacks.py") or ".<locals>." in qualname:
+                return True
+        frame = frame.f_back
+    return False

@@ -1,0 +1,87 @@
+"""Every size a user types is bounded: a slip is one line and exit 2, in a small process,
+before anything is allocated, computed or created (sandbox/limits.py)."""
+
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import pytest
+
+from sandbox.experiment import run_trial
+from sandbox.limits import MAX_SEED, check_seed
+
+# Each of these allocated, ran or wrote before it failed (or did not fail at all).
+SLIPS = [
+    (["run", "--algorithm", "A", "--seed", "-1", "--out", "{o}"], "seed must be an integer in [0,"),
+    (["run", "--algorithm", "A", "--resets", "99999999999999", "--out", "{o}"],
+     "resets must be an integer in [1, 10,000]"),
+    (["run", "--algorithm", "A", "--steps-per-reset", "1000000000000", "--out", "{o}"],
+     "steps_per_reset must be an integer in [1, 1,000,000]"),
+    (["run", "--algorithm", "A", "--trials", "100000000000", "--out", "{o}"],
+     "trials must be an integer in [1, 10,000]"),
+    (["run", "--algorithm", "A", "--lmax", "5000", "--out", "{o}"], "l_max must be an integer in [1, 1,000]"),
+    (["run", "--algorithm", "A", "--resets", "10000", "--steps-per-reset", "1000000", "--out", "{o}"],
+     "resets x steps_per_reset must be <= 100,000,000"),
+    (["gif", "--seconds", "1e9", "--out", "{o}/x.gif"], "seconds must be a number of seconds in [0.02, 600]"),
+    (["downstream", "--scale", "quick", "--episodes", "100000000000", "--out", "{o}", "--cache", "{o}/c"],
+     "--episodes must be an integer in [1, 100,000]"),
+    (["downstream", "--scale", "quick", "--seeds", "100000000000", "--out", "{o}", "--cache", "{o}/c"],
+     "--seeds must be an integer in [1, 1,000]"),
+    (["run", "--algorithm", "A", "--out", ""], "argument --out: must not be empty"),
+    (["reproduce", "--out", ""], "argument --out: must not be empty"),
+    (["gif", "--out", "{o}/x.png"], "--out must be a file ending in .gif"),
+    (["reproduce", "--out", "{o}", "--scheduler", "nowhere"], "scheduler must be an address"),
+    (["downstream", "--scale", "quick", "--out", "{o}", "--cache", "/dev/null/c"],
+     "--cache must be a writable folder"),
+    (["claims", "--out", "{o}", "--store", "/dev/null/s"], "--store must be a writable folder"),
+]
+
+
+@pytest.mark.parametrize("args, message", SLIPS, ids=[" ".join(a[:3]) for a, _ in SLIPS])
+def test_a_slip_is_one_line_in_a_small_quick_process(tmp_path, args, message):
+    out = tmp_path / "out"
+    argv = [a.replace("{o}", str(out)) for a in args]
+    started = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-c", _MEASURED, sys.executable, "-m", "sandbox", *argv],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    elapsed = time.perf_counter() - started
+    *lines, peak_kb = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2, proc.stderr
+    assert len(lines) == 1 and message in lines[0], proc.stderr
+    assert proc.stdout == ""
+    assert os.listdir(tmp_path) == [], "created something before every input was checked"
+    assert int(peak_kb) < 200_000, f"peak {peak_kb} KB"
+    assert elapsed < 20  # generous: refused before any computation (the 2 s target: the notes)
+
+
+# runs argv[1:] and prints the child's peak resident memory (KB) as the last line of stderr
+_MEASURED = ("import resource, subprocess, sys; code = subprocess.run(sys.argv[1:]).returncode; "
+             "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, file=sys.stderr); "
+             "sys.exit(code)")
+
+
+def test_run_trial_refuses_a_negative_seed():
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 4,294,967,295\], got -1"):
+        run_trial("random", -1, resets=1, steps_per_reset=10)
+
+
+def test_the_last_seed_of_many_trials_is_bounded_too():
+    assert check_seed(MAX_SEED) == MAX_SEED
+    check_seed(MAX_SEED - 2, trials=3)
+    with pytest.raises(ValueError, match="the last of 3 trials"):
+        check_seed(MAX_SEED - 1, trials=3)
+
+
+@pytest.mark.parametrize("command, shown", [
+    (["run"], ["1-10,000 (default 200", "1-1,000,000 (default 50,000", "0-4,294,967,295"]),
+    (["sweep"], ["1-10,000 (default 200", "1-10,000 (default 3)"]),
+    (["gif"], ["0.02-600 (default 30)", "0-10,000 (default 20)"]),
+    (["downstream"], ["1-1,000 (default: paper 10", "1-100,000 (default: paper 400"]),
+])
+def test_help_shows_the_bounds_and_defaults(command, shown):
+    text = subprocess.run([sys.executable, "-m", "sandbox", *command, "--help"], capture_output=True,
+                          text=True, env={**os.environ, "COLUMNS": "400"}).stdout
+    for piece in shown:
+        assert piece in text, (piece, text)

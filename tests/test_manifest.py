@@ -1,0 +1,101 @@
+"""MANIFEST.json: every file of figures/ names the command and scale that made it, and no
+smaller run may replace a larger one's file (sandbox/manifest.py)."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sandbox import manifest
+from sandbox.cli import main
+from sandbox.downstream import DOWNSTREAM_SCALES, _producer, plan_downstream
+from sandbox.fidelity import plan_claims
+from sandbox.gifs import GifRequest, check_out
+from sandbox.manifest import Producer
+from sandbox.reproduce import check_reproduce
+
+FIGURES = Path(__file__).resolve().parent.parent / "figures"
+PAPER, QUICK = (_producer(DOWNSTREAM_SCALES[s]) for s in ("paper", "quick"))
+
+
+def test_a_smaller_run_may_not_replace_a_larger_ones_file(tmp_path):
+    (tmp_path / "a.png").write_bytes(b"paper")
+    manifest.record(tmp_path, PAPER, [tmp_path / "a.png"])
+    with pytest.raises(ValueError, match=r"holds a.png, made by `python -m sandbox downstream --scale paper` "
+                                         r"\(paper scale: 10 seeds x 400 episodes\); this run \(quick scale: "
+                                         r"2 seeds x 20 episodes\) would replace it: choose another --out"):
+        manifest.guard(tmp_path, QUICK)
+    manifest.guard(tmp_path, PAPER)  # the same scale may redo it
+    manifest.guard(tmp_path, Producer.of_scale("reproduce", "x", "quick"))  # another kind: its own files
+    manifest.guard(tmp_path, QUICK, names=["b.png"])  # a single-file command names its file
+    (tmp_path / "a.png").unlink()
+    manifest.guard(tmp_path, QUICK)  # gone: nothing to lose
+
+
+def test_record_keeps_other_entries_and_drops_vanished_files(tmp_path):
+    for name in ("a.png", "b.gif"):
+        (tmp_path / name).write_bytes(b"x")
+    manifest.record(tmp_path, PAPER, [tmp_path / "a.png", tmp_path / "b.gif"])
+    (tmp_path / "b.gif").unlink()
+    (tmp_path / "c.json").write_text("{}")
+    manifest.record(tmp_path, QUICK, [tmp_path / "c.json"])
+    assert manifest.read(tmp_path) == {"a.png": PAPER, "c.json": QUICK}
+
+
+def test_a_damaged_manifest_is_named(tmp_path):
+    (tmp_path / "MANIFEST.json").write_text("{not json")
+    with pytest.raises(ValueError, match="MANIFEST.json cannot be read"):
+        manifest.read(tmp_path)
+
+
+def test_quick_downstream_into_a_paper_folder_stops_before_anything(tmp_path, capsys):
+    made = {n: (tmp_path / n) for n in ("downstream_learning.png", "gif_base_action_9.gif")}
+    for path in made.values():
+        path.write_bytes(b"paper-scale bytes")
+    manifest.record(tmp_path, PAPER, made.values())
+    assert main(["downstream", "--scale", "quick", "--out", str(tmp_path),
+                 "--cache", str(tmp_path / "cache")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--out" in err and "(paper scale: 10 seeds" in err
+    assert all(p.read_bytes() == b"paper-scale bytes" for p in made.values())
+    assert not (tmp_path / "cache").exists()
+
+
+def test_quick_downstream_defaults_outside_figures():
+    plan = plan_downstream("quick")
+    assert plan.out == Path("runs/quick-downstream") and plan.cache == Path("runs/quick-downstream/cache")
+    assert plan_downstream("paper").out == Path("figures")
+
+
+def test_every_committed_figure_names_its_maker():
+    entries = manifest.read(FIGURES)
+    files = {p.name for p in FIGURES.iterdir() if p.is_file() and p.name != manifest.MANIFEST}
+    assert files == set(entries), files ^ set(entries)
+    kinds = {made.kind for made in entries.values()}
+    assert kinds == {"reproduce", "claims", "downstream", "gif"}
+    assert not any("quick" in made.scale for made in entries.values())
+    assert entries["summary.json"].command == "python -m sandbox reproduce --scale paper"
+
+
+@pytest.mark.parametrize("attempt", [
+    lambda: check_reproduce("quick", FIGURES, None),
+    lambda: plan_claims("quick", FIGURES, FIGURES.parent / "runs" / "never-created", "map", None),
+    lambda: plan_downstream("quick", FIGURES, FIGURES.parent / "runs" / "never-created"),
+    lambda: check_out(FIGURES, folder=True, request=GifRequest(learned_episodes=1, steps_per_reset=100)),
+    lambda: check_out(FIGURES / "gif_A_learned.gif", request=GifRequest(learned_episodes=2)),
+], ids=["reproduce", "claims", "downstream", "gif --all", "gif"])
+def test_no_quick_run_may_write_into_the_committed_figures(attempt):
+    before = (FIGURES / manifest.MANIFEST).read_bytes()
+    with pytest.raises(ValueError, match=r"; this run \(.*\) would replace it: choose another --out"):
+        attempt()
+    assert (FIGURES / manifest.MANIFEST).read_bytes() == before
+
+
+def test_a_quick_reproduction_records_what_it_wrote(quick_reproduction):
+    out = quick_reproduction.out
+    entries = manifest.read(out)
+    assert {"summary.json", "table2_std.md", "fig07_cover_rate.png"} <= set(entries)
+    assert {"claims.json", "claims_map.png"} <= set(entries)
+    assert entries["summary.json"] == Producer.of_scale(
+        "reproduce", "python -m sandbox reproduce --scale quick", "quick")
+    assert json.loads((out / "MANIFEST.json").read_text())["files"]["claims.json"]["kind"] == "claims"
