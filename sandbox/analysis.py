@@ -332,16 +332,6 @@ class TrialSummary(CoverRate):
                 "discoveries_per_episode": len(self.discoveries) / self.resets,
                 "theta_share_within_90deg": share_within(self.heatmaps[50])}
 
-    def ui_size_at(self, times_s) -> np.ndarray:
-        """n(U_I) at the given times (s): the value after the last change at or before them."""
-        steps, sizes = self.ui_size[:, 0], self.ui_size[:, 1]
-        if len(steps) == 0:
-            return np.zeros(np.shape(times_s))
-        t = (steps + 1) * self.dt
-        t[:1] = 0.0  # the first row, (0, 0), is the start of the trial, not a change
-        idx = np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1
-        return sizes[np.clip(idx, 0, None)].astype(float)
-
     # ----------------------------------------------------------------- storage
     def _arrays(self) -> dict:
         arrays = {"discoveries": self.discoveries, "initial_bins": self.initial_bins,

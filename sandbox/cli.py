@@ -15,6 +15,7 @@ from pathlib import Path
 from .algorithm import DISCARD_READINGS, PRESETS
 from .experiment import DEFAULT_SETTING, SETTINGS, setting
 from .files import DamagedFile, WriteError
+from .workers import WORKER_TIMEOUT_S, ClusterError, interrupt_safely
 from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
                      MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS)
 
@@ -36,6 +37,15 @@ def _path(text: str) -> Path:
 _SIZE = (f"episodes per trial, 1-{MAX_RESETS:,} (default 200, the paper's)",
          f"steps of 0.02 s per episode, 1-{MAX_STEPS_PER_RESET:,} (default 50,000, the paper's)")
 _SEED = f"seed of the first trial, 0-{MAX_SEED:,}; trial k uses seed + k (default 0)"
+
+
+def _cluster_options(parser: _Parser) -> None:
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
+                             "(wins over --workers; needs the dask extra)")
+    parser.add_argument("--worker-timeout", type=float, default=WORKER_TIMEOUT_S, metavar="SECONDS",
+                        help=f"with --scheduler: stop (exit 1) after this long with no Dask worker "
+                             f"(default {WORKER_TIMEOUT_S:g})")
 
 
 def _command(sub, name: str, help: str) -> _Parser:
@@ -64,9 +74,7 @@ def _build_parser() -> _Parser:
     run.add_argument("--trials", type=int, default=1, help=f"number of trials (seeds), 1-{MAX_TRIALS:,} (default 1)")
     run.add_argument("--seed", type=int, default=0, help=_SEED)
     run.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    run.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
-                          "(wins over --workers; needs the dask extra)")
+    _cluster_options(run)
     run.add_argument("--setting", default=None, metavar="NAME",
                      help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
                           + ", ".join(SETTINGS))
@@ -82,9 +90,7 @@ def _build_parser() -> _Parser:
                      help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
                           + ", ".join(SETTINGS))
     rep.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    rep.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
-                          "(wins over --workers; needs the dask extra)")
+    _cluster_options(rep)
 
     swp = _command(sub, "sweep", help="one algorithm over a grid of its parameters, many seeds (resumable)")
     swp.add_argument("--algorithm", choices=PRESETS, default="A", help="the preset the grid modifies")
@@ -98,9 +104,7 @@ def _build_parser() -> _Parser:
                      help=f"trials (seeds) per grid cell, 1-{MAX_TRIALS:,} (default 3)")
     swp.add_argument("--seed", type=int, default=0, help=_SEED)
     swp.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    swp.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
-                          "(wins over --workers; needs the dask extra)")
+    _cluster_options(swp)
     swp.add_argument("--setting", default=None, metavar="NAME",
                      help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
                           + ", ".join(SETTINGS))
@@ -164,8 +168,7 @@ def _build_parser() -> _Parser:
                      help="folder of the stages' trials (default: runs/fidelity/ for medium, "
                           "OUT/store for quick)")
     clm.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    clm.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="run the trials on the Dask scheduler at ADDRESS (needs the dask extra)")
+    _cluster_options(clm)
 
     grid = _command(sub, "slider-grid", help="the stored r_r x l_u grid behind the notebooks' slider "
                                               "panel (docs/slider_grid.md; resumable)")
@@ -178,8 +181,7 @@ def _build_parser() -> _Parser:
     grid.add_argument("--store", type=_path, default=None,
                       help="folder of the grid's trials (default: runs/slider-grid/ for paper, OUT/store for quick)")
     grid.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    grid.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                      help="run the trials on the Dask scheduler at ADDRESS (needs the dask extra)")
+    _cluster_options(grid)
 
     bench = _command(sub, "bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
@@ -192,6 +194,7 @@ def _explorer_overrides(args) -> dict:
     return {field: getattr(args, opt) for opt, field in names.items() if getattr(args, opt) is not None}
 
 
+@interrupt_safely()  # Ctrl-C: never lost inside a pymunk callback, always one line
 def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     if getattr(args, "workers", None) is not None and args.workers < 1:
@@ -301,6 +304,9 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "bench":
             from .bench import main as bench_main
             bench_main(as_json=args.json, quick=args.quick)
+    except ClusterError as error:  # the scheduler went away, or no worker for --worker-timeout s
+        print(f"sandbox {args.command}: {error}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"sandbox {args.command}: interrupted; finished trials are saved "
               f"(run the same command again to resume)", file=sys.stderr)
@@ -316,7 +322,7 @@ def _executor(args):
     if getattr(args, "scheduler", None) is None:
         return None
     from .sweep import connect
-    return connect(args.scheduler)
+    return connect(args.scheduler, worker_timeout=args.worker_timeout)
 
 
 def _usage_error(args, message: str) -> int:

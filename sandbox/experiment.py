@@ -160,10 +160,11 @@ def validate_run_size(resets: int, steps_per_reset: int, sample_every: int = SAM
 
 
 class CoverRate:
-    """The sensor cover rate r_s = n_d / n_bin (eq 20) of a finished trial.
+    """The sensor cover rate r_s = n_d / n_bin (eq 20) and n(U_I) of a finished trial over time.
 
     For any record with ``discoveries`` ((N, 2): global step, bin), ``initial_bins``,
-    ``total_steps``, ``dt`` (s) and ``n_bins``: TrialResult and analysis.TrialSummary.
+    ``ui_size`` ((K, 2): global step, n(U_I) after it), ``total_steps``, ``dt`` (s) and
+    ``n_bins``: TrialResult and analysis.TrialSummary.
     """
 
     def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
@@ -187,6 +188,16 @@ class CoverRate:
     @property
     def final_cover_rate(self) -> float:
         return float(self.cover_rate_curve()[1][-1])
+
+    def ui_size_at(self, times_s) -> np.ndarray:
+        """n(U_I) at the given times (s): the value after the last change at or before them."""
+        steps, sizes = self.ui_size[:, 0], self.ui_size[:, 1]
+        if len(steps) == 0:
+            return np.zeros(np.shape(times_s))
+        t = (steps + 1) * self.dt
+        t[:1] = 0.0  # the first row, (0, 0), is the start of the trial, not a change
+        idx = np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1
+        return sizes[np.clip(idx, 0, None)].astype(float)
 
 
 @dataclass

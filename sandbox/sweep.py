@@ -59,14 +59,13 @@ from .files import atomic_write_text
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import MAX_TRIALS, check_int, check_seed
 from .store import Job, TrialStore
-from .workers import ClusterError
+from .workers import WORKER_TIMEOUT_S, ClusterError
 
 __all__ = ["SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "sweep", "parse_grid",
            "trial_seeds", "format_cells", "connect", "ClusterError", "PARAMETERS", "DASK_HINT"]
 
 PARAMETERS = tuple(f.name for f in dataclasses.fields(ExplorerParams))  # what a grid may vary
 DASK_HINT = "install the dask extra: pip install -e .[dask]"
-WORKER_TIMEOUT_S = 120.0  # default of connect(worker_timeout=) and --worker-timeout
 _WATCH_S = 0.5  # how often a Dask executor with unfinished work looks at its cluster
 _CLOSE_S = 5.0  # at most this long to close a client whose cluster went away
 _FORMAT = "sandbox.Sweep/1"

@@ -28,8 +28,9 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["local_pool", "stop_pool", "interrupt_safely", "ClusterError"]
+__all__ = ["local_pool", "stop_pool", "interrupt_safely", "ClusterError", "WORKER_TIMEOUT_S"]
 
+WORKER_TIMEOUT_S = 120.0  # s without a Dask worker before a run stops (--worker-timeout)
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 _PARENT_POLL_S = 1.0  # how often a worker looks for a new parent (the portable fallback)
 _RETRY_S = 0.001  # an interrupt that arrived inside a callback is retried this much later

@@ -1,0 +1,136 @@
+"""The slider panel answers from a stored grid: a planted grid with known values must be drawn
+cell by cell, the sliders snap to it, a pinned cell stays, a live run is drawn on the same
+axes, and with no grid the live panel takes over and says so."""
+
+import numpy as np
+import pytest
+
+from sandbox.grid_panel import NO_GRID, GridPanel, slider_panel
+from sandbox.slider_grid import Cell, GridSpec, SliderGrid
+from sandbox.widgets import ExperimentPanel
+
+SPEC = GridSpec("planted", r_r=(0.1, 0.3, 0.5), l_u=(25, 50), seeds=(7, 8), resets=1,
+                steps_per_reset=1600, n_times=11, reference=(0.3, 50))
+T_PRIMES = (20, 50)
+
+
+def _cell(label: str, level: float, ui: float, hot: tuple[int, int]) -> Cell:
+    mean = np.linspace(0.0, level, SPEC.n_times)
+    cover = np.stack([mean, mean - 0.01, mean + 0.01, mean - 0.03, mean + 0.03])
+    heat = np.zeros((len(T_PRIMES), 40, 72), np.int32)
+    heat[0][hot] = 5
+    heat[1][hot[0] + 1, hot[1]] = 9
+    return Cell(label, cover, np.stack([np.full(SPEC.n_times, ui), np.zeros(SPEC.n_times),
+                                        np.full(SPEC.n_times, 2 * ui)]),
+                np.array([level, level - 0.01, level + 0.01]), heat, n=2)
+
+
+@pytest.fixture
+def grid():
+    rows = tuple(tuple(_cell(f"A {r} {l}", 0.1 * (i + 1) + 0.01 * j, i + j + 1, (3 * i, 10 * j + 5))
+                       for j, l in enumerate(SPEC.l_u)) for i, r in enumerate(SPEC.r_r))
+    times = np.linspace(0.0, SPEC.resets * SPEC.steps_per_reset * 0.02, SPEC.n_times)
+    criterion = {"diff": 0.16, "lo": 0.15, "hi": 0.17, "excludes_zero": True}
+    return SliderGrid(SPEC, times, T_PRIMES, (1.0, 2.0), rows, _cell("Random", 0.05, 0, (0, 0)),
+                      criterion, {"a_reading": "base_rate (k = 3)"})
+
+
+def test_each_move_draws_the_chosen_cells_numbers(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.1, l_u=25, t_prime=20, live_out=tmp_path)
+    a = panel.artists
+    for (r_r, l_u), (i, j) in {(0.3, 50): (1, 1), (0.5, 25): (2, 0), (0.1, 50): (0, 1)}.items():
+        panel.select(r_r, l_u)
+        planted = grid.a[i][j]
+        np.testing.assert_allclose(a["cell_mean"].get_ydata(), planted.cover[0])
+        np.testing.assert_allclose(a["ui_cell_mean"].get_ydata(), planted.ui[0])
+        assert a["final_cell_mean"].get_xdata()[0] == pytest.approx(planted.final[0])
+        assert list(a["final_cell_ci"].get_xdata()) == pytest.approx([planted.final[1], planted.final[2]])
+        heat = a["heat"].get_array()
+        assert np.unravel_index(np.argmax(heat), heat.shape) == (3 * i, 10 * j + 5)
+        assert f"r_r = {r_r:g}, l_u = {l_u}" in a["title_r"].get_text()
+        assert f"{planted.final[0]:.3f}" in panel.status.value
+    # Random and the paper's setting stay where they are
+    np.testing.assert_allclose(a["Random_mean"].get_ydata(), grid.random.cover[0])
+    np.testing.assert_allclose(a["paper_mean"].get_ydata(), grid.a[1][1].cover[0])
+
+
+def test_bands_are_the_cells_intervals(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.5, l_u=50, live_out=tmp_path)
+    planted = grid.a[2][1]
+    ci = panel.artists["cell_ci"].get_paths()[0].vertices
+    trials = panel.artists["cell_trials"].get_paths()[0].vertices
+    assert ci[:, 1].max() == pytest.approx(planted.cover[2].max())
+    assert trials[:, 1].min() == pytest.approx(planted.cover[3].min())
+
+
+def test_sliders_move_on_the_grid_values_and_snap(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.27, l_u=60, live_out=tmp_path)
+    assert panel.index == (1, 1)
+    assert [v for _, v in panel.controls["r_r"].options] == list(SPEC.r_r)
+    assert [v for _, v in panel.controls["l_u"].options] == list(SPEC.l_u)
+    assert panel.select(0.44, 30) == (2, 0)
+    with pytest.raises(Exception):
+        panel.controls["r_r"].value = 0.2  # not a grid value: a SelectionSlider refuses it
+
+
+def test_t_prime_chooses_among_the_stored_heat_maps(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.1, l_u=25, t_prime=20, live_out=tmp_path)
+    panel.controls["t_prime"].value = 50
+    heat = panel.artists["heat"].get_array()
+    assert np.unravel_index(np.argmax(heat), heat.shape) == (1, 5)
+    assert panel.artists["heat"].get_extent()[3] == 2.0  # that t''s |q| range
+
+
+def test_a_pinned_cell_stays_while_the_sliders_move(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.1, l_u=25, live_out=tmp_path)
+    assert not panel.artists["pinned_mean"].get_visible()
+    panel.controls["pin"].value = True
+    panel.select(0.5, 50)
+    assert panel.artists["pinned_mean"].get_visible()
+    np.testing.assert_allclose(panel.artists["pinned_mean"].get_ydata(), grid.a[0][0].cover[0])
+    np.testing.assert_allclose(panel.artists["cell_mean"].get_ydata(), grid.a[2][1].cover[0])
+    assert "pinned r<sub>r</sub> = 0.1" in panel.status.value
+    panel.controls["pin"].value = False
+    assert not panel.artists["pinned_mean"].get_visible()
+
+
+def test_a_move_changes_the_picture_and_the_axes_stay(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.1, l_u=25, live_out=tmp_path)
+    before, limits = bytes(panel.image.value), panel.artists["cell_mean"].axes.get_ylim()
+    panel.select(0.5, 50)
+    assert bytes(panel.image.value) != before and bytes(panel.image.value)[:4] == b"\x89PNG"
+    assert panel.artists["cell_mean"].axes.get_ylim() == limits  # one scale for the whole grid
+    panel.select(0.1, 25)
+    assert bytes(panel.image.value) == before  # the same cell, the same picture
+
+
+def test_run_live_draws_a_fresh_trial_and_exports_its_gif_under_runs(grid, tmp_path):
+    panel = GridPanel(grid, r_r=0.3, l_u=50, live_out=tmp_path / "runs", live_tail_s=2.0)
+    assert panel.controls["export_gif"].disabled
+    live = panel.run_live()
+    assert live.seed == 9 and live.resets == 1 and live.steps_per_reset == 1600  # not a grid seed
+    assert live.config.explorer.r_r == 0.3 and live.config.explorer.l_u == 50
+    t, rs = live.cover_rate_curve()
+    np.testing.assert_allclose(panel.artists["live"].get_ydata(), rs)
+    assert panel.artists["live"].get_visible()
+    assert "single-trial range" in panel.progress.value
+    assert len(panel.live_record.actions) == 1600 and panel._tail() == (1500, 10)  # the last 2 s
+    path = panel.export_gif()
+    assert path.parent == tmp_path / "runs" and path.read_bytes()[:6] == b"GIF89a"
+    with pytest.raises(ValueError, match="not into"):
+        panel.export_gif(panel._live_seed and __file__.replace("tests/test_grid_panel.py", "figures/x.gif"))
+    assert panel.run_live().seed == 10  # each press: a new seed
+
+
+def test_without_a_grid_the_live_panel_answers_and_says_so(tmp_path):
+    panel = slider_panel(tmp_path, episodes=1, steps_per_reset=1000)
+    assert isinstance(panel, ExperimentPanel)
+    assert panel.widget.children[0].value == f"<b>{NO_GRID.format(folder=tmp_path)}</b>"
+
+
+def test_the_committed_grid_opens_in_the_panel():
+    from sandbox.widgets import find_repo_root
+    panel = slider_panel(find_repo_root() / "figures" / "data")
+    assert isinstance(panel, GridPanel)
+    assert panel.grid.spec == GridSpec() and len(panel.grid.a) == 9 and panel.grid.random.n == 10
+    assert "seeds 4000-4009" in panel.provenance.value
