@@ -9,10 +9,13 @@ Measured in one run on the same world, so the figures can be read as ratios:
     first world, 10 solver iterations, for comparison)
     speedup_2_workers  throughput of 2 worker processes over 1, two equal trials
     slider_response_s  one move of a widgets.ExperimentPanel slider at its default settings:
-                       rerun of its small trial + redraw of the PNG (what a student waits for)
+                       rerun of its small trial + redraw of the PNG (the live fallback)
+    slider_grid_s      one move of the r_r slider of the grid panel (grid_panel.GridPanel on
+                       figures/data/slider_grid): read the cell, move the artists, the PNG;
+                       the MEDIAN of moves through every r_r (what a student waits for)
     gif_500_frames_s   render.save_gif of a recorded episode, 500 frames (every 5 steps, 80 dpi)
 Targets on a 2-core machine: ratio <= 1.5, loop_us <= 6, speedup_2_workers >= 1.8,
-slider_response_s about 2.
+slider_response_s about 2, slider_grid_s <= 0.3.
 """
 
 from __future__ import annotations
@@ -108,6 +111,25 @@ def _slider_response_s(repeats: int) -> float:
     return min(times)
 
 
+def _slider_grid_s(repeats: int) -> float | None:
+    """Median of r_r slider moves of a GridPanel on the committed grid (None if absent)."""
+    from .grid_panel import GridPanel  # ipywidgets is imported only when measured
+    from .slider_grid import SliderGrid
+    from .widgets import find_repo_root
+    try:
+        grid = SliderGrid.load(find_repo_root() / "figures" / "data")
+    except FileNotFoundError:
+        return None
+    panel = GridPanel(grid)
+    slider, times = panel.controls["r_r"], []
+    values = [v for _, v in slider.options]
+    for k in range(repeats * len(values)):
+        started = time.perf_counter()
+        slider.value = values[(k + 1) % len(values)]
+        times.append(time.perf_counter() - started)
+    return float(np.median(times))
+
+
 def _gif_500_frames_s() -> float:
     """render.save_gif of 500 frames: a 2500-step episode of A, every 5 steps."""
     from .render import save_gif
@@ -143,11 +165,16 @@ def measure(quick: bool = False) -> dict:
         **step_figures,
         "speedup_2_workers": round(_speedup_2_workers(2 * steps, repeats), 3),
         "slider_response_s": round(_slider_response_s(repeats), 3),
+        "slider_grid_s": _round(_slider_grid_s(repeats)),
         "gif_500_frames_s": round(_gif_500_frames_s(), 3),
         "steps": steps,
         "repeats": repeats,
         "cores": os.cpu_count(),
     }
+
+
+def _round(x: float | None) -> float | None:
+    return None if x is None else round(x, 3)
 
 
 def main(as_json: bool = False, quick: bool = False) -> dict:

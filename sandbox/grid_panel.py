@@ -192,7 +192,7 @@ class GridPanel:
         plots.heat_map_guides(ax_h)
         guides = [c for c in ax_h.get_children() if c not in before]  # drawn over the moving map
         fig.colorbar(a["heat"], ax=ax_h, shrink=0.9, pad=0.02).set_label(
-            "share of motion vectors (√ scale)", fontsize=8)
+            "vectors per bin / the cell's peak bin (√ scale)", fontsize=8)
         a["title_h"] = ax_h.set_title("", fontsize=9.5)
 
         rows = ("this cell", "pinned", "paper's setting", "Random")
@@ -223,13 +223,14 @@ class GridPanel:
         """One scale for every cell (a move shows a change, not a rescaled axis)."""
         cells = [c for row in self.grid.a for c in row] + [self.grid.random]
         ax_r.set_ylim(0.0, 1.05 * max(float(c.cover[4].max()) for c in cells) + 1e-3)
-        ax_u.set_ylim(0.0, 1.1 * max(float(c.ui[2].max()) for c in cells) + 1.0)
+        # n(U_I) spans 0-70 at l_u = 10 and 0-15 at l_u >= 50: one scale per l_u column,
+        # kept while r_r moves (the background is redrawn when l_u changes)
+        self._ui_top = [1.1 * max(float(row[j].ui[2].max()) for row in self.grid.a) + 1.0
+                        for j in range(len(self.grid.spec.l_u))]
         low = min(float(c.final[1]) for c in cells)
         high = max(max(float(c.final[2]) for c in cells), float(max(c.cover[4][-1] for c in cells)))
         span = high - low
         ax_f.set_xlim(low - 0.1 * span - 1e-3, high + 0.1 * span + 1e-3)
-        self._heat_vmax = [max(float(_shares(c.heat[k]).max()) for c in cells) or 1.0
-                           for k in range(len(self.grid.t_primes))]
 
     def redraw(self) -> None:
         """Move every artist to the chosen cell (and the pinned one); refresh the PNG."""
@@ -255,9 +256,8 @@ class GridPanel:
         a["ui_paper"].set_ydata(reference.ui[0])
         k = grid.t_primes.index(int(self.controls["t_prime"].value))
         shares = _shares(cell.heat[k])
-        a["heat"].set_data(shares)
+        a["heat"].set_data(shares / shares.max() if shares.max() > 0 else shares)  # 1 = the cell's peak
         a["heat"].set_extent((-np.pi, np.pi, 0.0, grid.mag_max[k]))
-        a["heat"].set_clim(0.0, self._heat_vmax[k])
         a["heat"].axes.set_ylim(0.0, grid.mag_max[k])
         a["title_h"].set_text(f"eq 21 at t' = {grid.t_primes[k]} steps: this cell, {cell.n} seeds "
                               f"({int(cell.heat[k].sum()):,} vectors)")
@@ -280,23 +280,26 @@ class GridPanel:
         spec = grid.spec
         a["suptitle"].set_text(f"The grid: A over r_r × l_u, {spec.resets} episodes × "
                                f"{spec.steps_per_reset * 0.02:,.0f} s, {len(spec.seeds)} seeds per cell")
+        j = self.index[1]
+        a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()
-        self.image.value = self._render(k)
+        self.image.value = self._render((k, j))
         self.last_response_s = time.perf_counter() - started
         self.status.value = self._status_html()
 
-    def _render(self, t_prime_index: int) -> bytes:
-        """The figure as PNG. The axes are fixed for the whole grid, so everything but the
-        moving artists is drawn once (per t', whose heat map has its own |q| range) and
-        restored; the moving artists are drawn over it (matplotlib's blitting)."""
+    def _render(self, key: tuple[int, int]) -> bytes:
+        """The figure as PNG. The axes stay fixed while r_r moves, so everything but the
+        moving artists is drawn once per ``key`` (t' index: the heat map's |q| range; l_u
+        index: the n(U_I) range) and restored; the moving artists are drawn over it
+        (matplotlib's blitting)."""
         canvas = self.figure.canvas
         if self._background_key is None:  # the constrained layout, once, with the titles set;
             canvas.draw()                 # then frozen, so that a move never redoes it
             self.figure.set_layout_engine("none")
-        if self._background_key != t_prime_index:
+        if self._background_key != key:
             canvas.draw()  # everything not animated: axes, ticks, labels, legend
             self._background = canvas.copy_from_bbox(self.figure.bbox)
-            self._background_key = t_prime_index
+            self._background_key = key
         else:
             canvas.restore_region(self._background)
         for artist in self._moving:

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from .verdicts import bootstrap_diff, percentile_ci
 
-__all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "seeds_figure"]
+__all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "seeds_figure", "seeds_markdown"]
 
 SEED_COUNTS = (1, 3, 10, 30)
 _BOOT_B, _BOOT_SEED = 10_000, 20261216
@@ -31,10 +31,10 @@ def final_rates(claims: dict) -> dict[str, np.ndarray]:
 
 
 def compare_by_seeds(x: np.ndarray, y: np.ndarray, counts: Sequence[int] = SEED_COUNTS) -> list[dict]:
-    """mean(x) - mean(y) over the first n trials of each, for each n in ``counts``, with the
-    95 % percentile-bootstrap interval (B = 10,000; none with one trial)."""
+    """mean(x) - mean(y) over the first n trials of each, for each n in ``counts`` that both
+    have, with the 95 % percentile-bootstrap interval (B = 10,000; none with one trial)."""
     rows = []
-    for n in counts:
+    for n in (n for n in counts if n <= min(len(x), len(y))):
         a, b = x[:n], y[:n]
         row = {"n": n, "x": float(a.mean()), "y": float(b.mean()), "diff": float(a.mean() - b.mean()),
                "lo": np.nan, "hi": np.nan}
@@ -64,3 +64,18 @@ def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0
     ax.invert_yaxis()
     ax.set_xlabel(f"final r_s: {x_label} minus {y_label} (mean, 95 % interval)")
     return fig
+
+
+def seeds_markdown(rows: list[dict], x_label: str, y_label: str) -> str:
+    """The rows of ``compare_by_seeds`` as a Markdown table, with what each says."""
+    lines = [f"| seeds | {x_label} | {y_label} | difference | 95 % interval | what it says |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["n"] == 1:
+            says, interval = "one number: no way to tell an effect from luck", "—"
+        else:
+            interval = f"[{r['lo']:+.3f}, {r['hi']:+.3f}]"
+            says = ("the effect shows" if r["lo"] > 0 else "the opposite shows" if r["hi"] < 0
+                    else "cannot tell")
+        lines.append(f"| {r['n']} | {r['x']:.3f} | {r['y']:.3f} | {r['diff']:+.3f} | {interval} | {says} |")
+    return "\n".join(lines)
