@@ -34,6 +34,8 @@ import PIL.Image
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from . import plots, render
 from .algorithm import preset
@@ -77,7 +79,7 @@ class GridPanel:
         self.last_response_s = float("nan")
         i, j = grid.snap(r_r, l_u)
         spec = grid.spec
-        layout = dict(style={"description_width": "14em"}, layout=ipywidgets.Layout(width="34em"))
+        layout = dict(style={"description_width": "16em"}, layout=ipywidgets.Layout(width="38em"))
         self.controls = {
             "r_r": ipywidgets.SelectionSlider(options=[(f"{v:g}", v) for v in spec.r_r], value=spec.r_r[i],
                                               description="r_r, random rate (eq 17)", **layout),
@@ -86,7 +88,7 @@ class GridPanel:
             "t_prime": ipywidgets.ToggleButtons(options=[(f"t' = {t}", t) for t in grid.t_primes],
                                                 value=min(grid.t_primes, key=lambda t: abs(t - t_prime)),
                                                 description="heat map (eq 21)",
-                                                style={"description_width": "14em", "button_width": "6em"}),
+                                                style={"description_width": "16em", "button_width": "6em"}),
             "pin": ipywidgets.ToggleButton(value=False, description="Pin this cell",
                                            tooltip="keep this cell drawn (purple) while you move on"),
             "run_live": ipywidgets.Button(description="Run live", button_style="info",
@@ -209,9 +211,16 @@ class GridPanel:
         ax_f.grid(axis="x", alpha=0.3, lw=0.6)
         a["title_f"] = ax_f.set_title("", fontsize=9)
         self._fix_limits(ax_r, ax_u, ax_f)
-        handles = [a[k] for k in ("cell_mean", "cell_ci", "cell_trials", "paper_mean", "Random_mean", "live")]
-        fig.legend(handles=handles, labels=[h.get_label() for h in handles], loc="outside lower center",
-                   ncols=3, fontsize=7.5, frameon=False)
+        proxies = [  # the legend's own samples: the artists themselves may be hidden
+            Line2D([], [], color=_COLOURS["cell"], lw=2.0, label="this cell: mean"),
+            Patch(color=_COLOURS["cell"], alpha=0.35, lw=0, label="95 % interval of the mean"),
+            Patch(color=_COLOURS["cell"], alpha=0.13, lw=0, label="single trials, 2.5-97.5 %"),
+            Line2D([], [], color=_COLOURS["paper"], lw=1.2, ls="--", label="paper's setting r_r = 0.3, l_u = 50"),
+            Line2D([], [], color=_COLOURS["Random"], lw=1.4, label="Random"),
+            Line2D([], [], color=_COLOURS["pinned"], lw=1.4, label="pinned cell"),
+            Line2D([], [], color=_COLOURS["live"], lw=1.0, label="live run"),
+        ]
+        fig.legend(handles=proxies, loc="outside lower center", ncols=4, fontsize=7.5, frameon=False)
         a["suptitle"] = fig.suptitle("", fontsize=10.5)
         self._moving = [*a.values(), *guides]
         for artist in self._moving:

@@ -70,11 +70,24 @@ def local_pool(max_workers: int) -> ProcessPoolExecutor:
 
 
 def stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Kill the pool's workers now, cancel what has not started; do not wait for anything."""
-    for process in list((getattr(pool, "_processes", None) or {}).values()):  # private, stable since 3.2
+    """Kill the pool's workers now, cancel what has not started; wait for no trial.
+
+    A worker killed while it sends a result leaves half a message in the result pipe, and
+    the pool's manager thread would wait for the rest forever (and Python's exit joins that
+    thread). So once the workers are dead, this process's own end of that pipe is closed
+    too: the manager thread reads end-of-file, marks the pool broken and exits."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # private, stable since 3.2
+    results = getattr(pool, "_result_queue", None)  # private too: a SimpleQueue
+    for process in processes:
         with contextlib.suppress(Exception):
             process.kill()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=5)
     pool.shutdown(wait=False, cancel_futures=True)
+    if results is not None and all(not p.is_alive() for p in processes):
+        with contextlib.suppress(Exception):
+            results._writer.close()
 
 
 def _init_worker(parent: int | None, fork_thread: int | None) -> None:

@@ -238,3 +238,36 @@ def test_ctrl_c_inside_a_collision_callback_is_neither_lost_nor_printed(guard):
         assert (caught, err) == (40, "")
     else:
         assert lost == 3 and "Exception ignored from cffi callback" in err
+
+
+_HALF_SENT = """
+import sys, time, traceback
+from sandbox.workers import local_pool, stop_pool
+
+def big(n):
+    return b"x" * n  # a result of n bytes, sent back through the result pipe
+
+def receiving(pool):  # is the pool's manager thread inside Connection._recv?
+    frame = sys._current_frames().get(pool._executor_manager_thread.ident)
+    return frame is not None and "_recv" in [f.name for f in traceback.extract_stack(frame)]
+
+if __name__ == "__main__":
+    pool = local_pool(1)
+    future = pool.submit(big, 600_000_000)
+    started = time.time()
+    while not receiving(pool) and time.time() - started < 30:
+        time.sleep(0.001)
+    time.sleep(0.02)  # half of the result is through
+    stop_pool(pool)
+    print("stopped", flush=True)
+"""
+
+
+def test_a_worker_killed_while_sending_its_result_does_not_hang_the_exit(tmp_path):
+    """Half a result in the pipe kept the pool's manager thread, and so Python's exit,
+    waiting forever (seen once at the end of the test suite; this script hung every time
+    with the old stop_pool, which only killed and shut down)."""
+    script = tmp_path / "half_sent.py"
+    script.write_text(_HALF_SENT)
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == "stopped", proc.stderr
