@@ -31,6 +31,7 @@ import numpy as np
 from pymunk._chipmunk_cffi import lib as _cp
 
 from .algorithm import Explorer
+from .episodes import play
 from .experiment import DEFAULT_SETTING, Config, record_episode, run_trial, run_trials, setting
 from .workers import local_pool
 from .world import World, WorldParams
@@ -42,10 +43,7 @@ def _pieces_of_a(steps: int, config: Config) -> list[np.ndarray]:
     explorer = Explorer(config.explorer, 3, 9, np.random.default_rng(0), max_episode_steps=steps)
     explorer.start_episode(world.reset())
     pieces = []
-    while explorer.episode_step < steps:
-        actions = explorer.next_piece().actions[: steps - explorer.episode_step]
-        explorer.observe(world.run(actions))
-        pieces.append(actions)
+    play(explorer, world, steps, lambda piece, actions, *_: pieces.append(actions))
     return pieces
 
 

@@ -30,6 +30,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from .algorithm import COEFFICIENTS, TIME_BASES, Explorer, ExplorerParams, bin_index, preset
+from .episodes import learn, play
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed
 from .workers import local_pool, stop_pool
@@ -351,21 +352,16 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
         initial_bins.append(int(bin_index(s0, p.n_regions)))
         explorer.start_episode(s0)
         start_boxes = world.box_positions()
-        played = 0
-        while played < steps_per_reset:
-            actions = explorer.next_piece().actions
-            if played + len(actions) > steps_per_reset:  # the reset cuts the last piece (eq 16)
-                actions = actions[: steps_per_reset - played]
-            sensors = world.run(actions)
-            found = explorer.observe(sensors)
+        first = episode * steps_per_reset  # global index of the episode's step 0
+
+        def keep(piece, actions, sensors, found, start):
             if len(found):
-                step0 = episode * steps_per_reset + played
                 bins = bin_index(sensors[found], p.n_regions)
-                discoveries.extend(zip((step0 + found).tolist(), bins.tolist()))
-            played += len(actions)
-            n_ui = explorer.n_fragments
-            if n_ui != ui_size[-1][1]:
-                ui_size.append((episode * steps_per_reset + played - 1, n_ui))
+                discoveries.extend(zip((first + start + found).tolist(), bins.tolist()))
+            if explorer.n_fragments != ui_size[-1][1]:
+                ui_size.append((first + start + len(actions) - 1, explorer.n_fragments))
+
+        play(explorer, world, steps_per_reset, keep)
         poses[episode] = world.pose_samples()[:n_samples]
         boxes = np.concatenate([start_boxes[None], world.box_samples()[:, :, :2], world.box_positions()[None]])
         box_travel[episode] = np.linalg.norm(np.diff(boxes, axis=0), axis=2).sum(axis=0)
@@ -438,27 +434,21 @@ def record_episode(config: "Config | ExplorerParams | str", seed: int, steps: in
     p = config.world
     explorer = Explorer(config.explorer, n_sensors=p.n_boxes, n_values=p.n_regions, rng=rng,
                         max_episode_steps=max(steps_per_reset, steps))
-    world = World(p)
-    for _ in range(learned_resets):
-        explorer.start_episode(world.reset())
-        while explorer.episode_step < steps_per_reset:
-            actions = explorer.next_piece().actions[: steps_per_reset - explorer.episode_step]
-            explorer.observe(world.run(actions))
+    learn(explorer, World(p), learned_resets, steps_per_reset)
     world = World(p, sample_every=1)
     explorer.start_episode(world.reset())
     start_robot, start_boxes = world.robot_pose(), np.column_stack([world.box_positions(), world.box_angles()])
     known = {f.id for f in explorer.fragments} | {f.id for f in explorer.discarded}
     actions, source, starts, sensors, found = [], [], [], [], []
-    while explorer.episode_step < steps:
-        piece = explorer.next_piece()
-        a = piece.actions[: steps - explorer.episode_step]
-        t0 = explorer.episode_step
-        s = world.run(a)
-        found.extend((t0 + explorer.observe(s)).tolist())
+
+    def keep(piece, a, s, new, start):
+        found.extend((start + new).tolist())
         actions.append(a)
         source.append(np.full(len(a), piece.source))
         starts.append(np.arange(len(a)) == 0)
         sensors.append(s)
+
+    play(explorer, world, steps, keep)
     episode_start = explorer.total_steps - explorer.episode_step  # global index of step 0
     extracted = []
     for f in sorted([*explorer.fragments, *explorer.discarded], key=lambda f: f.id):
