@@ -39,6 +39,7 @@ from typing import Iterator, Sequence
 
 import numpy as np
 
+from .episodes import TOUCH_M, from_rest
 from .experiment import TrialResult
 from .files import DamagedFile, atomic_write_text, read_json, sha256_of
 from .world import World, WorldParams
@@ -52,7 +53,6 @@ _FORMAT = "sandbox.BaseActionSet/1"
 _TRIAL_FORMAT = "sandbox.TrialResult/1"  # what TrialResult.save writes into its .json
 _SUMMARY_FORMAT = "sandbox.TrialSummary/2"  # a stored summary that keeps its final U_I
 _EMPTY_MARGIN_M = 0.05  # m, gap left between the box ring and the field's edge in empty_field
-_TOUCH_M = 0.01  # m, a box moved this much, or a wall this close, obstructs (Effect.obstructed)
 
 
 @dataclass(frozen=True)
@@ -282,25 +282,20 @@ def measure_effects(fragments: Sequence, params: WorldParams = WorldParams()) ->
         if a.ndim != 2 or a.shape[1] != 2:
             raise ValueError(f"actions must have shape (l, 2), got {a.shape}")
     world = World(empty_field(params), sample_every=1)
-    reach = math.hypot(params.robot_length, params.robot_width) / 2 + _TOUCH_M  # m
+    reach = math.hypot(params.robot_length, params.robot_width) / 2 + TOUCH_M  # m
     effects = []
     for a in arrays:
-        world.reset()
-        x0, y0, heading0 = world.robot_pose()
-        boxes0 = world.box_positions()
-        world.run(a)
-        x, y, heading = world.robot_pose()
+        played = from_rest(world, a)
+        (x0, y0, heading0), (x, y, heading) = played.path[0], played.path[-1]
         # The displacement in the start frame: rotate the world-frame one by -heading0.
         dx, dy = x - x0, y - y0
         c, s = math.cos(heading0), math.sin(heading0)
-        moved = np.linalg.norm(world.box_positions() - boxes0, axis=1).max()
-        path = np.vstack([[x0, y0], world.pose_samples()[:, :2]])  # centre at every step, m
-        near_wall = min(path.min(), params.field_size - path.max()) < reach
+        near_wall = min(played.path[:, :2].min(), params.field_size - played.path[:, :2].max()) < reach
         effects.append(Effect(
             forward_m=c * dx + s * dy, sideways_m=-s * dx + c * dy,
             turn_rad=heading - heading0,  # Chipmunk never wraps a body's angle: unwrapped
             duration_s=len(a) * params.dt, steps=len(a),
-            obstructed=bool(moved > _TOUCH_M or near_wall)))
+            obstructed=bool(played.touched_a_box or near_wall)))
     return effects
 
 
