@@ -40,8 +40,9 @@ from matplotlib.patches import Patch
 from . import plots, render
 from .algorithm import preset
 from .experiment import EpisodeRecord, TrialResult, record_episode, run_trial, setting
+from .notebook import find_repo_root
 from .slider_grid import Cell, SliderGrid
-from .widgets import ExperimentPanel, _shares, find_repo_root, show_panel
+from .widgets import ExperimentPanel, _shares, show_panel
 
 __all__ = ["GridPanel", "slider_panel", "LIVE_TAIL_S", "NO_GRID"]
 

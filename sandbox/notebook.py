@@ -1,0 +1,381 @@
+"""What the notebooks call so that they stay narrative: their scale switch, and the text that
+sets our numbers beside the paper's.
+
+Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161 (Figs 7-13, Table 2).
+
+NotebookScale / notebook_scale()
+    ``SANDBOX_SCALE=quick`` (the tests set it) makes every heavy cell small; ``SANDBOX_FIGURES``
+    names the reproduction folder the figures are read from (default: ``figures/`` of the
+    repository, found by walking up from the working directory to ``pyproject.toml``).
+compare_* / fragment_table / peak_table / calibration_table / selection_table / claims_table
+    Markdown that sets our numbers (read from ``summary.json``, ``claims.json`` or the stored
+    trials at run time, never typed in) beside what the paper reports.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from . import analysis
+from .algorithm import A_READING
+
+__all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root", "PAPER",
+           "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
+           "compare_discard", "compare_time_interval", "fragment_table", "peak_table",
+           "calibration_table", "selection_table", "claims_table"]
+
+PANEL_EPISODES = 4  # of 50,000 steps: a live panel's move answers in 1-2 s (bench: slider_response_s)
+
+
+# --------------------------------------------------------------------------- scale switch
+
+@dataclass(frozen=True)
+class NotebookScale:
+    """How big the heavy cells of a notebook are.
+
+    name: "full" (the classroom) or "quick" (the tests; ``SANDBOX_SCALE=quick``).
+    root: the repository (the folder holding pyproject.toml).
+    figures: the reproduction folder whose data/ and summary.json the figures are read from.
+    panel_episodes, panel_steps: size of the ExperimentPanel's trial (episodes x steps).
+    record_steps: steps of the recorded episode behind Figs 2, 5 and the animations.
+    record_learned, record_steps_per_reset: episodes of learning (x steps) before it.
+    anim_every: record steps per animation frame; anim_dpi: its resolution.
+    """
+
+    name: str
+    root: Path
+    figures: Path
+    panel_episodes: int
+    panel_steps: int
+    record_steps: int
+    record_learned: int
+    record_steps_per_reset: int
+    anim_every: int
+    anim_dpi: float
+
+    @property
+    def quick(self) -> bool:
+        return self.name == "quick"
+
+    def panel(self, **kwargs) -> dict:
+        """Keyword arguments of ExperimentPanel for this scale (kwargs win)."""
+        return {"episodes": self.panel_episodes, "steps_per_reset": self.panel_steps, **kwargs}
+
+    def record(self) -> dict:
+        """Keyword arguments of experiment.record_episode for this scale."""
+        return {"steps": self.record_steps, "learned_resets": self.record_learned,
+                "steps_per_reset": self.record_steps_per_reset}
+
+    def summary(self) -> dict:
+        """The reproduction's summary.json (FileNotFoundError with the command to make it)."""
+        path = self.figures / "summary.json"
+        if not path.exists():
+            raise FileNotFoundError(f"{path} not found: run `python -m sandbox reproduce --scale "
+                                    f"paper` (or set SANDBOX_FIGURES to a reproduction folder)")
+        return json.loads(path.read_text())
+
+    def _repr_markdown_(self) -> str:
+        return (f"**scale `{self.name}`** — figures from `{self.figures}`; live panel: "
+                f"{self.panel_episodes} episode(s) × {self.panel_steps * 0.02:g} s; recorded "
+                f"episode: {self.record_steps * 0.02:g} s after {self.record_learned} episode(s) "
+                f"of learning. Set `SANDBOX_SCALE=quick` for a small run.")
+
+
+NOTEBOOK_SCALES = MappingProxyType({
+    "full": MappingProxyType(dict(panel_episodes=PANEL_EPISODES, panel_steps=50_000,
+                                  record_steps=1500, record_learned=10,
+                                  record_steps_per_reset=50_000, anim_every=6, anim_dpi=60)),
+    "quick": MappingProxyType(dict(panel_episodes=1, panel_steps=1000, record_steps=200,
+                                   record_learned=1, record_steps_per_reset=2000, anim_every=20,
+                                   anim_dpi=40)),
+})
+
+
+def find_repo_root(start: "str | Path | None" = None) -> Path:
+    """The nearest folder at or above ``start`` (default: the working directory) that holds
+    pyproject.toml; failing that, the folder above this package (an editable install)."""
+    here = Path(start if start is not None else Path.cwd()).resolve()
+    for folder in (here, *here.parents):
+        if (folder / "pyproject.toml").is_file():
+            return folder
+    return Path(__file__).resolve().parent.parent
+
+
+def notebook_scale(environ: Mapping[str, str] | None = None,
+                   start: "str | Path | None" = None) -> NotebookScale:
+    """The notebooks' scale from ``SANDBOX_SCALE`` ("full", the default, or "quick") and
+    ``SANDBOX_FIGURES`` (default: ``<repo>/figures``). ``environ`` defaults to os.environ."""
+    env = os.environ if environ is None else environ
+    name = env.get("SANDBOX_SCALE", "").strip() or "full"
+    if name not in NOTEBOOK_SCALES:
+        raise ValueError(f"SANDBOX_SCALE must be one of {', '.join(NOTEBOOK_SCALES)}, got {name!r}")
+    root = find_repo_root(start)
+    figures = env.get("SANDBOX_FIGURES", "").strip()
+    figures = Path(figures).expanduser() if figures else root / "figures"
+    if not figures.is_absolute():
+        figures = root / figures
+    return NotebookScale(name=name, root=root, figures=figures, **NOTEBOOK_SCALES[name])
+
+
+# --------------------------------------------------------------------------- paper vs ours
+
+PAPER = MappingProxyType({
+    # section 4, Fig 7, Table 2: at t = 200 x 10^3 s, ten trials
+    "gap_A_minus_Random_final": 0.092,
+    "gap_A_minus_Random_bins": 67,
+    "table2_std": MappingProxyType({"A": 0.0261, "A'": 0.1443, "Random": 0.0102}),
+    "duration_s": 200_000.0,
+    "trials": 10,
+})
+_PEAK_NAMES = (("0.0", "forward"), (repr(math.pi / 2), "turn left"),
+               (repr(-math.pi / 2), "turn right"), (repr(math.pi), "backward"))
+
+
+def _scale_line(summary: Mapping) -> str:
+    return (f"Our run: {summary['trials']} trials × {summary['resets']} episodes × "
+            f"{summary['steps_per_reset'] * summary['dt_s']:g} s (scale `{summary['scale']}`); "
+            f"the paper: 10 trials × 200 episodes × 1000 s.")
+
+
+def _final(summary: Mapping, name: str) -> tuple[float, float]:
+    s = summary["configs"][name]["final_cover_rate"]
+    return float(s["mean"]), float(s["std"])
+
+
+def compare_cover_rate(summary: Mapping) -> str:
+    """Markdown: the paper's eq 22 (A > A' > Random at every time), its final gap and
+    Table 2, beside ours from summary.json."""
+    order = summary["order_A_gt_Aprime_gt_Random"]
+    gap, bins = summary["gap_A_minus_Random_final"], summary["gap_A_minus_Random_bins"]
+    rows = ["| | paper | ours |", "|---|---:|---:|"]
+    for name in ("A", "A'", "Random"):
+        mean, std = _final(summary, name)
+        rows.append(f"| final $r_s$ of {name}: mean ± std | not given ± {PAPER['table2_std'][name]:.4f} "
+                    f"| {mean:.4f} ± {std:.4f} |")
+    rows.append(f"| A − Random at the end | {PAPER['gap_A_minus_Random_final']:.3f} "
+                f"({PAPER['gap_A_minus_Random_bins']} bins) | {gap:.4f} ({bins:.1f} bins) |")
+    rows.append(f"| A > A' > Random (eq 22) | at every time | at {100 * order['share_of_times']:.0f} % "
+                f"of the {order['times_checked']} episode ends |")
+    holds = order["holds_at_every_time"]
+    a, ap, rnd = (_final(summary, k)[0] for k in ("A", "A'", "Random"))
+    ranking = " > ".join(k for k, _ in sorted({"A": a, "A'": ap, "Random": rnd}.items(),
+                                               key=lambda kv: -kv[1]))
+    verdict = ("**Agrees with the paper**: the order of eq 22 holds at every episode end."
+               if holds else
+               f"**Differs from the paper**: eq 22 does not hold at every time; at the end our "
+               f"order is {ranking}.")
+    stds = [_final(summary, k)[1] for k in ("A", "A'", "Random")]
+    table2 = ("Table 2's pattern (A' the largest spread, Random the smallest) "
+              + ("holds here." if stds[1] == max(stds) and stds[2] == min(stds) else
+                 "does not hold here."))
+    return "\n".join([verdict + " " + table2, "", *rows, "", _scale_line(summary)])
+
+
+def _peaks(summary: Mapping, name: str) -> dict:
+    masses = summary["heatmap_peak_mass_t50"][name]
+    return {label: float(masses[key]) for key, label in _PEAK_NAMES if key in masses}
+
+
+def peak_table(heatmaps: Mapping[str, np.ndarray]) -> str:
+    """Markdown: for each heat map (name -> counts), the share of its vectors within ±15° of
+    go forward (θ = 0), turn left (π/2), turn right (−π/2) and go backward (π)
+    (``analysis.peak_mass``); a uniform θ would put 8.3 % in each."""
+    rows = ["| | forward | turn left | turn right | backward | all four |",
+            "|---|---:|---:|---:|---:|---:|"]
+    for name, counts in heatmaps.items():
+        m = list(analysis.peak_mass(counts).values())
+        cells = " | ".join("n/a" if not np.isfinite(x) else f"{100 * x:.1f} %" for x in m)
+        total = sum(m)
+        rows.append(f"| {name} | {cells} | {'n/a' if not np.isfinite(total) else f'{100 * total:.1f} %'} |")
+    rows.append("")
+    rows.append("Share of the motion vectors whose angle θ lies within ±15° of each direction "
+                "(6 of the 72 columns; a uniform θ puts 8.3 % in each, 33 % in all four).")
+    return "\n".join(rows)
+
+
+def compare_heatmaps(summary: Mapping) -> str:
+    """Markdown: the paper's Fig 8 (A: four strong responses; Random: spread evenly over
+    −π/2 .. π/2) beside our peak shares at t' = 50 from summary.json."""
+    peaks = {name: _peaks(summary, name) for name in ("A", "A'", "Random")}
+    rows = ["| t' = 50 | forward | turn left | turn right | backward | all four |",
+            "|---|---:|---:|---:|---:|---:|"]
+    for name, p in peaks.items():
+        rows.append(f"| {name} | " + " | ".join(f"{100 * v:.1f} %" for v in p.values())
+                    + f" | {100 * sum(p.values()):.1f} % |")
+    a, rnd = sum(peaks["A"].values()), sum(peaks["Random"].values())
+    turn_a = peaks["A"].get("turn left", 0) + peaks["A"].get("turn right", 0)
+    turn_r = peaks["Random"].get("turn left", 0) + peaks["Random"].get("turn right", 0)
+    if a > 1.2 * rnd and turn_a > turn_r:
+        verdict = ("**Agrees with the paper in direction**: A puts more of its motion into the "
+                   "four base actions than Random does, turns included.")
+    elif a > 1.2 * rnd:
+        verdict = ("**Partly agrees**: A concentrates more of its motion on the four directions "
+                   "than Random, but not on the 90° turns the paper reports.")
+    else:
+        verdict = ("**Differs from the paper**: A's heat map is not more concentrated on go "
+                   "forward / backward / turn 90° than Random's.")
+    return "\n".join([verdict + " The paper: A shows four strong responses (forward, "
+                      "backward, 90° right, 90° left); Random spreads evenly from −π/2 to π/2.",
+                      "", *rows, "", "Share of vectors within ±15° of each direction; a "
+                      "uniform θ gives 8.3 % each.", "", _scale_line(summary)])
+
+
+def compare_random_rate(summary: Mapping) -> str:
+    """Markdown: the paper's Fig 11 (r_s rises as r_r falls from 0.7 to 0.3, about the same
+    from 0.3 to 0.1) beside our final r_s per r_r (Random = r_r 1.0)."""
+    names = {0.1: "A r_r=0.1", 0.3: "A", 0.5: "A r_r=0.5", 0.7: "A r_r=0.7", 1.0: "Random"}
+    finals = {rr: _final(summary, n) for rr, n in names.items() if n in summary["configs"]}
+    rows = ["| r_r | final $r_s$ (mean ± std) |", "|---:|---:|"]
+    rows += [f"| {rr:g}{' (Random)' if rr == 1.0 else ''} | {m:.4f} ± {s:.4f} |"
+             for rr, (m, s) in finals.items()]
+    m = {rr: v[0] for rr, v in finals.items()}
+    falling = all(k in m for k in (0.3, 0.5, 0.7)) and m[0.3] > m[0.5] > m[0.7]
+    spread = max((s for _, s in finals.values()), default=0.0)
+    flat = 0.1 in m and 0.3 in m and abs(m[0.1] - m[0.3]) <= spread
+    if falling and flat:
+        verdict = ("**Agrees with the paper**: r_s rises as r_r falls from 0.7 to 0.3 and is "
+                   "about the same at 0.1 (within one standard deviation).")
+    elif falling:
+        verdict = ("**Partly agrees**: r_s rises as r_r falls from 0.7 to 0.3, but 0.1 and 0.3 "
+                   "differ by more than a standard deviation.")
+    else:
+        verdict = ("**Differs from the paper**: r_s does not rise steadily as r_r falls from "
+                   "0.7 to 0.3.")
+    return "\n".join([verdict, "", *rows, "", _scale_line(summary)])
+
+
+def compare_time_interval(summaries, t_primes: Sequence[int] = analysis.T_PRIMES) -> str:
+    """Markdown: the paper's Fig 13 (strong responses only when t' = l_u = 50) beside the
+    share of our vectors near the four directions at each t' (``peak_table``)."""
+    runs = analysis._summaries(summaries)
+    l_u = int(runs[0].explorer["l_u"])
+    heat = {int(t): analysis.total_heatmap(runs, t) for t in t_primes}
+    share = {t: sum(analysis.peak_mass(c).values()) for t, c in heat.items()}
+    best = max(share, key=lambda t: share[t] if np.isfinite(share[t]) else -1.0)
+    if best == l_u:
+        verdict = (f"**Agrees with the paper**: the motion is most concentrated on the four "
+                   f"directions at t' = l_u = {l_u} steps.")
+    else:
+        verdict = (f"**Differs from the paper**: the four directions hold the largest share at "
+                   f"t' = {best}, not at t' = l_u = {l_u} steps.")
+    table = peak_table({f"t' = {t} ({t * runs[0].dt:g} s)": c for t, c in heat.items()})
+    return "\n".join([verdict, "", table])
+
+
+def compare_discard(summary: Mapping) -> str:
+    """Markdown: the project's study of the discard readings (eq 18 with w = 0): final r_s and
+    n(U_I) per reading, from summary.json."""
+    study = summary["discard_study"]
+    rows = ["| reading | final $r_s$ (mean ± std) | n(U_I) at the end |", "|---|---:|---:|"]
+    for name, d in study["readings"].items():
+        s = d["final_cover_rate"]
+        rows.append(f"| {name} | {s['mean']:.4f} ± {s['std']:.4f} | "
+                    f"{', '.join(str(n) for n in d['final_n_fragments'])} |")
+    default = ", ".join(f"{k} = {v}" for k, v in A_READING.items())
+    return "\n".join([f"Algorithm A's reading in this project is `{default}` "
+                      f"(``algorithm.A_READING``, chosen by the protocol's selection stage).", "",
+                      *rows, "",
+                      f"Study: {study['trials']} trials × {study['resets']} episodes × "
+                      f"{summary['steps_per_reset'] * summary['dt_s']:g} s per reading "
+                      f"(scale `{summary['scale']}`; not in the paper)."])
+
+
+def fragment_table(fragments: Sequence[Mapping], limit: int = 12) -> str:
+    """Markdown: the extracted fragments I_i in U_I with u_i, v_i and w_i = v_i / u_i (eq 18),
+    most played first. ``fragments``: dicts as in EpisodeRecord.fragments / TrialResult.fragments."""
+    if not fragments:
+        return "U_I is empty: every extracted fragment has been discarded (or none was extracted)."
+    rows = ["| I_i | length (steps) | plays | u_i (steps played) | v_i (steps credited) | "
+            "w_i = v_i / u_i |", "|---:|---:|---:|---:|---:|---:|"]
+    ordered = sorted(fragments, key=lambda f: (-int(f["u"]), int(f["id"])))
+    for f in ordered[:limit]:
+        u, v = int(f["u"]), int(f["v"])
+        w = f"{v / u:.3f}" if u else "n/a"
+        rows.append(f"| I_{f['id']} | {len(f['actions'])} | {f['plays']} | {u} | {v} | {w} |")
+    if len(ordered) > limit:
+        rows.append(f"| … {len(ordered) - limit} more | | | | | |")
+    return "\n".join(rows)
+
+
+# --------------------------------------------------------------------------- the claims (notebook 09)
+
+_SYMBOL = MappingProxyType({"holds": "✓ holds", "fails": "✗ fails", "undecided": "? undecided"})
+
+
+def _num(x, digits: int = 3) -> str:
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+
+
+def calibration_table(claims: Mapping) -> str:
+    """Markdown: every world tried on Random (claims.json "calibration"), R1-R3, the choice,
+    and the descriptive probes (which choose nothing)."""
+    cal = claims["calibration"]
+    c = cal["criteria"]
+    mark = {True: "✓", False: "✗"}
+    lines = [f"| setting | θ share (R1 ≥ {c['R1_theta_share_min']:g}) | box near a wall "
+             f"(R2 ≥ {c['R2_near_wall_episodes_min']:g}) | box travel, m (R3 ≥ {c['R3_box_travel_min_m']:g}) "
+             f"| discoveries (R3 ≥ {c['R3_discoveries_min']:g}) | passes |", "|---|---:|---:|---:|---:|:---:|"]
+    rows = [(r, "") for r in cal["rows"]] + [(r, " (probe)") for r in cal.get("probes", [])]
+    for r, note in rows:
+        name = f"**{r['setting']}**" if r["setting"] == cal["choice"]["setting"] else r["setting"]
+        lines.append(f"| {name}{note} | {r['theta_share_within_90deg']:.3f} {mark[r['R1']]} | "
+                     f"{r['share_episodes_box_near_wall']:.2f} {mark[r['R2']]} | "
+                     f"{r['box_travel_m_per_episode']:.2f} | {r['discoveries_per_episode']:.2f} "
+                     f"{mark[r['R3']]} | {mark[r['passes']]} |")
+    first = cal["rows"][0]
+    lines.append("")
+    lines.append(f"Random only, {first['trials']} trials × {first['episodes_per_trial']} episodes per "
+                 f"setting (seeds {cal['seeds'][0]}–{cal['seeds'][-1]}). Frozen: "
+                 f"**{cal['choice']['setting']}** — {cal['choice']['reason']}.")
+    return "\n".join(lines)
+
+
+def selection_table(claims: Mapping) -> str:
+    """Markdown: A with each candidate discard reading on the selection seeds, and the choice."""
+    sel = claims["selection"]
+    lines = ["| reading | mean final r_s | median final n(U_I) | n(U_I) per trial | "
+             "most played lineage's share of plays (median) |", "|---|---:|---:|---|---:|"]
+    for r in sel["rows"]:
+        name = f"**{r['reading']}**" if r["reading"] == sel["choice"]["reading"] else r["reading"]
+        shares = [x for x in r["top_lineage_share"] if x is not None and math.isfinite(x)]
+        lines.append(f"| {name} | {r['final_cover_rate_mean']:.3f} | {r['median_final_n_fragments']:g} | "
+                     f"{', '.join(map(str, r['final_n_fragments']))} | "
+                     f"{_num(float(np.median(shares)) if shares else None, 2)} |")
+    lines.append("")
+    lines.append(f"Algorithm A on `{sel['setting']}`, seeds {sel['rows'][0]['seeds'][0]}–"
+                 f"{sel['rows'][0]['seeds'][-1]}. Frozen: **{sel['choice']['reading']}** — "
+                 f"{sel['choice']['reason']}.")
+    return "\n".join(lines)
+
+
+def claims_table(claims: Mapping, sensitivity: bool = True) -> str:
+    """Markdown: the seven verdicts of the 30-trial stage with effect, 95 % CI and rule."""
+    stage = claims["claims"]
+    lines = ["| claim | the paper says | verdict | effect [95 % CI] | statistic |", "|---|---|---|---|---|"]
+    for cid, item in stage["verdicts"].items():
+        v = item["verdict"]
+        lines.append(f"| {cid} | {item['text']} | {_SYMBOL[v['verdict']]} | {_num(v['effect'])} "
+                     f"[{_num(v['ci_low'])}, {_num(v['ci_high'])}] | {v['statistic']} |")
+    lines.append("")
+    lines.append(f"{stage['trials']} fresh trials per configuration (seeds {stage['seeds'][0]}–"
+                 f"{stage['seeds'][-1]}) × {stage['resets']} episodes of "
+                 f"{stage['steps_per_reset'] * 0.02:g} s, on `{stage['setting']}` with A's reading "
+                 f"`{stage['reading']}`; bootstrap B = {claims['bootstrap']['B']:,}, seed "
+                 f"{claims['bootstrap']['seed']}, α = {claims['bootstrap']['alpha']} per claim (Holm). "
+                 f"For a claim in parts the effect is its first part's.")
+    if sensitivity and "sensitivity" in stage:
+        extra = ", ".join(f"{cid} {_SYMBOL[x['verdict']['verdict']]}"
+                          for cid, x in stage["sensitivity"]["verdicts"].items())
+        lines.append(f"Sensitivity ({stage['sensitivity']['note']}): {extra}.")
+    return "\n".join(lines)
+
+
