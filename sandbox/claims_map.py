@@ -6,7 +6,7 @@ calibration_figure    the world's calibration on Random alone (stage ``calibrate
 
 Both take the plain dicts that ``fidelity.run_claims`` writes (no trials, no physics: every
 number drawn is read from the dict) and return a ``matplotlib.figure.Figure`` made without
-pyplot, in the house style of plots.py (its Okabe-Ito palette, font sizes and footnote).
+pyplot, in the house style of sandbox.plots (its Okabe-Ito palette, font sizes and footnote).
 
 Finding what was drawn: ``fig.cells[(claim, setting, column)]`` is the Rectangle of a map cell
 (missing cells included, hatched), ``fig.decisive[claim]`` the Rectangle of the 30-trial

@@ -5,7 +5,7 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1 (the world
 section 2 (fragments, undiscovered sensor values).
 
 Only this module imports gymnasium; the core package never does. It sits on the plots floor:
-it uses ``world.py`` (the physics, untouched) and ``render.py`` (the picture).
+it uses ``world.py`` (the physics, untouched) and ``sandbox.render`` (the picture).
 
 ``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module)
     action       Box(-1, 1, (2,), float32): the left / right wheel commands a_1, a_2 (fractions

@@ -1,16 +1,21 @@
 """Shared fixtures: one quick reproduction and one quick claims run per test session, in one
-folder (reproduce, fidelity and the notebooks read them)."""
+folder (reproduce, fidelity and the notebooks read them).
+
+Nothing of ``sandbox`` is imported here at import time: every test file loads this module, and
+``tests/test_algorithm.py`` must run where pymunk and matplotlib cannot be imported
+(tests/test_house_rules.py), so the upper floors are imported inside the fixture.
+"""
 
 import pytest
-
-from sandbox.fidelity import plan_claims, run_claims
-from sandbox.reproduce import reproduce
 
 
 @pytest.fixture(scope="session")
 def quick_reproduction(tmp_path_factory):
     """``reproduce --scale quick`` and ``claims --scale quick`` into a temporary folder, made
     once (claims.json beside summary.json, as in figures/)."""
+    from sandbox.fidelity import plan_claims, run_claims
+    from sandbox.reproduce import reproduce
+
     out = tmp_path_factory.mktemp("quick-figures")
     result = reproduce("quick", out, workers=2)
     result.claims = run_claims(plan_claims("quick", out, None, workers=2))

@@ -25,6 +25,23 @@ def outputs(nb):
     return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
 
 
+def execute(nb, timeout=300):
+    """Run every cell on a fresh kernel, like a reader's "Run all". ``allow_errors=True``: a cell
+    that raises leaves its error output and the run goes on, so ``errors`` below is the check and
+    names every failing cell at once (with ``allow_errors=False`` nbclient would raise at the
+    first one, and a check of the outputs afterwards could never fail)."""
+    NotebookClient(nb, timeout=timeout, kernel_name="python3", allow_errors=True,
+                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    return nb
+
+
+def errors(nb):
+    """One line per error output: the cell's index, the exception and the cell's first line."""
+    return [f"cell {i}: {o.ename}: {o.evalue} [{c.source.splitlines()[0] if c.source else ''}]"
+            for i, c in enumerate(nb.cells) if c.cell_type == "code"
+            for o in c.outputs if o.output_type == "error"]
+
+
 def test_the_notebooks_are_there():
     assert NAMES == ["00_overview.ipynb", "01_world_and_sensor.ipynb", "02_random_motion.ipynb",
                      "03_fragments_extraction_discard.ipynb", "04_cover_rate.ipynb",
@@ -50,16 +67,23 @@ def test_overview_names_every_notebook():
         assert name in text, f"00_overview does not mention {name}"
 
 
+def test_an_error_in_a_cell_is_caught_and_the_run_goes_on():
+    """The check of the notebook runs can fail: a cell that raises is named, later cells ran."""
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s)
+                                         for s in ("x = 1", "1 / 0  # breaks", "y = 2")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    execute(nb, timeout=60)
+    assert errors(nb) == ["cell 1: ZeroDivisionError: division by zero [1 / 0  # breaks]"]
+    assert nb.cells[2].execution_count is not None
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_runs_top_to_bottom_at_small_scale(name, quick_figures, monkeypatch, tmp_path):
     monkeypatch.setenv("SANDBOX_SCALE", "quick")
     monkeypatch.setenv("SANDBOX_FIGURES", str(quick_figures))
-    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
-    # an error in any cell raises CellExecutionError naming the cell
-    NotebookClient(nb, timeout=300, kernel_name="python3",
-                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    nb = execute(nbformat.read(NOTEBOOKS / name, as_version=4))
+    assert not errors(nb), f"{name}: cells raised:\n" + "\n".join(errors(nb))
     out = outputs(nb)
-    assert not [o for o in out if o.output_type == "error"]
     assert any(WIDGET in o.get("data", {}) for o in out), f"{name}: no live panel shown"
     assert any("image/png" in o.get("data", {}) or "text/markdown" in o.get("data", {})
                for o in out)

@@ -18,7 +18,7 @@ DISTRIBUTIONS = {"pymunk": "pymunk", "numpy": "numpy", "matplotlib": "matplotlib
 
 def _imported(folder: Path) -> set[str]:
     names = set()
-    for path in folder.glob("*.py"):
+    for path in folder.rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Import):
                 names.update(a.name.split(".")[0] for a in node.names)

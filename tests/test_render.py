@@ -1,10 +1,10 @@
-"""Tests of ``sandbox/render.py``: the artists sit where the poses say, animations and GIFs have
+"""Tests of ``sandbox.render``: the artists sit where the poses say, animations and GIFs have
 the frames they promise, pictures show the robot where it is (Figs 4a, 4b, 5 of the paper).
 
 Expected geometry is computed here from ``WorldParams`` (rectangle corners of a pose, pixel of a
 point), never read back from the module under test.
 
-Run:  cd /work/main && /tmp/venv/bin/python -m pytest tests/test_render.py -q
+Run:  python -m pytest tests/test_render.py -q
 """
 
 from __future__ import annotations

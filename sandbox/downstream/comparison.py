@@ -1,0 +1,217 @@
+"""The comparison: every action set learned with the same seeds, stored, tabled and drawn.
+
+``compare`` (optionally in worker processes; the results do not depend on it), ``Comparison``
+(``save`` / ``load``: .npz arrays and Q tables + .json, no pickles), ``results_table``
+(Markdown) and ``learning_figure`` (the learning curves, mean ± sample std over seeds).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .. import plots
+from ..files import atomic_write, atomic_write_text, read_json, read_npz, reading
+from ..workers import local_pool
+from .learner import LearnerParams, LearningRun, q_learning
+from .sets import FragmentSet
+from .task import BoxTask, TaskParams
+
+
+SET_COLOURS = MappingProxyType({"A (discovered)": plots.ALGORITHM_COLOURS["A"],
+                                "A' (kept, most played)": plots.ALGORITHM_COLOURS["A'"],
+                                "hand-designed": "#009E73",
+                                "random f_rnd": plots.ALGORITHM_COLOURS["Random"]})
+
+
+def _learn_job(fragment_set: FragmentSet, task: TaskParams, learner: LearnerParams,
+               seed: int) -> LearningRun:
+    return q_learning(BoxTask(task, fragment_set), learner, np.random.default_rng(seed))
+
+
+@dataclass
+class Comparison:
+    """Learning runs of several action sets over the same seeds.
+
+    names: (n_sets,) set names; k: (n_sets,) actions per set; seeds: (n_seeds,).
+    success, time_s: (n_sets, n_seeds, episodes) per training episode (see LearningRun).
+    eval_at: (j,); eval_success, eval_time_s: (n_sets, n_seeds, j).
+    task, learner: the dicts of TaskParams / LearnerParams; wall_time_s: s of computing.
+    """
+
+    names: list[str]
+    k: np.ndarray
+    seeds: np.ndarray
+    success: np.ndarray
+    time_s: np.ndarray
+    eval_at: np.ndarray
+    eval_success: np.ndarray
+    eval_time_s: np.ndarray
+    task: dict
+    learner: dict
+    wall_time_s: float = 0.0
+    q: list = field(default_factory=list, repr=False)  # [set][seed] final Q tables
+
+    def save(self, path: "str | os.PathLike") -> Path:
+        """``path`` + .npz (arrays, Q tables included) and + .json (the rest), atomically."""
+        path = Path(path)
+        arrays = {"k": self.k, "seeds": self.seeds, "success": self.success, "time_s": self.time_s,
+                  "eval_at": self.eval_at, "eval_success": self.eval_success,
+                  "eval_time_s": self.eval_time_s}
+        arrays.update({f"q_{i}_{j}": q for i, row in enumerate(self.q) for j, q in enumerate(row)})
+        atomic_write(path.with_name(path.name + ".npz"), lambda f: np.savez_compressed(f, **arrays))
+        meta = {"format": "sandbox.downstream.Comparison/1", "names": self.names, "task": self.task,
+                "learner": self.learner, "wall_time_s": self.wall_time_s}
+        return atomic_write_text(path.with_name(path.name + ".json"), json.dumps(meta, indent=1))
+
+    @classmethod
+    def load(cls, path: "str | os.PathLike") -> "Comparison":
+        """Read what ``save`` wrote (no pickles); a file that cannot be decoded is a
+        ``files.DamagedFile`` naming it."""
+        path = Path(path)
+        js, npz = path.with_name(path.name + ".json"), path.with_name(path.name + ".npz")
+        meta = read_json(js)
+        with reading(js):
+            n_sets = len(meta["names"])
+        a = read_npz(npz)
+        with reading(npz):
+            q = [[a[f"q_{i}_{j}"] for j in range(len(a["seeds"]))] for i in range(n_sets) if f"q_{i}_0" in a]
+            arrays = [a[k] for k in ("k", "seeds", "success", "time_s", "eval_at", "eval_success",
+                                     "eval_time_s")]
+        with reading(js):
+            return cls(meta["names"], *arrays, meta["task"], meta["learner"], meta["wall_time_s"], q)
+
+
+def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParams,
+            seeds: Sequence[int], workers: int | None = 1) -> Comparison:
+    """Run ``q_learning`` for every set with every seed (seed s: ``default_rng(s)``, the same
+    seeds for every set). ``workers`` > 1 runs the jobs in worker processes; the results do
+    not depend on it."""
+    sets, seeds = list(sets), [int(s) for s in seeds]
+    if not sets or not seeds:
+        raise ValueError("need at least one action set and one seed")
+    started = time.perf_counter()
+    jobs = [(fs, task, learner, s) for fs in sets for s in seeds]
+    workers = workers or os.cpu_count() or 1
+    if workers == 1 or len(jobs) == 1:
+        runs = [_learn_job(*job) for job in jobs]
+    else:
+        with local_pool(min(workers, len(jobs))) as pool:
+            runs = list(pool.map(_learn_job, *zip(*jobs)))
+    shape = (len(sets), len(seeds))
+
+    def stack(attr):
+        return np.array([getattr(r, attr) for r in runs]).reshape(*shape, -1)
+
+    return Comparison(
+        names=[fs.name for fs in sets], k=np.array([len(fs) for fs in sets]),
+        seeds=np.array(seeds), success=stack("success"), time_s=stack("time_s"),
+        eval_at=learner.eval_at, eval_success=stack("eval_success"),
+        eval_time_s=stack("eval_time_s"), task=task.to_dict(), learner=learner.to_dict(),
+        wall_time_s=time.perf_counter() - started,
+        q=[[runs[i * len(seeds) + j].q for j in range(len(seeds))] for i in range(len(sets))])
+
+
+def _blocks(x: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-block means along the last axis; returns (block end episodes, means)."""
+    n = x.shape[-1] // block * block
+    means = x[..., :n].reshape(*x.shape[:-1], -1, block).mean(axis=-1)
+    return np.arange(block, n + 1, block), means
+
+
+def _mean_std(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sample std (ddof = 1) over the seeds (axis 0); std 0 for a single seed."""
+    std = x.std(axis=0, ddof=1) if len(x) > 1 else np.zeros(x.shape[1:])
+    return x.mean(axis=0), std
+
+
+def results_table(c: Comparison, last: int = 100) -> str:
+    """A Markdown table: per set, mean ± std over seeds of the success rate of the last
+    ``last`` training episodes (epsilon-greedy), of the final greedy evaluation, and of the
+    greedy time to the goal (s; a failed episode counts as the time limit)."""
+    last = min(last, c.success.shape[-1])
+    lines = [f"state = {_state_label(c.task)}", "",
+             f"| action set | K | success, last {last} training episodes | greedy policy: success "
+             f"| greedy policy: time to goal (s) |", "|---|---|---|---|---|"]
+    for i, name in enumerate(c.names):
+        train = c.success[i, :, -last:].mean(axis=1)
+        cells = [f"{name}", f"{int(c.k[i])}", _pm(train)]
+        if c.eval_success.shape[-1]:
+            cells += [_pm(c.eval_success[i, :, -1]), _pm(c.eval_time_s[i, :, -1], 1)]
+        else:
+            cells += ["—", "—"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append(f"\n{len(c.seeds)} seeds each, {c.success.shape[-1]} episodes of "
+                 f"{c.task['time_limit_steps'] * c.task['world']['dt']:g} s; mean ± sample std over seeds.")
+    return "\n".join(lines)
+
+
+def _pm(x: np.ndarray, digits: int = 2) -> str:
+    std = float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
+    return f"{float(np.mean(x)):.{digits}f} ± {std:.{digits}f}"
+
+
+def _state_label(task: dict) -> str:
+    return "s(t) + last action" if task.get("last_action") else "s(t)"
+
+
+def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int = 20) -> Figure:
+    """Learning curves, one row per comparison (e.g. state = s(t), state = s(t) + last action):
+    (a) success rate and (b) time to goal of the training episodes, in blocks of ``block``
+    episodes, (c) success rate of the greedy policy at its evaluations; mean ± 1 sample std
+    over seeds (a band, not drawn for one seed; clipped by the axes)."""
+    comparisons = [comparisons] if isinstance(comparisons, Comparison) else list(comparisons)
+    if not comparisons:
+        raise ValueError("need at least one Comparison")
+    fig = Figure(figsize=(12, 0.5 + 3.6 * len(comparisons)), layout="constrained")
+    subfigs = fig.subfigures(len(comparisons), 1, squeeze=False)[:, 0]
+    for sub, c in zip(subfigs, comparisons):
+        row = sub.subplots(1, 3)
+        b = max(1, min(block, c.success.shape[-1]))
+        for i, name in enumerate(c.names):
+            colour = SET_COLOURS.get(name, plots.colour_for(name, i))
+            label = f"{name}, K = {int(c.k[i])}"
+            x, succ = _blocks(c.success[i].astype(float), b)
+            _, tgo = _blocks(c.time_s[i], b)
+            panels = [(row[0], x, succ), (row[1], x, tgo)]
+            if c.eval_success.shape[-1]:
+                panels.append((row[2], c.eval_at, c.eval_success[i]))
+            for ax, xs, ys in panels:
+                mean, std = _mean_std(ys)
+                ax.plot(xs, mean, color=colour, lw=1.8, label=label, marker="o", ms=2.5)
+                if len(c.seeds) > 1:
+                    ax.fill_between(xs, mean - std, mean + std, color=colour, alpha=0.12, lw=0)
+        limit = c.task["time_limit_steps"] * c.task["world"]["dt"]
+        row[0].set(title="(a) training episodes (ε-greedy): success",
+                   ylabel=f"success rate per {b} episodes", ylim=(-0.03, 1.03))
+        row[1].set(title="(b) training episodes: time to goal",
+                   ylabel=f"time to goal (s; {limit:g} if not reached)", ylim=(0, limit * 1.03))
+        row[2].set(title="(c) greedy policy (ε = 0)", ylabel="success rate", ylim=(-0.03, 1.03))
+        for ax in row:
+            ax.set_xlabel("training episode")
+            ax.grid(alpha=0.3)
+        row[0].legend(fontsize=7.5, loc="upper left")
+        memory = c.task.get("last_action")
+        sub.suptitle(f"state = {_state_label(c.task)}" + (
+            " (one action of memory, 729 × (K + 1) states)" if memory else
+            " (the paper's sensor: 729 bins of the box regions)"), fontsize=10.5, fontweight="bold")
+    c = comparisons[0]
+    t, lr = c.task, c.learner
+    limit = t["time_limit_steps"] * t["world"]["dt"]
+    fig.suptitle(f"Box {t['box'] + 1} into region {t['goal_region']} within {limit:g} s: tabular SMDP "
+                 f"Q-learning, one action = one whole fragment, per action set", fontsize=11.5)
+    fig.text(0.01, 0.0, f"{len(c.seeds)} seeds × {c.success.shape[-1]} episodes per set; mean ± 1 "
+             f"sample std over seeds; α = {lr['alpha']:g}, γ = {lr['gamma']:g} per s, ε = "
+             f"{lr['epsilon']:g}, Q = 0 at the start; greedy: {lr['eval_episodes']} episodes every "
+             f"{lr['eval_every']}; the robot's pose is never part of the state", fontsize=7.5,
+             color="0.35", va="bottom")
+    fig.get_layout_engine().set(rect=(0, 0.025, 1, 0.975))
+    return fig

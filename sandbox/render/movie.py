@@ -1,0 +1,255 @@
+"""Offline animations and GIFs of the world (section 3.1), for notebooks and figures/.
+
+``animate`` gives a FuncAnimation of a recorded episode, ``to_jshtml`` its HTML + JavaScript
+player, ``save_gif`` the same drawing as a GIF (grabbed by blitting, faster than
+``anim.save``), ``fragment_gif`` plays actuator arrays through ``world.World`` as it is, each
+from the reset pose. GIFs are written with Pillow (what matplotlib's PillowWriter uses) with
+one palette for all frames, so colours do not flicker.
+
+Notebook cells: ``to_jshtml`` (an animation) and ``gif_html`` (a GIF) give HTML that needs no
+kernel and no network, so it also plays in a page exported with ``jupyter nbconvert --to html``.
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+from html import escape as html_escape
+from pathlib import Path
+
+import numpy as np
+from matplotlib.animation import FuncAnimation
+from PIL import Image
+
+from ..experiment import EpisodeRecord
+from ..files import atomic_write
+from ..world import World, WorldParams
+from .palette import (BOX_COLORS, FIELD_COLOR, FRAGMENT_COLORS, GRID_COLOR, LIT_COLOR,
+                      LIT_NUMBER_COLOR, NUMBER_COLOR, RANDOM_PIECE_COLOR, ROBOT_COLOR, ROBOT_EDGE,
+                      TEXT_COLOR, WALL_COLOR, WHEEL_COLOR)
+from .view import _Blitter, _EpisodeFrames, _frame_layout, _start_state
+
+__all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif"]
+
+class _GifFrames:
+    """Collects RGB frames as palette images and writes them as one looping GIF.
+
+    One palette for all frames, so colours do not flicker: a median cut of the first frame
+    plus a swatch of the palette constants blended with the floor and with white (so colours
+    that appear later, such as a new I_i badge, and their anti-aliased edges are in it).
+    Frames are kept as palette images (1 byte per pixel). Pillow merges identical
+    neighbouring frames into one longer frame, so callers make every frame differ.
+    """
+
+    def __init__(self):
+        self.images: list[Image.Image] = []
+        self._palette = None
+
+    def add(self, rgb: np.ndarray) -> None:
+        """Append one (H, W, 3) uint8 frame."""
+        if self._palette is None:
+            self._palette = self._make_palette(rgb)
+        self.images.append(Image.fromarray(rgb).quantize(palette=self._palette,
+                                                         dither=Image.Dither.NONE))
+
+    @staticmethod
+    def _make_palette(first: np.ndarray) -> Image.Image:
+        colours = np.array([FIELD_COLOR, LIT_COLOR, GRID_COLOR, NUMBER_COLOR, LIT_NUMBER_COLOR,
+                            WALL_COLOR, ROBOT_COLOR, ROBOT_EDGE, WHEEL_COLOR, TEXT_COLOR,
+                            RANDOM_PIECE_COLOR, *BOX_COLORS, *FRAGMENT_COLORS])
+        mix = np.linspace(0.0, 1.0, 8)[:, None, None]
+        swatch = np.concatenate([colours + mix * (np.array(end) - colours)
+                                 for end in (FIELD_COLOR, (1.0, 1.0, 1.0))], axis=1)
+        swatch = np.kron((swatch * 255).round().astype(np.uint8), np.ones((4, 4, 1), np.uint8))
+        h, w = first.shape[:2]
+        sample = np.full((h + swatch.shape[0], max(w, swatch.shape[1]), 3), 255, np.uint8)
+        sample[:h, :w] = first
+        sample[h:, :swatch.shape[1]] = swatch
+        return Image.fromarray(sample).quantize(256, method=Image.Quantize.MEDIANCUT)
+
+    def save(self, path, fps: float) -> Path:
+        """Write the GIF atomically (a temp file in the same folder, then os.replace)."""
+        return atomic_write(path, lambda f: self.images[0].save(
+            f, format="GIF", save_all=True, append_images=self.images[1:],
+            duration=int(round(1000 / fps)), loop=0))
+
+
+def _steps(record: EpisodeRecord, start: int, stop, every: int) -> range:
+    n = len(record.actions)
+    stop = n if stop is None else min(int(stop), n)
+    if not (isinstance(every, (int, np.integer)) and every >= 1):
+        raise ValueError(f"every must be an integer >= 1, got {every!r}")
+    if not 0 <= start < stop:
+        raise ValueError(f"need 0 <= start < stop <= {n} steps, got start={start!r}, stop={stop!r}")
+    return range(int(start), stop, int(every))
+
+
+def animate(record: EpisodeRecord, *, every: int = 5, fps: int = 20, trail_s: float = 5.0,
+            start: int = 0, stop: int | None = None, dpi: float = 100) -> FuncAnimation:
+    """An animation of a recorded episode; frame f shows record step start + f * every.
+
+    There are len(range(start, stop, every)) = ceil((stop - start) / every) frames (stop
+    defaults to the record's length). Each frame moves the artists (no clearing): robot,
+    boxes, lit regions, a trail of the last ``trail_s`` s, the caption (time, s(t), the piece
+    playing in its colour: grey f_rnd or a coloured I_i) and the wheel commands a_1, a_2.
+    Play it in a notebook with ``to_jshtml(anim)``; for a GIF file use ``save_gif`` (faster
+    than ``anim.save``, same drawing).
+    """
+    steps = _steps(record, start, stop, every)
+    frames = _EpisodeFrames(record, steps, trail_s, dpi, agg=False)
+    return FuncAnimation(frames.fig, frames.draw, frames=len(steps), interval=1000 / fps,
+                         blit=False, cache_frame_data=False)
+
+
+# The control icons of matplotlib's jshtml player, drawn inline (16 x 16, currentColor) in
+# place of its Font Awesome <i> tags, whose stylesheet comes from a CDN (blank offline).
+_BAR = '<rect x="{}" y="2" width="2.5" height="12"/>'
+_ICONS = {
+    "fa fa-minus": '<rect x="2" y="7" width="12" height="2"/>',
+    "fa fa-plus": '<rect x="2" y="7" width="12" height="2"/><rect x="7" y="2" width="2" height="12"/>',
+    "fa fa-play": '<path d="M4 2L14 8L4 14Z"/>',
+    "fa fa-play fa-flip-horizontal": '<path d="M12 2L2 8L12 14Z"/>',
+    "fa fa-pause": '<rect x="3" y="2" width="4" height="12"/><rect x="9" y="2" width="4" height="12"/>',
+    "fa fa-step-forward": '<path d="M3 2L11 8L3 14Z"/>' + _BAR.format(11),
+    "fa fa-step-backward": _BAR.format(2.5) + '<path d="M13 2L5 8L13 14Z"/>',
+    "fa fa-fast-forward": '<path d="M1 2L7 8L1 14Z"/><path d="M7 2L13 8L7 14Z"/>' + _BAR.format(12.5),
+    "fa fa-fast-backward": _BAR.format(1) + '<path d="M9 2L3 8L9 14Z"/><path d="M15 2L9 8L15 14Z"/>',
+}
+_FA_LINK = re.compile(r"<link\b[^>]*font-awesome[^>]*>\s*", re.IGNORECASE)
+_FA_ICON = re.compile(r'<i class="(fa [^"]*)"></i>')
+
+
+def _svg_icon(match: "re.Match") -> str:
+    shape = _ICONS.get(match.group(1), '<circle cx="8" cy="8" r="4"/>')  # an unknown icon: a dot
+    return ('<svg viewBox="0 0 16 16" width="1em" height="1em" fill="currentColor" '
+            f'aria-hidden="true" style="vertical-align:-0.125em">{shape}</svg>')
+
+
+def to_jshtml(anim: FuncAnimation, *, default_mode: str = "loop") -> str:
+    """HTML + JavaScript that plays the animation with no kernel (kept by a saved notebook).
+
+    Self-contained: matplotlib's player links Font Awesome from a CDN for its button icons;
+    here that link is dropped and every icon is an inline SVG, so the controls keep their
+    icons offline and in an exported page (``jupyter nbconvert --to html``).
+
+    The frames are embedded as PNGs; matplotlib stops embedding at
+    rcParams["animation.embed_limit"] (20 MB by default): keep animations for notebooks short
+    (a larger ``every``, a ``stop``, a smaller ``dpi``) rather than raising the limit.
+    """
+    html = anim.to_jshtml(default_mode=default_mode)
+    return _FA_ICON.sub(_svg_icon, _FA_LINK.sub("", html))
+
+
+def gif_html(gif, *, alt: str = "animated GIF") -> "IPython.display.HTML":
+    """A GIF for a notebook cell, as ``<img src="data:image/gif;base64,...">`` HTML.
+
+    ``gif``: the GIF's bytes or a path to it. IPython's ``Image`` of a GIF gives an
+    ``image/gif`` output that ``jupyter nbconvert --to html`` leaves out; HTML is shown by
+    JupyterLab, VS Code and the exported page alike (the GIF keeps playing there).
+    """
+    from IPython.display import HTML  # only a notebook needs IPython
+
+    data = gif if isinstance(gif, (bytes, bytearray, memoryview)) else Path(gif).read_bytes()
+    data = bytes(data)
+    if not data.startswith((b"GIF87a", b"GIF89a")):
+        raise ValueError(f"gif must be the bytes of a GIF file (or its path), got {data[:6]!r}...")
+    encoded = base64.b64encode(data).decode("ascii")
+    return HTML(f'<img src="data:image/gif;base64,{encoded}" alt="{html_escape(alt)}" '
+                'style="max-width:100%">')
+
+
+def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, start: int = 0,
+             stop: int | None = None, dpi: float = 80, trail_s: float = 5.0) -> Path:
+    """Write the animation of ``animate`` as a looping GIF; return its path.
+
+    It has len(range(start, stop or len(record.actions), every)) frames, each showing its
+    time to 0.01 s, so no two neighbours are identical (Pillow would merge them). At dpi 80
+    a frame is 528 x 448 px. Written atomically: a temp file in the same folder, then
+    ``os.replace``.
+    """
+    steps = _steps(record, start, stop, every)
+    frames = _EpisodeFrames(record, steps, trail_s, dpi)
+    blitter = _Blitter(frames.fig, frames.moving_artists(), frames.static_key)
+    gif = _GifFrames()
+    for f in range(len(steps)):
+        frames.draw(f)
+        gif.add(blitter.grab())
+    return gif.save(path, fps)
+
+
+def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
+                 dpi: float = 80, labels=None, every: int = 1, pause: int = 10) -> Path:
+    """A GIF that plays each actuator array (l, 2) one after another, each from the reset pose.
+
+    Every fragment is played with ``world.World`` exactly as it is, from a fresh ``reset()``
+    (robot at rest in the centre, facing east). Only the robot, its path since the start and
+    a dashed outline of the start pose are drawn: the picture shows the fragment's effect in
+    an (almost) empty field. The boxes are still there in the physics,
+    ``params.box_start_radius`` (1 m by default) from the centre, so a short fragment rarely
+    touches them; when one does (a box moved more than 1 cm), the caption says so.
+
+    Frames: fragment k of length l_k gets len(range(0, l_k, every)) = ceil(l_k / every)
+    frames (the states after its steps 0, every, 2 every, ...), then ``pause`` frames holding
+    its final state with a count-down, so the GIF has
+    sum_k ceil(l_k / every) + pause * len(fragments) frames (every frame shows a different
+    time or count-down, so Pillow merges none while 1 / fps >= 0.01 s).
+
+    Args:
+        fragments: list of float arrays (l, 2), wheel commands a_1, a_2 in [-1, 1].
+        labels: one caption per fragment (e.g. "base action 3/7: forward 1.2 m");
+            default "fragment k/n".
+        every: steps per frame (1 = every 0.02 s step; at 20 fps that is 2.5 x slow motion).
+        pause: frames of pause after each fragment.
+    """
+    fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
+    if not fragments:
+        raise ValueError("fragments must hold at least one actuator array")
+    if labels is None:
+        labels = [f"fragment {k + 1}/{len(fragments)}" for k in range(len(fragments))]
+    if len(labels) != len(fragments):
+        raise ValueError(f"labels must have {len(fragments)} entries, got {len(labels)}")
+    if not (isinstance(every, (int, np.integer)) and every >= 1):
+        raise ValueError(f"every must be an integer >= 1, got {every!r}")
+    if not (isinstance(pause, (int, np.integer)) and pause >= 0):
+        raise ValueError(f"pause must be an integer >= 0, got {pause!r}")
+
+    # Play every fragment from the reset state (the physics is the world's, untouched).
+    world = World(params, sample_every=1)
+    played = []  # per fragment: (robot path (l + 1, 3) from the start pose, touched a box?)
+    for actions in fragments:
+        world.reset()
+        start_robot, start_boxes = world.robot_pose(), world.box_positions()
+        world.run(actions)
+        path_k = np.vstack([np.asarray(start_robot)[None], world.pose_samples().reshape(-1, 3)])
+        moved = np.linalg.norm(world.box_positions() - start_boxes, axis=1).max()
+        played.append((path_k, bool(moved > 0.01)))
+
+    # The frame plan: (fragment k, index into its path, pause frames left or None).
+    plan = []
+    for k, actions in enumerate(fragments):
+        plan += [(k, i + 1, None) for i in range(0, len(actions), every)]
+        plan += [(k, len(actions), left) for left in range(pause, 0, -1)]
+    if not plan:
+        raise ValueError("nothing to draw: all fragments are empty and pause = 0")
+
+    fig, view, bars = _frame_layout(params, dpi, show_boxes=False)
+    view.sensor_caption.set_visible(False)  # no boxes drawn, so no s(t)
+    view.add_start_outline(played[0][0][0])
+    _, box_poses, _ = _start_state(params)
+    dt = params.dt
+    blitter = _Blitter(fig, view.moving_artists() + bars.moving_artists(),
+                       lambda: bars.note.get_text())
+    gif = _GifFrames()
+    for k, i, left in plan:
+        path_k, touched = played[k]
+        view.update(path_k[i], box_poses, trail_xy=path_k[:i + 1, :2])
+        n = len(fragments[k])
+        if left is None:
+            status = f"t = {i * dt:5.2f} s of {n * dt:.2f} s"
+        else:
+            status = f"done ({n * dt:.2f} s), next in {left / fps:4.2f} s"
+        view.caption.set_text(f"{labels[k]}\n{status}" + ("  (touched a box)" if touched else ""))
+        bars.update(fragments[k][i - 1] if left is None else (0.0, 0.0))
+        bars.note.set_text(f"fragment\n{k + 1} / {len(fragments)}")
+        gif.add(blitter.grab())
+    return gif.save(path, fps)

@@ -1,0 +1,423 @@
+"""The rules of the house (DESIGN.md, "Rules of the house"), checked on the source with ``ast``.
+
+- Floors: no module of ``sandbox/`` imports a module of a higher floor (imports inside
+  functions count too); ``world`` and ``algorithm`` never import each other.
+- ``algorithm.py`` never imports pymunk, matplotlib or ``world.py``: it is imported, and
+  ``tests/test_algorithm.py`` is run, in a fresh process where both libraries cannot be imported.
+- Sizes: no module over 550 lines (``algorithm.py``: 650), no function over 70 lines (argument
+  parsers aside), no module docstring over 30 lines.
+- The time step 0.02 s is written only in ``world.py``.
+
+Today's code breaks some of these. Every current breach is in an allowlist below, with its
+reason, so the tests pass today. Each test fails on a NEW breach, and also when an allowlisted
+breach is gone (split, shortened, moved): then delete its entry. The allowlists only shrink
+as the redesign proceeds; an empty allowlist is the goal.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+import textwrap
+from collections import Counter
+from functools import lru_cache
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "sandbox"
+
+# --------------------------------------------------------------------------- floors
+
+# DESIGN.md, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/downstream/)
+# is on the floor of its name; its modules may import each other.
+FLOORS = (
+    ("world", "algorithm", "files"),
+    ("experiment", "episodes"),
+    ("analysis", "store", "render", "actions", "tasks"),
+    ("style", "plots", "gym", "downstream"),
+    ("reproduce", "sweep", "gifs", "widgets", "notebook"),
+    ("bench",),
+    ("cli",),
+)
+# Modules the floors of DESIGN.md do not name, placed by what they are and what they import.
+PLACED = {
+    "__init__": 0,        # the package itself: importing any module runs it first (imports nothing)
+    "limits": 0,          # input bounds and their checks; imports only the standard library
+    "manifest": 0,        # figures/MANIFEST.json guard; imports files only (same floor)
+    "workers": 0,         # local worker processes; standard library only
+    "verdicts": 2,        # statistics of the claims (bootstrap, intervals): numpy only, with analysis
+    "claims_map": 3,      # the claims-map figure: DESIGN lists it under plots/
+    "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
+    "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
+    "grid_panel": 4,      # the ipywidgets panel over the slider grid: with widgets
+    "how_many_seeds": 4,  # the 1/3/10/30-seed lesson figure of the notebooks: with widgets
+    "__main__": 6,        # ``python -m sandbox``: with cli
+}
+FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names} | PLACED
+
+# Same-floor imports that are forbidden anyway (DESIGN: "world.py never imports algorithm.py;
+# algorithm.py never imports ... world.py").
+FORBIDDEN = {("world", "algorithm"), ("algorithm", "world")}
+
+# (importer, imported) -> reason. Imports that go up a floor today.
+UPWARD_ALLOWED = {
+    ("downstream", "widgets"):
+        "the notebook-08 panel (downstream Panel.show / downstream/notebook.py) calls "
+        "widgets.show_panel; the panel belongs on the widgets floor (redesign)",
+}
+
+
+def modules(package: Path = PACKAGE) -> list[Path]:
+    """Every module of the package, subpackages included."""
+    return sorted(p for p in package.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def rel(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def room(path: Path, package: Path = PACKAGE) -> str:
+    """The floor-map name of a module: ``sandbox/plots/cover.py`` -> ``plots``."""
+    return path.relative_to(package).with_suffix("").parts[0]
+
+
+def sandbox_imports(path: Path, package: Path = PACKAGE) -> list[tuple[int, str]]:
+    """(line, room) of every import of a sandbox module in ``path``, at any depth (inside
+    functions too): ``from .x import``, ``from ..x import``, ``from . import x``, ``import
+    sandbox.x``, ``from sandbox.x import``. ``sandbox`` itself is the room ``__init__``."""
+    rooms = {room(p, package) for p in modules(package)} | set(FLOOR_OF)
+    parts = ("sandbox",) + path.relative_to(package).with_suffix("").parts
+    parent = parts[:-1]  # the package a relative import starts from
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            targets = [a.name.split(".") for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = (list(parent[:len(parent) - (node.level - 1)]) if node.level
+                    else (node.module or "").split("."))
+            if node.level and node.module:
+                base += node.module.split(".")
+            if base == ["sandbox"]:  # from . import plots / from sandbox import __version__
+                targets = [base + ([a.name] if a.name in rooms else []) for a in node.names]
+            else:
+                targets = [base]
+        else:
+            continue
+        for target in targets:
+            if target[0] == "sandbox":
+                found.append((node.lineno, target[1] if len(target) > 1 else "__init__"))
+    return sorted(found)
+
+
+def test_every_module_is_on_a_floor():
+    unplaced = sorted({rel(p) for p in modules() if room(p) not in FLOOR_OF})
+    assert not unplaced, (f"{unplaced}: on no floor. Place each module in FLOORS (a room of "
+                          f"DESIGN.md) or in PLACED in tests/test_house_rules.py, with a comment "
+                          f"saying why it belongs on that floor")
+
+
+def test_the_import_resolver_sees_relative_absolute_and_nested_imports(tmp_path):
+    """The resolver itself, on a package made for it: without it the floor test could pass on
+    anything."""
+    package = tmp_path / "sandbox"
+    (package / "plots").mkdir(parents=True)
+    (package / "__init__.py").write_text("")
+    (package / "a.py").write_text(
+        "import os\nfrom . import plots\nfrom .world import W\nimport sandbox.files\n"
+        "from sandbox import __version__\nfrom sandbox.experiment import run\n"
+        "def f():\n    from .widgets import panel\n")
+    (package / "plots" / "__init__.py").write_text("from .cover import fig\n")
+    (package / "plots" / "cover.py").write_text(
+        "from ..analysis import q\nfrom .common import c\nfrom .. import render\n"
+        "from numpy import array\n")
+    assert sandbox_imports(package / "a.py", package) == [
+        (2, "plots"), (3, "world"), (4, "files"), (5, "__init__"), (6, "experiment"),
+        (8, "widgets")]
+    assert sandbox_imports(package / "plots" / "__init__.py", package) == [(1, "plots")]
+    assert sandbox_imports(package / "plots" / "cover.py", package) == [
+        (1, "analysis"), (2, "plots"), (3, "render")]
+    assert room(package / "plots" / "cover.py", package) == "plots"
+
+
+def test_nothing_imports_upward():
+    seen, breaches, unknown = set(), [], []
+    for path in modules():
+        here = room(path)
+        if here not in FLOOR_OF:
+            continue  # test_every_module_is_on_a_floor names it
+        for line, there in sandbox_imports(path):
+            if there not in FLOOR_OF:
+                unknown.append(f"{rel(path)}:{line} imports sandbox.{there}, which is on no floor")
+                continue
+            if FLOOR_OF[there] > FLOOR_OF[here] or (here, there) in FORBIDDEN:
+                seen.add((here, there))
+                if (here, there) not in UPWARD_ALLOWED:
+                    breaches.append(f"{rel(path)}:{line}: {here} (floor {FLOOR_OF[here]}) imports "
+                                    f"{there} (floor {FLOOR_OF[there]})")
+    assert not unknown, "\n".join(unknown)
+    assert not breaches, "imports upward (DESIGN.md, Rules of the house):\n" + "\n".join(breaches)
+    gone = sorted(set(UPWARD_ALLOWED) - seen)
+    assert not gone, f"no longer imported upward, delete from UPWARD_ALLOWED: {gone}"
+
+
+def test_the_package_init_imports_no_floor():
+    """``import sandbox.algorithm`` runs ``sandbox/__init__.py`` first: it must pull in nothing
+    (not even the bottom floor: ``world`` would bring pymunk to every user of the algorithm)."""
+    assert sandbox_imports(PACKAGE / "__init__.py") == []
+
+
+# --------------------------------------------------------------------------- algorithm alone
+
+BLOCKED = ("pymunk", "matplotlib")
+
+_ALONE = textwrap.dedent('''
+    import sys
+
+    class Block:
+        """A meta-path finder: pymunk and matplotlib cannot be imported in this process."""
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] in {blocked!r}:
+                raise ImportError(f"house rule: algorithm.py must not need {{name}}")
+            return None
+
+    sys.meta_path.insert(0, Block())
+    for name in {blocked!r}:
+        try:
+            __import__(name)
+        except ImportError:
+            pass
+        else:
+            raise SystemExit(f"the hook does not block {{name}}")
+
+    import sandbox.algorithm
+    import pytest
+    code = pytest.main(["-q", "-p", "no:cacheprovider", {test!r}])
+    leaked = sorted(m for m in sys.modules
+                    if m.split(".")[0] in {blocked!r} or m == "sandbox.world")
+    print("LEAKED", leaked)
+    raise SystemExit(int(code) if not leaked else 99)
+''')
+
+
+def _run_alone(test_file: Path) -> subprocess.CompletedProcess:
+    script = _ALONE.format(blocked=BLOCKED, test=str(test_file))
+    return subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_the_algorithm_imports_and_is_tested_without_pymunk_or_matplotlib():
+    done = _run_alone(ROOT / "tests" / "test_algorithm.py")
+    report = done.stdout[-3000:] + done.stderr[-3000:]
+    assert done.returncode == 0, f"exit {done.returncode}:\n{report}"
+    assert "LEAKED []" in done.stdout, report
+    assert " passed" in done.stdout, report
+
+
+def test_the_algorithm_alone_check_can_fail(tmp_path):
+    """The same process, on a test file that needs matplotlib: the run must fail."""
+    needs = tmp_path / "test_needs_matplotlib.py"
+    needs.write_text("import matplotlib\n\ndef test_nothing():\n    pass\n")
+    assert _run_alone(needs).returncode != 0
+
+
+def test_the_algorithm_tests_import_only_numpy_pytest_and_the_algorithm():
+    imported = set()
+    for node in ast.walk(ast.parse((ROOT / "tests" / "test_algorithm.py").read_text())):
+        if isinstance(node, ast.Import):
+            imported.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            imported.add("." * node.level + (node.module or ""))
+    allowed = set(sys.stdlib_module_names) | {"numpy", "pytest", "sandbox.algorithm"}
+    assert imported <= allowed, f"tests/test_algorithm.py imports {sorted(imported - allowed)}"
+
+
+# --------------------------------------------------------------------------- sizes
+
+MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 650, 70, 30
+# argument parsers are one add_argument per option: long by nature, flat to read
+PARSERS = {"cli._build_parser"}
+
+_SPLIT = "to be split in the redesign"
+LONG_MODULES = {
+    "sandbox/actions.py": "the set, its storage, measured effects and GIFs; " + _SPLIT,
+    "sandbox/algorithm.py": "over 650 with its 90-line docstring of decisions: move that to "
+                            "docs/decisions.md",
+    "sandbox/analysis.py": "eqs 20-21, heat maps, statistics and claims in one room; " + _SPLIT,
+    "sandbox/fidelity.py": "the claims protocol with its scales, stages and figures; " + _SPLIT,
+    "sandbox/verdicts.py": "tests, intervals and verdict texts; " + _SPLIT,
+}
+# "room.qualname" (the room, not the file: a function keeps its key when its room is split)
+LONG_FUNCTIONS = {
+    "claims_map.calibration_figure": "figure layout in one function; " + _SPLIT,
+    "claims_map.claims_map_figure": "figure layout in one function; " + _SPLIT,
+    "cli.main": "one branch per subcommand doing work; cli parses and delegates (redesign)",
+    "grid_panel.GridPanel._build_figure": "figure layout in one method; " + _SPLIT,
+    "plots.fig03_flowchart": "every box and arrow of the flowchart; " + _SPLIT,
+    "plots.fig06_motion_vectors": "three panels in one function; " + _SPLIT,
+    "render.WorldView.__init__": "every artist built in one method; " + _SPLIT,
+    "render.fragment_gif": "recording and drawing together; " + _SPLIT,
+}
+LONG_DOCSTRINGS = {
+    "sandbox/algorithm.py": "the open choices of section 2: an essay for docs/decisions.md",
+    "sandbox/analysis.py": "reading notes on eqs 20-21: to docs/decisions.md",
+    "sandbox/gym.py": "the Gymnasium interface spelled out: to the class docstring",
+    "sandbox/store.py": "the store's format and guarantees: to docs/",
+    "sandbox/verdicts.py": "the statistics choices: to docs/decisions.md",
+    "sandbox/world.py": "the world's open choices (sizes, friction): to docs/decisions.md",
+}
+
+
+@lru_cache(maxsize=None)
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(), filename=str(path))
+
+
+def functions(path: Path):
+    """(qualname, lines) of every function and method, nested ones included."""
+    def walk(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                yield prefix + child.name, child.end_lineno - child.lineno + 1
+                yield from walk(child, f"{prefix}{child.name}.")
+            elif isinstance(child, ast.ClassDef):
+                yield from walk(child, f"{prefix}{child.name}.")
+            else:
+                yield from walk(child, prefix)
+    yield from walk(_tree(path), "")
+
+
+def docstring_lines(path: Path) -> int:
+    body = _tree(path).body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+            and isinstance(body[0].value.value, str):
+        return body[0].end_lineno - body[0].lineno + 1
+    return 0
+
+
+def size_breaches() -> tuple[dict, dict, dict]:
+    long_modules, long_functions, long_docstrings = {}, {}, {}
+    for path in modules():
+        limit = ALGORITHM_LINES if rel(path) == "sandbox/algorithm.py" else MODULE_LINES
+        lines = len(path.read_text().splitlines())
+        if lines > limit:
+            long_modules[rel(path)] = f"{lines} lines (limit {limit})"
+        for qualname, lines in functions(path):
+            key = f"{room(path)}.{qualname}"
+            if lines > FUNCTION_LINES and key not in PARSERS:
+                long_functions[key] = f"{lines} lines (limit {FUNCTION_LINES})"
+        lines = docstring_lines(path)
+        if lines > DOCSTRING_LINES:
+            long_docstrings[rel(path)] = f"{lines}-line docstring (limit {DOCSTRING_LINES})"
+    return long_modules, long_functions, long_docstrings
+
+
+def _compare(found: dict, allowed: dict, what: str, name: str) -> list[str]:
+    problems = [f"new {what}: {k}: {v} (shorten or split it)" for k, v in found.items()
+                if k not in allowed]
+    problems += [f"{k}: no longer a {what}, delete it from {name}" for k in allowed
+                 if k not in found]
+    return problems
+
+
+def test_sizes_within_the_limits_or_allowlisted():
+    long_modules, long_functions, long_docstrings = size_breaches()
+    problems = (_compare(long_modules, LONG_MODULES, "long module", "LONG_MODULES")
+                + _compare(long_functions, LONG_FUNCTIONS, "long function", "LONG_FUNCTIONS")
+                + _compare(long_docstrings, LONG_DOCSTRINGS, "long module docstring",
+                           "LONG_DOCSTRINGS"))
+    assert not problems, "\n".join(problems)
+
+
+def test_the_size_measures(tmp_path):
+    """The measures the size test relies on, on a file made for it."""
+    body = "\n".join(f"        x{i} = {i}" for i in range(FUNCTION_LINES))  # def + 70 = 71 lines
+    path = tmp_path / "m.py"
+    path.write_text('"""One\nTwo\n"""\n\nclass C:\n    def f(self):\n' + body + "\n")
+    assert dict(functions(path)) == {"C.f": FUNCTION_LINES + 1}  # > FUNCTION_LINES: a breach
+    assert docstring_lines(path) == 3
+    assert _compare({"a": "x"}, {"b": "y"}, "long module", "L") == [
+        "new long module: a: x (shorten or split it)", "b: no longer a long module, delete it from L"]
+
+
+# --------------------------------------------------------------------------- the time step
+
+DT = 0.02
+# Calls whose 0.02 is a layout fraction of an axes or figure, not a time step.
+LAYOUT_CALLS = {"text", "colorbar", "annotate", "add_axes", "subplots_adjust", "legend",
+                "set_position", "inset_axes", "margins"}
+# "room::where" -> (how many, reason); "where" is the enclosing function or class (<module> at
+# top level). Not file:line: lines move with every edit and files with every split of a room,
+# the room and the enclosing name do not. The failure message gives file:line.
+_SHOULD = "should read WorldParams.dt (or a config's dt)"
+DT_ALLOWED = {
+    "algorithm::ExplorerParams": (1, "step_s (eq 14's seconds): algorithm may not import world; "
+                                     "one dt on the bottom floor in the redesign"),
+    "algorithm::<module>": (1, "a preset's step_s, as above"),
+    "algorithm::_fourier_basis": (1, "default step_s, as above"),
+    "algorithm::f_rnd": (1, "default step_s, as above"),
+    "downstream::sets_markdown.<genexpr>": (1, "fragment seconds in notebook 08's text; " + _SHOULD),
+    "fidelity::checkpoints_s": (1, "default dt; " + _SHOULD),
+    "fidelity::map_stage": (1, "episode seconds of a stage; " + _SHOULD),
+    "gifs::GifRequest.__post_init__": (1, "the shortest recording, one step; " + _SHOULD),
+    "gifs::GifRequest.steps": (1, "seconds -> steps; " + _SHOULD),
+    "grid_panel::GridPanel.redraw": (1, "episode seconds in a caption; " + _SHOULD),
+    "plots::fig01_random_motion": (1, "default dt; " + _SHOULD),
+    "plots::fig06_motion_vectors": (1, "default dt; " + _SHOULD),
+    "reproduce::demo": (1, "episode seconds in a progress line; " + _SHOULD),
+    "slider_grid::SliderGrid.provenance_line": (1, "episode seconds in a text; " + _SHOULD),
+    "widgets::ExperimentPanel.__init__": (1, "episode seconds; " + _SHOULD),
+    "notebook::NotebookScale._repr_markdown_": (2, "seconds in the scale line; " + _SHOULD),
+    "notebook::claims_table": (1, "episode seconds in the claims table; " + _SHOULD),
+}
+
+
+def dt_literals(path: Path) -> list[tuple[str, int]]:
+    """(where, line) of every float literal 0.02 in ``path`` outside layout calls."""
+    found = []
+
+    def walk(node, where, call):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda,
+                             ast.GeneratorExp, ast.ListComp, ast.SetComp, ast.DictComp)):
+            name = {ast.Lambda: "<lambda>", ast.GeneratorExp: "<genexpr>", ast.ListComp: "<listcomp>",
+                    ast.SetComp: "<setcomp>", ast.DictComp: "<dictcomp>"}.get(type(node))
+            name = name or node.name
+            where = name if where == "<module>" else f"{where}.{name}"
+        if isinstance(node, ast.Call):
+            func = node.func
+            call = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", None)
+        if isinstance(node, ast.JoinedStr):
+            call = None  # a number shown in a text is never layout
+        if isinstance(node, ast.Constant) and type(node.value) is float and node.value == DT \
+                and call not in LAYOUT_CALLS:
+            found.append((where, node.lineno))
+        for child in ast.iter_child_nodes(node):
+            walk(child, where, call)
+
+    walk(_tree(path), "<module>", None)
+    return found
+
+
+def test_the_time_step_is_written_only_in_the_world():
+    counts, lines = Counter(), {}
+    for path in modules():
+        if rel(path) == "sandbox/world.py":
+            continue
+        for where, line in dt_literals(path):
+            key = f"{room(path)}::{where}"
+            counts[key] += 1
+            lines.setdefault(key, []).append(f"{rel(path)}:{line}")
+    problems = [f"{k} ({', '.join(lines[k])}): {n} literal 0.02, allowed {DT_ALLOWED.get(k, (0,))[0]}: "
+                f"read the world's dt instead" for k, n in counts.items()
+                if n > DT_ALLOWED.get(k, (0,))[0]]
+    problems += [f"{k}: {DT_ALLOWED[k][0]} allowed, {counts[k]} left: lower or delete its entry "
+                 f"in DT_ALLOWED" for k in DT_ALLOWED if counts[k] < DT_ALLOWED[k][0]]
+    assert not problems, "\n".join(problems)
+    assert dt_literals(PACKAGE / "world.py"), "world.py no longer writes dt = 0.02: update this test"
+
+
+def test_the_time_step_finder(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("def f(dt=0.02):\n    ax.text(0.02, 0.9, f'{n * 0.02} s')\n"
+                    "    fig.colorbar(im, pad=0.02)\n    return 2e-2\n")
+    assert dt_literals(path) == [("f", 1), ("f", 2), ("f", 4)]
