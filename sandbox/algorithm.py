@@ -21,72 +21,10 @@ eqs 15-17  ``Explorer.next_piece``: a random fragment or an extracted one, piece
 sec 2.4    ``Explorer.observe``: histogram D_m, undiscovered values, extraction of I_i into U_I.
 eqs 18-19  ``Explorer.observe``: credit v_i, use u_i, discard criterion w_i = v_i / u_i.
 
-Decisions the paper leaves open (the project's choices)
--------------------------------------------------------
-Step indexing (eq 13, sec 2.4).
-    The action of step t produces the sensor value s(t) read after that step. A discovery at
-    step t extracts I_i = the l_u actions ending with step t (steps t-l_u+1 .. t inclusive);
-    this is how we read the paper's F[t - l_u : t].
-eq 14 time base and coefficients (``time_base``, ``coefficients``; docs/decisions.md).
-    a_j(tau) = b_j + sum_{k=1..n_k} c_kj cos(k t) + d_kj sin(k t), tau = 0 .. l-1 steps, with
-    t = 2 pi tau / l ("periods": every fragment holds whole periods), t = tau * step_s
-    ("seconds") or t = tau ("steps"). n_k = 3; b, c, d are drawn afresh for every fragment
-    from U(-1, 1) ("symmetric") or U(0, 1) ("positive"), and the sum is clipped to [-1, 1].
-eqs 15-16 length l of F_p.
-    F'_p is never built in advance: pieces g(j) are drawn lazily, one after the other, as the
-    last one ends. The reset every 50,000 steps is the cut F'_p[0 : l] of eq 16; the world
-    plays just a prefix of a piece that would run past it and the rest is dropped.
-eq 17 when U_I is empty.
-    f_rnd(l_g) is used (also whenever extraction is switched off). l_g is uniform on the
-    integers l_min .. l_max inclusive; I_k is chosen uniformly from U_I.
-Algorithm Random (sec 2.3, 3.1).
-    The same explorer with r_r = 1, no extraction and no discard (``preset("random")``).
-Histogram D_m (sec 2.4).
-    One bin per sensor value; values are integers 1 .. n_values, bin index
-    (s_1 - 1) n_values^(m-1) + ... + (s_m - 1). The value right after a reset is counted in D_m
-    (so it is part of n_d, eq 20) but is never a discovery and extracts nothing. A bin seen
-    twice within one piece is one discovery, at its first step.
-Extraction window (sec 2.4).
-    Clipped to the current episode: within l_u steps of a reset I_i is shorter (all steps since
-    the reset). I_i holds the actions actually played, whatever piece they came from, and it
-    joins U_I at once (usable from the next piece). Only the actuator part of I_i is kept,
-    since generation (eq 17) replays actuator signals only.
-Credit v_i (eq 18).
-    At a discovery at step t, every step in t-l_u+1 .. t (clipped to the episode) that was
-    played as part of a copy of some I_i is credited to that I_i, but each played step is
-    credited at most once in the whole trial. So 0 <= v_i <= u_i and 0 <= w_i <= 1. u_i counts
-    every played step of I_i, including prefixes cut by a reset.
-Discard rule (eq 18, "discard when w_i < w", w = 0 in Table 1).
-    Read literally with w = 0 nothing is ever discarded and A equals A', against the paper's
-    results. ``ExplorerParams.discard`` picks a reading:
-
-    never         nothing is discarded: Algorithm A'.
-    literal       after each play of I_i, discard if w_i < w (with w = 0: never, i.e. A').
-    after_window  a play of I_i is judged once its credit window has closed, i.e. once no
-                  later discovery can credit its last step: l_u - 1 further steps observed,
-                  or the episode ended. Then discard if w_i <= w.
-    after_plays   (default) as after_window, but only once I_i has at least ``grace_plays``
-                  (3) judged plays: a fragment that never contributed in 3 plays goes.
-    birth_credit  u_i = v_i = len(I_i) at birth (the extracted occurrence counts as used and
-                  credited); judged as after_window, discard if w_i < w (meant with w > 0).
-    base_rate     judged as after_window; discard if w_i = P(A | I_i) < P(A), the trial's
-                  running base rate (eq 19: steps inside a discovery window / steps played),
-                  once I_i has been played enough to tell: u_i P(A) >= base_rate_k (the
-                  credit a fragment of average worth would have earned by now).
-
-    A play is judged at the end of the first ``observe()`` call by which its window has
-    closed. Discarding happens between pieces, so a copy being played is never cut; a
-    discarded I_i may still receive credit for steps it already played.
-
-    Which reading is A's default, and why, is in docs/protocol.md and docs/decisions.md.
-
-Plumbing worth knowing
-----------------------
-Per-episode buffers (actions, source id and credited flag of every step, and its bin) are
-preallocated for ``max_episode_steps`` and reused. The histogram counts of the running episode
-are folded in at the next reset (or when ``histogram`` is read); discovery only needs the
-boolean "seen" array, so the common case of a piece with nothing new costs a few numpy calls.
-``Explorer.fragments`` returns frozen snapshots, so nobody can change the counters from outside.
+Decisions the paper leaves open (step indexing, the eq 14 time base, the length of F_p, eq 17
+with an empty U_I, the histogram, the extraction window, credit v_i and the readings of the
+discard rule in ``ExplorerParams.discard``) are set out in docs/decisions.md, section
+"The algorithm's open points"; which reading is A's default, and why, in docs/protocol.md.
 """
 
 from __future__ import annotations

@@ -21,33 +21,8 @@ eq 21      ``motion_vectors``: q(t) = p(t) - p(t - t') and the angle theta(t) be
 Figs 8-13  ``heatmap_counts``: counts of (theta, |q|) on a fixed grid; ``peak_mass`` reads
            off how much of it lies near go forward / turn left / turn right / go backward.
 
-Choices the paper leaves open (the project's)
----------------------------------------------
-Sampling of p(t) (sec 3.2.2, sec 4.1 "calculated once every 50 steps").
-    Poses are recorded after steps s, 2s, 3s, ... of each episode (s = ``sample_every`` = 10).
-    p(t) is taken at t = t', 2t', 3t', ... steps after the reset (every (t'/s)-th sample; the
-    pose right after the reset is not recorded and not used), so consecutive vectors do not
-    overlap. t' must be a multiple of s. Vectors never span a reset: each episode is its own
-    trajectory, so an episode of J samples gives floor(J s / t') - 2 angles.
-theta.
-    The signed angle from q(t - t') to q(t), counter-clockwise positive, in (-pi, pi]: 0 = go
-    on straight, +pi/2 = a 90 degree left turn, -pi/2 = a right turn, pi = reverse. A vector of
-    length zero (the robot did not move in t') has no direction; every angle that would use
-    it is dropped (``min_length`` sets the threshold, 0 by default: only exact zeros).
-Heat-map grid (``THETA_BINS`` x ``MAG_BINS``).
-    72 angle columns of 5 degrees spanning (-pi, pi], right-closed: column c holds
-    (-pi + c w, -pi + (c + 1) w], w = 2 pi / 72. So theta = 0 is the edge between columns 35
-    and 36 and a "go forward" peak shows as a hot spot centred on 0; theta = pi is in the last
-    column. 40 magnitude rows of equal height over [0, mag_max], left-closed; magnitudes at or
-    above mag_max go to the last row. mag_max = v_max t' dt (``mag_max_for``), the farthest the
-    robot can drive in t' (2 m at t' = 50 with v_max = 2 m/s), so the grid depends only on
-    the world and t', and trials and algorithms can be summed bin by bin.
-Quarters (Fig 10).
-    The trial's time (0, t_max] is cut into four equal parts; a vector belongs to the part
-    holding its end time t. With 200 episodes each quarter is 50 whole episodes.
-Spread over trials (Figs 7, 11, Table 2).
-    The sample standard deviation (ddof = 1, "standard deviation" of Table 2 over its ten
-    trials). With a single trial it is undefined and returned as nan (plots draw no band).
+Choices the paper leaves open (the sampling of p(t), the angle theta, the heat-map grid, the
+quarters of Fig 10, the spread over trials): docs/decisions.md, "Motion vectors and spread".
 """
 
 from __future__ import annotations

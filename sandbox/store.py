@@ -1,24 +1,20 @@
 """A folder of finished trials, keyed by everything that decides their result.
 
-A trial is fully determined by its config (algorithm and world parameters), its seed and its
-size (resets, steps per reset, pose sampling). The key is a hash of exactly those, so a
-stored trial is reused only for the same job, and the job is written beside it and checked
-again on load. Each trial is stored the moment it finishes (atomic writes), so an
-interrupted reproduction resumes where it stopped and recomputes nothing finished.
+A trial is fully determined by its config, its seed and its size; the key is a hash of exactly
+those, and the job is written beside it and checked again on load. Each trial is stored the
+moment it finishes (atomic writes), so an interrupted run resumes and recomputes nothing.
 
 Record format
 -------------
-An entry is three files: ``<key>.npz`` (arrays) and ``<key>.json`` (the rest) of one
-TrialSummary, then the job record ``<key>.job.json``, written last, which makes the entry
-count as finished::
+An entry is ``<key>.npz`` + ``<key>.json`` (one TrialSummary), then the job record
+``<key>.job.json``, written last, which makes the entry count as finished::
 
     {"format": 1, "config": {...}, "seed": 0, "resets": 200, "steps_per_reset": 50000,
      "sample_every": 10,                               <- the job: what the key hashes
      "sha256": {"npz": "<hex>", "json": "<hex>"}}      <- content checksums of the two files
 
-The key hashes the job alone, so adding the checksums changed no key. A record without
-"sha256" (written before checksums existed) is trusted if its summary loads, and
-``run_missing`` adds the checksums to it in place (atomically), recomputing nothing.
+The key hashes the job alone. A record without "sha256" (written before checksums existed)
+is trusted if its summary loads, and ``run_missing`` adds the checksums in place.
 
 Damage policy: nothing lost, nothing silently wrong
 ---------------------------------------------------
@@ -30,10 +26,7 @@ missing, so ``run_missing`` computes it again. A failed write (a full disk) rais
 ``run_missing`` first removes the temporary files of writers killed long ago
 (``files.remove_stale_tmp``).
 
-Several processes may share one store: while ``run_missing`` computes an entry it holds
-``<key>.lock`` (``fcntl.lockf``, removed when released; without fcntl, e.g. on Windows, there
-is no lock). A process that finds an entry locked computes its other jobs first, then waits
-for the lock and loads what the other process stored instead of computing it a second time.
+Several processes may share one store (a lock per entry): docs/decisions.md, "The trial store".
 """
 
 from __future__ import annotations

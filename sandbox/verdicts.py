@@ -1,11 +1,10 @@
 """Pre-registered decision rules: per-trial numbers in, "holds" / "fails" / "undecided" out.
 
-Each claim of the reproduction is decided by one of the rules below, fixed before the data
-were looked at. All rules use the bootstrap over trials (numpy only) and a family-wise error
-rate ``alpha`` per claim (``TestSpec``, default 0.05, B = 10,000 resamples, fixed seed).
+Each claim is decided by one of the rules below, fixed before the data were looked at: the
+bootstrap over trials (numpy only), a family-wise error rate ``alpha`` per claim (``TestSpec``,
+default 0.05, B = 10,000, fixed seed); the p-values: docs/decisions.md.
 
-Kinds of claim (a = alpha; "CI" = percentile bootstrap confidence interval)
----------------------------------------------------------------------------
+Kinds of claim (a = alpha; "CI" = percentile bootstrap confidence interval):
 ``greater``             mean(x) > mean(y), one comparison.
 ``greater_throughout``  the same at each of K checkpoints (columns), Holm over K.
 ``greater_family``      any list of (label, x, y, paired) comparisons, Holm over all.
@@ -20,10 +19,6 @@ Kinds of claim (a = alpha; "CI" = percentile bootstrap confidence interval)
 ``at_least``            mean(x) >= threshold: holds if the a-quantile of the bootstrap means is
     >= threshold; fails if their (1 - a)-quantile is < threshold; otherwise undecided.
 ``combine``             sub-claims: holds if all hold, fails if any fails, else undecided.
-
-Bootstrap p-values are one-sided, from the centred bootstrap distribution: with observed
-difference d and replicates d*_b (b = 1..B), p_greater = (1 + #{d* - d >= d}) / (B + 1) and
-p_less = (1 + #{d* - d <= d}) / (B + 1) (``bootstrap_pvalues``).
 
 Reproducibility
 ---------------

@@ -6,26 +6,13 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1, Figs 4-5.
 SI units throughout (m, kg, s, N). The field is the square [0, L] x [0, L] with L = 10 m,
 x to the east, y to the north, closed by four walls. One physics step is dt = 0.02 s.
 
-Robot (Fig 4a, "two drive wheels and one caster wheel", 10 kg, 10 Nm per wheel):
-    one rigid body (a 0.5 m x 0.4 m box) with two wheel contact points on its axle, at
-    +-track/2 from the centre. Each wheel is a speed-controlled motor: the contact point is
-    driven towards the commanded rim speed u * v_max along the robot's heading (u = a_j in
-    [-1, 1], j = 1 left, 2 right) and held against sideways slip, with the contact force
-    limited to F_max = min(tau_max / r_wheel, mu_w * N_wheel) in any direction (a friction
-    circle). In Chipmunk this is a PivotJoint between the robot and a kinematic "ground
-    track" body per wheel whose velocity is the commanded wheel velocity, with max_bias = 0
-    (no position correction) and max_force = F_max. The caster carries the rest of the
-    weight and is taken as frictionless. ``motor = "dc"`` reads "10 Nm torque at maximum" as
-    a voltage-controlled DC motor instead: the wheel force is F = F_stall (u - v_wheel /
-    v_max) with F_stall = tau_max / r_wheel, so the robot alone approaches its target speed
-    with time constants tau_v = m v_max / (2 F_stall) (driving) and
-    tau_w = 2 I v_max / (F_stall b^2) (turning, b = wheel track), still traction-limited
-    (no sideways slip, |F| <= mu_w N_wheel). Per step the track is set to the robot's exact
-    DC response over dt (an exponential step of each mode); under extra load (a box, a wall)
-    the wheel holds that response up to the traction limit. Known limit: when a wheel slips at an angle to its
-    heading (the robot shoved sideways and forwards at once), Chipmunk caps the joint's
-    impulse along its own stiffest direction, so the friction force is not exactly opposite
-    the slip; pure forward or sideways slip is exact (tests/test_world.py).
+Robot (Fig 4a, "two drive wheels and one caster wheel", 10 kg, 10 Nm per wheel): one
+    rigid body with two wheel contact points on its axle; each wheel drives its contact point
+    towards the commanded rim speed u * v_max (u = a_j in [-1, 1], j = 1 left, 2 right), held
+    against sideways slip, the force limited by a friction circle F_max = min(tau_max /
+    r_wheel, mu_w N_wheel). ``motor = "dc"`` makes each wheel a voltage-controlled DC motor.
+    How this is built in Chipmunk, the DC model and a known limit: docs/decisions.md, "The
+    world's wheels".
 Boxes: 1 kg squares with Coulomb floor friction, mu_b * m * g for sliding and
     mu_b * m * g * r_eff for turning (the pymunk "tank trick": a PivotJoint and a GearJoint to
     the static body with max_bias = 0), plus contact friction with the robot, the walls and

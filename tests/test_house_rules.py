@@ -259,12 +259,7 @@ LONG_FUNCTIONS = {
     "render.fragment_gif": "recording and drawing together; " + _SPLIT,
 }
 LONG_DOCSTRINGS = {
-    "sandbox/algorithm.py": "the open choices of section 2: an essay for docs/decisions.md",
-    "sandbox/analysis.py": "reading notes on eqs 20-21: to docs/decisions.md",
     "sandbox/gym.py": "the Gymnasium interface spelled out: to the class docstring",
-    "sandbox/store.py": "the store's format and guarantees: to docs/",
-    "sandbox/verdicts.py": "the statistics choices: to docs/decisions.md",
-    "sandbox/world.py": "the world's open choices (sizes, friction): to docs/decisions.md",
 }
 
 
