@@ -233,9 +233,9 @@ DELTA_RS = 0.03  # cover-rate margin (22 of 729 bins)
 DELTA_SD = float(np.log(1.25))  # std-ratio margin, log units
 DELTA_KAPPA = 0.1  # heat-map contrast margin, log units
 THETA_SHARE = CRITERIA["R1_theta_share_min"]
-CENTRES = {"forward": 0.0, "backward": np.pi, "left": np.pi / 2, "right": -np.pi / 2}
+CENTRES = MappingProxyType({"forward": 0.0, "backward": np.pi, "left": np.pi / 2, "right": -np.pi / 2})
 CLAIM_GROUPS = ("Random", "A'", "A", "A r_r=0.1", "A r_r=0.7")
-CLAIM_TEXT = {
+CLAIM_TEXT = MappingProxyType({
     "C1": "A > A' > Random for the entire time (eq 22)",
     "C2": "A finds more than Random at the end (paper: +0.092 at 200 x 10^3 s)",
     "C3": "Table 2: std A' > std A > std Random",
@@ -243,7 +243,7 @@ CLAIM_TEXT = {
     "C5": "Fig 10: A's turn peaks appear from the second quarter on and then stay",
     "C6": "r_s rises as r_r falls from 0.7 to 0.3, flat from 0.3 to 0.1",
     "C7": "structure in the heat map only when t' = l_u = 50",
-}
+})
 
 
 def claim_configs(setting_name: str, reading: str, a_prime_as_a: bool = False) -> dict[str, Config]:

@@ -15,6 +15,7 @@ import json
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Iterable
 
 from .files import atomic_write_text
@@ -22,7 +23,7 @@ from .files import atomic_write_text
 __all__ = ["MANIFEST", "SCALE_SIZES", "Producer", "guard", "record", "read"]
 
 MANIFEST = "MANIFEST.json"
-SCALE_SIZES = {"quick": 0, "medium": 1, "paper": 2}  # the size of a named scale
+SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
 
 
 @dataclass(frozen=True)

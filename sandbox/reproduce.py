@@ -13,6 +13,7 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Callable
 
 import numpy as np
@@ -197,11 +198,11 @@ class Scale:
     record_learned: int = 10  # episodes of learning before that recording
 
 
-SCALES = {
+SCALES = MappingProxyType({
     "paper": Scale("paper", trials=10, resets=200, steps_per_reset=50_000, study_trials=10, study_resets=20),
     "quick": Scale("quick", trials=3, resets=4, steps_per_reset=5_000, study_trials=2, study_resets=2,
                    record_steps=1000, record_learned=2),
-}
+})
 RANDOM_RATES = (0.1, 0.3, 0.5, 0.7)  # Fig 11-12; Random stands for r_r = 1.0
 
 

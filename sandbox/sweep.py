@@ -48,6 +48,7 @@ from concurrent.futures import Executor, Future
 from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -183,8 +184,8 @@ def trial_seeds(trials: int, seed: int = 0) -> range:
     return range(int(seed), int(seed) + int(trials))
 
 
-_KINDS = {f.name: type(f.default) for f in dataclasses.fields(ExplorerParams)}  # int, float, bool, str
-_BOOLS = {"true": True, "false": False, "1": True, "0": False, "yes": True, "no": False}
+_KINDS = MappingProxyType({f.name: type(f.default) for f in dataclasses.fields(ExplorerParams)})  # int, float, bool, str
+_BOOLS = MappingProxyType({"true": True, "false": False, "1": True, "0": False, "yes": True, "no": False})
 
 
 def parse_grid(specs: Sequence[str]) -> dict:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import inspect
 import math
 from dataclasses import dataclass, fields
+from types import MappingProxyType
 from typing import Callable, Sequence
 
 import numpy as np
@@ -572,9 +573,9 @@ def combine(claim: str, statistic: str, verdicts: Sequence[Verdict]) -> Verdict:
 
 # --------------------------------------------------------------------------- storage
 
-KINDS = {"greater": greater, "greater_throughout": greater_throughout,
+KINDS = MappingProxyType({"greater": greater, "greater_throughout": greater_throughout,
          "greater_family": greater_family, "sd_greater": sd_greater,
-         "equivalent": equivalent, "at_least": at_least, "combine": combine}
+         "equivalent": equivalent, "at_least": at_least, "combine": combine})
 
 
 def _kind(kind) -> Callable[..., Verdict]:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, fields
+from types import MappingProxyType
 
 import numpy as np
 import pymunk
@@ -44,7 +45,7 @@ _SOLID, _REGION, _POINT = 0b001, 0b010, 0b100
 _MAY_BE_ZERO = ("wheel_friction", "box_floor_friction", "contact_friction", "elasticity")
 MOTORS = ("speed", "dc")  # speed-controlled wheels, or voltage-controlled DC motors
 # Fields added after the first stored trials, with the value those trials implied.
-LEGACY = {"motor": "speed"}
+LEGACY = MappingProxyType({"motor": "speed"})
 _REGION_TYPE0 = 100  # collision_type of region r is _REGION_TYPE0 + r
 _POINT_TYPE0 = 200  # collision_type of box i's centre point is _POINT_TYPE0 + i
 
