@@ -17,7 +17,8 @@ from .experiment import DEFAULT_SETTING, SETTINGS, setting
 from .files import DamagedFile, WriteError
 from .workers import WORKER_TIMEOUT_S, ClusterError, interrupt_safely
 from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
-                     MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS)
+                     MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS,
+                     check_workers)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -197,11 +198,13 @@ def _explorer_overrides(args) -> dict:
 @interrupt_safely()  # Ctrl-C: never lost inside a pymunk callback, always one line
 def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
-    if getattr(args, "workers", None) is not None and args.workers < 1:
-        return _usage_error(args, f"workers must be >= 1, got {args.workers}")
     try:
         if args.command == "demo":
             from .reproduce import demo
+            try:
+                check_workers(args.workers)
+            except ValueError as error:
+                return _usage_error(args, str(error))
             demo(workers=args.workers)
         elif args.command == "run":
             from .reproduce import execute_run, plan_run
@@ -318,11 +321,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _executor(args):
-    """The executor of ``--scheduler`` (a Dask cluster), or None: local worker processes."""
-    if getattr(args, "scheduler", None) is None:
-        return None
-    from .sweep import connect
-    return connect(args.scheduler, worker_timeout=args.worker_timeout)
+    """The executor of ``--scheduler`` (sweep.executor_for), or None: local worker processes."""
+    from .sweep import executor_for
+    return executor_for(args.scheduler, args.worker_timeout)
 
 
 def _usage_error(args, message: str) -> int:

@@ -32,7 +32,7 @@ import numpy as np
 from .algorithm import COEFFICIENTS, TIME_BASES, Explorer, ExplorerParams, bin_index, preset
 from .episodes import learn, play
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
-from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed
+from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed, check_workers
 from .workers import local_pool, stop_pool
 from .world import MOTORS, World, WorldParams
 
@@ -482,8 +482,7 @@ def run_trials(configs: Sequence["Config | ExplorerParams | str"], seeds: Iterab
     configs = [as_config(c) for c in configs]
     seeds = [check_seed(s) for s in seeds]
     validate_run_size(resets, steps_per_reset, sample_every)
-    if workers is not None and not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    check_workers(workers)
     jobs = [(c, s) for c in configs for s in seeds]
     kwargs = dict(resets=resets, steps_per_reset=steps_per_reset, sample_every=sample_every)
     workers = workers or os.cpu_count() or 1

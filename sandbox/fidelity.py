@@ -27,6 +27,7 @@ import numpy as np
 from .analysis import TrialSummary, share_within
 from .experiment import SETTINGS, Config, setting
 from .files import atomic_write_text, check_writable_folder, provenance, remove_stale_tmp, save_png
+from .limits import check_workers
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
@@ -488,8 +489,7 @@ def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None"
         raise ValueError(f"scale must be one of {', '.join(FIDELITY_SCALES)}, got {scale!r}")
     if until not in STAGES:
         raise ValueError(f"until must be one of {', '.join(STAGES)}, got {until!r}")
-    if workers is not None and not (isinstance(workers, int) and workers >= 1):
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    check_workers(workers)
     medium = scale == "medium"
     out = Path(out if out is not None else ("figures" if medium else "runs/quick-claims"))
     store = Path(store if store is not None else ("runs/fidelity" if medium else out / "store"))

@@ -11,7 +11,7 @@ import numbers
 
 __all__ = ["MAX_SEED", "MAX_RESETS", "MAX_STEPS_PER_RESET", "MAX_TRIAL_STEPS", "MAX_TRIALS",
            "MAX_FRAGMENT_STEPS", "MAX_GIF_SECONDS", "MAX_GIF_FRAGMENTS", "MAX_EPISODES",
-           "MAX_LEARNING_SEEDS", "check_int", "check_seed"]
+           "MAX_LEARNING_SEEDS", "MAX_WORKERS", "check_int", "check_seed", "check_workers"]
 
 MAX_SEED = 2**32 - 1             # seeds are 0 .. 2^32 - 1 (the paper's trials: 10 seeds)
 MAX_RESETS = 10_000              # episodes per trial (paper: 200)
@@ -23,6 +23,7 @@ MAX_GIF_SECONDS = 600.0          # s of a recorded episode (default 30)
 MAX_GIF_FRAGMENTS = 100          # fragments played one after another in a GIF (default 8)
 MAX_EPISODES = 100_000           # Q-learning episodes per run (downstream: 400)
 MAX_LEARNING_SEEDS = 1_000       # Q-learning runs per action set (downstream: 10)
+MAX_WORKERS = 256                # local worker processes (a 2-core machine: 2)
 
 
 def check_int(name: str, value, low: int, high: int) -> int:
@@ -39,3 +40,8 @@ def check_seed(seed, trials: int = 1, name: str = "seed") -> int:
         extra = f" (the last of {trials:,} trials must be <= {MAX_SEED:,})" if trials > 1 else ""
         raise ValueError(f"{name} must be an integer in [0, {high:,}]{extra}, got {seed!r}")
     return int(seed)
+
+
+def check_workers(workers, name: str = "workers") -> int | None:
+    """``workers`` as an int in [1, MAX_WORKERS], or None (one per core)."""
+    return None if workers is None else check_int(name, workers, 1, MAX_WORKERS)

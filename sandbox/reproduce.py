@@ -25,7 +25,7 @@ from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, r
                          validate_run_size)
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
                     remove_stale_tmp, save_png)
-from .limits import MAX_TRIALS, check_int, check_seed
+from .limits import MAX_TRIALS, check_int, check_seed, check_workers
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
@@ -62,8 +62,7 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     validate_run_size(resets, steps_per_reset)
     check_int("trials", trials, 1, MAX_TRIALS)
     check_seed(seed, trials)
-    if workers is not None and workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+    check_workers(workers)
     check_writable_folder(out)
     world = chosen.world()
     plan = RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
@@ -260,8 +259,7 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -
     """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad)."""
     if scale not in SCALES:
         raise ValueError(f"scale must be one of {', '.join(SCALES)}, got {scale!r}")
-    if workers is not None and workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+    check_workers(workers)
     out = Path(out if out is not None else ("figures" if scale == "paper" else "runs/quick-figures"))
     check_writable_folder(out)
     guard(out, _producer(scale))

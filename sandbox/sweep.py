@@ -58,12 +58,12 @@ from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
 from .files import check_writable_folder, remove_stale_tmp
-from .limits import MAX_TRIALS, check_int, check_seed
+from .limits import MAX_TRIALS, check_int, check_seed, check_workers
 from .store import Job, TrialStore
 from .workers import WORKER_TIMEOUT_S, ClusterError
 
 __all__ = ["SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "sweep", "parse_grid",
-           "trial_seeds", "format_cells", "connect", "ClusterError", "PARAMETERS", "DASK_HINT"]
+           "trial_seeds", "format_cells", "connect", "executor_for", "ClusterError", "PARAMETERS", "DASK_HINT"]
 
 PARAMETERS = tuple(f.name for f in dataclasses.fields(ExplorerParams))  # what a grid may vary
 DASK_HINT = "install the dask extra: pip install -e .[dask]"
@@ -158,8 +158,7 @@ def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm:
     normalized = {k: tuple(dict.fromkeys(getattr(c.explorer, k) for c in cells)) for k in values}
     seeds = _check_seeds(seeds)
     validate_run_size(resets, steps_per_reset)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    check_workers(workers)
     out = Path(out)
     check_writable_folder(out)
     return SweepPlan(label, normalized, tuple(cells), seeds, int(resets), int(steps_per_reset),
@@ -452,6 +451,11 @@ class _DaskExecutor(Executor):
             self.client.close()
         else:
             self._close_quietly([])
+
+
+def executor_for(scheduler: str | None, worker_timeout: float = WORKER_TIMEOUT_S) -> Executor | None:
+    """``connect(scheduler, worker_timeout=...)``, or None (local worker processes) without one."""
+    return None if scheduler is None else connect(scheduler, worker_timeout=worker_timeout)
 
 
 def connect(address: str, *, timeout: float = 10.0, worker_timeout: float = WORKER_TIMEOUT_S) -> Executor:

@@ -36,6 +36,8 @@ SLIPS = [
     (["downstream", "--scale", "quick", "--out", "{o}", "--cache", "/dev/null/c"],
      "--cache must be a writable folder"),
     (["claims", "--out", "{o}", "--store", "/dev/null/s"], "--store must be a writable folder"),
+    (["run", "--algorithm", "A", "--workers", "99999", "--out", "{o}"], "workers must be an integer in [1, 256]"),
+    (["demo", "--workers", "0"], "workers must be an integer in [1, 256]"),
 ]
 
 

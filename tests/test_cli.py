@@ -21,7 +21,7 @@ TINY = ["--resets", "2", "--steps-per-reset", "1500"]
     (["--algorithm", "A", "--resets", "0"], "resets must be an integer in [1, 10,000]"),
     (["--algorithm", "A", "--steps-per-reset", "-5"], "steps_per_reset must be an integer in [1, 1,000,000]"),
     (["--algorithm", "A", "--trials", "0"], "trials must be an integer in [1, 10,000]"),
-    (["--algorithm", "A", "--workers", "0"], "workers must be >= 1"),
+    (["--algorithm", "A", "--workers", "0"], "workers must be an integer in [1, 256]"),
     (["--algorithm", "B"], "invalid choice: 'B'"),
     (["--algorithm", "A", "--discard", "sometimes"], "invalid choice: 'sometimes'"),
     (["--algorithm", "A", "--rr", "lots"], "invalid float value: 'lots'"),

@@ -8,8 +8,11 @@ import pytest
 from sandbox.actions import measure_effect
 from sandbox.cli import main
 from sandbox.downstream import (BoxTask, Comparison, FragmentSet, LearnerParams, Outcome,
-                                TaskParams, compare, hand_designed_set, kept_set, q_learning,
-                                random_set, smdp_update)
+                                TaskParams, compare, greedy_action, greedy_record,
+                                hand_designed_set, kept_set, q_learning, random_set, smdp_update)
+from sandbox.episodes import play_fragments, play_until
+from sandbox.tasks import BoxToRegion, Novelty, box_to_region, start_region
+from sandbox.world import World, WorldParams
 
 
 # ------------------------------------------------------------------ the update, no physics
@@ -135,6 +138,136 @@ def test_task_rejects_a_goal_the_box_starts_in():
         TaskParams(goal_region=10)
 
 
+# ------------------------------------------------------------------ the rules (tasks.py), by hand
+
+def test_box_to_region_is_reached_row_by_row():
+    rows = np.array([[5, 5, 5], [2, 5, 5], [5, 2, 2], [2, 2, 2]])
+    assert BoxToRegion(0, 2).reached(rows).tolist() == [False, True, False, True]
+    assert BoxToRegion(2, 2).reached(rows).tolist() == [False, False, True, True]
+    assert BoxToRegion(1, 5).reached(np.array([9, 5, 1]))  # one s(t): one answer
+    assert BoxToRegion(0, 2).reached(np.zeros((0, 3), np.int64)).shape == (0,)
+    assert TaskParams().goal == BoxToRegion(0, 2)
+    for box, region in ((-1, 2), (0, 0), (True, 2), (0, 2.0)):
+        with pytest.raises(ValueError):
+            BoxToRegion(box, region)
+
+
+def test_start_regions_and_the_rule_checked_against_a_world():
+    # default: 1 m from the centre (5, 5) at 90, 210, 330 degrees: (5, 6), (4.13, 4.5),
+    # (5.87, 4.5), all in the middle square [3.33, 6.67]^2 = region 5
+    assert [start_region(WorldParams(), k) for k in range(3)] == [5, 5, 5]
+    # 3 m out: box 0 at (5, 8): column 1, row 0 -> region 2; boxes 1, 2 at (2.40, 3.50) and
+    # (7.60, 3.50): y = 3.50 > 10/3, so the middle row: columns 0 and 2 -> regions 4 and 6
+    far = WorldParams(box_start_radius=3.0)
+    assert [start_region(far, k) for k in range(3)] == [2, 4, 6]
+    np.testing.assert_array_equal(World(far).sensors(), [2, 4, 6])  # the world agrees
+    assert box_to_region(0, 4, far) == BoxToRegion(0, 4)
+    with pytest.raises(ValueError, match="box 0 starts in region 2: choose another goal"):
+        box_to_region(0, 2, far, region_name="goal")
+    with pytest.raises(ValueError, match="target_box must be an index 0..2, got 3"):
+        box_to_region(3, 1, far, box_name="target_box")
+    with pytest.raises(ValueError, match="region must be a region 1..9, got 10"):
+        box_to_region(0, 10, far)
+
+
+def test_novelty_counts_each_new_sensor_value_once():
+    novelty, other = Novelty(), Novelty()
+    novelty.see(np.array([5, 5, 5]))  # the state after a reset: seen, unrewarded
+    rows = np.array([[5, 5, 5], [5, 5, 7], [5, 5, 7], [5, 5, 5], [7, 5, 5], [5, 5, 7]])
+    assert novelty.reward(rows) == 2  # (5, 5, 7) and (7, 5, 5)
+    assert novelty.seen == {(5, 5, 5), (5, 5, 7), (7, 5, 5)}
+    assert novelty.reward(rows[1:2]) == 0 and novelty.reward(np.zeros((0, 3))) == 0
+    assert other.reward(rows) == 3  # a memory per owner: nothing shared
+    novelty.forget()
+    assert novelty.reward(rows[:1]) == 1
+
+
+# ------------------------------------------------------------------ whole fragments (episodes.py)
+
+class Corridor:
+    """A fake world: the sensor is the number of steps played so far, as s(t) = (t,)."""
+
+    def __init__(self):
+        self.t = 0
+
+    def sensors(self):
+        return np.array([self.t])
+
+    def run(self, actions):
+        rows = np.arange(self.t + 1, self.t + 1 + len(actions))[:, None]
+        self.t += len(actions)
+        return rows
+
+
+def test_play_until_stops_the_clock_at_the_goal_step():
+    sensors, n, reached = play_until(Corridor(), np.zeros((5, 2)), lambda s: s[:, 0] >= 3)
+    assert sensors[:, 0].tolist() == [1, 2, 3, 4, 5] and (n, reached) == (3, True)
+    assert play_until(Corridor(), np.zeros((5, 2)), lambda s: s[:, 0] > 9)[1:] == (5, False)
+    assert play_until(Corridor(), np.zeros((4, 2)))[1:] == (4, False)
+
+
+def test_play_fragments_by_hand():
+    """Fragments of 2 and 3 steps; the policy alternates 1, 0, 1, ...; goal: s >= 7."""
+    calls, played = [], []
+
+    def policy(s, last):
+        calls.append((int(s[0]), last))
+        return 1 if last != 1 else 0
+
+    def hook(k, actions, sensors, start):
+        played.append((k, len(actions), sensors[:, 0].tolist(), start))
+
+    frags = [np.zeros((2, 2)), np.ones((3, 2))]
+    t, reached = play_fragments(Corridor(), frags, policy, 100, goal=lambda s: s[:, 0] >= 7,
+                                on_fragment=hook)
+    assert (t, reached) == (7, True)
+    assert calls == [(0, -1), (3, 1), (5, 0)]  # s after each fragment, the fragment played last
+    assert played == [(1, 3, [1, 2, 3], 0), (0, 2, [4, 5], 3), (1, 2, [6, 7], 5)]  # cut at the goal
+    world = Corridor()
+    assert play_fragments(world, frags, lambda s, last: 1, 8) == (8, False)  # 3 + 3 + 2 (cut)
+    assert world.t == 8
+
+
+def _turn_left_then_forward(task, fs):
+    """Q of a policy that turns left after the reset, then drives forward: box 1, 1 m north of
+    the robot, is pushed north into region 2."""
+    q = np.zeros((BoxTask(task, fs).n_states, len(fs)))
+    after_reset = np.arange(len(q)) % (len(fs) + 1) == 0  # last action: none
+    q[after_reset, 2] = q[~after_reset, 0] = 1.0
+    return q
+
+
+@pytest.mark.parametrize("to_goal", [False, True])
+def test_greedy_record_is_the_learners_own_stepping(to_goal):
+    """The record of ``greedy_record`` (episodes.record_fragments) is what stepping BoxTask
+    with the greedy policy gives, step for step, with the same random tie-breaks."""
+    fs = hand_designed_set()
+    task = TaskParams(time_limit_steps=330, last_action=True)
+    q = np.random.default_rng(3).integers(0, 2, (BoxTask(task, fs).n_states, len(fs))).astype(float)
+    q = _turn_left_then_forward(task, fs) if to_goal else q
+    record, reached = greedy_record(task, fs, q, np.random.default_rng(1))
+    env, rng = BoxTask(task, fs, sample_every=1), np.random.default_rng(1)
+    state, acts, sens = env.reset(), [], []
+    while True:
+        k = greedy_action(q[state], rng)
+        out = env.step(k)
+        acts.append(fs.fragments[k][:out.steps])
+        sens.append(env.last_sensors)
+        state = out.state
+        if out.terminal or out.truncated:
+            break
+    np.testing.assert_array_equal(record.actions, np.concatenate(acts))
+    np.testing.assert_array_equal(record.sensors, np.concatenate(sens))
+    np.testing.assert_array_equal(record.robot, env.world.pose_samples()[:env.steps])
+    assert reached == out.terminal == to_goal and len(record.actions) == env.steps
+    assert record.source.tolist() == [-1] * env.steps and record.piece_start.sum() == len(acts)
+    if to_goal:  # the record ends at the goal step, the first with box 1 in region 2
+        assert np.flatnonzero(record.sensors[:, 0] == 2).tolist() == [env.steps - 1]
+        assert env.steps < 330
+    else:
+        assert env.steps == 330
+
+
 # ------------------------------------------------------------------ the action sets
 
 def test_the_hand_designed_set_does_what_its_names_say():
@@ -179,7 +312,7 @@ def test_cli_at_a_tiny_scale_writes_the_figure_and_the_gifs(tmp_path, capsys):
 @pytest.mark.parametrize("args, must_name", [
     (["--seeds", "0"], "--seeds must be an integer in [1, 1,000], got 0"),
     (["--episodes", "-3"], "--episodes must be an integer in [1, 100,000]"),
-    (["--workers", "0"], "workers must be >= 1"),
+    (["--workers", "0"], "workers must be an integer >= 1"),
     (["--scale", "huge"], "invalid choice: 'huge'"),
     (["--seeds", "many"], "invalid int value: 'many'"),
 ])

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -86,7 +87,7 @@ def test_bad_arguments_name_the_parameter(tmp_path):
         plan_claims("paper", tmp_path, None)
     with pytest.raises(ValueError, match="until must be one of calibrate, select, claims, map"):
         plan_claims("quick", tmp_path, None, until="figures")
-    with pytest.raises(ValueError, match="workers must be an integer >= 1"):
+    with pytest.raises(ValueError, match=re.escape("workers must be an integer in [1, 256]")):
         plan_claims("quick", tmp_path, None, workers=0)
 
 

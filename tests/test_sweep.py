@@ -163,7 +163,7 @@ def test_stored_trials_are_shared_whatever_the_grid_order(tmp_path, local_sweep)
     ({"r_r": [0.1]}, SEEDS, {"algorithm": "B"}, "algorithm must be one of random, A, A'"),
     ({"r_r": [0.1]}, SEEDS, {"resets": 0}, "resets must be an integer in [1, 10,000]"),
     ({"r_r": [0.1]}, SEEDS, {"steps_per_reset": 0}, "steps_per_reset must be an integer in [1, 1,000,000]"),
-    ({"r_r": [0.1]}, SEEDS, {"workers": 0}, "workers must be an integer >= 1"),
+    ({"r_r": [0.1]}, SEEDS, {"workers": 0}, "workers must be an integer in [1, 256]"),
 ])
 def test_bad_input_raises_naming_the_parameter_before_anything_runs(tmp_path, grid, seeds, kwargs,
                                                                     must_name):
