@@ -20,7 +20,9 @@ v_i (sec 2.5, eq 18) and plays. Three steps turn them into a base action set:
 3. name (``name_effect``): "forward 1.2 m", "turn left 88°", "arc left 0.6 m / 45°", ...
 
 ``base_action_set(results)`` does all three for one or more ``TrialResult``; the result
-(``BaseActionSet``) saves to and loads from JSON exactly, actuator arrays included::
+(``BaseActionSet``) saves to and loads from JSON exactly, actuator arrays included.
+``FragmentSet`` is the one fragment-set type (named actuator arrays) that gym.py and
+downstream/ play; ``BaseActionSet.fragment_set()`` and ``FragmentSet.of`` make one::
 
     python -m sandbox run --algorithm A --resets 20 --out runs/A
     python -m sandbox actions --from runs/A --out runs/A/actions.json
@@ -44,7 +46,7 @@ from .experiment import TrialResult
 from .files import DamagedFile, atomic_write_text, read_json, sha256_of
 from .world import World, WorldParams
 
-__all__ = ["ActionSetParams", "Effect", "BaseAction", "BaseActionSet", "empty_field",
+__all__ = ["ActionSetParams", "Effect", "BaseAction", "BaseActionSet", "FragmentSet", "empty_field",
            "measure_effect", "measure_effects", "group_effects", "name_effect",
            "base_action_set", "format_table", "trial_files", "load_trials", "check_out",
            "action_set_gif"]
@@ -263,6 +265,87 @@ class BaseActionSet:
     @classmethod
     def load(cls, path: "str | os.PathLike") -> "BaseActionSet":
         return cls.from_dict(json.loads(Path(path).read_text()))
+
+    def fragment_set(self, name: str = "base action set") -> "FragmentSet":
+        """The set as a ``FragmentSet``: one fragment per base action, its representative (the
+        group's most played member), labelled with its name; ``sources``: that member's id."""
+        return FragmentSet(name, tuple(b.name for b in self), tuple(b.actions for b in self),
+                           tuple(b.members[0][1] for b in self))
+
+
+@dataclass(frozen=True, eq=False)
+class FragmentSet:
+    """K named action fragments: action k of a learner (downstream/) or of gym's
+    ``FragmentActions`` plays ``fragments[k]`` whole. Validated on creation.
+
+    name: the set's label in tables and plots.
+    labels: one name per fragment ("forward 0.9 m", ...).
+    fragments: K read-only float arrays (l_k, 2): wheel commands a_1 (left), a_2 (right) in
+        [-1, 1], one row per step of dt.
+    sources: per fragment, the id of the extracted fragment I_i it is (-1 if none).
+    """
+
+    name: str
+    labels: tuple[str, ...]
+    fragments: tuple[np.ndarray, ...]
+    sources: tuple[int, ...] = ()
+
+    def __post_init__(self):
+        frags = []
+        for k, a in enumerate(self.fragments):
+            a = np.array(a, dtype=np.float64)
+            if a.ndim != 2 or a.shape[1] != 2 or len(a) == 0:
+                raise ValueError(f"fragment {k} must have shape (l, 2) with l >= 1, got {a.shape}")
+            if not np.abs(a).max() <= 1.0:
+                raise ValueError(f"fragment {k}: wheel commands must be finite and in [-1, 1]")
+            a.flags.writeable = False
+            frags.append(a)
+        if not frags:
+            raise ValueError(f"the set {self.name!r} holds no fragment")
+        if len(self.labels) != len(frags):
+            raise ValueError(f"labels must have {len(frags)} entries, got {len(self.labels)}")
+        sources = tuple(int(s) for s in self.sources) or (-1,) * len(frags)
+        if len(sources) != len(frags):
+            raise ValueError(f"sources must have {len(frags)} entries, got {len(sources)}")
+        object.__setattr__(self, "fragments", tuple(frags))
+        object.__setattr__(self, "labels", tuple(str(s) for s in self.labels))
+        object.__setattr__(self, "sources", sources)
+
+    def __len__(self) -> int:
+        return len(self.fragments)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """l_k of every fragment, steps."""
+        return np.array([len(a) for a in self.fragments], dtype=np.int64)
+
+    @classmethod
+    def of(cls, source, name: str = "fragments") -> "FragmentSet":
+        """The one conversion to a FragmentSet. A FragmentSet is returned as is, a
+        BaseActionSet through ``fragment_set``; otherwise the fragments are taken from
+        ``source.fragments`` (a TrialResult's final U_I) or ``source.actions`` if it has one,
+        else from ``source`` itself: (l, 2) arrays, objects with ``.actions`` (ActionFragment,
+        ExtractedFragment, BaseAction) or dicts with "actions" (their "id" is the source).
+        A single (l, 2) array is a TypeError: pass a list of fragments."""
+        if isinstance(source, FragmentSet):
+            return source
+        if isinstance(source, BaseActionSet):
+            return source.fragment_set()
+        for attr in ("fragments", "actions"):
+            items = getattr(source, attr, None)
+            if items is not None and not callable(items):
+                source = items
+                break
+        if isinstance(source, np.ndarray) and source.ndim == 2:
+            raise TypeError("pass a list of fragments, not a single (l, 2) array")
+        arrays, ids = [], []
+        for item in source:
+            ident = item.get("id", -1) if isinstance(item, dict) else getattr(item, "id", -1)
+            item = item["actions"] if isinstance(item, dict) else item
+            arrays.append(getattr(item, "actions", item))
+            ids.append(int(ident) if isinstance(ident, numbers.Integral) else -1)
+        return cls(name, tuple(f"fragment {k}" for k in range(len(arrays))), tuple(arrays),
+                   tuple(ids))
 
 
 # ---------------------------------------------------------------------- 1. measure

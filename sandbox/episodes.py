@@ -7,21 +7,28 @@ chooses the next piece when it ends; the reset at the end of an episode cuts the
 ``play`` is that loop for one episode, with a hook after each piece for whoever records
 (``experiment.run_trial`` keeps discoveries and n(U_I), ``record_episode`` every step);
 ``learn`` plays whole episodes unrecorded; ``from_rest`` plays one given actuator array from
-a fresh reset (the effect of a base action, its GIF). Only this module and ``experiment.py``
-join the algorithm and the world.
+a fresh reset (the effect of a base action, its GIF). ``play_until`` plays one fragment and
+finds the goal step in it; ``play_fragments`` lets a policy (sec 5's learner reusing the base
+action set, downstream/) choose whole fragments until a goal or a time limit, and
+``record_fragments`` records that episode step by step. Only this module and
+``experiment.py`` join the algorithm and the world.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
 from .algorithm import Explorer, Piece
 from .world import World
 
-__all__ = ["play", "learn", "from_rest", "FromRest", "PieceHook", "TOUCH_M"]
+if TYPE_CHECKING:
+    from .experiment import Config, EpisodeRecord
+
+__all__ = ["play", "learn", "from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
+           "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook"]
 
 TOUCH_M = 0.01  # m: a box moved this much was touched (a fragment played from rest)
 
@@ -72,3 +79,80 @@ def from_rest(world: World, actions: np.ndarray) -> FromRest:
     world.run(actions)
     path = np.vstack([np.asarray(start_robot)[None], world.pose_samples().reshape(-1, 3)])
     return FromRest(path, float(np.linalg.norm(world.box_positions() - start_boxes, axis=1).max()))
+
+
+# ----------------------------------------------------------------------------- whole fragments
+# a policy over whole fragments: (s(t) (m,) now, the fragment played last, -1 after the
+# reset) -> the index k of the next fragment to play
+Policy = Callable[[np.ndarray, int], int]
+# a goal: per row of s(t) (k, m), has it been reached? (``tasks.BoxToRegion.reached``)
+Goal = Callable[[np.ndarray], np.ndarray]
+# called after each fragment: (k, actions that count (n, 2), their s(t) (n, m), episode step
+# at which the fragment began)
+FragmentHook = Callable[[int, np.ndarray, np.ndarray, int], None]
+
+
+def play_until(world: World, actions: np.ndarray, goal: Goal | None = None) -> tuple[np.ndarray, int, bool]:
+    """Play ``actions`` (l, 2) whole through one ``world.run``; return (s(t) of every step
+    (l, m), the steps that count, reached). The steps that count end at the first step whose
+    s(t) reaches ``goal`` (the goal step: the clock stops there); all l when none does."""
+    sensors = world.run(actions)
+    hit = np.flatnonzero(goal(sensors)) if goal is not None else np.zeros(0, np.int64)
+    reached = bool(hit.size)
+    return sensors, (int(hit[0]) + 1 if reached else len(actions)), reached
+
+
+def play_fragments(world: World, fragments: Sequence[np.ndarray], policy: Policy, steps: int, *,
+                   goal: Goal | None = None, on_fragment: FragmentHook | None = None) -> tuple[int, bool]:
+    """From the world's current state (call ``world.reset()`` first), let ``policy`` choose
+    whole fragments (l_k, 2) of ``fragments`` from the last s(t) and play each with
+    ``play_until``, until ``goal`` is reached or the episode has ``steps`` physics steps (dt
+    each; the last fragment is cut there). Returns (steps played up to the goal step, reached).
+
+    One call of ``policy`` per fragment, in order: a policy drawing random numbers draws them
+    exactly as a learner stepping ``downstream.BoxTask`` would (sec 5: the base action set
+    reused as the actions of a learner)."""
+    sensor, last, t = world.sensors(), -1, 0
+    while t < steps:
+        k = policy(sensor, last)
+        actions = fragments[k][: steps - t]
+        sensors, n, reached = play_until(world, actions, goal)
+        if on_fragment is not None:
+            on_fragment(k, actions[:n], sensors[:n], t)
+        t += n
+        if reached:
+            return t, True
+        sensor, last = sensors[n - 1], k
+    return t, False
+
+
+def record_fragments(world: World, fragments: Sequence[np.ndarray], policy: Policy, steps: int,
+                     config: "Config", *, goal: Goal | None = None,
+                     sources: Sequence[int] | None = None) -> "tuple[EpisodeRecord, bool]":
+    """Reset ``world`` (built with ``sample_every=1``), play ``play_fragments`` and record
+    every step as an ``experiment.EpisodeRecord`` (for ``render.save_gif``), ending at the
+    goal step. ``source`` of a step: ``sources[k]`` of the fragment k played (the id of the
+    extracted fragment I_i it is; -1 for every fragment when ``sources`` is None).
+    ``config`` only labels the record (seed 0, no explorer state: no discoveries, no U_I).
+    Returns (record, reached)."""
+    from .experiment import EpisodeRecord  # experiment imports this module
+
+    world.reset()
+    start_robot = world.robot_pose()
+    start_boxes = np.column_stack([world.box_positions(), world.box_angles()])
+    acts, source, starts, sens = [], [], [], []
+
+    def keep(k, actions, sensors, start):
+        acts.append(actions)
+        source.append(np.full(len(actions), -1 if sources is None else sources[k]))
+        starts.append(np.arange(len(actions)) == 0)
+        sens.append(sensors)
+
+    played, reached = play_fragments(world, fragments, policy, steps, goal=goal, on_fragment=keep)
+    record = EpisodeRecord(
+        config=config, seed=0, learned_resets=0, actions=np.concatenate(acts),
+        source=np.concatenate(source), piece_start=np.concatenate(starts),
+        sensors=np.concatenate(sens).astype(np.int64), robot=world.pose_samples()[:played],
+        boxes=world.box_samples()[:played], discoveries=np.zeros(0, np.int64), extracted=[],
+        fragments=[], start_robot=start_robot, start_boxes=start_boxes)
+    return record, reached

@@ -5,7 +5,8 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1 (the world
 section 2 (fragments, undiscovered sensor values).
 
 Only this module imports gymnasium; the core package never does. It sits on the plots floor:
-it uses ``world.py`` (the physics, untouched) and ``sandbox.render`` (the picture).
+it uses ``world.py`` (the physics, untouched), ``sandbox.render`` (the picture), ``tasks.py``
+(the task rules) and ``actions.FragmentSet`` (the fragments of ``FragmentActions``).
 
 ``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module)
     action       Box(-1, 1, (2,), float32): the left / right wheel commands a_1, a_2 (fractions
@@ -41,7 +42,8 @@ it uses ``world.py`` (the physics, untouched) and ``sandbox.render`` (the pictur
 
 ``FragmentActions(env, fragments)``: Discrete(K) actions, action k plays fragment k whole
 (l_k physics steps); reward summed over the piece, observation at its end, info["steps"] the
-physics steps played.
+physics steps played. ``fragments``: an ``actions.FragmentSet`` (the one fragment-set type,
+the one downstream/ learns with) or anything ``FragmentSet.of`` turns into one.
 """
 
 from __future__ import annotations
@@ -54,7 +56,9 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 
+from .actions import FragmentSet
 from .render import RgbRenderer
+from .tasks import Novelty, box_to_region
 from .world import World, WorldParams
 
 __all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions", "make_vector_env"]
@@ -115,17 +119,10 @@ class BoxPushEnv(gymnasium.Env):
         self.task = task
         self.world = World(params)
         p = self.params = self.world.params
-        if task == "box_to_region":
-            if not (isinstance(target_box, (int, np.integer)) and 0 <= target_box < p.n_boxes):
-                raise ValueError(f"target_box must be an index 0..{p.n_boxes - 1}, "
-                                 f"got {target_box!r}")
-            if not (isinstance(target_region, (int, np.integer))
-                    and 1 <= target_region <= p.n_regions):
-                raise ValueError(f"target_region must be a region 1..{p.n_regions}, "
-                                 f"got {target_region!r}")
-            if self.world.sensors()[target_box] == target_region:
-                raise ValueError(f"box {target_box} starts in region {target_region}: "
-                                 "choose another target_region")
+        # the task's rule (tasks.py): validated against the world for "box_to_region"
+        self._goal = (box_to_region(target_box, target_region, p, box_name="target_box",
+                                    region_name="target_region")
+                      if task == "box_to_region" else None)
         self.target_box, self.target_region = int(target_box), int(target_region)
         if isinstance(render_size, bool) or not isinstance(render_size, (int, np.integer)) \
                 or render_size < 16:
@@ -142,7 +139,7 @@ class BoxPushEnv(gymnasium.Env):
             self.observation_space = spaces.Dict({"regions": regions, "pose": pose})
         else:
             self.observation_space = regions
-        self._seen: set[tuple[int, ...]] = set()  # the novelty task's memory of s(t)
+        self._novelty = Novelty()  # the novelty task's memory of s(t), this env's own
         self._renderer: RgbRenderer | None = None
 
     # ------------------------------------------------------------------ gymnasium API
@@ -159,8 +156,8 @@ class BoxPushEnv(gymnasium.Env):
             robot.angle = float(self.np_random.uniform(-self.heading_jitter, self.heading_jitter))
             self.world.space.reindex_shapes_for_body(robot)
         if options.get("forget_seen"):
-            self._seen.clear()
-        self._seen.add(tuple(self.world.sensors().tolist()))  # s after a reset: never a discovery
+            self._novelty.forget()
+        self._novelty.see(self.world.sensors())  # s after a reset: never a discovery
         return self._obs(), self._info(0)
 
     def step(self, action):
@@ -202,18 +199,10 @@ class BoxPushEnv(gymnasium.Env):
     def _score(self, sensors: np.ndarray) -> tuple[float, bool]:
         """Reward and termination of a piece from its sensor values s(t), (k, n_boxes)."""
         if self.task == "box_to_region":
-            hit = bool(np.any(sensors[:, self.target_box] == self.target_region))
+            hit = bool(np.any(self._goal.reached(sensors)))
             return (1.0 if hit else 0.0), hit
-        if self.task == "novelty" and len(sensors):
-            # Only rows where s(t) changes can be new.
-            changed = np.ones(len(sensors), dtype=bool)
-            changed[1:] = np.any(sensors[1:] != sensors[:-1], axis=1)
-            new = 0
-            for row in map(tuple, sensors[changed].tolist()):
-                if row not in self._seen:
-                    self._seen.add(row)
-                    new += 1
-            return float(new), False
+        if self.task == "novelty":
+            return float(self._novelty.reward(sensors)), False
         return 0.0, False
 
     def _obs(self):
@@ -234,33 +223,6 @@ class BoxPushEnv(gymnasium.Env):
 
 
 # ----------------------------------------------------------------------------- fragments
-def _as_fragments(source) -> list[np.ndarray]:
-    """(l, 2) float arrays from a list of arrays / objects with ``.actions`` / dicts with
-    "actions", or from a container with ``.fragments`` (a TrialResult) or ``.actions``."""
-    for name in ("fragments", "actions"):
-        items = getattr(source, name, None)
-        if items is not None and not callable(items):
-            source = items
-            break
-    if isinstance(source, np.ndarray) and source.ndim == 2:
-        raise TypeError("pass a list of fragments, not a single (l, 2) array")
-    out = []
-    for k, item in enumerate(source):
-        if isinstance(item, dict):
-            item = item["actions"]
-        item = getattr(item, "actions", item)
-        a = np.array(item, dtype=np.float64)
-        if a.ndim != 2 or a.shape[1] != 2 or len(a) == 0:
-            raise ValueError(f"fragment {k} must have shape (l, 2) with l >= 1, got {a.shape}")
-        if not np.abs(a).max() <= 1.0:
-            raise ValueError(f"fragment {k} must be finite and in [-1, 1]")
-        a.setflags(write=False)
-        out.append(a)
-    if not out:
-        raise ValueError("need at least one fragment")
-    return out
-
-
 class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
     """Discrete(K) actions: action k plays fragment k, all l_k physics steps, in one call.
 
@@ -270,9 +232,10 @@ class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
             through ``env.unwrapped.play`` (one ``World.run``), which would bypass them. Put a
             TimeLimit outside to count fragments, or use BoxPushEnv's ``max_episode_steps`` to
             count physics steps.
-        fragments: list of (l, 2) arrays in [-1, 1] (the algorithm's fragment format), or of
-            objects with ``.actions`` (ActionFragment, ExtractedFragment) or dicts with
-            "actions"; or a base action set / TrialResult with ``.actions`` / ``.fragments``.
+        fragments: an ``actions.FragmentSet``, or what ``FragmentSet.of`` converts: a base
+            action set, a TrialResult's final U_I, a list of (l, 2) arrays in [-1, 1] (the
+            algorithm's fragment format), of objects with ``.actions`` (ActionFragment,
+            ExtractedFragment) or of dicts with "actions".
 
     Rewards are summed over the piece; the observation is the one at its end; info["steps"]
     is the number of physics steps played (l_k, fewer only when max_episode_steps cuts it).
@@ -281,7 +244,8 @@ class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
     _TRANSPARENT = (gymnasium.wrappers.OrderEnforcing, gymnasium.wrappers.PassiveEnvChecker)
 
     def __init__(self, env: gymnasium.Env, fragments):
-        frags = _as_fragments(fragments)
+        self.fragment_set = FragmentSet.of(fragments)
+        frags = self.fragment_set.fragments
         RecordConstructorArgs.__init__(self, fragments=[f.tolist() for f in frags])
         gymnasium.Wrapper.__init__(self, env)
         inner = env
@@ -293,7 +257,7 @@ class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
             inner = inner.env
         if not isinstance(inner, BoxPushEnv):
             raise TypeError(f"FragmentActions needs a BoxPushEnv, got {type(inner).__name__}")
-        self.fragments = tuple(frags)
+        self.fragments = frags  # the set's read-only (l_k, 2) arrays
         self.action_space = spaces.Discrete(len(frags))
 
     def step(self, action):

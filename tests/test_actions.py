@@ -9,9 +9,10 @@ import numpy as np
 import pymunk
 import pytest
 
-from sandbox.actions import (ActionSetParams, BaseAction, BaseActionSet, Effect, action_set_gif,
-                             base_action_set, empty_field, format_table, group_effects, load_trials,
-                             measure_effect, measure_effects, name_effect, trial_files)
+from sandbox.actions import (ActionSetParams, BaseAction, BaseActionSet, Effect, FragmentSet,
+                             action_set_gif, base_action_set, empty_field, format_table,
+                             group_effects, load_trials, measure_effect, measure_effects,
+                             name_effect, trial_files)
 from sandbox.cli import main
 from sandbox.experiment import Config, TrialResult
 from sandbox.world import WorldParams
@@ -195,6 +196,38 @@ def test_two_trials_pool_and_names_are_unique():
 def test_an_empty_u_i_gives_an_empty_set():
     s = base_action_set(fake_trial([]))
     assert len(s) == 0 and "no base actions" in format_table(s)
+
+
+def test_the_set_as_a_fragment_set_is_its_representatives():
+    fwd = constant(0.8, 0.8)
+    trial = fake_trial([(fwd, 250, 10, 5), (constant(-0.16, 0.16), 350, 0, 7),
+                        (fwd.copy(), 100, 30, 2), (constant(-0.8, -0.8), 50, 60, 1)])
+    s = base_action_set(trial)
+    fs = s.fragment_set("A")
+    assert isinstance(fs, FragmentSet) and fs.name == "A" and len(fs) == len(s) == 3
+    assert fs.labels == tuple(s.names)
+    assert fs.sources == (3, 0, 1)  # backward (id 3), forward led by id 0, turn (id 1)
+    assert all(np.array_equal(a, b.actions) for a, b in zip(fs.fragments, s))
+    assert all(not a.flags.writeable for a in fs.fragments)
+    assert FragmentSet.of(s).sources == fs.sources  # the one conversion, whatever comes in
+    assert FragmentSet.of(fs) is fs
+    with pytest.raises(ValueError, match="holds no fragment"):
+        base_action_set(fake_trial([])).fragment_set()
+
+
+def test_fragment_set_of_lists_dicts_and_trials():
+    a, b = constant(0.1, 0.2, 3), constant(-1, 1, 5)
+    fs = FragmentSet.of([a, b])
+    assert fs.lengths.tolist() == [3, 5] and fs.sources == (-1, -1)
+    assert fs.labels == ("fragment 0", "fragment 1")
+    assert FragmentSet.of(fake_trial([(a, 1, 0, 1), (b, 1, 0, 1)])).sources == (0, 1)
+    assert FragmentSet.of([{"id": 7, "actions": b}]).sources == (7,)
+    with pytest.raises(TypeError, match="single"):
+        FragmentSet.of(a)
+    for bad, what in (([], "holds no fragment"), ([np.zeros((0, 2))], "fragment 0 must have shape"),
+                      ([a, np.full((2, 2), 1.5)], "fragment 1: wheel commands")):
+        with pytest.raises(ValueError, match=what):
+            FragmentSet.of(bad)
 
 
 def test_json_round_trip_is_exact(tmp_path):

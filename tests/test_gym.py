@@ -375,6 +375,18 @@ def test_fragment_actions_accept_fragment_objects_and_action_sets():
             sgym.FragmentActions(sgym.BoxPushEnv(), bad)
 
 
+def test_fragment_actions_take_the_fragment_set_downstream_learns_with():
+    from sandbox.actions import FragmentSet
+    from sandbox.downstream import FragmentSet as LearnersSet
+
+    assert LearnersSet is FragmentSet  # one type for gym and downstream
+    fs = FragmentSet("two", ("short", "long"), fragments((7, 12)))
+    env = sgym.FragmentActions(sgym.BoxPushEnv(), fs)
+    assert env.fragment_set is fs and env.fragments is fs.fragments
+    env.reset()
+    assert [env.step(k)[4]["steps"] for k in (1, 0)] == [12, 7]
+
+
 def test_fragment_actions_sum_rewards_and_respect_the_episode_limit():
     env = sgym.FragmentActions(sgym.BoxPushEnv(task="novelty", max_episode_steps=50),
                                [np.ones((30, 2))])

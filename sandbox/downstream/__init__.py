@@ -9,7 +9,8 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
 
     task.py        TaskParams, Outcome, SmdpTask, BoxTask: box 1 into region 2 within 60 s
     learner.py     LearnerParams, smdp_update, greedy_action, q_learning, LearningRun
-    sets.py        FragmentSet, EmptyActionSet and the four sets; build_sets, turn_command
+    sets.py        EmptyActionSet and the four sets (``actions.FragmentSet``, re-exported);
+                   build_sets, turn_command
     comparison.py  compare, Comparison (save / load), results_table, learning_figure
     run.py         DownstreamScale, DOWNSTREAM_SCALES, plan_downstream, source_trial,
                    best_seed, greedy_record, run_downstream
@@ -19,7 +20,8 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
 (cached under ``runs/downstream/``), the comparison over seeds, and writes
 ``downstream_learning.png``, ``gif_downstream_policy.gif`` and ``gif_base_action_<k>.gif``.
 Every name is re-exported here: ``from sandbox.downstream import ...`` is the import path.
-Floor: beside ``reproduce`` and ``widgets`` (it uses experiment, actions, render, plots).
+Floor: with ``plots`` and ``gym`` (it uses experiment, episodes, actions, tasks, render, plots);
+the task rule is ``tasks.BoxToRegion`` and the greedy episode ``episodes.record_fragments``.
 """
 
 from .task import BoxTask, Outcome, SmdpTask, TaskParams

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..actions import empty_field
 from ..algorithm import preset
+from ..episodes import record_fragments
 from ..experiment import Config, EpisodeRecord, TrialResult, as_config, run_trial
 from ..files import (DamagedFile, atomic_write, atomic_write_text, check_writable_folder, move_aside,
                      remove_stale_tmp)
@@ -37,38 +38,20 @@ from .task import BoxTask, TaskParams, _check_int, _check_real
 def greedy_record(task: TaskParams, fragment_set: FragmentSet, q: np.ndarray,
                   rng: np.random.Generator, config: Config | None = None) -> tuple[EpisodeRecord, bool]:
     """Record one episode of the greedy policy of ``q`` (random tie-breaks from ``rng``), every
-    step, as an ``experiment.EpisodeRecord`` for ``render.save_gif``. ``source`` of a step is
-    the id of the extracted fragment I_i played (``FragmentSet.sources``; -1 if it is none),
-    so the GIF's caption names it. The record ends at the goal step. Returns (record, success).
+    step, as an ``experiment.EpisodeRecord`` for ``render.save_gif`` (``episodes.record_fragments``).
+    ``source`` of a step is the id of the extracted fragment I_i played
+    (``FragmentSet.sources``; -1 if it is none), so the GIF's caption names it. The record
+    ends at the goal step. ``config`` labels the record (default: a placeholder, preset A in
+    the task's world, named after the set). Returns (record, success).
     """
     env = BoxTask(task, fragment_set, sample_every=1)
-    state = env.reset()
-    world = env.world
-    start_robot = world.robot_pose()
-    start_boxes = np.column_stack([world.box_positions(), world.box_angles()])
-    acts, source, starts, sens, robot, boxes = [], [], [], [], [], []
-    done = reached = False
-    while not done:
-        k = greedy_action(q[state], rng)
-        before = len(world.pose_samples())
-        a = fragment_set.fragments[k][: task.time_limit_steps - env.steps]
-        out = env.step(k)
-        n = out.steps
-        acts.append(a[:n])
-        source.append(np.full(n, fragment_set.sources[k]))
-        starts.append(np.arange(n) == 0)
-        robot.append(world.pose_samples()[before:before + n])
-        boxes.append(world.box_samples()[before:before + n])
-        sens.append(env.last_sensors)
-        state, done, reached = out.state, out.terminal or out.truncated, out.terminal
+
+    def greedy(sensor: np.ndarray, last: int) -> int:
+        return greedy_action(q[env.state(sensor, last)], rng)
+
     config = config or Config(explorer=preset("A"), world=task.world, name=fragment_set.name)
-    record = EpisodeRecord(
-        config=config, seed=0, learned_resets=0, actions=np.concatenate(acts),
-        source=np.concatenate(source), piece_start=np.concatenate(starts),
-        sensors=np.concatenate(sens).astype(np.int64), robot=np.concatenate(robot),
-        boxes=np.concatenate(boxes), discoveries=np.zeros(0, np.int64), extracted=[],
-        fragments=[], start_robot=start_robot, start_boxes=start_boxes)
-    return record, reached
+    return record_fragments(env.world, fragment_set.fragments, greedy, task.time_limit_steps,
+                            config, goal=env.goal.reached, sources=fragment_set.sources)
 
 
 # --------------------------------------------------------------------------- the protocol

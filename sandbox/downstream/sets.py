@@ -1,4 +1,4 @@
-"""The four action sets of the comparison, all of one type, ``FragmentSet``.
+"""The four action sets of the comparison, all of one type, ``actions.FragmentSet`` (re-exported).
 
 ``discovered_set`` (A's base action set), ``kept_set`` (A', the most played fragments),
 ``hand_designed_set`` (forward, backward, turn left / right 90°, ``turn_command``),
@@ -9,65 +9,21 @@ each is built: docs/decisions.md, "Downstream learning".
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..actions import BaseActionSet, base_action_set, measure_effect
+from ..actions import BaseActionSet, FragmentSet, base_action_set, measure_effect
 from ..algorithm import ExplorerParams, f_rnd
 from ..experiment import TrialResult
 from ..world import WorldParams
 from .task import _check_int, _check_real
 
+__all__ = ["EmptyActionSet", "FragmentSet", "turn_command", "hand_designed_set", "random_set",
+           "discovered_set", "kept_set", "build_sets"]
+
 
 class EmptyActionSet(ValueError):
     """A source trial kept no fragment in U_I, so there is no action set to learn with."""
-
-
-@dataclass(frozen=True, eq=False)
-class FragmentSet:
-    """K named action fragments: action k of the learner plays ``fragments[k]`` whole.
-
-    name: the set's label in tables and plots.
-    labels: one name per fragment ("forward 0.9 m", ...).
-    fragments: K read-only float arrays (l_k, 2): wheel commands a_1 (left), a_2 (right) in
-        [-1, 1], one row per step of dt.
-    sources: per fragment, the id of the extracted fragment I_i it is (-1 if none).
-    """
-
-    name: str
-    labels: tuple[str, ...]
-    fragments: tuple[np.ndarray, ...]
-    sources: tuple[int, ...] = ()
-
-    def __post_init__(self):
-        frags = []
-        for a in self.fragments:
-            a = np.array(a, dtype=np.float64)
-            if a.ndim != 2 or a.shape[1] != 2 or len(a) == 0:
-                raise ValueError(f"every fragment must have shape (l, 2) with l >= 1, got {a.shape}")
-            if not np.abs(a).max() <= 1.0:
-                raise ValueError("fragment wheel commands must be finite and in [-1, 1]")
-            a.flags.writeable = False
-            frags.append(a)
-        if not frags:
-            raise ValueError(f"the set {self.name!r} holds no fragment")
-        if len(self.labels) != len(frags):
-            raise ValueError(f"labels must have {len(frags)} entries, got {len(self.labels)}")
-        sources = tuple(int(s) for s in self.sources) or (-1,) * len(frags)
-        if len(sources) != len(frags):
-            raise ValueError(f"sources must have {len(frags)} entries, got {len(sources)}")
-        object.__setattr__(self, "fragments", tuple(frags))
-        object.__setattr__(self, "labels", tuple(str(s) for s in self.labels))
-        object.__setattr__(self, "sources", sources)
-
-    def __len__(self) -> int:
-        return len(self.fragments)
-
-    @property
-    def lengths(self) -> np.ndarray:
-        """l_k of every fragment, steps."""
-        return np.array([len(a) for a in self.fragments], dtype=np.int64)
 
 
 # --------------------------------------------------------------------------- the action sets
@@ -124,8 +80,7 @@ def discovered_set(action_set: BaseActionSet, name: str = "A (discovered)") -> F
     """One fragment per base action: its representative (the group's most played member)."""
     if not len(action_set):
         raise EmptyActionSet("the base action set is empty: the trial kept no fragment in U_I")
-    return FragmentSet(name, tuple(b.name for b in action_set), tuple(b.actions for b in action_set),
-                       tuple(b.members[0][1] for b in action_set))
+    return action_set.fragment_set(name)
 
 
 def kept_set(result: TrialResult, k: int, name: str = "A' (kept, most played)") -> FragmentSet:

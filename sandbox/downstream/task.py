@@ -3,7 +3,9 @@
 ``TaskParams`` (the task, validated), ``Outcome`` (what one action did), ``SmdpTask`` (what
 ``learner.q_learning`` drives) and ``BoxTask`` (the task on ``world.World``). The state is the
 paper's sensor, the bin of s(t), optionally with the last action played; the robot's pose is
-hidden. Why this task and this state: docs/decisions.md, "Downstream learning".
+hidden. The rule (box k's centre in region r) is ``tasks.BoxToRegion``, the one gym.py's
+``task="box_to_region"`` uses; a fragment is played by ``episodes.play_until``. Why this task
+and this state: docs/decisions.md, "Downstream learning".
 """
 
 from __future__ import annotations
@@ -16,12 +18,14 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from ..algorithm import bin_index
+from ..episodes import play_until
 from ..experiment import DEFAULT_SETTING, setting
 from ..limits import check_int
-from ..world import World, WorldParams, region_of
+from ..tasks import BoxToRegion, box_to_region, start_region
+from ..world import World, WorldParams
 
 if TYPE_CHECKING:
-    from .sets import FragmentSet
+    from ..actions import FragmentSet
 
 
 def _check_int(name: str, value, low: int, high: int | None = None) -> int:
@@ -71,15 +75,7 @@ class TaskParams:
         if not isinstance(self.world, WorldParams):
             raise TypeError("world must be a WorldParams")
         _check_int("box", self.box, 0)
-        if self.box >= self.world.n_boxes:
-            raise ValueError(f"box must be an index 0..{self.world.n_boxes - 1}, got {self.box!r}")
-        _check_int("goal_region", self.goal_region, 1)
-        if self.goal_region > self.world.n_regions:
-            raise ValueError(f"goal_region must be a region 1..{self.world.n_regions}, "
-                             f"got {self.goal_region!r}")
-        if self.goal_region == self.start_region:
-            raise ValueError(f"box {self.box} starts in region {self.goal_region}: "
-                             f"choose another goal_region")
+        box_to_region(self.box, self.goal_region, self.world, region_name="goal_region")
         _check_int("time_limit_steps", self.time_limit_steps, 1)
         _check_real("goal_reward", self.goal_reward, 0.0, math.inf, open_low=True)
         _check_real("time_cost", self.time_cost, 0.0, math.inf)
@@ -90,12 +86,12 @@ class TaskParams:
     @property
     def start_region(self) -> int:
         """The region the box starts in (read off the world's start layout)."""
-        p = self.world
-        deg = p.box_start_angles_deg[self.box]
-        c = p.field_size / 2
-        xy = (c + p.box_start_radius * math.cos(math.radians(deg)),
-              c + p.box_start_radius * math.sin(math.radians(deg)))
-        return int(region_of(xy, p))
+        return start_region(self.world, self.box)
+
+    @property
+    def goal(self) -> BoxToRegion:
+        """The rule: box ``box`` in region ``goal_region`` (``tasks.BoxToRegion``)."""
+        return BoxToRegion(self.box, self.goal_region)
 
     @property
     def time_limit_s(self) -> float:
@@ -164,13 +160,13 @@ class BoxTask:
         self.n_actions = len(fragment_set)
         self._memory = self.n_actions + 1 if task.last_action else 1
         self.n_states = self.n_bins * self._memory
+        self.goal = task.goal
         self.steps = 0  # physics steps since the reset
         self.last_sensors = np.zeros((0, task.world.n_boxes), dtype=np.int64)
 
     def success(self, sensors: np.ndarray) -> np.ndarray:
         """Per row of s(t) (k, n_boxes) or one s(t) (n_boxes,): is the box in the goal region?"""
-        s = np.asarray(sensors)
-        return s[..., self.task.box] == self.task.goal_region
+        return self.goal.reached(sensors)
 
     def state(self, sensors: np.ndarray, last: int = -1) -> int:
         """The learner's state: bin b of s(t) (0..728), or b * (K + 1) + (last + 1) with the
@@ -187,10 +183,7 @@ class BoxTask:
         """Play fragment ``action`` whole (cut at the time limit); stop the clock at the goal."""
         t = self.task
         actions = self.fragment_set.fragments[action][: t.time_limit_steps - self.steps]
-        sensors = self.world.run(actions)
-        hit = np.flatnonzero(self.success(sensors))
-        terminal = bool(hit.size)
-        played = int(hit[0]) + 1 if terminal else len(actions)
+        sensors, played, terminal = play_until(self.world, actions, self.goal.reached)
         self.steps += played
         self.last_sensors = sensors[:played]  # s(t) of the steps that count
         tau = played * t.world.dt
