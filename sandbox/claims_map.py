@@ -6,7 +6,7 @@ calibration_figure    the world's calibration on Random alone (stage ``calibrate
 
 Both take the plain dicts that ``fidelity.run_claims`` writes (no trials, no physics: every
 number drawn is read from the dict) and return a ``matplotlib.figure.Figure`` made without
-pyplot, in the house style of sandbox.plots (its Okabe-Ito palette, font sizes and footnote).
+pyplot, in the house style (``sandbox.style``: its Okabe-Ito palette; plots' footnote).
 
 Finding what was drawn: ``fig.cells[(claim, setting, column)]`` is the Rectangle of a map cell
 (missing cells included, hatched), ``fig.decisive[claim]`` the Rectangle of the 30-trial
@@ -28,20 +28,19 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.transforms import offset_copy
 
-from .plots import ALGORITHM_COLOURS, _figure, _footnote
+from .plots import _figure, _footnote
+from .style import ALGORITHM_COLOURS, OKABE_ITO, VERDICT_COLOURS, VERDICT_SYMBOLS
 
 __all__ = ["VERDICT_COLOURS", "VERDICT_SYMBOLS", "MISSING_COLOUR", "R3_COLOURS",
            "claims_map_figure", "calibration_figure"]
 
-# Okabe-Ito green / vermillion (as plots.DISCARD_COLOURS), a light grey for "undecided".
-VERDICT_COLOURS = MappingProxyType({"holds": "#009E73", "fails": "#D55E00", "undecided": "#DDDDDD"})
-VERDICT_SYMBOLS = MappingProxyType({"holds": "✓", "fails": "✗", "undecided": "?"})
+# VERDICT_COLOURS, VERDICT_SYMBOLS (style): Okabe-Ito green / vermillion, a light grey for "undecided".
 _VERDICT_TEXT = MappingProxyType({"holds": "white", "fails": "white", "undecided": "#333333"})
 MISSING_COLOUR = "white"  # plus a grey hatch and the words "not run"
 # Calibration markers: R3 (richness) met = filled blue circle, not met = open vermillion triangle.
-R3_COLOURS = MappingProxyType({True: ALGORITHM_COLOURS["A"], False: "#D55E00"})
+R3_COLOURS = MappingProxyType({True: ALGORITHM_COLOURS["A"], False: OKABE_ITO["vermillion"]})
 _R3_MARKERS = MappingProxyType({True: "o", False: "^"})
-_PASS_SHADE = "#009E73"
+_PASS_SHADE = OKABE_ITO["bluish_green"]
 
 
 # --------------------------------------------------------------------------- claims map

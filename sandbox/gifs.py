@@ -33,12 +33,14 @@ from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS)
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
+from .style import PRESET_LABELS
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
            "make_gifs", "FIGURE_GIFS"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
-_LABELS = {"random": "Random", "A": "A", "A'": "A'"}
+_LABELS = PRESET_LABELS  # the old name of this room
+_DT = setting(DEFAULT_SETTING).world().dt  # s, one step of the world the GIFs record
 
 
 class EmptyBaseActions(RuntimeError):
@@ -82,8 +84,8 @@ class GifRequest:
         preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
         checks = [
             ("seed", _is_int(self.seed) and 0 <= self.seed <= MAX_SEED, f"an integer in [0, {MAX_SEED:,}]"),
-            ("seconds", _is_real(self.seconds) and 0.02 <= self.seconds <= MAX_GIF_SECONDS,
-             f"a number of seconds in [0.02, {MAX_GIF_SECONDS:g}]"),
+            ("seconds", _is_real(self.seconds) and _DT <= self.seconds <= MAX_GIF_SECONDS,
+             f"a number of seconds in [{_DT:g}, {MAX_GIF_SECONDS:g}]"),
             ("learned_episodes", _is_int(self.learned_episodes) and 0 <= self.learned_episodes <= MAX_RESETS,
              f"an integer in [0, {MAX_RESETS:,}]"),
             ("steps_per_reset", _is_int(self.steps_per_reset) and 1 <= self.steps_per_reset <= MAX_STEPS_PER_RESET,
@@ -107,7 +109,7 @@ class GifRequest:
     @property
     def steps(self) -> int:
         """Steps of the recorded episode."""
-        return int(round(self.seconds / 0.02))
+        return int(round(self.seconds / _DT))
 
     @property
     def label(self) -> str:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import io
 import time
 from pathlib import Path
+from types import MappingProxyType
 
 import ipywidgets
 import numpy as np
@@ -42,14 +43,15 @@ from .algorithm import preset
 from .experiment import EpisodeRecord, TrialResult, record_episode, run_trial, setting
 from .notebook import find_repo_root
 from .slider_grid import Cell, SliderGrid
+from .style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
 from .widgets import ExperimentPanel, _shares, show_panel
 
 __all__ = ["GridPanel", "slider_panel", "LIVE_TAIL_S", "NO_GRID"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
 NO_GRID = "no slider grid in {folder} (make it: python -m sandbox slider-grid): each move runs one small live trial instead"
-_COLOURS = {"cell": plots.ALGORITHM_COLOURS["A"], "pinned": "#7b3294", "paper": "#1a1a1a",
-            "Random": plots.ALGORITHM_COLOURS["Random"], "live": "#d7301f"}
+_COLOURS = MappingProxyType({"cell": ALGORITHM_COLOURS["A"], "pinned": "#7b3294", "paper": "#1a1a1a",
+                             "Random": ALGORITHM_COLOURS["Random"], "live": "#d7301f"})
 
 
 class GridPanel:
@@ -186,9 +188,10 @@ class GridPanel:
 
         first = self.grid.random.heat[0]
         a["heat"] = ax_h.imshow(np.zeros_like(first, dtype=float), origin="lower", aspect="auto",
-                                extent=(-np.pi, np.pi, 0.0, 1.0), cmap=plots.HEATMAP_CMAP,
-                                interpolation="nearest", norm=PowerNorm(gamma=0.5, vmin=0.0, vmax=1.0))
-        ax_h.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi], ["−π", "−π/2", "0", "π/2", "π"])
+                                extent=(-np.pi, np.pi, 0.0, 1.0), cmap=HEATMAP_CMAP,
+                                interpolation="nearest",
+                                norm=PowerNorm(gamma=HEAT_GAMMA, vmin=0.0, vmax=1.0))
+        ax_h.set_xticks(*PI_TICKS)
         ax_h.set_xlabel("relative angle θ (rad)")
         ax_h.set_ylabel("|q| (m)")
         before = set(ax_h.get_children())
@@ -289,7 +292,8 @@ class GridPanel:
         a["title_f"].set_text(f"this cell − Random: {diff:+.3f}")
         spec = grid.spec
         a["suptitle"].set_text(f"The grid: A over r_r × l_u, {spec.resets} episodes × "
-                               f"{spec.steps_per_reset * 0.02:,.0f} s, {len(spec.seeds)} seeds per cell")
+                               f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
+                               f"{len(spec.seeds)} seeds per cell")
         j = self.index[1]
         a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()

@@ -27,6 +27,8 @@ import numpy as np
 
 from . import analysis
 from .algorithm import A_READING
+from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
+from .world import WorldParams
 
 __all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root", "PAPER",
            "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
@@ -84,9 +86,10 @@ class NotebookScale:
         return json.loads(path.read_text())
 
     def _repr_markdown_(self) -> str:
+        dt = WorldParams.dt  # s, the world the notebooks' trials run in
         return (f"**scale `{self.name}`** — figures from `{self.figures}`; live panel: "
-                f"{self.panel_episodes} episode(s) × {self.panel_steps * 0.02:g} s; recorded "
-                f"episode: {self.record_steps * 0.02:g} s after {self.record_learned} episode(s) "
+                f"{self.panel_episodes} episode(s) × {self.panel_steps * dt:g} s; recorded "
+                f"episode: {self.record_steps * dt:g} s after {self.record_learned} episode(s) "
                 f"of learning. Set `SANDBOX_SCALE=quick` for a small run.")
 
 
@@ -128,14 +131,7 @@ def notebook_scale(environ: Mapping[str, str] | None = None,
 
 # --------------------------------------------------------------------------- paper vs ours
 
-PAPER = MappingProxyType({
-    # section 4, Fig 7, Table 2: at t = 200 x 10^3 s, ten trials
-    "gap_A_minus_Random_final": 0.092,
-    "gap_A_minus_Random_bins": 67,
-    "table2_std": MappingProxyType({"A": 0.0261, "A'": 0.1443, "Random": 0.0102}),
-    "duration_s": 200_000.0,
-    "trials": 10,
-})
+# PAPER (style.py): the paper's reported numbers, re-exported here (widgets.PAPER, notebooks)
 _PEAK_NAMES = (("0.0", "forward"), (repr(math.pi / 2), "turn left"),
                (repr(-math.pi / 2), "turn right"), (repr(math.pi), "backward"))
 
@@ -143,7 +139,7 @@ _PEAK_NAMES = (("0.0", "forward"), (repr(math.pi / 2), "turn left"),
 def _scale_line(summary: Mapping) -> str:
     return (f"Our run: {summary['trials']} trials × {summary['resets']} episodes × "
             f"{summary['steps_per_reset'] * summary['dt_s']:g} s (scale `{summary['scale']}`); "
-            f"the paper: 10 trials × 200 episodes × 1000 s.")
+            f"the paper: {PAPER_SCALE}.")
 
 
 def _final(summary: Mapping, name: str) -> tuple[float, float]:
@@ -308,7 +304,7 @@ def fragment_table(fragments: Sequence[Mapping], limit: int = 12) -> str:
 
 # --------------------------------------------------------------------------- the claims (notebook 09)
 
-_SYMBOL = MappingProxyType({"holds": "✓ holds", "fails": "✗ fails", "undecided": "? undecided"})
+_SYMBOL = MappingProxyType({v: f"{mark} {v}" for v, mark in VERDICT_SYMBOLS.items()})
 
 
 def _num(x, digits: int = 3) -> str:
@@ -368,8 +364,8 @@ def claims_table(claims: Mapping, sensitivity: bool = True) -> str:
     lines.append("")
     lines.append(f"{stage['trials']} fresh trials per configuration (seeds {stage['seeds'][0]}–"
                  f"{stage['seeds'][-1]}) × {stage['resets']} episodes of "
-                 f"{stage['steps_per_reset'] * 0.02:g} s, on `{stage['setting']}` with A's reading "
-                 f"`{stage['reading']}`; bootstrap B = {claims['bootstrap']['B']:,}, seed "
+                 f"{stage['steps_per_reset'] * WorldParams.dt:g} s, on `{stage['setting']}` with A's "
+                 f"reading `{stage['reading']}`; bootstrap B = {claims['bootstrap']['B']:,}, seed "
                  f"{claims['bootstrap']['seed']}, α = {claims['bootstrap']['alpha']} per claim (Holm). "
                  f"For a claim in parts the effect is its first part's.")
     if sensitivity and "sensitivity" in stage:

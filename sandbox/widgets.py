@@ -6,7 +6,7 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
 This module decides no physics and no algorithm behaviour: the panel builds the paper's
 parameters (``algorithm.preset``), runs ``experiment.run_trial`` and draws what it returns with
-``analysis`` (eq 20, eq 21) and the colours of ``plots``.
+``analysis`` (eq 20, eq 21) in the house style (``style``).
 
 ExperimentPanel
     Sliders for r_r (eq 17), l_u (sec 2.4), w (eq 18), the seed, t' (eq 21) and the run
@@ -33,7 +33,6 @@ import io
 import math
 import time
 import uuid
-from types import MappingProxyType
 from typing import Mapping, Sequence
 
 import ipywidgets
@@ -42,7 +41,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
-from . import analysis, plots
+from . import analysis
 from .algorithm import ExplorerParams, preset
 from .experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
                          validate_run_size)
@@ -51,6 +50,9 @@ from .notebook import (NOTEBOOK_SCALES, PANEL_EPISODES, PAPER, NotebookScale, _S
                        calibration_table, claims_table, compare_cover_rate, compare_discard,
                        compare_heatmaps, compare_random_rate, compare_time_interval, find_repo_root,
                        fragment_table, notebook_scale, peak_table, selection_table)
+from .plots import heat_map_guides
+from .style import (ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS, PRESET_LABELS,
+                    VERDICT_TINTS)
 
 __all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "notebook_scale",
            "find_repo_root", "figure_png", "snapshot_bundle", "show_panel", "UI_EMPTY", "PAPER",
@@ -59,8 +61,8 @@ __all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "n
            "selection_table", "claims_table", "ClaimsMapPanel"]
 
 CONTROLS = ("algorithm", "r_r", "l_u", "w", "seed", "t_prime", "episodes")
-_ALGORITHMS = (("A", "A"), ("A'", "A'"), ("Random", "random"))
-_LABELS = MappingProxyType({"A": "A", "A'": "A'", "random": "Random"})
+_ALGORITHMS = tuple((PRESET_LABELS[name], name) for name in ("A", "A'", "random"))
+_LABELS = PRESET_LABELS  # the old name of this room
 _DEFAULT_EPISODES = PANEL_EPISODES
 UI_EMPTY = "U_I is empty: r_r has no effect yet"
 
@@ -174,7 +176,7 @@ class ExperimentPanel:
 
         slider = dict(continuous_update=False, style={"description_width": "14em"},
                       layout=ipywidgets.Layout(width="34em"))
-        episode_s = self.steps_per_reset * 0.02
+        episode_s = self.steps_per_reset * setting(DEFAULT_SETTING).world().dt
         self.controls = {
             "algorithm": ipywidgets.ToggleButtons(options=_ALGORITHMS, value=algorithm,
                                                   description="algorithm",
@@ -274,28 +276,30 @@ class ExperimentPanel:
         fig = Figure(figsize=(10.5, 4.0), layout="constrained")
         FigureCanvasAgg(fig)
         ax_r, ax_h = fig.subplots(1, 2, width_ratios=[1.0, 1.15])
-        baseline_line, = ax_r.plot([], [], color=plots.ALGORITHM_COLOURS["Random"], lw=1.4,
+        baseline_line, = ax_r.plot([], [], color=ALGORITHM_COLOURS["Random"], lw=1.4,
                                    ls="--", drawstyle="steps-post", label="Random, same seed",
                                    gid="baseline")
-        line, = ax_r.plot([], [], color=plots.ALGORITHM_COLOURS["A"], lw=2.0,
+        line, = ax_r.plot([], [], color=ALGORITHM_COLOURS["A"], lw=2.0,
                           drawstyle="steps-post", label="this run", gid="cover_rate")
         ax_r.set_xlabel("time (10³ s)")
         ax_r.set_ylabel("sensor cover rate $r_s = n_d / n_{bin}$ (eq 20)")
         ax_r.grid(alpha=0.3, lw=0.6)
         ax_r.legend(loc="upper left", fontsize=8)
-        right = ax_r.secondary_yaxis("right", functions=(lambda r: r * 729, lambda n: n / 729))
+        world = setting(DEFAULT_SETTING).world()
+        n_bins = world.n_regions ** world.n_boxes  # n_bin of eq 20
+        right = ax_r.secondary_yaxis("right", functions=(lambda r: r * n_bins, lambda n: n / n_bins))
         right.set_ylabel("bins found $n_d$", fontsize=8)
         right.tick_params(labelsize=7)
         self._bins_axis = right
 
         shape = (analysis.MAG_BINS, analysis.THETA_BINS)
         heat = ax_h.imshow(np.zeros(shape), origin="lower", extent=(-np.pi, np.pi, 0.0, 1.0),
-                           aspect="auto", cmap=plots.HEATMAP_CMAP, interpolation="nearest",
-                           norm=PowerNorm(gamma=0.5, vmin=0.0, vmax=1.0))
-        ax_h.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi], ["−π", "−π/2", "0", "π/2", "π"])
+                           aspect="auto", cmap=HEATMAP_CMAP, interpolation="nearest",
+                           norm=PowerNorm(gamma=HEAT_GAMMA, vmin=0.0, vmax=1.0))
+        ax_h.set_xticks(*PI_TICKS)
         ax_h.set_xlabel("relative angle θ (rad)")
         ax_h.set_ylabel("|q| (m)")
-        plots.heat_map_guides(ax_h)
+        heat_map_guides(ax_h)
         cb = fig.colorbar(heat, ax=ax_h, shrink=0.9, pad=0.02)
         cb.set_label("share of motion vectors per bin (√ scale)", fontsize=8)
         texts = {
@@ -325,7 +329,7 @@ class ExperimentPanel:
         ax_r, ax_h = self.line.axes, self.heatmap.axes
         t, rs = r.cover_rate_curve()
         self.line.set_data(t / 1000.0, rs)
-        colour = plots.ALGORITHM_COLOURS[_LABELS[self.algorithm]]
+        colour = ALGORITHM_COLOURS[_LABELS[self.algorithm]]
         self.line.set_color(colour)
         self.line.set_label(_LABELS[self.algorithm])
         top = float(rs.max())
@@ -428,7 +432,7 @@ class ClaimsMapPanel:
     def redraw(self) -> None:
         cell = self.verdicts()
         decisive = self.claims.get("claims", {}).get("verdicts", {})
-        colour = {"holds": "#c7ead9", "fails": "#f6d0bd", "undecided": "#eeeeee"}
+        colour = VERDICT_TINTS
         rows = []
         for cid, text in self.claims["claims_text"].items():
             here = cell.get(cid, "not run")

@@ -354,16 +354,8 @@ DT_ALLOWED = {
     "downstream::sets_markdown.<genexpr>": (1, "fragment seconds in notebook 08's text; " + _SHOULD),
     "fidelity::checkpoints_s": (1, "default dt; " + _SHOULD),
     "fidelity::map_stage": (1, "episode seconds of a stage; " + _SHOULD),
-    "gifs::GifRequest.__post_init__": (1, "the shortest recording, one step; " + _SHOULD),
-    "gifs::GifRequest.steps": (1, "seconds -> steps; " + _SHOULD),
-    "grid_panel::GridPanel.redraw": (1, "episode seconds in a caption; " + _SHOULD),
-    "plots::fig01_random_motion": (1, "default dt; " + _SHOULD),
-    "plots::fig06_motion_vectors": (1, "default dt; " + _SHOULD),
     "reproduce::demo": (1, "episode seconds in a progress line; " + _SHOULD),
     "slider_grid::SliderGrid.provenance_line": (1, "episode seconds in a text; " + _SHOULD),
-    "widgets::ExperimentPanel.__init__": (1, "episode seconds; " + _SHOULD),
-    "notebook::NotebookScale._repr_markdown_": (2, "seconds in the scale line; " + _SHOULD),
-    "notebook::claims_table": (1, "episode seconds in the claims table; " + _SHOULD),
 }
 
 

@@ -11,8 +11,8 @@ display. Save with ``fig.savefig("fig07.png", dpi=150)``; in a notebook the figu
 when it is the cell's value.
 
 Rooms (every name is importable from ``sandbox.plots`` as well):
-    common.py    the house style: colours (ALGORITHM_COLOURS, DISCARD_COLOURS, RR_CMAP,
-                 HEATMAP_CMAP), the paper's Table 2, footnotes, the cover-rate band
+    common.py    footnotes, scale notes, the cover-rate band; the house style (colours,
+                 scales, the paper's Table 2) is sandbox.style, re-exported here
     method.py    Figs 1-6: random motion (eq 14), extraction, generation (eqs 15-17), the
                  flowchart (sections 2.4-2.5), environment and regions, a frame (sec 3.1),
                  motion vectors (eq 21)
@@ -23,8 +23,9 @@ Rooms (every name is importable from ``sandbox.plots`` as well):
 
 from __future__ import annotations
 
-from .common import (_RANDOM_PIECE_COLOUR, ALGORITHM_COLOURS, DISCARD_COLOURS, HEATMAP_CMAP,
-                     PAPER_TABLE2, RR_CMAP, _figure, _footnote, band_times, colour_for, rr_colour)
+from ..style import (ALGORITHM_COLOURS, DISCARD_COLOURS, HEATMAP_CMAP, PAPER_TABLE2, RR_CMAP,
+                     RANDOM_PIECE_COLOUR as _RANDOM_PIECE_COLOUR)
+from .common import _figure, _footnote, band_times, colour_for, rr_colour
 from .cover import fig07_cover_rate, fig11_cover_rate_rr, table2
 from .heatmaps import (PER_PANEL_NOTE, PER_PANEL_QUANTILE, fig08_heatmaps, fig09_heatmaps_per_trial,
                        fig10_quarters, fig12_heatmaps_rr, fig13_heatmaps_tprime, heat_map_guides)

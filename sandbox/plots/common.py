@@ -1,8 +1,9 @@
-"""The house style of the paper's figures: colours, scales and the helpers every figure shares.
+"""The helpers every figure shares, and the house style as the figures use it.
 
-Colours: A blue, A' orange, Random grey (``ALGORITHM_COLOURS``, Okabe-Ito, colour-blind
-safe); r_r on the sequential "viridis" scale (``rr_colour``); discard readings in
-``DISCARD_COLOURS`` ("base_rate", A's reading, is A's blue; "never" is A''s orange).
+Colours, scales and the paper's numbers are defined once in ``sandbox.style`` and re-exported
+here under their old names (``plots.ALGORITHM_COLOURS``, ``plots.HEATMAP_CMAP``, ...): A blue,
+A' orange, Random grey; r_r on the sequential "viridis" scale (``rr_colour``); discard
+readings in ``DISCARD_COLOURS``.
 Cover-rate curves: the mean over trials is exact (a step function evaluated at every
 discovery time of the group, ``band_times``); the band is +-1 sample standard deviation
 (ddof = 1), not drawn for a single trial. Time is in 10^3 s, as in the paper.
@@ -13,7 +14,6 @@ Figures are built on ``matplotlib.figure.Figure`` directly (no pyplot, no global
 
 from __future__ import annotations
 
-from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
@@ -22,27 +22,15 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..analysis import TrialSummary
+from ..style import (ALGORITHM_COLOURS, DISCARD_COLOURS, HEATMAP_CMAP, OTHER_COLOURS, PAPER_SCALE,
+                     PAPER_TABLE2, RR_CMAP)
 
 __all__ = ["ALGORITHM_COLOURS", "DISCARD_COLOURS", "PAPER_TABLE2", "HEATMAP_CMAP", "RR_CMAP",
            "colour_for", "rr_colour", "band_times"]
 
-ALGORITHM_COLOURS = MappingProxyType({"A": "#0072B2", "A'": "#E69F00", "Random": "#555555"})
-DISCARD_COLOURS = MappingProxyType({
-    "never": "#E69F00", "literal": "#D55E00", "after_window": "#009E73",
-    "after_plays": "#56B4E9", "birth_credit": "#CC79A7", "base_rate": "#0072B2",
-})
-_OTHER_COLOURS = ("#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442", "#000000")
-_ACTUATOR_COLOURS = ("#0072B2", "#D55E00")  # a_1 (left wheel), a_2 (right wheel)
-_BOX_COLOURS = ("#8C564B", "#2CA02C", "#9467BD")
-_DISCOVERY_COLOUR = "#C0392B"
-_RANDOM_PIECE_COLOUR = "#9A9A9A"
-PAPER_TABLE2 = MappingProxyType({"A": 0.0261, "A'": 0.1443, "Random": 0.0102})
-HEATMAP_CMAP = "inferno"
-RR_CMAP = "viridis"
-_HEAT_GAMMA = 0.5
-_PAPER_SCALE = "paper: 10 trials × 200 episodes × 1000 s"
-_PI_TICKS = (np.array([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi]),
-             ["−π", "−π/2", "0", "π/2", "π"])
+# re-exported from style, the old names of this room: ALGORITHM_COLOURS, DISCARD_COLOURS,
+# PAPER_TABLE2, HEATMAP_CMAP, RR_CMAP
+_PAPER_SCALE = f"paper: {PAPER_SCALE}"
 
 
 # --------------------------------------------------------------------------- helpers
@@ -51,7 +39,7 @@ def colour_for(name: str, index: int = 0) -> str:
     """The colour of an algorithm: A, A' and Random fixed; other names take a colour by index."""
     if name in ALGORITHM_COLOURS:
         return ALGORITHM_COLOURS[name]
-    return _OTHER_COLOURS[index % len(_OTHER_COLOURS)]
+    return OTHER_COLOURS[index % len(OTHER_COLOURS)]
 
 
 def rr_colour(r_r: float):

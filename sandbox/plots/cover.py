@@ -16,8 +16,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .. import analysis
-from .common import (PAPER_TABLE2, _as_groups, _as_rr_groups, _band, _cover_axes, _figure, _fmt,
-                     _footnote, _scale_note, band_times, colour_for, rr_colour)
+from ..style import PAPER_TABLE2
+from .common import (_as_groups, _as_rr_groups, _band, _cover_axes, _figure, _fmt, _footnote,
+                     _scale_note, band_times, colour_for, rr_colour)
 
 __all__ = ["fig07_cover_rate", "table2", "fig11_cover_rate_rr"]
 

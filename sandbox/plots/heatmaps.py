@@ -21,8 +21,8 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..analysis import TrialSummary
-from .common import (_HEAT_GAMMA, _PI_TICKS, ALGORITHM_COLOURS, HEATMAP_CMAP, _as_groups,
-                     _as_rr_groups, _figure, _footnote, _scale_note)
+from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
+from .common import _as_groups, _as_rr_groups, _figure, _footnote, _scale_note
 
 __all__ = ["PER_PANEL_QUANTILE", "PER_PANEL_NOTE", "heat_map_guides", "fig08_heatmaps",
            "fig09_heatmaps_per_trial", "fig10_quarters", "fig12_heatmaps_rr",
@@ -44,7 +44,7 @@ def _shares(counts: np.ndarray) -> np.ndarray:
 
 def _heat_norm(images: Sequence[np.ndarray]) -> PowerNorm:
     vmax = max((float(im.max()) for im in images if im.size), default=0.0)
-    return PowerNorm(gamma=_HEAT_GAMMA, vmin=0.0, vmax=vmax if vmax > 0 else 1.0)
+    return PowerNorm(gamma=HEAT_GAMMA, vmin=0.0, vmax=vmax if vmax > 0 else 1.0)
 
 
 PER_PANEL_QUANTILE = 0.995  # a per-panel colour scale saturates at this quantile of its bins
@@ -56,7 +56,7 @@ def _panel_norm(image: np.ndarray) -> PowerNorm:
     """A panel's own scale: one hot bin of one trial cannot darken the rest."""
     vmax = float(np.quantile(image, PER_PANEL_QUANTILE)) if image.size else 0.0
     vmax = vmax if vmax > 0 else (float(image.max()) if image.size and image.max() > 0 else 1.0)
-    return PowerNorm(gamma=_HEAT_GAMMA, vmin=0.0, vmax=vmax)
+    return PowerNorm(gamma=HEAT_GAMMA, vmin=0.0, vmax=vmax)
 
 
 def _draw_heatmap(ax, counts: np.ndarray, mag_max: float, norm, title: str,
@@ -65,7 +65,7 @@ def _draw_heatmap(ax, counts: np.ndarray, mag_max: float, norm, title: str,
     image = _shares(counts)
     im = ax.imshow(image, origin="lower", extent=(-np.pi, np.pi, 0.0, mag_max), aspect="auto",
                    cmap=HEATMAP_CMAP, norm=norm, interpolation="nearest")
-    ax.set_xticks(*_PI_TICKS)
+    ax.set_xticks(*PI_TICKS)
     ax.set_title(title, fontsize=10)
     if labels[0]:
         ax.set_xlabel("relative angle θ (rad)")

@@ -19,7 +19,6 @@ import math
 from types import MappingProxyType
 
 import numpy as np
-from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
@@ -28,8 +27,10 @@ from .. import analysis
 from ..algorithm import A_READING, ExplorerParams, f_rnd
 from ..analysis import TrialSummary
 from ..experiment import DEFAULT_SETTING, TrialResult, setting
-from .common import (_ACTUATOR_COLOURS, _BOX_COLOURS, _DISCOVERY_COLOUR, _RANDOM_PIECE_COLOUR,
-                     _figure, _footnote)
+from ..style import (ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, RANDOM_PIECE_COLOUR,
+                     piece_colour)
+from ..world import WorldParams
+from .common import _figure, _footnote
 
 __all__ = ["fig01_random_motion", "fig02a_extraction", "fig02b_generation", "fig03_flowchart",
            "fig04a_environment", "fig04b_regions", "fig05_frame", "fig06_motion_vectors"]
@@ -37,7 +38,7 @@ __all__ = ["fig01_random_motion", "fig02a_extraction", "fig02b_generation", "fig
 # --------------------------------------------------------------------------- Fig 1
 
 def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
-                        params: ExplorerParams | None = None, dt: float = 0.02) -> Figure:
+                        params: ExplorerParams | None = None, dt: float = WorldParams.dt) -> Figure:
     """Fig 1 / eq 14: ``n_fragments`` random fragments f_rnd(l_g), l_g uniform in
     [l_min, l_max], concatenated, for both wheels. Every fragment draws fresh coefficients.
 
@@ -66,7 +67,7 @@ def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
                        lw=0, zorder=0)
         for b in bounds[1:-1]:
             ax.axvline(b * dt, color="0.45", lw=0.9, ls="--", gid="boundary")
-        ax.plot(t, signal[:, j], color=_ACTUATOR_COLOURS[j], lw=1.6, gid=f"a{j + 1}")
+        ax.plot(t, signal[:, j], color=ACTUATOR_COLOURS[j], lw=1.6, gid=f"a{j + 1}")
         ax.set_ylim(-1.12, 1.12)
         ax.set_ylabel(f"$a_{j + 1}$ ({'left' if j == 0 else 'right'} wheel)")
         ax.grid(alpha=0.25, lw=0.5)
@@ -128,10 +129,10 @@ def fig02a_extraction(record, start: int | None = None, steps: int | None = None
             ax.axvspan(w["start"] * dt, (w["end"] + 1) * dt, color="#56B4E9", alpha=0.22, lw=0,
                        gid=f"window:{w['id']}")
         for d in found:
-            ax.axvline((d + 1) * dt, color=_DISCOVERY_COLOUR, lw=1.3, gid="discovery")
+            ax.axvline((d + 1) * dt, color=DISCOVERY_COLOUR, lw=1.3, gid="discovery")
         ax.grid(alpha=0.25, lw=0.5)
     for j in range(2):
-        axes[j].plot(t, record.actions[start:end, j], color=_ACTUATOR_COLOURS[j], lw=1.4,
+        axes[j].plot(t, record.actions[start:end, j], color=ACTUATOR_COLOURS[j], lw=1.4,
                      gid=f"a{j + 1}")
         axes[j].set_ylim(-1.12, 1.12)
         axes[j].set_ylabel(f"$a_{j + 1}$ ({'left' if j == 0 else 'right'} wheel)")
@@ -141,7 +142,7 @@ def fig02a_extraction(record, start: int | None = None, steps: int | None = None
                      color="#1F5F8B", clip_on=False)
     sensors = np.asarray(record.sensors)
     for b in range(sensors.shape[1]):
-        axes[2].plot(t, sensors[start:end, b] + 0.08 * (b - 1), color=_BOX_COLOURS[b % 3],
+        axes[2].plot(t, sensors[start:end, b] + 0.08 * (b - 1), color=BOX_TRACE_COLOURS[b % 3],
                      lw=1.3, drawstyle="steps-post", label=f"box {b + 1}", gid=f"s{b + 1}")
     axes[2].set_ylim(0.5, 9.5)
     axes[2].set_yticks(range(1, 10))
@@ -159,16 +160,11 @@ def fig02a_extraction(record, start: int | None = None, steps: int | None = None
     return fig
 
 
-def _piece_colour(source: int):
-    if source < 0:
-        return _RANDOM_PIECE_COLOUR
-    return colormaps["tab10"]((source % 10) / 10 + 0.05) if source % 10 != 7 else "#17BECF"
-
-
 def fig02b_generation(record, first_piece: int | None = None, n_pieces: int = 10) -> Figure:
     """Fig 2b / eqs 15-17: a generated actuator sequence, piece g(j) by piece, each coloured by
     its source: a random f_rnd(l_g) (grey, probability r_r) or an extracted I_k from U_I
-    (coloured and labelled I_k, probability (1 - r_r) / n(U_I) each).
+    (coloured and labelled I_k, probability (1 - r_r) / n(U_I) each). The colours are those of
+    the GIFs' piece badge (``style.piece_colour``).
 
     Args:
         record: an EpisodeRecord; pieces from U_I need one that learned first
@@ -195,7 +191,7 @@ def fig02b_generation(record, first_piece: int | None = None, n_pieces: int = 10
     strip = axes[0]
     for i in sel:
         s0, s1, src = int(starts[i]), int(ends[i]), int(sources[i])
-        colour = _piece_colour(src)
+        colour = piece_colour(src)
         strip.add_patch(Rectangle((s0 * dt, 0.1), (s1 - s0) * dt, 0.8, facecolor=colour,
                                   edgecolor="white", lw=1.2, alpha=0.9, gid=f"piece:{src}"))
         label = f"$I_{{{src}}}$" if src >= 0 else f"$f_{{rnd}}({s1 - s0})$"
@@ -219,15 +215,17 @@ def fig02b_generation(record, first_piece: int | None = None, n_pieces: int = 10
     lo, hi = int(starts[sel[0]]), int(ends[sel[-1]])
     axes[-1].set_xlim(lo * dt, hi * dt)
     axes[-1].set_xlabel("time in the episode (s)")
-    handles = [Line2D([], [], color=_RANDOM_PIECE_COLOUR, lw=3,
+    shown = sources[list(sel)]
+    extracted = shown[shown >= 0]  # the legend's I_k swatch: the first I_k played here
+    handles = [Line2D([], [], color=RANDOM_PIECE_COLOUR, lw=3,
                       label=f"$f_{{rnd}}(l_g)$, probability $r_r$ = {r_r:g}"),
-               Line2D([], [], color=_piece_colour(0), lw=3,
+               Line2D([], [], color=piece_colour(int(extracted[0]) if len(extracted) else 0), lw=3,
                       label="$I_k \\in U_I$, probability $(1 - r_r) / n(U_I)$ each")]
     axes[1].legend(handles=handles, loc="upper right", fontsize=7.5, framealpha=0.85)
     fig.suptitle("Fig. 2b — Generation: $F_p = \\sum_j g(j)$, each piece a random fragment or an "
                  "extracted one (eqs 15–17)", fontsize=11)
     note = _record_note(record, lo, hi)
-    if not (sources[list(sel)] >= 0).any():
+    if not len(extracted):
         note += "; no extracted fragment played in this stretch (U_I empty or not drawn)"
     _footnote(fig, note)
     return fig
@@ -330,7 +328,7 @@ def fig03_flowchart(discard: str | None = None, grace_plays: int | None = None) 
 # --------------------------------------------------------------------------- Figs 4-5
 
 def _render():
-    from .. import render  # drawing the world is sandbox.render's job; imported when needed
+    from .. import render  # drawing the world is sandbox.render's job
     return render
 
 
@@ -373,7 +371,7 @@ def _pick_triple(p: np.ndarray) -> int | None:
 
 
 def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
-                         index: int | None = None, dt: float = 0.02) -> Figure:
+                         index: int | None = None, dt: float = WorldParams.dt) -> Figure:
     """Fig 6 / eq 21: a real trajectory with p(t - 2t'), p(t - t'), p(t), the vectors
     q(t - t') and q(t) and the angle theta between them; the trajectory faint.
 

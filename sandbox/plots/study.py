@@ -9,8 +9,9 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..analysis import TrialSummary
-from .common import (ALGORITHM_COLOURS, DISCARD_COLOURS, _as_groups, _band, _cover_axes, _figure,
-                     _fmt, _footnote, _scale_note, _ui_times, band_times, colour_for)
+from ..style import ALGORITHM_COLOURS, DISCARD_COLOURS
+from .common import (_as_groups, _band, _cover_axes, _figure, _fmt, _footnote, _scale_note,
+                     _ui_times, band_times, colour_for)
 
 __all__ = ["fig_discard_readings"]
 

@@ -8,7 +8,7 @@ This package only draws. It takes poses that the world (``world.py``) or a recor
 ``fragment_gif`` plays actuator arrays through ``world.World`` as it is.
 
 Rooms (every name is importable from ``sandbox.render`` as well):
-    palette.py  the colours (RGB 0..1) and drawn sizes, MARGIN_M
+    palette.py  the colours (RGB 0..1), piece_colour (f_rnd / I_i, as in Fig 2b), drawn sizes
     view.py     the top-down view (WorldView, WheelBars), Figs 4a, 4b (environment_figure,
                 regions_figure), Fig 5 (frame_figure), RGB pictures (RgbRenderer, render_rgb)
     movie.py    animations and GIFs: animate, to_jshtml, gif_html, save_gif, fragment_gif
@@ -17,13 +17,14 @@ Rooms (every name is importable from ``sandbox.render`` as well):
 from __future__ import annotations
 
 from .movie import animate, fragment_gif, gif_html, save_gif, to_jshtml
-from .palette import (BOX_COLORS, FIELD_COLOR, FRAGMENT_COLORS, GRID_COLOR, HEADING_COLOR,
-                      LIT_COLOR, LIT_NUMBER_COLOR, MARGIN_M, NUMBER_COLOR, RANDOM_PIECE_COLOR,
-                      ROBOT_COLOR, ROBOT_EDGE, TEXT_COLOR, TRAIL_COLOR, WALL_COLOR, WALL_M,
-                      WHEEL_COLOR, WHEEL_WIDTH_M)
+from .palette import (BOX_COLORS, BOX_COLOURS, FIELD_COLOR, FIELD_COLOUR, FRAGMENT_COLOURS,
+                      GRID_COLOUR, HEADING_COLOUR, LIT_COLOR, LIT_COLOUR, LIT_NUMBER_COLOUR,
+                      MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOR, ROBOT_COLOUR,
+                      ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOR, WALL_COLOUR, WALL_M,
+                      WHEEL_COLOUR, WHEEL_WIDTH_M, piece_colour)
 from .view import (RgbRenderer, WheelBars, WorldView, environment_figure, frame_figure,
-                   piece_color, piece_label, regions_figure, render_rgb)
+                   piece_label, regions_figure, render_rgb)
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
            "frame_figure", "animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif", "render_rgb",
-           "piece_label", "piece_color", "MARGIN_M"]
+           "piece_label", "piece_colour", "MARGIN_M"]

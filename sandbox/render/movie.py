@@ -24,9 +24,9 @@ from PIL import Image
 from ..experiment import EpisodeRecord
 from ..files import atomic_write
 from ..world import World, WorldParams
-from .palette import (BOX_COLORS, FIELD_COLOR, FRAGMENT_COLORS, GRID_COLOR, LIT_COLOR,
-                      LIT_NUMBER_COLOR, NUMBER_COLOR, RANDOM_PIECE_COLOR, ROBOT_COLOR, ROBOT_EDGE,
-                      TEXT_COLOR, WALL_COLOR, WHEEL_COLOR)
+from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, LIT_COLOUR,
+                      LIT_NUMBER_COLOUR, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE,
+                      TEXT_COLOUR, WALL_COLOUR, WHEEL_COLOUR)
 from .view import _Blitter, _EpisodeFrames, _frame_layout, _start_state
 
 __all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif"]
@@ -54,12 +54,12 @@ class _GifFrames:
 
     @staticmethod
     def _make_palette(first: np.ndarray) -> Image.Image:
-        colours = np.array([FIELD_COLOR, LIT_COLOR, GRID_COLOR, NUMBER_COLOR, LIT_NUMBER_COLOR,
-                            WALL_COLOR, ROBOT_COLOR, ROBOT_EDGE, WHEEL_COLOR, TEXT_COLOR,
-                            RANDOM_PIECE_COLOR, *BOX_COLORS, *FRAGMENT_COLORS])
+        colours = np.array([FIELD_COLOUR, LIT_COLOUR, GRID_COLOUR, NUMBER_COLOUR, LIT_NUMBER_COLOUR,
+                            WALL_COLOUR, ROBOT_COLOUR, ROBOT_EDGE, WHEEL_COLOUR, TEXT_COLOUR,
+                            RANDOM_PIECE_COLOUR, *BOX_COLOURS, *FRAGMENT_COLOURS])
         mix = np.linspace(0.0, 1.0, 8)[:, None, None]
         swatch = np.concatenate([colours + mix * (np.array(end) - colours)
-                                 for end in (FIELD_COLOR, (1.0, 1.0, 1.0))], axis=1)
+                                 for end in (FIELD_COLOUR, (1.0, 1.0, 1.0))], axis=1)
         swatch = np.kron((swatch * 255).round().astype(np.uint8), np.ones((4, 4, 1), np.uint8))
         h, w = first.shape[:2]
         sample = np.full((h + swatch.shape[0], max(w, swatch.shape[1]), 3), 255, np.uint8)

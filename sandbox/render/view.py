@@ -26,13 +26,13 @@ from matplotlib.transforms import offset_copy
 
 from ..experiment import EpisodeRecord
 from ..world import WorldParams, World, region_of
-from .palette import (BOX_COLORS, FIELD_COLOR, FRAGMENT_COLORS, GRID_COLOR, HEADING_COLOR,
-                      LIT_COLOR, LIT_NUMBER_COLOR, MARGIN_M, NUMBER_COLOR, RANDOM_PIECE_COLOR,
-                      ROBOT_COLOR, ROBOT_EDGE, TEXT_COLOR, TRAIL_COLOR, WALL_COLOR, WALL_M,
-                      WHEEL_COLOR, WHEEL_WIDTH_M)
+from .palette import (BOX_COLOURS, FIELD_COLOUR, GRID_COLOUR, HEADING_COLOUR, LIT_COLOUR,
+                      LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR,
+                      ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOUR, WALL_M, WHEEL_COLOUR,
+                      WHEEL_WIDTH_M, piece_colour)
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
-           "frame_figure", "render_rgb", "piece_label", "piece_color"]
+           "frame_figure", "render_rgb", "piece_label", "piece_colour"]
 
 # ----------------------------------------------------------------------------- small helpers
 def _corners(x: float, y: float, angle: float, length: float, width: float,
@@ -57,11 +57,6 @@ def _to_world(pts: np.ndarray, x: float, y: float, angle: float) -> np.ndarray:
 def piece_label(source: int) -> str:
     """Name of the piece being played: -1 is a random f_rnd piece, else extracted I_<id>."""
     return "random fragment f_rnd" if source < 0 else f"extracted fragment I_{source}"
-
-
-def piece_color(source: int) -> tuple:
-    """Colour of a piece: grey for f_rnd, one of FRAGMENT_COLORS (cycled by id) for I_i."""
-    return RANDOM_PIECE_COLOR if source < 0 else FRAGMENT_COLORS[source % len(FRAGMENT_COLORS)]
 
 
 def _start_state(params: WorldParams):
@@ -119,16 +114,16 @@ class WorldView:
             ticks = np.arange(0.0, L + 1e-9, 2.0 if L >= 6 else 1.0)
             ax.set_xticks(ticks)
             ax.set_yticks(ticks)
-            ax.set_xlabel("x (m), east", color=TEXT_COLOR)
-            ax.set_ylabel("y (m), north", color=TEXT_COLOR)
-            ax.tick_params(labelsize=8, colors=TEXT_COLOR, length=3)
+            ax.set_xlabel("x (m), east", color=TEXT_COLOUR)
+            ax.set_ylabel("y (m), north", color=TEXT_COLOUR)
+            ax.tick_params(labelsize=8, colors=TEXT_COLOUR, length=3)
             for spine in ax.spines.values():
                 spine.set_visible(False)
         else:
             ax.set_axis_off()
 
         # Static background: floor, regions with numbers, walls.
-        ax.add_patch(Rectangle((0, 0), L, L, facecolor=FIELD_COLOR, edgecolor="none",
+        ax.add_patch(Rectangle((0, 0), L, L, facecolor=FIELD_COLOUR, edgecolor="none",
                                zorder=0, gid="field"))
         self.regions: dict[int, Rectangle] = {}
         self.region_numbers: dict[int, object] = {}
@@ -139,26 +134,26 @@ class WorldView:
                 x0, y0 = col * s, L - (row + 1) * s
                 if show_regions:
                     self.regions[region] = ax.add_patch(Rectangle(
-                        (x0, y0), s, s, facecolor=FIELD_COLOR, edgecolor=GRID_COLOR,
+                        (x0, y0), s, s, facecolor=FIELD_COLOUR, edgecolor=GRID_COLOUR,
                         linewidth=0.8, zorder=0.5, gid=f"region{region}"))
                 if show_region_numbers:  # in the north-west corner, clear of the start
                     self.region_numbers[region] = ax.text(
                         x0 + 0.08 * s, y0 + 0.92 * s, str(region), ha="left", va="top",
                         fontsize=20 if show_axes else 16, fontweight="bold",
-                        color=NUMBER_COLOR, zorder=0.6, gid=f"region_number{region}")
+                        color=NUMBER_COLOUR, zorder=0.6, gid=f"region_number{region}")
         for xy, w, h in [((-WALL_M, -WALL_M), L + 2 * WALL_M, WALL_M),  # south
                          ((-WALL_M, L), L + 2 * WALL_M, WALL_M),  # north
                          ((-WALL_M, 0), WALL_M, L), ((L, 0), WALL_M, L)]:  # west, east
-            ax.add_patch(Rectangle(xy, w, h, facecolor=WALL_COLOR, edgecolor="none",
+            ax.add_patch(Rectangle(xy, w, h, facecolor=WALL_COLOUR, edgecolor="none",
                                    zorder=1, gid="wall"))
 
         # Moving parts: trail, boxes, robot (with wheels and heading marker), captions.
-        self.trail = Line2D([], [], color=TRAIL_COLOR, alpha=0.45, linewidth=1.6,
+        self.trail = Line2D([], [], color=TRAIL_COLOUR, alpha=0.45, linewidth=1.6,
                             solid_capstyle="round", zorder=2, gid="trail")
         ax.add_line(self.trail)
         self.boxes, self.box_labels = [], []
         for i in range(p.n_boxes):
-            color = BOX_COLORS[i % len(BOX_COLORS)]
+            color = BOX_COLOURS[i % len(BOX_COLOURS)]
             patch = Polygon(np.zeros((4, 2)), closed=True, facecolor=color,
                             edgecolor=tuple(0.6 * c for c in color), linewidth=1.0,
                             zorder=3, gid=f"box{i + 1}", visible=show_boxes)
@@ -167,13 +162,13 @@ class WorldView:
                                            fontsize=8, fontweight="bold", color="white",
                                            zorder=3.5, gid=f"box_label{i + 1}",
                                            visible=show_boxes))
-        self.robot = ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=ROBOT_COLOR,
+        self.robot = ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=ROBOT_COLOUR,
                                           edgecolor=ROBOT_EDGE, linewidth=1.0, zorder=4,
                                           gid="robot"))
-        self.wheels = [ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=WHEEL_COLOR,
+        self.wheels = [ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=WHEEL_COLOUR,
                                             edgecolor="none", zorder=4.2, gid=f"wheel_{side}"))
                        for side in ("left", "right")]
-        self.heading = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=HEADING_COLOR,
+        self.heading = ax.add_patch(Polygon(np.zeros((3, 2)), closed=True, facecolor=HEADING_COLOUR,
                                             edgecolor="none", zorder=4.4, gid="heading"))
         # Heading marker: a white arrowhead in the front half (the centre stays robot-coloured).
         front = p.robot_length / 2
@@ -181,7 +176,7 @@ class WorldView:
                                       [front * 0.25, +0.22 * p.robot_width],
                                       [front * 0.25, -0.22 * p.robot_width]])
         # Caption: the time (changes every frame), then s(t) (changes rarely: static layer).
-        caption = dict(va="bottom", fontsize=9, color=TEXT_COLOR, family="monospace",
+        caption = dict(va="bottom", fontsize=9, color=TEXT_COLOUR, family="monospace",
                        visible=show_caption)
         self.caption = ax.text(0.0, 1.015, "", transform=ax.transAxes, ha="left", gid="caption",
                                **caption)
@@ -191,7 +186,7 @@ class WorldView:
         self.piece_caption = ax.text(1.0, 1.015, "", transform=ax.transAxes, ha="right",
                                      va="bottom", fontsize=8.5, color="white",
                                      fontweight="bold", gid="piece_caption", visible=show_caption,
-                                     bbox=dict(boxstyle="round,pad=0.3", facecolor=RANDOM_PIECE_COLOR,
+                                     bbox=dict(boxstyle="round,pad=0.3", facecolor=RANDOM_PIECE_COLOUR,
                                                edgecolor="none"))
         self.show_boxes = show_boxes
         self.lit: tuple[int, ...] = ()  # regions currently highlighted, sorted
@@ -248,7 +243,7 @@ class WorldView:
         else:
             self.piece_caption.set_text(piece_label(int(source)))
             self.piece_caption.get_bbox_patch().set_visible(True)
-            self.piece_caption.get_bbox_patch().set_facecolor(piece_color(int(source)))
+            self.piece_caption.get_bbox_patch().set_facecolor(piece_colour(int(source)))
         return self.moving_artists() + [self.sensor_caption, *self.regions.values(),
                                         *self.region_numbers.values()]
 
@@ -270,9 +265,9 @@ class WorldView:
             return
         for r, patch in self.regions.items():
             on = r in lit
-            patch.set_facecolor(LIT_COLOR if on else FIELD_COLOR)
+            patch.set_facecolor(LIT_COLOUR if on else FIELD_COLOUR)
             if r in self.region_numbers:
-                self.region_numbers[r].set_color(LIT_NUMBER_COLOR if on else NUMBER_COLOR)
+                self.region_numbers[r].set_color(LIT_NUMBER_COLOUR if on else NUMBER_COLOUR)
         self.lit = lit
 
     def add_start_outline(self, robot_pose) -> Polygon:
@@ -292,9 +287,9 @@ class WorldView:
         """
         ax, p, L = self.ax, self.params, self.params.field_size
         robot, boxes, _ = _start_state(p)
-        dim = dict(arrowstyle="<->", color=TEXT_COLOR, linewidth=0.9, shrinkA=0, shrinkB=0)
-        note = dict(arrowstyle="-", color=TEXT_COLOR, linewidth=0.7, shrinkA=1, shrinkB=1)
-        text = dict(color=TEXT_COLOR, zorder=6, clip_on=True)
+        dim = dict(arrowstyle="<->", color=TEXT_COLOUR, linewidth=0.9, shrinkA=0, shrinkB=0)
+        note = dict(arrowstyle="-", color=TEXT_COLOUR, linewidth=0.7, shrinkA=1, shrinkB=1)
+        text = dict(color=TEXT_COLOUR, zorder=6, clip_on=True)
 
         def line(a, b, label, at, **kw):  # a dimension line from a to b with its label at `at`
             arrow = ax.annotate("", xy=a, xytext=b, arrowprops=dim, zorder=6)
@@ -344,19 +339,19 @@ class WheelBars:
         ax.set_ylim(-1.1, 1.1)
         ax.set_xticks([0, 1], ["a₁\nleft", "a₂\nright"])
         ax.set_yticks([-1, 0, 1])
-        ax.tick_params(labelsize=8, colors=TEXT_COLOR, length=2)
-        ax.set_title("wheels", fontsize=9, color=TEXT_COLOR, pad=16)
+        ax.tick_params(labelsize=8, colors=TEXT_COLOUR, length=2)
+        ax.set_title("wheels", fontsize=9, color=TEXT_COLOUR, pad=16)
         for spine in ("top", "right", "bottom"):
             ax.spines[spine].set_visible(False)
-        ax.axhline(0.0, color=GRID_COLOR, linewidth=0.8)
-        self.bars = [ax.add_patch(Rectangle((i - 0.32, 0.0), 0.64, 0.0, facecolor=ROBOT_COLOR,
+        ax.axhline(0.0, color=GRID_COLOUR, linewidth=0.8)
+        self.bars = [ax.add_patch(Rectangle((i - 0.32, 0.0), 0.64, 0.0, facecolor=ROBOT_COLOUR,
                                             edgecolor="none", gid=f"wheel_bar{i + 1}"))
                      for i in range(2)]
         self.values = [ax.text(i, 1.02, "", transform=ax.get_xaxis_transform(), ha="center",
-                               va="bottom", fontsize=7.5, color=TEXT_COLOR, family="monospace",
+                               va="bottom", fontsize=7.5, color=TEXT_COLOUR, family="monospace",
                                gid=f"wheel_value{i + 1}") for i in range(2)]
         self.note = ax.text(0.5, -0.42, "", transform=ax.transAxes, ha="center", va="top",
-                            fontsize=8, color=TEXT_COLOR, gid="note")
+                            fontsize=8, color=TEXT_COLOUR, gid="note")
 
     def update(self, actions) -> list:
         """Show the commands (a_1, a_2) of one step."""
@@ -505,17 +500,17 @@ def environment_figure(params: WorldParams = WorldParams()) -> Figure:
         view.update(robot, boxes, sensors=sensors)
         for artist in view.dimensions[group]:
             artist.set_visible(False)
-        ax.set_title(title, fontsize=11, color=TEXT_COLOR)
+        ax.set_title(title, fontsize=11, color=TEXT_COLOUR)
     # The zoom: a square around the robot and the boxes, outlined on the whole field.
     c, half = np.array(robot[:2]), params.box_start_radius + params.box_size + 0.5
     ax_zoom.set_xlim(c[0] - half, c[0] + half)
     ax_zoom.set_ylim(c[1] - half, c[1] + half)
     ax_zoom.set_xticks(np.arange(np.ceil(c[0] - half), c[0] + half, 0.5))
     ax_zoom.set_yticks(np.arange(np.ceil(c[1] - half), c[1] + half, 0.5))
-    ax_field.add_patch(Rectangle(c - half, 2 * half, 2 * half, fill=False, edgecolor=TEXT_COLOR,
+    ax_field.add_patch(Rectangle(c - half, 2 * half, 2 * half, fill=False, edgecolor=TEXT_COLOUR,
                                  linestyle=":", linewidth=1.0, zorder=5, gid="zoom_outline"))
     ax_field.text(c[0] + half, c[1] - half - 0.1, "zoom (right)", ha="right", va="top",
-                  fontsize=8.5, color=TEXT_COLOR)
+                  fontsize=8.5, color=TEXT_COLOUR)
     return fig
 
 
@@ -535,9 +530,9 @@ def regions_figure(params: WorldParams = WorldParams()) -> Figure:
     ax.set_xticks(edges, [f"{e:.3g}" for e in edges])
     ax.set_yticks(edges, [f"{e:.3g}" for e in edges])
     ax.set_title("Sensor regions of the boxes (region side "
-                 f"{params.region_size:.2f} m)", fontsize=11, color=TEXT_COLOR)
+                 f"{params.region_size:.2f} m)", fontsize=11, color=TEXT_COLOUR)
     s0 = ", ".join(str(int(s)) for s in sensors)
     fig.text(0.5, 0.065, f"s(0) = ({s0}): box i starts in region s_i.\n"
              "Example from the paper: s(t) = (4, 7, 2) means boxes 1, 2, 3 are in regions 4, 7, 2.",
-             ha="center", va="center", fontsize=9.5, color=TEXT_COLOR, gid="s0_note")
+             ha="center", va="center", fontsize=9.5, color=TEXT_COLOUR, gid="s0_note")
     return fig

@@ -1,0 +1,92 @@
+"""The house style of the drawing floors, one definition each: the palette (a colour per role),
+the labels, the paper's reported numbers and the scales of the figures and panels.
+
+Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161 (Figs 2, 7-13, Table 2, section 4).
+
+Palette (Okabe-Ito where a role has a hue, colour-blind safe; ``OKABE_ITO`` names them):
+    ALGORITHM_COLOURS   A blue, A' orange, Random grey: every figure, panel and table
+    RANDOM_PIECE_COLOUR, FRAGMENT_COLOURS, piece_colour
+                        the pieces of eqs 15-17, f_rnd grey and I_i by id, in Fig 2b and the
+                        GIFs alike; defined in ``render/palette.py`` (render is a floor below
+                        style and draws them too) and re-exported here
+    DISCARD_COLOURS     the discard readings of eq 18 ("base_rate", A's, is A's blue)
+    VERDICT_COLOURS     holds / fails / undecided (claims map); VERDICT_TINTS their light
+                        table backgrounds (the claims panel)
+    ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OTHER_COLOURS   Figs 1, 2a, others
+Scales: HEATMAP_CMAP with HEAT_GAMMA (square-root colour scale), RR_CMAP (r_r), and the θ axis
+of every heat map, PI_TICKS (positions, labels).
+Labels: PRESET_LABELS, preset name -> display label ("random" -> "Random"), read from
+``experiment`` (the floor that names trials); VERDICT_SYMBOLS ✓ ✗ ? of a claim's verdict.
+The paper: PAPER (section 4, Fig 7, Table 2), PAPER_TABLE2, PAPER_SCALE.
+Everything here is immutable (tuples, strings, MappingProxyType).
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+
+from .algorithm import PRESETS
+from .experiment import _preset_label
+from .render.palette import FRAGMENT_COLOURS, RANDOM_PIECE_COLOUR, piece_colour
+
+__all__ = ["OKABE_ITO", "ALGORITHM_COLOURS", "RANDOM_PIECE_COLOUR", "FRAGMENT_COLOURS",
+           "piece_colour", "DISCARD_COLOURS", "VERDICT_COLOURS", "VERDICT_TINTS",
+           "ACTUATOR_COLOURS", "BOX_TRACE_COLOURS", "DISCOVERY_COLOUR", "OTHER_COLOURS",
+           "HEATMAP_CMAP", "HEAT_GAMMA", "RR_CMAP", "PI_TICKS", "PRESET_LABELS", "VERDICT_SYMBOLS",
+           "PAPER", "PAPER_TABLE2", "PAPER_SCALE"]
+
+# --------------------------------------------------------------------------- palette
+
+OKABE_ITO = MappingProxyType({
+    "orange": "#E69F00", "sky_blue": "#56B4E9", "bluish_green": "#009E73", "yellow": "#F0E442",
+    "blue": "#0072B2", "vermillion": "#D55E00", "reddish_purple": "#CC79A7", "black": "#000000",
+})
+_OI = OKABE_ITO
+
+ALGORITHM_COLOURS = MappingProxyType({"A": _OI["blue"], "A'": _OI["orange"], "Random": "#555555"})
+DISCARD_COLOURS = MappingProxyType({
+    "never": ALGORITHM_COLOURS["A'"], "literal": _OI["vermillion"],
+    "after_window": _OI["bluish_green"], "after_plays": _OI["sky_blue"],
+    "birth_credit": _OI["reddish_purple"], "base_rate": ALGORITHM_COLOURS["A"],
+})
+VERDICT_COLOURS = MappingProxyType({"holds": _OI["bluish_green"], "fails": _OI["vermillion"],
+                                    "undecided": "#DDDDDD"})
+VERDICT_TINTS = MappingProxyType({"holds": "#c7ead9", "fails": "#f6d0bd", "undecided": "#eeeeee"})
+# a name that is not A, A' or Random takes one of these by its index
+OTHER_COLOURS = (_OI["bluish_green"], _OI["reddish_purple"], _OI["vermillion"], _OI["sky_blue"],
+                 _OI["yellow"], _OI["black"])
+ACTUATOR_COLOURS = (_OI["blue"], _OI["vermillion"])  # a_1 (left wheel), a_2 (right wheel)
+# Fig 2a's s(t) traces of boxes 1-3. Not the boxes' colours of the world's pictures
+# (render/palette.py BOX_COLOURS): unifying them would change Fig 2a.
+BOX_TRACE_COLOURS = ("#8C564B", "#2CA02C", "#9467BD")
+DISCOVERY_COLOUR = "#C0392B"  # an undiscovered sensor value (Fig 2a)
+
+# --------------------------------------------------------------------------- scales
+
+HEATMAP_CMAP = "inferno"
+HEAT_GAMMA = 0.5  # PowerNorm gamma of every heat map: a square-root colour scale
+RR_CMAP = "viridis"
+PI_TICKS = ((-math.pi, -math.pi / 2, 0.0, math.pi / 2, math.pi), ("−π", "−π/2", "0", "π/2", "π"))
+
+# --------------------------------------------------------------------------- labels
+
+PRESET_LABELS = MappingProxyType({name: _preset_label(name) for name in PRESETS})
+VERDICT_SYMBOLS = MappingProxyType({"holds": "✓", "fails": "✗", "undecided": "?"})
+
+# --------------------------------------------------------------------------- the paper
+
+_TRIALS, _EPISODES, _EPISODE_S = 10, 200, 1000.0  # section 3.2: 10 trials x 200 resets x 1000 s
+PAPER = MappingProxyType({
+    # section 4, Fig 7, Table 2: at the end, t = 200 x 10^3 s, over ten trials
+    "gap_A_minus_Random_final": 0.092,
+    "gap_A_minus_Random_bins": 67,
+    "table2_std": MappingProxyType({"A": 0.0261, "A'": 0.1443, "Random": 0.0102}),
+    "duration_s": _EPISODES * _EPISODE_S,
+    "trials": _TRIALS,
+    "episodes": _EPISODES,
+    "episode_s": _EPISODE_S,
+})
+PAPER_TABLE2 = PAPER["table2_std"]
+PAPER_SCALE = f"{PAPER['trials']} trials × {PAPER['episodes']} episodes × {PAPER['episode_s']:g} s"
