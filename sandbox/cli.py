@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from types import MappingProxyType
 
 from .algorithm import DISCARD_READINGS, PRESETS
 from .experiment import DEFAULT_SETTING, SETTINGS, setting
@@ -195,118 +196,143 @@ def _explorer_overrides(args) -> dict:
     return {field: getattr(args, opt) for opt, field in names.items() if getattr(args, opt) is not None}
 
 
+class _Stopped(Exception):
+    """A run that cannot go on (U_I empty, a choice not frozen yet): one line, exit code 1."""
+
+
+def _demo(args):
+    from .reproduce import demo
+    check_workers(args.workers)
+    return lambda: demo(workers=args.workers)
+
+
+def _run(args):
+    from .reproduce import execute_run, plan_run
+    plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
+                    steps_per_reset=args.steps_per_reset, trials=args.trials, seed=args.seed,
+                    workers=args.workers, out=args.out, setting_name=args.setting or DEFAULT_SETTING)
+    executor = _executor(args)
+    return lambda: execute_run(plan, executor=executor)
+
+
+def _reproduce(args):
+    from .reproduce import check_reproduce, reproduce
+    check_reproduce(args.scale, args.out, args.workers)
+    setting(args.setting or DEFAULT_SETTING)
+    executor = _executor(args)
+    return lambda: reproduce(args.scale, args.out, workers=args.workers, executor=executor,
+                             setting_name=args.setting or DEFAULT_SETTING)
+
+
+def _sweep(args):
+    from .sweep import format_cells, parse_grid, plan_sweep, run_sweep, trial_seeds
+    plan = plan_sweep(parse_grid(args.grid), trial_seeds(args.trials, args.seed),
+                      algorithm=args.algorithm, resets=args.resets, steps_per_reset=args.steps_per_reset,
+                      workers=args.workers, out=args.out, setting_name=args.setting or DEFAULT_SETTING)
+    executor = _executor(args)
+
+    def work():
+        print(format_cells(run_sweep(plan, executor=executor)))
+        print(f"tables written to {plan.out}/ (sweep.csv, sweep_cells.csv, sweep.json)")
+    return work
+
+
+def _gif(args):
+    from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
+    request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
+                         learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
+                         every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
+                         max_fragments=args.max_fragments)
+    check_out(args.out, folder=args.all, request=request)
+
+    def work():
+        try:
+            paths = make_gifs(args.out, request) if args.all else [make_gif(request, args.out)]
+        except EmptyBaseActions as error:
+            raise _Stopped(error) from None
+        print("\n".join(str(p) for p in paths))
+    return work
+
+
+def _actions(args):
+    from .actions import base_action_set, check_out, format_table, load_trials, trial_files
+    files = trial_files(args.source, args.seed)
+    check_out(args.out)
+    results = load_trials(files)
+
+    def work():
+        action_set = base_action_set(results, files=files)
+        action_set.save(args.out)
+        print(format_table(action_set))
+        print(f"base action set written to {args.out}")
+    return work
+
+
+def _downstream(args):
+    from .downstream import EmptyActionSet, plan_downstream, run_downstream
+    plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds,
+                           episodes=args.episodes, workers=args.workers)
+
+    def work():
+        try:
+            run_downstream(plan)
+        except EmptyActionSet as error:
+            raise _Stopped(error) from None
+    return work
+
+
+def _claims(args):
+    from .fidelity import FrozenChoiceError, plan_claims, run_claims
+    plan = plan_claims(args.scale, args.out, args.store, args.until, args.workers)
+    executor = _executor(args)
+
+    def work():
+        try:
+            doc = run_claims(plan, executor=executor)
+        except FrozenChoiceError as error:
+            raise _Stopped(error) from None
+        for cid, item in doc.get("claims", {}).get("verdicts", {}).items():
+            print(f"{cid} {item['verdict']['verdict']:9s} {item['text']}")
+    return work
+
+
+def _slider_grid(args):
+    from .slider_grid import check_grid, make_grid
+    check_grid(args.scale, args.out, args.store)
+    executor = _executor(args)
+
+    def work():
+        grid = make_grid(args.scale, args.out, args.store, workers=args.workers, executor=executor)
+        print(grid.provenance_line())
+    return work
+
+
+def _bench(args):
+    from .bench import main as bench_main
+    return lambda: bench_main(as_json=args.json, quick=args.quick)
+
+
+# subcommand -> a function that checks every option (ValueError / ImportError: exit code 2,
+# nothing created) and returns the work to do
+_COMMANDS = MappingProxyType({
+    "demo": _demo, "run": _run, "reproduce": _reproduce, "sweep": _sweep, "gif": _gif,
+    "actions": _actions, "downstream": _downstream, "claims": _claims, "slider-grid": _slider_grid,
+    "bench": _bench,
+})
+
+
 @interrupt_safely()  # Ctrl-C: never lost inside a pymunk callback, always one line
 def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     try:
-        if args.command == "demo":
-            from .reproduce import demo
-            try:
-                check_workers(args.workers)
-            except ValueError as error:
-                return _usage_error(args, str(error))
-            demo(workers=args.workers)
-        elif args.command == "run":
-            from .reproduce import execute_run, plan_run
-            try:
-                plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
-                                steps_per_reset=args.steps_per_reset, trials=args.trials,
-                                seed=args.seed, workers=args.workers, out=args.out,
-                                setting_name=args.setting or DEFAULT_SETTING)
-                executor = _executor(args)
-            except (ValueError, ImportError) as error:
-                return _usage_error(args, str(error))
-            execute_run(plan, executor=executor)
-        elif args.command == "reproduce":
-            from .reproduce import check_reproduce, reproduce
-            try:
-                check_reproduce(args.scale, args.out, args.workers)
-                setting(args.setting or DEFAULT_SETTING)
-                executor = _executor(args)
-            except (ValueError, ImportError) as error:
-                return _usage_error(args, str(error))
-            reproduce(args.scale, args.out, workers=args.workers, executor=executor,
-                      setting_name=args.setting or DEFAULT_SETTING)
-        elif args.command == "sweep":
-            from .sweep import format_cells, parse_grid, plan_sweep, run_sweep, trial_seeds
-            try:
-                plan = plan_sweep(parse_grid(args.grid), trial_seeds(args.trials, args.seed),
-                                  algorithm=args.algorithm, resets=args.resets,
-                                  steps_per_reset=args.steps_per_reset, workers=args.workers, out=args.out,
-                                  setting_name=args.setting or DEFAULT_SETTING)
-                executor = _executor(args)
-            except (ValueError, ImportError) as error:
-                return _usage_error(args, str(error))
-            result = run_sweep(plan, executor=executor)
-            print(format_cells(result))
-            print(f"tables written to {plan.out}/ (sweep.csv, sweep_cells.csv, sweep.json)")
-        elif args.command == "gif":
-            from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
-            try:
-                request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
-                                     learned_episodes=args.learned_episodes,
-                                     steps_per_reset=args.steps_per_reset, every=args.every,
-                                     fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
-                                     max_fragments=args.max_fragments)
-                check_out(args.out, folder=args.all, request=request)
-            except ValueError as error:
-                return _usage_error(args, str(error))
-            try:
-                paths = make_gifs(args.out, request) if args.all else [make_gif(request, args.out)]
-            except EmptyBaseActions as error:
-                print(f"sandbox gif: {error}", file=sys.stderr)
-                return 1
-            print("\n".join(str(p) for p in paths))
-        elif args.command == "actions":
-            from .actions import base_action_set, check_out, format_table, load_trials, trial_files
-            try:
-                files = trial_files(args.source, args.seed)
-                check_out(args.out)
-                results = load_trials(files)
-            except ValueError as error:
-                return _usage_error(args, str(error))
-            action_set = base_action_set(results, files=files)
-            action_set.save(args.out)
-            print(format_table(action_set))
-            print(f"base action set written to {args.out}")
-        elif args.command == "downstream":
-            from .downstream import EmptyActionSet, plan_downstream, run_downstream
-            try:
-                plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds,
-                                       episodes=args.episodes, workers=args.workers)
-            except ValueError as error:
-                return _usage_error(args, str(error))
-            try:
-                run_downstream(plan)
-            except EmptyActionSet as error:
-                print(f"sandbox downstream: {error}", file=sys.stderr)
-                return 1
-        elif args.command == "claims":
-            from .fidelity import FrozenChoiceError, plan_claims, run_claims
-            try:
-                plan = plan_claims(args.scale, args.out, args.store, args.until, args.workers)
-                executor = _executor(args)
-            except (ValueError, ImportError) as error:
-                return _usage_error(args, str(error))
-            try:
-                doc = run_claims(plan, executor=executor)
-            except FrozenChoiceError as error:
-                print(f"sandbox claims: {error}", file=sys.stderr)
-                return 1
-            for cid, item in doc.get("claims", {}).get("verdicts", {}).items():
-                print(f"{cid} {item['verdict']['verdict']:9s} {item['text']}")
-        elif args.command == "slider-grid":
-            from .slider_grid import check_grid, make_grid
-            try:
-                check_grid(args.scale, args.out, args.store)
-                executor = _executor(args)
-            except (ValueError, ImportError) as error:
-                return _usage_error(args, str(error))
-            grid = make_grid(args.scale, args.out, args.store, workers=args.workers, executor=executor)
-            print(grid.provenance_line())
-        elif args.command == "bench":
-            from .bench import main as bench_main
-            bench_main(as_json=args.json, quick=args.quick)
+        try:
+            work = _COMMANDS[args.command](args)
+        except (ValueError, ImportError) as error:
+            return _usage_error(args, str(error))
+        work()
+    except _Stopped as error:
+        print(f"sandbox {args.command}: {error}", file=sys.stderr)
+        return 1
     except ClusterError as error:  # the scheduler went away, or no worker for --worker-timeout s
         print(f"sandbox {args.command}: {error}", file=sys.stderr)
         return 1

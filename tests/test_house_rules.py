@@ -251,7 +251,6 @@ LONG_MODULES = {
 LONG_FUNCTIONS = {
     "claims_map.calibration_figure": "figure layout in one function; " + _SPLIT,
     "claims_map.claims_map_figure": "figure layout in one function; " + _SPLIT,
-    "cli.main": "one branch per subcommand doing work; cli parses and delegates (redesign)",
     "grid_panel.GridPanel._build_figure": "figure layout in one method; " + _SPLIT,
     "plots.fig03_flowchart": "every box and arrow of the flowchart; " + _SPLIT,
     "plots.fig06_motion_vectors": "three panels in one function; " + _SPLIT,
