@@ -661,7 +661,8 @@ def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
 def action_set_gif(action_set: BaseActionSet, path, *, max_actions: int | None = None,
                    every: int = 1, fps: int = 20, dpi: float = 70.0) -> Path:
     """A GIF playing each base action's representative from the start pose, labelled with
-    its name (``render.fragment_gif``), in the first source's measuring world."""
+    its name, in the first source's measuring world: played here (``episodes.from_rest``),
+    drawn by ``render.fragment_gif``."""
     from .render import fragment_gif  # matplotlib only when a GIF is asked for
 
     chosen = list(action_set)[:max_actions]
@@ -671,5 +672,8 @@ def action_set_gif(action_set: BaseActionSet, path, *, max_actions: int | None =
              else empty_field())
     labels = [f"base action {k}/{len(chosen)}: {b.name} "
               f"({100 * b.credit_share:.0f}% of credit, {b.plays} plays)" for k, b in enumerate(chosen, 1)]
-    return fragment_gif([b.actions for b in chosen], path, params=world, labels=labels,
+    fragments = [np.asarray(b.actions, dtype=float).reshape(-1, 2) for b in chosen]
+    player = World(world, sample_every=1)
+    played = [from_rest(player, a) for a in fragments]  # each from a fresh reset
+    return fragment_gif(played, fragments, path, params=world, labels=labels,
                         every=every, fps=fps, dpi=dpi)

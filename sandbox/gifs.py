@@ -8,8 +8,9 @@ parameter). ``make_gif`` lets the explorer learn for ``learned_episodes`` full e
 unrecorded, records the next episode for ``seconds`` (``experiment.record_episode``, which
 continues exactly the trial ``run_trial`` would run) and draws it with ``render.save_gif``;
 with ``base_actions`` it plays instead the fragments I_i that the explorer kept in U_I at the
-end of that recording, one after another from the start pose (``render.fragment_gif``), the
-most played first. ``make_gifs`` writes the three GIFs of ``figures/``::
+end of that recording, one after another from the start pose (``fragments_gif``: played with
+``episodes.from_rest``, drawn by ``render.fragment_gif``), the most played first.
+``make_gifs`` writes the three GIFs of ``figures/``::
 
     python -m sandbox gif --all --seed 2 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
 
@@ -25,8 +26,11 @@ import numbers
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from . import render
 from .algorithm import preset
+from .episodes import FromRest, from_rest
 from .experiment import DEFAULT_SETTING, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
@@ -34,9 +38,10 @@ from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
 from .style import PRESET_LABELS
+from .world import World, WorldParams
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
-           "make_gifs", "FIGURE_GIFS"]
+           "fragments_gif", "play_from_rest", "make_gifs", "FIGURE_GIFS"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
 _LABELS = PRESET_LABELS  # the old name of this room
@@ -143,6 +148,22 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
                     float(request.learned_episodes * request.steps_per_reset))
 
 
+def play_from_rest(fragments, params: WorldParams = WorldParams()) -> list[FromRest]:
+    """Play each actuator array (l, 2) with ``episodes.from_rest`` in one
+    ``World(params, sample_every=1)``, each from a fresh reset (the world's physics as it is)."""
+    world = World(params, sample_every=1)
+    return [from_rest(world, actions) for actions in fragments]
+
+
+def fragments_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
+                  dpi: float = 80, labels=None, every: int = 1, pause: int = 10) -> Path:
+    """Play each actuator array (l, 2) from the reset pose (``play_from_rest``) and draw the
+    GIF (``render.fragment_gif``: its frames, labels, ``every`` and ``pause``)."""
+    fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
+    return render.fragment_gif(play_from_rest(fragments, params), fragments, path, params=params,
+                               fps=fps, dpi=dpi, labels=labels, every=every, pause=pause)
+
+
 def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int = 20,
                      dpi: float = 70.0, max_fragments: int = 8) -> Path:
     """Play the extracted fragments I_i (dicts with "id", "actions", "u", "v", "plays", as in
@@ -160,8 +181,8 @@ def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int =
         labels.append(f"base action {k + 1}/{len(chosen)}: I_{f['id']}, played {f['plays']}x, "
                       f"w_i = {w}")
     kwargs = {} if params is None else {"params": params}
-    return render.fragment_gif([f["actions"] for f in chosen], path, fps=fps, dpi=dpi,
-                               labels=labels, every=every, **kwargs)
+    return fragments_gif([f["actions"] for f in chosen], path, fps=fps, dpi=dpi,
+                         labels=labels, every=every, **kwargs)
 
 
 def _record(request: GifRequest):

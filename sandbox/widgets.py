@@ -23,6 +23,8 @@ show_panel / snapshot_bundle
     now (its figure as PNG, in HTML), then the live widget; the live widget hides that
     picture with a one-line ``<style>`` once a widget manager draws it, so a live notebook
     shows the panel once and an exported page still shows its figure.
+ClaimsMapPanel, DownstreamPanel
+    Notebook 09's claims-map verdicts of one cell; notebook 08's live downstream comparison.
 The notebooks' scale switch and their paper-vs-ours text are in ``notebook.py``.
 """
 
@@ -41,7 +43,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
-from . import analysis
+from . import analysis, downstream
 from .algorithm import ExplorerParams, preset
 from .experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
                          validate_run_size)
@@ -58,7 +60,7 @@ __all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "n
            "find_repo_root", "figure_png", "snapshot_bundle", "show_panel", "UI_EMPTY", "PAPER",
            "compare_cover_rate", "compare_heatmaps", "compare_random_rate", "compare_discard",
            "compare_time_interval", "fragment_table", "peak_table", "calibration_table",
-           "selection_table", "claims_table", "ClaimsMapPanel"]
+           "selection_table", "claims_table", "ClaimsMapPanel", "DownstreamPanel"]
 
 CONTROLS = ("algorithm", "r_r", "l_u", "w", "seed", "t_prime", "episodes")
 _ALGORITHMS = tuple((PRESET_LABELS[name], name) for name in ("A", "A'", "random"))
@@ -457,3 +459,52 @@ class ClaimsMapPanel:
         """The chosen cell's table as a static output (kept by an exported page even when the
         notebook saved its widget state), then the live widgets (``show_panel``)."""
         show_panel(ipywidgets.VBox([self.setting, self.column, self.table]), html=self.table.value)
+
+
+# --------------------------------------------------------------------------- notebook 08
+
+class DownstreamPanel:
+    """Notebook 08's live comparison (section 5's downstream learning, ``downstream``): pick
+    the state reading, the episodes and the seeds, press "run"; ``downstream.compare`` reruns
+    and its learning curves and table are redrawn (ipywidgets, PNG)."""
+
+    def __init__(self, sets: Sequence[downstream.FragmentSet], *, episodes: int = 100,
+                 seeds: int = 2, last_action: bool = True, workers: int | None = None,
+                 autorun: bool = True):
+        self.sets, self.workers = list(sets), workers
+        style = {"description_width": "12em"}
+        self.state = ipywidgets.ToggleButtons(options=[("s(t)", False), ("s(t) + last action", True)],
+                                              value=last_action, description="state", style=style)
+        self.episodes = ipywidgets.IntSlider(value=episodes, min=min(5, episodes), max=max(400, episodes),
+                                             step=5, description="training episodes", style=style)
+        self.seeds = ipywidgets.IntSlider(value=seeds, min=1, max=max(5, seeds),
+                                          description="seeds", style=style)
+        self.button = ipywidgets.Button(description="run", button_style="primary")
+        self.image = ipywidgets.Image(format="png")
+        self.table = ipywidgets.HTML()
+        self.button.on_click(lambda _: self.rerun())
+        self.widget = ipywidgets.VBox([self.state, self.episodes, self.seeds, self.button,
+                                       self.image, self.table])
+        self.comparison: downstream.Comparison | None = None
+        if autorun:
+            self.rerun()
+
+    def rerun(self) -> downstream.Comparison:
+        episodes = int(self.episodes.value)
+        learner = downstream.LearnerParams(episodes=episodes, eval_every=max(1, episodes // 4),
+                                           eval_episodes=2)
+        task = downstream.TaskParams(last_action=bool(self.state.value))
+        self.comparison = downstream.compare(self.sets, task, learner, range(int(self.seeds.value)),
+                                             self.workers)
+        fig = downstream.learning_figure(self.comparison, block=max(1, episodes // 10))
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=70)
+        self.image.value = buf.getvalue()
+        rows = downstream.results_table(self.comparison, last=max(1, episodes // 4)).splitlines()
+        self.table.value = "<pre>" + "\n".join(rows) + "</pre>"
+        return self.comparison
+
+    def _ipython_display_(self):
+        """A static picture of the curves and the table (an exported page keeps it), then the
+        live panel (``show_panel``)."""
+        show_panel(self.widget, bytes(self.image.value), self.table.value)

@@ -124,9 +124,9 @@ def test_the_downstream_panel_also_sends_a_picture_first(monkeypatch):
     import IPython.display
     import ipywidgets
 
-    from sandbox.downstream import Panel
+    from sandbox.widgets import DownstreamPanel
 
-    panel = Panel([], autorun=False)
+    panel = DownstreamPanel([], autorun=False)
     panel.image.value = b"\x89PNG\r\n\x1a\n fake"
     panel.table.value = "<pre>| set | return |</pre>"
     calls = []

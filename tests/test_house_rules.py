@@ -61,11 +61,7 @@ FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names}
 FORBIDDEN = {("world", "algorithm"), ("algorithm", "world")}
 
 # (importer, imported) -> reason. Imports that go up a floor today.
-UPWARD_ALLOWED = {
-    ("downstream", "widgets"):
-        "the notebook-08 panel (downstream Panel.show / downstream/notebook.py) calls "
-        "widgets.show_panel; the panel belongs on the widgets floor (redesign)",
-}
+UPWARD_ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def modules(package: Path = PACKAGE) -> list[Path]:
@@ -255,7 +251,6 @@ LONG_FUNCTIONS = {
     "plots.fig03_flowchart": "every box and arrow of the flowchart; " + _SPLIT,
     "plots.fig06_motion_vectors": "three panels in one function; " + _SPLIT,
     "render.WorldView.__init__": "every artist built in one method; " + _SPLIT,
-    "render.fragment_gif": "recording and drawing together; " + _SPLIT,
 }
 LONG_DOCSTRINGS = {
     "sandbox/gym.py": "the Gymnasium interface spelled out: to the class docstring",

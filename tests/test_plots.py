@@ -15,7 +15,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from sandbox import analysis as an  # noqa: E402
 from sandbox import plots  # noqa: E402
-from sandbox.algorithm import A_READING, f_rnd, preset  # noqa: E402
+from sandbox.algorithm import A_READING, Explorer, preset  # noqa: E402
 from sandbox.experiment import DEFAULT_SETTING, Config, record_episode, run_trial, setting  # noqa: E402
 
 SIZE = dict(resets=2, steps_per_reset=3000)  # 2 episodes of 60 s
@@ -61,20 +61,33 @@ def heat_axes(fig):
 
 # --------------------------------------------------------------------------- Figs 1-3
 
+def _random_explorer_pieces(seed, n):
+    """The algorithm's own draws: an Explorer on the Random preset of the frozen setting
+    (eq 14 as configured there) handing out its first ``n`` pieces."""
+    config = setting(DEFAULT_SETTING).config("random")
+    w = config.world
+    explorer = Explorer(config.explorer, n_sensors=w.n_boxes, n_values=w.n_regions,
+                        rng=np.random.default_rng(seed))
+    explorer.start_episode(np.ones(w.n_boxes, dtype=np.int64))
+    pieces = [explorer.next_piece() for _ in range(n)]
+    assert all(piece.source == -1 for piece in pieces)  # every one is f_rnd (U_I is empty)
+    return [piece.actions for piece in pieces]
+
+
 def test_fig01_draws_fresh_f_rnd_fragments_back_to_back():
     fig = plots.fig01_random_motion(seed=4, n_fragments=5)
     assert isinstance(fig, Figure) and "Fig. 1" in suptitle(fig) and "eq 14" in suptitle(fig)
     assert len(fig.axes) == 2
-    p = setting(DEFAULT_SETTING).config("random").explorer  # the frozen setting's eq 14
-    rng = np.random.default_rng(4)
-    pieces = [f_rnd(int(rng.integers(p.l_min, p.l_max + 1)), rng, time_base=p.time_base,
-                    coefficients=p.coefficients, step_s=p.step_s) for _ in range(5)]
+    pieces = _random_explorer_pieces(4, 5)
     want = np.concatenate(pieces)
     for j, ax in enumerate(fig.axes):
         (line,) = by_gid(ax.lines, f"a{j + 1}")
         np.testing.assert_array_equal(line.get_ydata(), want[:, j])
         np.testing.assert_allclose(line.get_xdata(), np.arange(len(want)) * 0.02)
-        assert len(by_gid(ax.lines, "boundary")) == 4
+        bounds = sorted(b.get_xdata()[0] for b in by_gid(ax.lines, "boundary"))
+        np.testing.assert_allclose(bounds, np.cumsum([len(x) for x in pieces])[:-1] * 0.02)
+    labels = [t.get_text() for t in fig.axes[0].texts]
+    assert labels == [f"$f_{{rnd}}({len(x)})$" for x in pieces]
     assert not np.allclose(pieces[0][:10], pieces[1][:10])  # fresh coefficients per fragment
     assert "time (s)" in fig.axes[1].get_xlabel()
 

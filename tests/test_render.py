@@ -29,6 +29,7 @@ from PIL import Image  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # so plain `pytest` works too
 
 from sandbox import render  # noqa: E402
+from sandbox.episodes import from_rest  # noqa: E402
 from sandbox.experiment import record_episode  # noqa: E402
 from sandbox.world import World, WorldParams  # noqa: E402
 
@@ -259,26 +260,58 @@ def test_save_gif_frame_shows_the_robot_colour(record, tmp_path):
     assert (np.abs(rgb - robot).max(axis=1) <= 8).sum() > 20
 
 
+def _from_rest(fragments, params=WorldParams()):
+    """Play the fragments from rest the way a caller does (render itself plays nothing)."""
+    world = World(params, sample_every=1)
+    return [from_rest(world, np.asarray(a, dtype=float)) for a in fragments]
+
+
 def test_fragment_gif_frame_count(tmp_path):
     """Frames = sum_k ceil(l_k / every) + pause * (number of fragments)."""
     fragments = [np.full((12, 2), 0.8), np.tile([[-0.5, 0.5]], (7, 1)), np.zeros((5, 2))]
-    path = render.fragment_gif(fragments, tmp_path / "f.gif", every=3, pause=4, dpi=40,
+    played = _from_rest(fragments)
+    path = render.fragment_gif(played, fragments, tmp_path / "f.gif", every=3, pause=4, dpi=40,
                                labels=["forward", "turn left", "stand still"])
     with Image.open(path) as im:
         assert im.n_frames == (4 + 3 + 2) + 4 * 3
-    path = render.fragment_gif(fragments[:2], tmp_path / "g.gif", pause=0, dpi=40)
+    path = render.fragment_gif(played[:2], fragments[:2], tmp_path / "g.gif", pause=0, dpi=40)
     with Image.open(path) as im:
         assert im.n_frames == 12 + 7
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.gif", "g.gif"]
 
 
+def test_fragment_gif_draws_only_what_was_played(tmp_path, monkeypatch):
+    """render.fragment_gif runs no physics: with World.run broken it still draws; and
+    gifs.fragments_gif (plays, then draws) gives the same bytes as playing here first."""
+    from sandbox import gifs
+
+    fragments = [np.full((6, 2), 0.8), np.tile([[-0.5, 0.5]], (4, 1))]
+    played = _from_rest(fragments)
+    gifs.fragments_gif(fragments, tmp_path / "played.gif", pause=2, dpi=40)
+
+    def no_physics(*args, **kwargs):
+        raise AssertionError("render played the world")
+
+    monkeypatch.setattr(World, "run", no_physics)
+    render.fragment_gif(played, fragments, tmp_path / "drawn.gif", pause=2, dpi=40)
+    assert (tmp_path / "drawn.gif").read_bytes() == (tmp_path / "played.gif").read_bytes()
+
+
 def test_fragment_gif_validates_its_input(tmp_path):
+    from sandbox import gifs
+
+    one = [np.zeros((3, 2))]
     with pytest.raises(ValueError, match="labels"):
-        render.fragment_gif([np.zeros((3, 2))], tmp_path / "f.gif", labels=["a", "b"])
+        render.fragment_gif(_from_rest(one), one, tmp_path / "f.gif", labels=["a", "b"])
     with pytest.raises(ValueError, match="at least one"):
-        render.fragment_gif([], tmp_path / "f.gif")
+        render.fragment_gif([], [], tmp_path / "f.gif")
+    with pytest.raises(ValueError, match="one FromRest per fragment"):
+        render.fragment_gif(_from_rest(one), one * 2, tmp_path / "f.gif")
+    with pytest.raises(ValueError, match="one FromRest per fragment"):
+        render.fragment_gif(_from_rest(one), [np.zeros((4, 2))], tmp_path / "f.gif")
     with pytest.raises(ValueError, match="actions"):
-        render.fragment_gif([np.full((3, 2), 2.0)], tmp_path / "f.gif")  # out of [-1, 1]
+        gifs.fragments_gif([np.full((3, 2), 2.0)], tmp_path / "f.gif")  # out of [-1, 1]
+    assert not list(tmp_path.iterdir())
 
 
 # ----------------------------------------------------------------------------- RGB arrays

@@ -14,7 +14,8 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
     comparison.py  compare, Comparison (save / load), results_table, learning_figure
     run.py         DownstreamScale, DOWNSTREAM_SCALES, plan_downstream, source_trial,
                    best_seed, greedy_record, run_downstream
-    notebook.py    notebook_sets, sets_markdown, stored_tables, Panel (notebook 08)
+    notebook.py    notebook_sets, sets_markdown, stored_tables (notebook 08; its live
+                   panel is ``widgets.DownstreamPanel``)
 
 ``run_downstream`` (``python -m sandbox downstream --out figures``) runs the source trials
 (cached under ``runs/downstream/``), the comparison over seeds, and writes
@@ -31,12 +32,11 @@ from .sets import (EmptyActionSet, FragmentSet, build_sets, discovered_set, hand
 from .comparison import SET_COLOURS, Comparison, compare, learning_figure, results_table
 from .run import (DOWNSTREAM_SCALES, DownstreamPlan, DownstreamScale, _producer, best_seed,
                   greedy_record, plan_downstream, run_downstream, source_trial)
-from .notebook import Panel, notebook_sets, sets_markdown, stored_tables
+from .notebook import notebook_sets, sets_markdown, stored_tables
 
 __all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "FragmentSet", "Outcome", "SmdpTask", "BoxTask",
            "smdp_update", "greedy_action", "q_learning", "LearningRun", "turn_command",
            "hand_designed_set", "random_set", "discovered_set", "kept_set", "Comparison",
            "compare", "learning_figure", "results_table", "greedy_record", "DownstreamScale",
            "DOWNSTREAM_SCALES", "source_trial", "build_sets", "best_seed", "DownstreamPlan",
-           "plan_downstream", "run_downstream", "notebook_sets", "sets_markdown", "stored_tables",
-           "Panel"]
+           "plan_downstream", "run_downstream", "notebook_sets", "sets_markdown", "stored_tables"]

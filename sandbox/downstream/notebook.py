@@ -1,4 +1,5 @@
-"""For notebook 08: the four sets, their table, the stored results, and a live ``Panel``."""
+"""For notebook 08: the four sets, their table and the stored results (its live panel is
+``widgets.DownstreamPanel``)."""
 
 from __future__ import annotations
 
@@ -7,11 +8,9 @@ from pathlib import Path
 from typing import Sequence
 
 from ..actions import BaseActionSet
-from .comparison import Comparison, compare, learning_figure, results_table
-from .learner import LearnerParams
+from .comparison import Comparison, results_table
 from .run import DOWNSTREAM_SCALES, source_trial
 from .sets import FragmentSet, build_sets
-from .task import TaskParams
 
 
 def notebook_sets(quick: bool, root: "str | os.PathLike") -> tuple[list[FragmentSet], BaseActionSet]:
@@ -46,52 +45,3 @@ def stored_tables(cache: "str | os.PathLike", scale: str = "paper") -> str:
         return (f"No stored comparison in `{cache}` yet: `python -m sandbox downstream --out figures` "
                 f"(a few minutes on 2 cores) makes it.")
     return "\n\n".join(results_table(Comparison.load(p)) for p in found)
-
-
-class Panel:
-    """A small live comparison for the classroom: pick the state reading, the episodes and
-    the seeds, press "run"; the learning curves and the table are redrawn (ipywidgets, PNG)."""
-
-    def __init__(self, sets: Sequence[FragmentSet], *, episodes: int = 100, seeds: int = 2,
-                 last_action: bool = True, workers: int | None = None, autorun: bool = True):
-        import ipywidgets  # only the notebook needs it
-
-        self.sets, self.workers = list(sets), workers
-        style = {"description_width": "12em"}
-        self.state = ipywidgets.ToggleButtons(options=[("s(t)", False), ("s(t) + last action", True)],
-                                              value=last_action, description="state", style=style)
-        self.episodes = ipywidgets.IntSlider(value=episodes, min=min(5, episodes), max=max(400, episodes),
-                                             step=5, description="training episodes", style=style)
-        self.seeds = ipywidgets.IntSlider(value=seeds, min=1, max=max(5, seeds),
-                                          description="seeds", style=style)
-        self.button = ipywidgets.Button(description="run", button_style="primary")
-        self.image = ipywidgets.Image(format="png")
-        self.table = ipywidgets.HTML()
-        self.button.on_click(lambda _: self.rerun())
-        self.widget = ipywidgets.VBox([self.state, self.episodes, self.seeds, self.button,
-                                       self.image, self.table])
-        self.comparison: Comparison | None = None
-        if autorun:
-            self.rerun()
-
-    def rerun(self) -> Comparison:
-        import io
-
-        episodes = int(self.episodes.value)
-        learner = LearnerParams(episodes=episodes, eval_every=max(1, episodes // 4), eval_episodes=2)
-        self.comparison = compare(self.sets, TaskParams(last_action=bool(self.state.value)), learner,
-                                  range(int(self.seeds.value)), self.workers)
-        fig = learning_figure(self.comparison, block=max(1, episodes // 10))
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=70)
-        self.image.value = buf.getvalue()
-        rows = results_table(self.comparison, last=max(1, episodes // 4)).splitlines()
-        self.table.value = "<pre>" + "\n".join(rows) + "</pre>"
-        return self.comparison
-
-    def _ipython_display_(self):
-        """A static picture of the curves and the table (an exported page keeps it), then the
-        live panel (``widgets.show_panel``)."""
-        from ..widgets import show_panel
-
-        show_panel(self.widget, bytes(self.image.value), self.table.value)

@@ -24,7 +24,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from .. import analysis
-from ..algorithm import A_READING, ExplorerParams, f_rnd
+from ..algorithm import A_READING, Explorer, ExplorerParams
 from ..analysis import TrialSummary
 from ..experiment import DEFAULT_SETTING, TrialResult, setting
 from ..style import (ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, RANDOM_PIECE_COLOUR,
@@ -37,24 +37,31 @@ __all__ = ["fig01_random_motion", "fig02a_extraction", "fig02b_generation", "fig
 
 # --------------------------------------------------------------------------- Fig 1
 
+def _random_pieces(params: ExplorerParams, seed: int, n: int) -> list[np.ndarray]:
+    """The first ``n`` pieces an ``Explorer`` on ``params`` with ``default_rng(seed)`` hands
+    out (``next_piece``): with U_I empty (nothing observed) each is f_rnd(l_g) of eq 14, l_g
+    and the coefficients from the one rng, as in Algorithm Random's trial. s(0) enters no
+    random piece, so a start value of ones stands for it."""
+    world = setting(DEFAULT_SETTING).config("random").world
+    explorer = Explorer(params, n_sensors=world.n_boxes, n_values=world.n_regions,
+                        rng=np.random.default_rng(seed))
+    explorer.start_episode(np.ones(world.n_boxes, dtype=np.int64))
+    return [explorer.next_piece().actions for _ in range(n)]
+
+
 def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
                         params: ExplorerParams | None = None, dt: float = WorldParams.dt) -> Figure:
     """Fig 1 / eq 14: ``n_fragments`` random fragments f_rnd(l_g), l_g uniform in
     [l_min, l_max], concatenated, for both wheels. Every fragment draws fresh coefficients.
 
-    The draws are those of Algorithm Random's first pieces with the same seed (l_g, then the
-    coefficients, from one ``np.random.default_rng(seed)``), on the frozen setting's eq 14
+    The pieces are Algorithm Random's first ones with the same seed: drawn by the algorithm
+    itself (``_random_pieces``: ``Explorer.next_piece``), on the frozen setting's eq 14
     unless ``params`` says otherwise.
     """
     if isinstance(n_fragments, bool) or not isinstance(n_fragments, int) or n_fragments < 1:
         raise ValueError(f"n_fragments must be an integer >= 1, got {n_fragments!r}")
     p = params if params is not None else setting(DEFAULT_SETTING).config("random").explorer
-    rng = np.random.default_rng(seed)
-    pieces = []
-    for _ in range(n_fragments):
-        l_g = int(rng.integers(p.l_min, p.l_max + 1))
-        pieces.append(f_rnd(l_g, rng, n_actuators=2, n_k=p.n_k, time_base=p.time_base,
-                            coefficients=p.coefficients, step_s=p.step_s))
+    pieces = _random_pieces(p, seed, n_fragments)
     signal = np.concatenate(pieces)
     bounds = np.cumsum([0] + [len(x) for x in pieces])
     t = np.arange(len(signal)) * dt

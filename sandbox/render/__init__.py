@@ -4,8 +4,8 @@ Paper: "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, Figs 4a, 4b and 5.
 
 This package only draws. It takes poses that the world (``world.py``) or a recorded episode
-(``experiment.EpisodeRecord``) produced and never decides physics or algorithm behaviour;
-``fragment_gif`` plays actuator arrays through ``world.World`` as it is.
+(``experiment.EpisodeRecord``, ``episodes.FromRest``) produced and never decides physics
+or algorithm behaviour.
 
 Rooms (every name is importable from ``sandbox.render`` as well):
     palette.py  the colours (RGB 0..1), piece_colour (f_rnd / I_i, as in Fig 2b), drawn sizes

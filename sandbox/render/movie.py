@@ -2,9 +2,10 @@
 
 ``animate`` gives a FuncAnimation of a recorded episode, ``to_jshtml`` its HTML + JavaScript
 player, ``save_gif`` the same drawing as a GIF (grabbed by blitting, faster than
-``anim.save``), ``fragment_gif`` plays actuator arrays through ``world.World`` as it is, each
-from the reset pose. GIFs are written with Pillow (what matplotlib's PillowWriter uses) with
-one palette for all frames, so colours do not flicker.
+``anim.save``), ``fragment_gif`` draws fragments played from the reset pose (what
+``episodes.from_rest`` returned; ``gifs.fragments_gif`` plays them). GIFs are written with
+Pillow (what matplotlib's PillowWriter uses) with one palette for all frames, so colours do
+not flicker.
 
 Notebook cells: ``to_jshtml`` (an animation) and ``gif_html`` (a GIF) give HTML that needs no
 kernel and no network, so it also plays in a page exported with ``jupyter nbconvert --to html``.
@@ -23,7 +24,7 @@ from PIL import Image
 
 from ..experiment import EpisodeRecord
 from ..files import atomic_write
-from ..world import World, WorldParams
+from ..world import WorldParams
 from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, LIT_COLOUR,
                       LIT_NUMBER_COLOUR, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE,
                       TEXT_COLOUR, WALL_COLOUR, WHEEL_COLOUR)
@@ -177,16 +178,16 @@ def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, star
     return gif.save(path, fps)
 
 
-def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
+def fragment_gif(played, fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
                  dpi: float = 80, labels=None, every: int = 1, pause: int = 10) -> Path:
-    """A GIF that plays each actuator array (l, 2) one after another, each from the reset pose.
+    """A GIF of fragments played one after another, each from the reset pose; it only draws.
 
-    Every fragment is played with ``world.World`` exactly as it is, from a fresh ``reset()``
-    (robot at rest in the centre, facing east). Only the robot, its path since the start and
-    a dashed outline of the start pose are drawn: the picture shows the fragment's effect in
-    an (almost) empty field. The boxes are still there in the physics,
-    ``params.box_start_radius`` (1 m by default) from the centre, so a short fragment rarely
-    touches them; when one does (a box moved more than 1 cm), the caption says so.
+    ``played``: what was played, one ``episodes.FromRest`` per fragment (``episodes.from_rest``
+    on a ``World(params, sample_every=1)``; ``gifs.fragments_gif`` plays and calls this);
+    ``fragments``: the actuator arrays (l, 2) played, a_1, a_2 in [-1, 1], for the wheel bars.
+    Only the robot, its path since the start and a dashed outline of the start pose are drawn:
+    the picture shows the fragment's effect in an (almost) empty field. The boxes were still
+    there in the physics; when one was touched (``FromRest.touched_a_box``), the caption says so.
 
     Frames: fragment k of length l_k gets len(range(0, l_k, every)) = ceil(l_k / every)
     frames (the states after its steps 0, every, 2 every, ...), then ``pause`` frames holding
@@ -195,7 +196,7 @@ def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: i
     time or count-down, so Pillow merges none while 1 / fps >= 0.01 s).
 
     Args:
-        fragments: list of float arrays (l, 2), wheel commands a_1, a_2 in [-1, 1].
+        params: the world the fragments were played in (field, robot, dt).
         labels: one caption per fragment (e.g. "base action 3/7: forward 1.2 m");
             default "fragment k/n".
         every: steps per frame (1 = every 0.02 s step; at 20 fps that is 2.5 x slow motion).
@@ -204,6 +205,10 @@ def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: i
     fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
     if not fragments:
         raise ValueError("fragments must hold at least one actuator array")
+    if len(played) != len(fragments) or any(
+            len(p.path) != len(a) + 1 for p, a in zip(played, fragments)):
+        raise ValueError("played must hold one FromRest per fragment, its path one pose longer "
+                         "than the fragment's actions")
     if labels is None:
         labels = [f"fragment {k + 1}/{len(fragments)}" for k in range(len(fragments))]
     if len(labels) != len(fragments):
@@ -212,17 +217,6 @@ def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: i
         raise ValueError(f"every must be an integer >= 1, got {every!r}")
     if not (isinstance(pause, (int, np.integer)) and pause >= 0):
         raise ValueError(f"pause must be an integer >= 0, got {pause!r}")
-
-    # Play every fragment from the reset state (the physics is the world's, untouched).
-    world = World(params, sample_every=1)
-    played = []  # per fragment: (robot path (l + 1, 3) from the start pose, touched a box?)
-    for actions in fragments:
-        world.reset()
-        start_robot, start_boxes = world.robot_pose(), world.box_positions()
-        world.run(actions)
-        path_k = np.vstack([np.asarray(start_robot)[None], world.pose_samples().reshape(-1, 3)])
-        moved = np.linalg.norm(world.box_positions() - start_boxes, axis=1).max()
-        played.append((path_k, bool(moved > 0.01)))
 
     # The frame plan: (fragment k, index into its path, pause frames left or None).
     plan = []
@@ -234,21 +228,21 @@ def fragment_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: i
 
     fig, view, bars = _frame_layout(params, dpi, show_boxes=False)
     view.sensor_caption.set_visible(False)  # no boxes drawn, so no s(t)
-    view.add_start_outline(played[0][0][0])
+    view.add_start_outline(played[0].path[0])
     _, box_poses, _ = _start_state(params)
     dt = params.dt
     blitter = _Blitter(fig, view.moving_artists() + bars.moving_artists(),
                        lambda: bars.note.get_text())
     gif = _GifFrames()
     for k, i, left in plan:
-        path_k, touched = played[k]
+        path_k, n = played[k].path, len(fragments[k])
         view.update(path_k[i], box_poses, trail_xy=path_k[:i + 1, :2])
-        n = len(fragments[k])
         if left is None:
             status = f"t = {i * dt:5.2f} s of {n * dt:.2f} s"
         else:
             status = f"done ({n * dt:.2f} s), next in {left / fps:4.2f} s"
-        view.caption.set_text(f"{labels[k]}\n{status}" + ("  (touched a box)" if touched else ""))
+        touched = "  (touched a box)" if played[k].touched_a_box else ""
+        view.caption.set_text(f"{labels[k]}\n{status}{touched}")
         bars.update(fragments[k][i - 1] if left is None else (0.0, 0.0))
         bars.note.set_text(f"fragment\n{k + 1} / {len(fragments)}")
         gif.add(blitter.grab())
