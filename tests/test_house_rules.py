@@ -402,3 +402,23 @@ def test_the_time_step_finder(tmp_path):
     path.write_text("def f(dt=0.02):\n    ax.text(0.02, 0.9, f'{n * 0.02} s')\n"
                     "    fig.colorbar(im, pad=0.02)\n    return 2e-2\n")
     assert dt_literals(path) == [("f", 1), ("f", 2), ("f", 4)]
+
+
+def test_no_module_holds_mutable_state():
+    """DESIGN.md: no module-level mutable state. A module-level dict, list or set literal (or
+    comprehension, or dict()/list()/set() call) other than ``__all__`` is refused: tables of
+    constants are tuples or ``types.MappingProxyType``."""
+    mutable = (ast.Dict, ast.List, ast.Set, ast.DictComp, ast.ListComp, ast.SetComp)
+    found = []
+    for path in modules():
+        for node in _tree(path).body:
+            if not isinstance(node, (ast.Assign, ast.AnnAssign)) or node.value is None:
+                continue
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            names = [t.id for t in targets if isinstance(t, ast.Name)]
+            value = node.value
+            is_call = isinstance(value, ast.Call) and isinstance(value.func, ast.Name) \
+                and value.func.id in ("dict", "list", "set")
+            if (isinstance(value, mutable) or is_call) and names != ["__all__"]:
+                found.append(f"{rel(path)}:{node.lineno} {', '.join(names)}")
+    assert not found, f"module-level mutable state (use a tuple or MappingProxyType): {found}"

@@ -17,6 +17,7 @@ import base64
 import re
 from html import escape as html_escape
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 from matplotlib.animation import FuncAnimation
@@ -105,7 +106,7 @@ def animate(record: EpisodeRecord, *, every: int = 5, fps: int = 20, trail_s: fl
 # The control icons of matplotlib's jshtml player, drawn inline (16 x 16, currentColor) in
 # place of its Font Awesome <i> tags, whose stylesheet comes from a CDN (blank offline).
 _BAR = '<rect x="{}" y="2" width="2.5" height="12"/>'
-_ICONS = {
+_ICONS = MappingProxyType({
     "fa fa-minus": '<rect x="2" y="7" width="12" height="2"/>',
     "fa fa-plus": '<rect x="2" y="7" width="12" height="2"/><rect x="7" y="2" width="2" height="12"/>',
     "fa fa-play": '<path d="M4 2L14 8L4 14Z"/>',
@@ -115,7 +116,7 @@ _ICONS = {
     "fa fa-step-backward": _BAR.format(2.5) + '<path d="M13 2L5 8L13 14Z"/>',
     "fa fa-fast-forward": '<path d="M1 2L7 8L1 14Z"/><path d="M7 2L13 8L7 14Z"/>' + _BAR.format(12.5),
     "fa fa-fast-backward": _BAR.format(1) + '<path d="M9 2L3 8L9 14Z"/><path d="M15 2L9 8L15 14Z"/>',
-}
+})
 _FA_LINK = re.compile(r"<link\b[^>]*font-awesome[^>]*>\s*", re.IGNORECASE)
 _FA_ICON = re.compile(r'<i class="(fa [^"]*)"></i>')
 
