@@ -1,4 +1,4 @@
-"""The base action set (sandbox/actions.py): effects measured right, grouped, named, stored exactly."""
+"""The base action set (sandbox/actions/): effects measured right, grouped, named, stored exactly."""
 
 import json
 import math

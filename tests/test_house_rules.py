@@ -236,7 +236,6 @@ PARSERS = {"cli._build_parser"}
 
 _SPLIT = "to be split in the redesign"
 LONG_MODULES = {
-    "sandbox/actions.py": "the set, its storage, measured effects and GIFs; " + _SPLIT,
     "sandbox/algorithm.py": "over 650 with its 90-line docstring of decisions: move that to "
                             "docs/decisions.md",
     "sandbox/analysis.py": "eqs 20-21, heat maps, statistics and claims in one room; " + _SPLIT,
