@@ -8,34 +8,8 @@ Only this module imports gymnasium; the core package never does. It sits on the 
 it uses ``world.py`` (the physics, untouched), ``sandbox.render`` (the picture), ``tasks.py``
 (the task rules) and ``actions.FragmentSet`` (the fragments of ``FragmentActions``).
 
-``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module)
-    action       Box(-1, 1, (2,), float32): the left / right wheel commands a_1, a_2 (fractions
-                 of v_max), held for ``frame_skip`` physics steps of dt = 0.02 s (default 1).
-                 Out-of-range actions raise (use ``gymnasium.wrappers.ClipAction`` to clip).
-    observation  MultiDiscrete([9, 9, 9]): the region of each box, 0-BASED, i.e. the paper's
-                 sensor value s(t) minus 1 (region 1 = north-west -> 0, region 9 -> 8).
-                 ``observe_pose=True``: Dict(regions=that, pose=Box(4,) float32 holding the
-                 robot's x, y (m, in [0, L]) and cos, sin of its heading).
-    reset        always the paper's fixed start (robot in the centre facing east, the boxes
-                 around it). ``random_start=True`` draws the start heading from
-                 U(-heading_jitter, heading_jitter) rad using ``self.np_random`` only.
-                 info: robot_pose (x, y, heading), box_positions (n, 2), box_angles (n,),
-                 sensors (the paper's s(t), 1..9), steps (physics steps played by this call),
-                 episode_steps (physics steps since the reset).
-    episode end  none by default (exploration, as in the paper: the run decides when to reset).
-                 ``max_episode_steps=N`` truncates after N PHYSICS steps (the paper's episode is
-                 50,000 = 1000 s); passed to ``gymnasium.make`` the same keyword instead adds
-                 gymnasium's TimeLimit wrapper, which counts ``step`` calls. Either works.
-    reward       ``task=None``: 0.0. ``task="box_to_region"``: 1.0 and terminated as soon as
-                 box ``target_box`` (0-based index, as in the observation) has its centre in
-                 region ``target_region`` (the paper's 1..9 numbering) at any physics step of
-                 the call. ``task="novelty"``: +1 for every sensor value s(t) never seen in this
-                 env's lifetime (the paper's undiscovered values, sec 2.4); the state right
-                 after a reset is counted as seen, never rewarded; memory survives resets
-                 (``reset(options={"forget_seen": True})`` clears it); never terminates.
-    render       render_mode="rgb_array": (render_size, render_size, 3) uint8 (400 px by
-                 default) from ``render.RgbRenderer``, the same picture as the project's
-                 renderer (``render.render_rgb``).
+``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module): the spaces,
+reset, episode end, reward and render are spelled out in its class docstring.
 
 ``BoxPushEnv.play(actions)`` plays a whole piece (k, 2), one physics step per row, through one
 ``World.run`` call (the fast path the explorer uses) and returns a step tuple.
@@ -79,17 +53,45 @@ def _positive_int(name: str, value, allow_none: bool = False):
 class BoxPushEnv(gymnasium.Env):
     """The robot and three boxes of section 3.1 as a Gymnasium environment.
 
+    action       Box(-1, 1, (2,), float32): the left / right wheel commands a_1, a_2 (fractions
+                 of v_max), held for ``frame_skip`` physics steps of dt = 0.02 s (default 1).
+                 Out-of-range actions raise (use ``gymnasium.wrappers.ClipAction`` to clip).
+    observation  MultiDiscrete([9, 9, 9]): the region of each box, 0-BASED, i.e. the paper's
+                 sensor value s(t) minus 1 (region 1 = north-west -> 0, region 9 -> 8).
+                 ``observe_pose=True``: Dict(regions=that, pose=Box(4,) float32 holding the
+                 robot's x, y (m, in [0, L]) and cos, sin of its heading).
+    reset        always the paper's fixed start (robot in the centre facing east, the boxes
+                 around it). ``random_start=True`` draws the start heading from
+                 U(-heading_jitter, heading_jitter) rad using ``self.np_random`` only.
+                 info: robot_pose (x, y, heading), box_positions (n, 2), box_angles (n,),
+                 sensors (the paper's s(t), 1..9), steps (physics steps played by this call),
+                 episode_steps (physics steps since the reset).
+    episode end  none by default (exploration, as in the paper: the run decides when to reset).
+                 ``max_episode_steps=N`` truncates after N PHYSICS steps (the paper's episode is
+                 50,000 = 1000 s); passed to ``gymnasium.make`` the same keyword instead adds
+                 gymnasium's TimeLimit wrapper, which counts ``step`` calls. Either works.
+    reward       ``task=None``: 0.0. ``task="box_to_region"``: 1.0 and terminated as soon as
+                 box ``target_box`` (0-based index, as in the observation) has its centre in
+                 region ``target_region`` (the paper's 1..9 numbering) at any physics step of
+                 the call. ``task="novelty"``: +1 for every sensor value s(t) never seen in this
+                 env's lifetime (the paper's undiscovered values, sec 2.4); the state right
+                 after a reset is counted as seen, never rewarded; memory survives resets
+                 (``reset(options={"forget_seen": True})`` clears it); never terminates.
+    render       render_mode="rgb_array": (render_size, render_size, 3) uint8 (400 px by
+                 default) from ``render.RgbRenderer``, the same picture as the project's
+                 renderer (``render.render_rgb``).
+
     Args:
         render_mode: None or "rgb_array".
         params: the physical constants (``world.WorldParams``).
         frame_skip: physics steps (dt each) per ``step``, the action held throughout.
-        observe_pose: also observe the robot pose (Dict observation, see the module docstring).
+        observe_pose: also observe the robot pose (Dict observation, see above).
         random_start: draw the start heading from U(-heading_jitter, heading_jitter) rad with
             ``self.np_random``; False (default): the paper's fixed start, heading 0 (east).
         heading_jitter: rad, half-width of that heading range (default pi: any heading).
         max_episode_steps: physics steps after which the episode is truncated; None (default)
             never truncates. A piece longer than what is left is cut, like a reset cuts one.
-        task: None (reward 0), "box_to_region" or "novelty" (see the module docstring).
+        task: None (reward 0), "box_to_region" or "novelty" (see above).
         target_box: box index 0..n_boxes-1 for "box_to_region".
         target_region: region 1..9 (keypad order, Fig 4b) for "box_to_region"; it must differ
             from the box's start region.

@@ -252,7 +252,6 @@ LONG_FUNCTIONS = {
     "render.WorldView.__init__": "every artist built in one method; " + _SPLIT,
 }
 LONG_DOCSTRINGS = {
-    "sandbox/gym.py": "the Gymnasium interface spelled out: to the class docstring",
 }
 
 
