@@ -22,12 +22,12 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import numpy as np
 
 from .algorithm import Explorer, Piece
-from .world import World
+from .world import World, WorldParams
 
 if TYPE_CHECKING:
     from .experiment import Config, EpisodeRecord
 
-__all__ = ["play", "learn", "from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
+__all__ = ["play", "learn", "from_rest", "play_from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
            "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook"]
 
 TOUCH_M = 0.01  # m: a box moved this much was touched (a fragment played from rest)
@@ -79,6 +79,13 @@ def from_rest(world: World, actions: np.ndarray) -> FromRest:
     world.run(actions)
     path = np.vstack([np.asarray(start_robot)[None], world.pose_samples().reshape(-1, 3)])
     return FromRest(path, float(np.linalg.norm(world.box_positions() - start_boxes, axis=1).max()))
+
+
+def play_from_rest(fragments: Sequence[np.ndarray], params: WorldParams) -> list[FromRest]:
+    """``from_rest`` for each actuator array (l, 2), in one ``World(params, sample_every=1)``
+    reset before each: what measuring a base action or drawing its GIF plays."""
+    world = World(params, sample_every=1)
+    return [from_rest(world, actions) for actions in fragments]
 
 
 # ----------------------------------------------------------------------------- whole fragments

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import render
 from .algorithm import preset
-from .episodes import FromRest, from_rest
+from .episodes import play_from_rest
 from .experiment import DEFAULT_SETTING, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
@@ -38,7 +38,7 @@ from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
 from .style import PRESET_LABELS
-from .world import World, WorldParams
+from .world import WorldParams
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
            "fragments_gif", "play_from_rest", "make_gifs", "FIGURE_GIFS"]
@@ -146,13 +146,6 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
     return Producer("gif", f"python -m sandbox gif{options}",
                     f"{request.learned_episodes} episodes x {request.steps_per_reset:,} steps of learning",
                     float(request.learned_episodes * request.steps_per_reset))
-
-
-def play_from_rest(fragments, params: WorldParams = WorldParams()) -> list[FromRest]:
-    """Play each actuator array (l, 2) with ``episodes.from_rest`` in one
-    ``World(params, sample_every=1)``, each from a fresh reset (the world's physics as it is)."""
-    world = World(params, sample_every=1)
-    return [from_rest(world, actions) for actions in fragments]
 
 
 def fragments_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,

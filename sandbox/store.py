@@ -193,7 +193,7 @@ class TrialStore:
         for job in jobs:
             if not locks.take(job.key, wait=False):
                 theirs.append(job)
-            elif self.load(job) is None:
+            elif not self._files(job)[0].exists():  # still no record (run_missing just looked)
                 mine.append(job)
             else:  # another process stored it since we looked
                 locks.release(job.key)

@@ -65,7 +65,6 @@ __all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "n
 CONTROLS = ("algorithm", "r_r", "l_u", "w", "seed", "t_prime", "episodes")
 _ALGORITHMS = tuple((PRESET_LABELS[name], name) for name in ("A", "A'", "random"))
 _LABELS = PRESET_LABELS  # the old name of this room
-_DEFAULT_EPISODES = PANEL_EPISODES
 UI_EMPTY = "U_I is empty: r_r has no effect yet"
 
 
@@ -154,7 +153,7 @@ class ExperimentPanel:
     """
 
     def __init__(self, algorithm: str = "A", *, r_r: float = 0.3, l_u: int = 50, w: float = 0.0,
-                 seed: int = 0, episodes: int = _DEFAULT_EPISODES, steps_per_reset: int = 50_000,
+                 seed: int = 0, episodes: int = PANEL_EPISODES, steps_per_reset: int = 50_000,
                  t_prime: int = 50, discard: str | None = None, controls: Sequence[str] = CONTROLS,
                  baseline: bool = True, autorun: bool = True, dpi: float = 80):
         names = {v for _, v in _ALGORITHMS}

@@ -2,6 +2,8 @@
 cell by cell, the sliders snap to it, a pinned cell stays, a live run is drawn on the same
 axes, and with no grid the live panel takes over and says so."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -118,7 +120,7 @@ def test_run_live_draws_a_fresh_trial_and_exports_its_gif_under_runs(grid, tmp_p
     path = panel.export_gif()
     assert path.parent == tmp_path / "runs" and path.read_bytes()[:6] == b"GIF89a"
     with pytest.raises(ValueError, match="not into"):
-        panel.export_gif(panel._live_seed and __file__.replace("tests/test_grid_panel.py", "figures/x.gif"))
+        panel.export_gif(Path(__file__).resolve().parent.parent / "figures" / "x.gif")
     assert panel.run_live().seed == 10  # each press: a new seed
 
 

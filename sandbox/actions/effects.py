@@ -12,8 +12,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..episodes import TOUCH_M, from_rest
-from ..world import World, WorldParams
+from ..episodes import TOUCH_M, play_from_rest
+from ..world import WorldParams
 
 _EMPTY_MARGIN_M = 0.05  # m, gap left between the box ring and the field's edge in empty_field
 
@@ -118,11 +118,9 @@ def measure_effects(fragments: Sequence, params: WorldParams = WorldParams()) ->
     for a in arrays:
         if a.ndim != 2 or a.shape[1] != 2:
             raise ValueError(f"actions must have shape (l, 2), got {a.shape}")
-    world = World(empty_field(params), sample_every=1)
     reach = math.hypot(params.robot_length, params.robot_width) / 2 + TOUCH_M  # m
     effects = []
-    for a in arrays:
-        played = from_rest(world, a)
+    for a, played in zip(arrays, play_from_rest(arrays, empty_field(params))):
         (x0, y0, heading0), (x, y, heading) = played.path[0], played.path[-1]
         # The displacement in the start frame: rotate the world-frame one by -heading0.
         dx, dy = x - x0, y - y0

@@ -12,10 +12,10 @@ from typing import Sequence
 
 import numpy as np
 
-from ..episodes import from_rest
+from ..episodes import play_from_rest
 from ..experiment import TrialResult
 from ..files import DamagedFile, read_json, sha256_of
-from ..world import World, WorldParams
+from ..world import WorldParams
 from .effects import empty_field
 from .sets import BaseActionSet
 
@@ -130,7 +130,7 @@ def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
 def action_set_gif(action_set: BaseActionSet, path, *, max_actions: int | None = None,
                    every: int = 1, fps: int = 20, dpi: float = 70.0) -> Path:
     """A GIF playing each base action's representative from the start pose, labelled with
-    its name, in the first source's measuring world: played here (``episodes.from_rest``),
+    its name, in the first source's measuring world: played here (``episodes.play_from_rest``),
     drawn by ``render.fragment_gif``."""
     from ..render import fragment_gif  # matplotlib only when a GIF is asked for
 
@@ -142,7 +142,5 @@ def action_set_gif(action_set: BaseActionSet, path, *, max_actions: int | None =
     labels = [f"base action {k}/{len(chosen)}: {b.name} "
               f"({100 * b.credit_share:.0f}% of credit, {b.plays} plays)" for k, b in enumerate(chosen, 1)]
     fragments = [np.asarray(b.actions, dtype=float).reshape(-1, 2) for b in chosen]
-    player = World(world, sample_every=1)
-    played = [from_rest(player, a) for a in fragments]  # each from a fresh reset
-    return fragment_gif(played, fragments, path, params=world, labels=labels,
+    return fragment_gif(play_from_rest(fragments, world), fragments, path, params=world, labels=labels,
                         every=every, fps=fps, dpi=dpi)

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..actions import empty_field
 from ..algorithm import preset
-from ..episodes import from_rest, record_fragments
+from ..episodes import play_from_rest, record_fragments
 from ..experiment import Config, EpisodeRecord, TrialResult, as_config, run_trial
 from ..files import (DamagedFile, atomic_write, atomic_write_text, check_writable_folder, move_aside,
                      remove_stale_tmp)
@@ -29,7 +29,6 @@ from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MA
 from ..manifest import Producer, guard
 from ..manifest import record as manifest_record
 from ..workers import local_pool
-from ..world import World
 from .comparison import Comparison, compare, learning_figure, results_table
 from .learner import LearnerParams, greedy_action
 from .sets import FragmentSet, build_sets
@@ -235,8 +234,7 @@ def _base_action_gifs(plan: DownstreamPlan, a_set) -> list[Path]:
     for k, b in enumerate(a_set, 1):
         label = f"base action {k}/{len(a_set)} of A: {b.name} ({100 * b.credit_share:.0f}% credit)"
         actions = np.asarray(b.actions, dtype=float).reshape(-1, 2)
-        played = from_rest(World(field, sample_every=1), actions)
-        gifs.append(fragment_gif([played], [actions],
+        gifs.append(fragment_gif(play_from_rest([actions], field), [actions],
                                  plan.out / f"gif_base_action_{k}.gif", params=field,
                                  labels=[label], every=2, fps=20, dpi=sc.gif_dpi))
     for stale in plan.out.glob("gif_base_action_*.gif"):  # left by a run with a larger set
