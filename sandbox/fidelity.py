@@ -8,6 +8,9 @@ select      A with each candidate discard reading on selection seeds; the readin
 claims      Random, A', A, A r_r=0.1, A r_r=0.7 on fresh seeds; the seven verdicts.
 map         the seven verdicts over settings x discard readings (10 trials per cell).
 
+The claims themselves (texts, per-trial statistics, tests): ``claims.py``; their names are
+importable from here too. The figures of the stages: ``plots/claims.py``.
+
 Sizes are a ``FidelityScale``: ``medium`` is the protocol's, ``quick`` a smoke test.
 """
 
@@ -25,17 +28,25 @@ from types import MappingProxyType
 import numpy as np
 
 from .analysis import TrialSummary, share_within
+# the seven claims live in claims.py; importable from here as before
+from .claims import (CENTRES, CLAIM_GROUPS, CLAIM_TEXT, DELTA_KAPPA, DELTA_RS, DELTA_SD,
+                     THETA_SHARE, claim_descriptions, contrast, cover_rates, evaluate_claims,
+                     lock_in, sensitivity_descriptions)
 from .experiment import SETTINGS, Config, setting
-from .files import atomic_write_text, check_writable_folder, provenance, remove_stale_tmp, save_png
+from .files import atomic_write_text, provenance, remove_stale_tmp, save_png
 from .limits import check_workers
-from .manifest import Producer, guard
+from .manifest import Destinations
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
+from .world import WorldParams
 
 __all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
            "calibration_jobs", "calibrate", "choose_setting", "select", "choose_reading",
            "claims_stage", "map_stage", "claim_descriptions", "evaluate_claims", "contrast",
-           "ClaimsPlan", "plan_claims", "run_claims", "FrozenChoiceError"]
+           "ClaimsPlan", "plan_claims", "run_claims", "FrozenChoiceError",
+           # from claims.py
+           "CENTRES", "CLAIM_GROUPS", "CLAIM_TEXT", "DELTA_KAPPA", "DELTA_RS", "DELTA_SD",
+           "THETA_SHARE", "cover_rates", "lock_in", "sensitivity_descriptions"]
 
 
 @dataclass(frozen=True)
@@ -62,7 +73,7 @@ CALIBRATION_SEED0, SELECTION_SEED0, CLAIM_SEED0 = 1000, 2000, 3000
 # The candidate settings of stage 1, in the protocol's order ("original" is the reference).
 CANDIDATES = tuple(name for name in SETTINGS if name != "original")
 CRITERIA = MappingProxyType({  # docs/protocol.md, section 1
-    "R1_theta_share_min": 0.90,  # share of motion vectors with |theta| < pi/2 at t' = 50
+    "R1_theta_share_min": THETA_SHARE,  # share of motion vectors with |theta| < pi/2 at t' = 50
     "R2_near_wall_episodes_min": 0.50,  # episodes with a box within 1 m of a wall
     "R3_box_travel_min_m": 3.0,  # m per box per episode
     "R3_discoveries_min": 1.5,  # per episode
@@ -230,23 +241,6 @@ def select(scale: FidelityScale, store: TrialStore, setting_name: str, *,
 
 
 # --------------------------------------------------------------------------- stage 3: claims
-DELTA_RS = 0.03  # cover-rate margin (22 of 729 bins)
-DELTA_SD = float(np.log(1.25))  # std-ratio margin, log units
-DELTA_KAPPA = 0.1  # heat-map contrast margin, log units
-THETA_SHARE = CRITERIA["R1_theta_share_min"]
-CENTRES = MappingProxyType({"forward": 0.0, "backward": np.pi, "left": np.pi / 2, "right": -np.pi / 2})
-CLAIM_GROUPS = ("Random", "A'", "A", "A r_r=0.1", "A r_r=0.7")
-CLAIM_TEXT = MappingProxyType({
-    "C1": "A > A' > Random for the entire time (eq 22)",
-    "C2": "A finds more than Random at the end (paper: +0.092 at 200 x 10^3 s)",
-    "C3": "Table 2: std A' > std A > std Random",
-    "C4": "A's heat map has four peaks (forward, backward, +-90 deg); Random lies within +-pi/2",
-    "C5": "Fig 10: A's turn peaks appear from the second quarter on and then stay",
-    "C6": "r_s rises as r_r falls from 0.7 to 0.3, flat from 0.3 to 0.1",
-    "C7": "structure in the heat map only when t' = l_u = 50",
-})
-
-
 def claim_configs(setting_name: str, reading: str, a_prime_as_a: bool = False) -> dict[str, Config]:
     """The five groups of the claims; with ``a_prime_as_a`` the A groups are A' (map column)."""
     a = (lambda r: trial_config(setting_name, "A'", r_r=r)) if a_prime_as_a else \
@@ -255,136 +249,17 @@ def claim_configs(setting_name: str, reading: str, a_prime_as_a: bool = False) -
             "A": a(0.3), "A r_r=0.1": a(0.1), "A r_r=0.7": a(0.7)}
 
 
-def contrast(counts: np.ndarray, centre: float) -> float:
-    """kappa_c (docs/protocol.md): log of the mean count per column within 15 deg of ``centre``
-    over the mean per column 20-50 deg from it on either side (+0.5 per column, so the log
-    stays finite on tiny heat maps)."""
-    per_col = np.asarray(counts, dtype=float).sum(axis=0)
-    n = len(per_col)
-    centres = -np.pi + (np.arange(n) + 0.5) * 2 * np.pi / n
-    d = np.abs(np.angle(np.exp(1j * (centres - centre))))
-    inner = per_col[d <= np.radians(15) + 1e-9].mean() + 0.5
-    flank = per_col[(d >= np.radians(20) - 1e-9) & (d <= np.radians(50) + 1e-9)].mean() + 0.5
-    return float(np.log(inner / flank))
-
-
-def checkpoints_s(scale: FidelityScale, dt: float = 0.02) -> np.ndarray:
-    """s, the ends of episodes R/5, 2R/5, ..., R (protocol: 10, 20, ..., 50)."""
+def checkpoints_s(scale: FidelityScale, dt: float = WorldParams.dt) -> np.ndarray:
+    """s, the ends of episodes R/5, 2R/5, ..., R (protocol: 10, 20, ..., 50); dt (s) is one
+    physics step, the world's by default."""
     per = scale.claim_resets // 5
     return np.arange(1, 6) * per * scale.steps_per_reset * dt
-
-
-def _rates(group: list[TrialSummary], times: np.ndarray) -> np.ndarray:
-    return np.array([s.cover_rate_at(times) for s in group])
-
-
-def _kappas(group: list[TrialSummary], t_prime: int = 50) -> dict[str, np.ndarray]:
-    return {name: np.array([contrast(s.heatmaps[t_prime], c) for s in group])
-            for name, c in CENTRES.items()}
-
-
-def _turn(group: list[TrialSummary], quarter: int) -> np.ndarray:
-    return np.array([(contrast(s.quarter_heatmaps[quarter], np.pi / 2)
-                      + contrast(s.quarter_heatmaps[quarter], -np.pi / 2)) / 2 for s in group])
-
-
-def _structure(group: list[TrialSummary], t_prime: int) -> np.ndarray:
-    k = _kappas(group, t_prime)
-    return np.mean([k[name] for name in CENTRES], axis=0)
-
-
-def claim_descriptions(groups: dict[str, list[TrialSummary]], checkpoints: np.ndarray) -> dict:
-    """The seven claims as stored descriptions {"kind", "arguments"} (verdicts.describe) of the
-    protocol's tests on the per-trial values of ``groups`` (keys: CLAIM_GROUPS)."""
-    from .verdicts import describe
-    labels = [f"{t / 1e3:g}e3 s" for t in checkpoints]
-    r = {name: _rates(g, checkpoints) for name, g in groups.items()}
-    final = {name: v[:, -1] for name, v in r.items()}
-    pairs = [(f"A - A' at {lab}", r["A"][:, k], r["A'"][:, k], False) for k, lab in enumerate(labels)]
-    pairs += [(f"A' - Random at {lab}", r["A'"][:, k], r["Random"][:, k], False)
-              for k, lab in enumerate(labels)]
-    kappa = _kappas(groups["A"])
-    zeros = np.zeros(len(groups["A"]))
-    share = np.array([share_within(s.heatmaps[50]) for s in groups["Random"]])
-    q = {k: _turn(groups["A"], k) for k in range(4)}
-    structure = {t: _structure(groups["A"], t) for t in (20, 50, 100, 150)}
-
-    def d(kind, **arguments):
-        return describe(kind, arguments)
-
-    return {
-        "C1": d("greater_family", claim="C1", pairs=pairs, margin=DELTA_RS,
-                statistic="r_s of A minus A' and of A' minus Random at each checkpoint"),
-        "C2": d("greater", claim="C2", x=final["A"], y=final["Random"], margin=DELTA_RS,
-                statistic="final r_s of A minus Random"),
-        "C3": d("sd_greater", claim="C3", margin=DELTA_SD,
-                pairs=[("std A' / std A", final["A'"], final["A"]),
-                       ("std A / std Random", final["A"], final["Random"])],
-                statistic="log ratio of the standard deviations of the final r_s"),
-        "C4": d("combine", claim="C4", statistic="A's four peaks and Random's band", verdicts=[
-            d("greater_family", claim="C4a", margin=DELTA_KAPPA,
-              pairs=[(f"kappa_{name} of A", kappa[name], zeros, True) for name in CENTRES],
-              statistic="heat-map contrast kappa_c of A at t' = 50 (log units)"),
-            d("at_least", claim="C4b", x=share, threshold=THETA_SHARE,
-              statistic="share of Random's motion vectors with |theta| < pi/2 at t' = 50")]),
-        "C5": d("combine", claim="C5", statistic="turn contrast of A per time quarter", verdicts=[
-            d("greater", claim="C5a", x=q[1], y=q[0], paired=True, margin=DELTA_KAPPA,
-              statistic="kappa_turn of A in the 2nd quarter minus the 1st"),
-            d("equivalent", claim="C5b", x=q[3], y=q[2], paired=True, margin=DELTA_KAPPA,
-              statistic="kappa_turn of A in the 4th quarter minus the 3rd")]),
-        "C6": d("combine", claim="C6", statistic="r_s against r_r", verdicts=[
-            d("greater_throughout", claim="C6a", x=r["A"], y=r["A r_r=0.7"], margin=DELTA_RS,
-              labels=labels, statistic="r_s of A (r_r = 0.3) minus A (r_r = 0.7) at each checkpoint"),
-            d("equivalent", claim="C6b", x=final["A r_r=0.1"], y=final["A"], margin=DELTA_RS,
-              statistic="final r_s of A (r_r = 0.1) minus A (r_r = 0.3)")]),
-        "C7": d("greater_family", claim="C7", margin=DELTA_KAPPA,
-                pairs=[(f"S(50) - S({t})", structure[50], structure[t], True) for t in (20, 100, 150)],
-                statistic="structure index S(t') = mean of the four kappa_c, t' = 50 against the others"),
-    }
-
-
-def sensitivity_descriptions(descriptions: dict) -> dict:
-    """Not pre-registered (docs/protocol.md, deviation 3): the "throughout" families C1 and
-    C6a judged without the equivalence branch, so that a small absolute difference at an
-    early checkpoint (when every cover rate is still small) cannot fail them by itself."""
-    c1 = json.loads(json.dumps(descriptions["C1"]))
-    c1["arguments"]["margin"] = None
-    c6a = json.loads(json.dumps(descriptions["C6"]["arguments"]["verdicts"][0]))
-    c6a["arguments"]["margin"] = None
-    return {"C1": c1, "C6a": c6a}
-
-
-def evaluate_claims(descriptions: dict) -> dict:
-    """{claim id: Verdict} of stored descriptions, with the protocol's TestSpec. A test that
-    cannot be computed (e.g. too few distinct values for a bootstrap of a standard
-    deviation: small runs only) is "undecided", and its statistic says why."""
-    from .verdicts import TestSpec, Verdict, evaluate
-    out = {}
-    for cid, dsc in descriptions.items():
-        try:
-            with np.errstate(invalid="ignore", divide="ignore"):  # a nan replicate is an error below
-                out[cid] = evaluate(dsc["kind"], dsc["arguments"], TestSpec())
-        except ValueError as error:
-            out[cid] = Verdict(claim=cid, verdict="undecided", statistic=f"not computable: {error}",
-                               test=dsc["kind"], rule="a test that cannot be computed decides nothing",
-                               effect=float("nan"), ci_low=float("nan"), ci_high=float("nan"),
-                               level=0.95, n=())
-    return out
 
 
 def claim_jobs(scale: FidelityScale, configs: dict[str, Config], trials: int) -> dict[str, list[Job]]:
     seeds = range(CLAIM_SEED0, CLAIM_SEED0 + trials)
     return {group: [Job(c, seed, scale.claim_resets, scale.steps_per_reset) for seed in seeds]
             for group, c in configs.items()}
-
-
-def lock_in(group: list[TrialSummary]) -> dict:
-    """Per trial: n(U_I) at the end, fragments discarded, the most played lineage's share of
-    plays (lock-in), and n(U_I) at the five checkpoints."""
-    return {"seeds": [s.seed for s in group], "final_n_fragments": [s.n_fragments for s in group],
-            "n_discarded": [s.n_discarded for s in group],
-            "top_lineage_share": [s.top_lineage_share() for s in group],
-            "final_cover_rate": [s.final_cover_rate for s in group]}
 
 
 def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, reading: str, *,
@@ -410,9 +285,10 @@ def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, rea
                 "verdicts": {cid: {"verdict": v.to_dict(), "description": sensitivity[cid]}
                              for cid, v in evaluate_claims(sensitivity).items()}},
             "lock_in": {g: lock_in(groups[g]) for g in ("A", "A'", "A r_r=0.1", "A r_r=0.7")},
-            "cover_rate_at_checkpoints": {g: {"mean": _rates(v, times).mean(axis=0).tolist(),
-                                              "std": _rates(v, times).std(axis=0, ddof=1).tolist()}
-                                          for g, v in groups.items()}}
+            "cover_rate_at_checkpoints": {
+                g: {"mean": cover_rates(v, times).mean(axis=0).tolist(),
+                    "std": cover_rates(v, times).std(axis=0, ddof=1).tolist()}
+                for g, v in groups.items()}}
 
 
 # --------------------------------------------------------------------------- stage 4: map
@@ -463,12 +339,14 @@ def map_stage(scale: FidelityScale, store: TrialStore, chosen_setting: str, read
                       "verdicts": {c: v.verdict for c, v in verdicts.items()},
                       "effects": {c: v.to_dict()["effect"] for c, v in verdicts.items()}})
     return {"trials": scale.map_trials, "resets": scale.claim_resets,
-            "episode_s": scale.steps_per_reset * 0.02, "settings": settings, "columns": columns,
+            "episode_s": scale.steps_per_reset * WorldParams.dt, "settings": settings, "columns": columns,
             "chosen": {"setting": chosen_setting, "column": reading}, "cells": cells}
 
 
 # --------------------------------------------------------------------------- the command
 STAGES = ("calibrate", "select", "claims", "map")
+FOLDERS = Destinations("claims", full="medium", out="figures", quick_out="runs/quick-claims",
+                       store="runs/fidelity")
 
 
 @dataclass(frozen=True)
@@ -490,17 +368,8 @@ def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None"
     if until not in STAGES:
         raise ValueError(f"until must be one of {', '.join(STAGES)}, got {until!r}")
     check_workers(workers)
-    medium = scale == "medium"
-    out = Path(out if out is not None else ("figures" if medium else "runs/quick-claims"))
-    store = Path(store if store is not None else ("runs/fidelity" if medium else out / "store"))
-    check_writable_folder(out)
-    check_writable_folder(store, "--store")
-    guard(out, _producer(scale))
+    out, store = FOLDERS.resolve(scale, out, store)
     return ClaimsPlan(FIDELITY_SCALES[scale], out, store, until, workers)
-
-
-def _producer(scale: str) -> Producer:
-    return Producer.of_scale("claims", f"python -m sandbox claims --scale {scale}", scale)
 
 
 def _frozen_check(plan: ClaimsPlan, what: str, chosen: str, frozen: str, where: str) -> None:
@@ -530,7 +399,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
         doc["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
         doc.update(provenance(started))
         written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
-        manifest_record(plan.out, _producer(plan.scale.name), written + _draw(plan.out, doc))
+        manifest_record(plan.out, FOLDERS.producer(plan.scale.name), written + _draw(plan.out, doc))
         print(f"{stage}: written to {path}", file=sys.stderr, flush=True)
 
     doc["calibration"] = calibrate(plan.scale, store, **kw)
@@ -559,7 +428,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
 
 def _draw(out: Path, doc: dict) -> list[Path]:
     """The calibration figure and, once the map stage is done, the claims map; their paths."""
-    from .claims_map import calibration_figure, claims_map_figure
+    from .plots.claims import calibration_figure, claims_map_figure
     figures = {"calibration_random": lambda: calibration_figure(doc["calibration"])}
     if "map" in doc:
         figures["claims_map"] = lambda: claims_map_figure(doc)

@@ -6,7 +6,8 @@ and the scale that made it, so that a smaller run never replaces a larger one.
 delete base-action GIFs the quick run does not make. ``guard`` refuses that before anything
 runs, and ``record`` notes what a finished command wrote. Runs of one kind of command are
 compared by ``size``, a number that grows with the computation behind the files (the scale's
-rank, or the learned steps of a GIF).
+rank, or the learned steps of a GIF). ``Destinations`` says, once per command, where each scale
+writes by default, and checks the folders and the guard before anything runs.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable
 
-from .files import atomic_write_text
+from .files import atomic_write_text, check_writable_folder
 
-__all__ = ["MANIFEST", "SCALE_SIZES", "Producer", "guard", "record", "read"]
+__all__ = ["MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "guard", "record", "read"]
 
 MANIFEST = "MANIFEST.json"
 SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
@@ -40,6 +41,45 @@ class Producer:
     @classmethod
     def of_scale(cls, kind: str, command: str, scale: str) -> "Producer":
         return cls(kind, command, f"{scale} scale", SCALE_SIZES[scale])
+
+
+@dataclass(frozen=True)
+class Destinations:
+    """Where a command writes, by scale: its ``full`` scale into the committed folder ``out``
+    (with its trials in ``store``, not committed); any other scale into ``quick_out`` under
+    runs/, with its store inside it. So a quick run never writes into figures/ by default, and
+    ``resolve`` refuses it there when asked.
+
+    kind: the subcommand (reproduce, claims, downstream, slider-grid); store=None: the command
+    keeps its trials inside ``out``; store_option: the option naming the store.
+    """
+
+    kind: str
+    full: str
+    out: str
+    quick_out: str
+    store: str | None = None
+    quick_store: str = "store"
+    store_option: str = "--store"
+
+    def producer(self, scale: str) -> Producer:
+        """The maker of a run at the named ``scale`` (sized by the scale's rank)."""
+        return Producer.of_scale(self.kind, f"python -m sandbox {self.kind} --scale {scale}", scale)
+
+    def resolve(self, scale: str, out: "str | os.PathLike | None" = None,
+                store: "str | os.PathLike | None" = None,
+                producer: Producer | None = None) -> tuple[Path, Path | None]:
+        """(out, store) of a run at ``scale``; given folders win over the defaults. ValueError
+        naming the option if a folder cannot be written, or if ``out`` holds files a larger run
+        made (``guard``; ``producer`` defaults to ``self.producer(scale)``). Creates nothing."""
+        full = scale == self.full
+        out = Path(out if out is not None else (self.out if full else self.quick_out))
+        check_writable_folder(out)
+        if self.store is not None:
+            store = Path(store if store is not None else (self.store if full else out / self.quick_store))
+            check_writable_folder(store, self.store_option)
+        guard(out, producer or self.producer(scale))
+        return out, store
 
 
 def read(folder: "str | os.PathLike") -> dict[str, Producer]:

@@ -26,9 +26,11 @@ from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, r
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
                     remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_int, check_seed, check_workers
-from .manifest import Producer, guard
+from .manifest import Destinations
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
+from .style import PRESET_LABELS
+from .world import WorldParams
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
            "paper_configs", "study_configs", "check_reproduce", "reproduce", "Reproduction",
@@ -48,7 +50,7 @@ class RunPlan:
 
 
 def _label(algorithm: str, overrides: dict) -> str:
-    base = {"random": "Random", "A": "A", "A'": "A'"}[algorithm]
+    base = PRESET_LABELS[algorithm]
     extra = " ".join(f"{k}={v}" for k, v in sorted(overrides.items()))
     return f"{base} {extra}".strip()
 
@@ -168,7 +170,7 @@ def demo(workers: int | None = None) -> list[TrialResult]:
     """About a minute on two cores: Random, A and A', 3 seeds x 30 episodes of 1000 s each."""
     seeds, resets, steps = range(3), 30, 50_000
     print(f"Demo: Random, A and A', {len(seeds)} trials each of {resets} episodes x "
-          f"{steps * 0.02:.0f} s (the paper: 10 trials of 200 episodes).", flush=True)
+          f"{steps * WorldParams.dt:.0f} s (the paper: 10 trials of 200 episodes).", flush=True)
     s = setting(DEFAULT_SETTING)
     configs = [s.config("random"), s.config("A"), s.config("A'")]
     progress = _Progress(len(configs) * len(seeds), resets * steps)
@@ -202,6 +204,8 @@ SCALES = MappingProxyType({
     "quick": Scale("quick", trials=3, resets=4, steps_per_reset=5_000, study_trials=2, study_resets=2,
                    record_steps=1000, record_learned=2),
 })
+# the trials live in OUT/data/trials
+FOLDERS = Destinations("reproduce", full="paper", out="figures", quick_out="runs/quick-figures")
 RANDOM_RATES = (0.1, 0.3, 0.5, 0.7)  # Fig 11-12; Random stands for r_r = 1.0
 
 
@@ -260,14 +264,7 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -
     if scale not in SCALES:
         raise ValueError(f"scale must be one of {', '.join(SCALES)}, got {scale!r}")
     check_workers(workers)
-    out = Path(out if out is not None else ("figures" if scale == "paper" else "runs/quick-figures"))
-    check_writable_folder(out)
-    guard(out, _producer(scale))
-    return out
-
-
-def _producer(scale: str) -> Producer:
-    return Producer.of_scale("reproduce", f"python -m sandbox reproduce --scale {scale}", scale)
+    return FOLDERS.resolve(scale, out)[0]
 
 
 def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers: int | None = None,
@@ -299,7 +296,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     summary.update(provenance(started))
     _keep_compute_time(summary, out / "summary.json", computed)
     written.append(atomic_write_text(out / "summary.json", json.dumps(summary, indent=1)))
-    manifest_record(out, _producer(scale), written)
+    manifest_record(out, FOLDERS.producer(scale), written)
     print(f"figures, Table 2 and summary.json written to {out}/")
     return Reproduction(summary, computed, out)
 

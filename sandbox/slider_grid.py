@@ -32,11 +32,12 @@ import numpy as np
 
 from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING
-from .files import atomic_write, atomic_write_text, check_writable_folder, provenance, remove_stale_tmp
-from .manifest import Producer, guard
+from .files import atomic_write, atomic_write_text, provenance, remove_stale_tmp
+from .manifest import Destinations
 from .manifest import record as manifest_record
 from .sweep import SweepPlan, plan_sweep
 from .verdicts import bootstrap_diff, bootstrap_stat, percentile_ci
+from .world import WorldParams
 
 __all__ = ["GridSpec", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
            "make_grid", "GRID_FILE"]
@@ -62,6 +63,8 @@ class GridSpec:
     setting: str = DEFAULT_SETTING
 
 
+FOLDERS = Destinations("slider-grid", full="paper", out="figures/data", quick_out="runs/quick-slider-grid",
+                       store="runs/slider-grid")
 GRID_SCALES = MappingProxyType({
     "paper": GridSpec(),
     "quick": GridSpec("quick", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(4000, 4001, 4002), resets=2,
@@ -143,7 +146,7 @@ class SliderGrid:
         verdict = ("the 95 % interval excludes 0: the effect shows" if c["excludes_zero"]
                    else "the 95 % interval includes 0: at this size the effect does not show")
         return (f"grid: setting {s.setting}, A's discard reading {self.meta.get('a_reading', '?')}, "
-                f"{s.resets} episodes x {s.steps_per_reset * 0.02:,.0f} s, {len(s.seeds)} seeds per cell "
+                f"{s.resets} episodes x {s.steps_per_reset * WorldParams.dt:,.0f} s, {len(s.seeds)} seeds per cell "
                 f"(seeds {s.seeds[0]}-{s.seeds[-1]}). r_s(r_r = {s.reference[0]}, l_u = {s.reference[1]})"
                 f" - r_s(Random) = {c['diff']:+.3f} [{c['lo']:+.3f}, {c['hi']:+.3f}]: {verdict}")
 
@@ -217,17 +220,8 @@ def check_grid(scale: str, out=None, store=None) -> tuple[GridSpec, Path, Path]:
     or if ``out`` holds a grid of a larger scale. Creates nothing."""
     if scale not in GRID_SCALES:
         raise ValueError(f"--scale must be one of {', '.join(GRID_SCALES)}, got {scale!r}")
-    paper = scale == "paper"
-    out = Path(out if out is not None else ("figures/data" if paper else "runs/quick-slider-grid"))
-    store = Path(store if store is not None else ("runs/slider-grid" if paper else out / "store"))
-    check_writable_folder(out)
-    check_writable_folder(store, "--store")
-    guard(out, _producer(scale))
+    out, store = FOLDERS.resolve(scale, out, store)
     return GRID_SCALES[scale], out, store
-
-
-def _producer(scale: str) -> Producer:
-    return Producer.of_scale("slider-grid", f"python -m sandbox slider-grid --scale {scale}", scale)
 
 
 def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str | Path | None" = None, *,
@@ -240,7 +234,6 @@ def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str
     from .algorithm import A_READING
     from .sweep import run_sweep
     spec, out, store = check_grid(scale, out, store)
-    producer = _producer(scale)
     plans = grid_plans(spec, store, workers)
     started = time.perf_counter()
     results = [run_sweep(plan, executor=executor) for plan in plans]
@@ -254,7 +247,7 @@ def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str
                        "store": str(store), **provenance(started)})
     remove_stale_tmp(out)
     written = grid.save(out)
-    manifest_record(out, producer, written)
+    manifest_record(out, FOLDERS.producer(scale), written)
     print(f"slider grid written to {out}/{GRID_FILE}.npz/.json", file=sys.stderr)
     return grid
 

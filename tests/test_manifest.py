@@ -99,3 +99,27 @@ def test_a_quick_reproduction_records_what_it_wrote(quick_reproduction):
     assert entries["summary.json"] == Producer.of_scale(
         "reproduce", "python -m sandbox reproduce --scale quick", "quick")
     assert json.loads((out / "MANIFEST.json").read_text())["files"]["claims.json"]["kind"] == "claims"
+
+
+def test_destinations_send_each_scale_to_its_folders(tmp_path, monkeypatch):
+    """The full scale writes into the committed folders, any other scale under runs/ with its
+    store inside; given folders win; nothing is created; the guard runs on the chosen out."""
+    monkeypatch.chdir(tmp_path)
+    where = manifest.Destinations("claims", full="medium", out="figures", quick_out="runs/quick-claims",
+                                  store="runs/fidelity")
+    assert where.resolve("medium") == (Path("figures"), Path("runs/fidelity"))
+    assert where.resolve("quick") == (Path("runs/quick-claims"), Path("runs/quick-claims/store"))
+    assert where.resolve("quick", "o") == (Path("o"), Path("o/store"))
+    assert where.resolve("quick", "o", "s") == (Path("o"), Path("s"))
+    inside = manifest.Destinations("reproduce", full="paper", out="figures", quick_out="runs/q")
+    assert inside.resolve("paper") == (Path("figures"), None)
+    assert not any(tmp_path.iterdir())  # resolving created nothing
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "claims.json").write_text("{}")
+    manifest.record(tmp_path / "figures", where.producer("medium"), [tmp_path / "figures" / "claims.json"])
+    with pytest.raises(ValueError, match="--out 'figures' holds claims.json"):
+        where.resolve("quick", "figures")
+    (tmp_path / "blocked").write_text("a file where the store should be")
+    with pytest.raises(ValueError, match="--cache must be a writable folder"):
+        manifest.Destinations("downstream", "paper", "figures", "runs/q", store="x",
+                              store_option="--cache").resolve("paper", store="blocked/cache")

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Sequence
 
 from ..actions import BaseActionSet
+from ..world import WorldParams
 from .comparison import Comparison, results_table
 from .run import DOWNSTREAM_SCALES, source_trial
 from .sets import FragmentSet, build_sets
@@ -30,7 +31,7 @@ def sets_markdown(sets: Sequence[FragmentSet]) -> str:
     """A Markdown table of the sets: name, K, and each fragment's label and length (s)."""
     lines = ["| action set | K | actions (duration) |", "|---|---|---|"]
     for fs in sets:
-        items = "; ".join(f"{label} ({len(a) * 0.02:.2f} s)" for label, a in zip(fs.labels, fs.fragments))
+        items = "; ".join(f"{label} ({len(a) * WorldParams.dt:.2f} s)" for label, a in zip(fs.labels, fs.fragments))
         lines.append(f"| {fs.name} | {len(fs)} | {items} |")
     return "\n".join(lines)
 
