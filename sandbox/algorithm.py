@@ -4,8 +4,8 @@ Source: *Algorithm for Base Action Set Generation Focusing on Undiscovered Senso
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 2 (eqs 1-19) and Table 1.
 
 This module speaks only sensor integers and actuator arrays: it knows no physics and imports
-nothing but numpy and the standard library. Time is counted in steps (1 step = 0.02 s in the
-paper's simulation). ``experiment.py`` joins it to the world like this::
+nothing but numpy, the standard library and ``limits`` (the input checks and the paper's step
+DT = 0.02 s). Time is counted in steps. ``experiment.py`` joins it to the world like this::
 
     explorer.start_episode(world.reset())          # after every reset
     while explorer.episode_step < 50_000:
@@ -31,69 +31,28 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections import deque
 from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
 
-from .limits import MAX_FRAGMENT_STEPS, check_int
+from .limits import DT, MAX_FRAGMENT_STEPS, check_bool, check_choice, check_int, check_real
 
-__all__ = [
-    "COEFFICIENTS",
-    "DISCARD_READINGS",
-    "TIME_BASES",
-    "PRESETS",
-    "ActionFragment",
-    "Explorer",
-    "ExplorerParams",
-    "ExtractedFragment",
-    "Piece",
-    "bin_index",
-    "f_rnd",
-    "preset",
-]
+__all__ = ["COEFFICIENTS", "DISCARD_READINGS", "TIME_BASES", "PRESETS", "ActionFragment",
+           "Explorer", "ExplorerParams", "ExtractedFragment", "Piece", "bin_index", "f_rnd",
+           "preset"]
 
 DISCARD_READINGS = ("never", "literal", "after_window", "after_plays", "birth_credit", "base_rate")
 TIME_BASES = ("periods", "seconds", "steps")  # eq 14: t = 2 pi tau / l, tau * step_s, tau
 COEFFICIENTS = ("symmetric", "positive")  # eq 14: b, c, d ~ U(-1, 1) or U(0, 1)
 PRESETS = ("random", "A", "A'")
-_PRESET_ALIASES = MappingProxyType({
-    "random": "random", "Random": "random",
-    "A": "A", "a": "A",
-    "A'": "A'", "a'": "A'", "A_prime": "A'", "Aprime": "A'",
-})
+_PRESET_ALIASES = MappingProxyType({"random": "random", "Random": "random", "A": "A", "a": "A",
+                                    "A'": "A'", "a'": "A'", "A_prime": "A'", "Aprime": "A'"})
 _MAX_BINS = 100_000_000
 
 
 # --------------------------------------------------------------------------- parameters
-
-def _show(value) -> str:
-    return str(value) if isinstance(value, numbers.Number) else repr(value)
-
-
-def _check_int(name: str, value, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {_show(value)}")
-
-
-def _check_choice(name: str, value, choices: tuple) -> None:
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {_show(value)}")
-
-
-def _check_positive(name: str, value, high: float) -> None:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 < value <= high
-    if not ok:  # also catches nan
-        raise ValueError(f"{name} must be in (0, {high:g}], got {_show(value)}")
-
-
-def _check_unit(name: str, value) -> None:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 <= value <= 1
-    if not ok:  # also catches nan
-        raise ValueError(f"{name} must be in [0, 1], got {_show(value)}")
-
 
 @dataclass(frozen=True)
 class ExplorerParams:
@@ -110,10 +69,7 @@ class ExplorerParams:
     base_rate_k: steps of credit, u_i P(A), before a fragment may be discarded ("base_rate").
     time_base: eq 14's t, one of TIME_BASES.
     coefficients: eq 14's coefficient range, one of COEFFICIENTS.
-    step_s: s per step, eq 14's t with time_base "seconds" (the world's dt, 0.02 s).
-
-    Fields added after the first stored trials (``LEGACY``) are left out of ``to_dict`` while
-    they hold the value those trials implied, so their stored keys stay valid.
+    step_s: s per step, eq 14's t with time_base "seconds" (the world's dt: limits.DT, 0.02 s).
     """
 
     l_u: int = 50
@@ -128,29 +84,25 @@ class ExplorerParams:
     base_rate_k: float = 3.0
     time_base: str = "periods"
     coefficients: str = "symmetric"
-    step_s: float = 0.02
+    step_s: float = DT
 
     def __post_init__(self) -> None:
+        def store(name: str, value) -> None:  # plain Python numbers, so json.dumps works
+            object.__setattr__(self, name, value)
         for name in ("l_u", "l_min", "l_max"):  # bounded: f_rnd precomputes a basis per length
-            check_int(name, getattr(self, name), 1, MAX_FRAGMENT_STEPS)
-        _check_unit("r_r", self.r_r)
-        _check_unit("w", self.w)
+            store(name, check_int(name, getattr(self, name), 1, MAX_FRAGMENT_STEPS))
+        store("r_r", check_real("r_r", self.r_r, 0.0, 1.0))
+        store("w", check_real("w", self.w, 0.0, 1.0))
         if self.l_min > self.l_max:
             raise ValueError(f"l_min must be <= l_max (got l_min={self.l_min}, l_max={self.l_max})")
-        _check_int("n_k", self.n_k, 0)
-        if not isinstance(self.extract, (bool, np.bool_)):
-            raise ValueError(f"extract must be True or False, got {_show(self.extract)}")
-        _check_choice("discard", self.discard, DISCARD_READINGS)
-        _check_int("grace_plays", self.grace_plays, 1)
-        _check_positive("base_rate_k", self.base_rate_k, 1000.0)
-        _check_choice("time_base", self.time_base, TIME_BASES)
-        _check_choice("coefficients", self.coefficients, COEFFICIENTS)
-        _check_positive("step_s", self.step_s, 1.0)
-        # store plain Python numbers (numpy scalars would not survive json.dumps)
-        for name, kind in (("l_u", int), ("r_r", float), ("w", float), ("l_min", int),
-                           ("l_max", int), ("n_k", int), ("extract", bool), ("grace_plays", int),
-                           ("base_rate_k", float), ("step_s", float)):
-            object.__setattr__(self, name, kind(getattr(self, name)))
+        store("n_k", check_int("n_k", self.n_k, 0))
+        store("extract", check_bool("extract", self.extract))
+        check_choice("discard", self.discard, DISCARD_READINGS)
+        store("grace_plays", check_int("grace_plays", self.grace_plays, 1))
+        store("base_rate_k", check_real("base_rate_k", self.base_rate_k, 0, 1000.0, open_low=True))
+        check_choice("time_base", self.time_base, TIME_BASES)
+        check_choice("coefficients", self.coefficients, COEFFICIENTS)
+        store("step_s", check_real("step_s", self.step_s, 0.0, 1.0, open_low=True))
 
     def to_dict(self) -> dict:
         """Plain JSON-able dict of the fields (those still at their ``LEGACY`` value left out)."""
@@ -160,17 +112,23 @@ class ExplorerParams:
     @classmethod
     def from_dict(cls, d: dict) -> ExplorerParams:
         """Inverse of ``to_dict``; missing keys take their defaults, unknown keys are an error."""
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - known)
-        if unknown:
-            raise ValueError(f"unknown ExplorerParams field(s) {unknown}; "
-                             f"allowed: {', '.join(sorted(known))}")
+        _check_fields(d)
         return cls(**d)
 
 
-# Fields added after the first stored trials, with the value those trials implied.
+def _check_fields(names) -> None:
+    """ValueError naming every one of ``names`` that is not a field of ExplorerParams."""
+    known = {f.name for f in dataclasses.fields(ExplorerParams)}
+    unknown = sorted(set(names) - known)
+    if unknown:
+        raise ValueError(f"unknown ExplorerParams field(s) {unknown}; "
+                         f"allowed: {', '.join(sorted(known))}")
+
+
+# Fields added after the first stored trials, with the value those trials implied: ``to_dict``
+# leaves a field out while it holds that value, so the keys of the stored trials stay valid.
 LEGACY = MappingProxyType({"base_rate_k": 3.0, "time_base": "periods",
-                           "coefficients": "symmetric", "step_s": 0.02})
+                           "coefficients": "symmetric", "step_s": DT})
 
 
 # Algorithm A's discard reading (docs/protocol.md, stage "select").
@@ -187,14 +145,9 @@ def preset(name: str, **overrides) -> ExplorerParams:
     canonical = _PRESET_ALIASES.get(name) if isinstance(name, str) else None
     if canonical is None:
         raise ValueError(f"algorithm must be one of {', '.join(PRESETS)}, got {name!r}")
-    base = {
-        "A": ExplorerParams(**A_READING),
-        "A'": ExplorerParams(discard="never"),
-        "random": ExplorerParams(r_r=1.0, extract=False, discard="never"),
-    }[canonical]
-    unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(ExplorerParams)})
-    if unknown:
-        raise ValueError(f"unknown ExplorerParams field(s) {unknown}")
+    _check_fields(overrides)
+    base = {"A": ExplorerParams(**A_READING), "A'": ExplorerParams(discard="never"),
+            "random": ExplorerParams(r_r=1.0, extract=False, discard="never")}[canonical]
     return dataclasses.replace(base, **overrides)
 
 
@@ -281,11 +234,9 @@ class ActionFragment:
 # --------------------------------------------------------------------------- eq 14
 
 def _fourier_basis(l: int, n_k: int, time_base: str = "periods",  # noqa: E741
-                   step_s: float = 0.02) -> np.ndarray:
-    """Columns [1, cos(k t) for k = 1..n_k, sin(k t) for k = 1..n_k] at tau = 0 .. l-1 steps.
-
-    t = 2 pi tau / l ("periods"), tau * step_s ("seconds") or tau ("steps").
-    """
+                   step_s: float = DT) -> np.ndarray:
+    """Columns [1, cos(k t) for k = 1..n_k, sin(k t) for k = 1..n_k] at tau = 0 .. l-1 steps,
+    t = 2 pi tau / l ("periods"), tau * step_s ("seconds") or tau ("steps")."""
     tau = np.arange(l, dtype=float)
     t = {"periods": 2.0 * np.pi * tau / l, "seconds": tau * step_s, "steps": tau}[time_base]
     kt = np.outer(t, np.arange(1, n_k + 1))
@@ -305,7 +256,7 @@ _COEFFICIENT_LOW = MappingProxyType({"symmetric": -1.0, "positive": 0.0})
 
 def f_rnd(l: int, rng: np.random.Generator,  # noqa: E741 - the paper's symbol
           n_actuators: int = 2, n_k: int = 3, *, time_base: str = "periods",
-          coefficients: str = "symmetric", step_s: float = 0.02) -> np.ndarray:
+          coefficients: str = "symmetric", step_s: float = DT) -> np.ndarray:
     """Random action fragment f_rnd(l) of eq 14: (l, n_actuators) signals in [-1, 1].
 
     a_j(tau) = b_j + sum_{k=1..n_k} (c_kj cos(k t) + d_kj sin(k t)), tau = 0 .. l-1 steps,
@@ -313,12 +264,11 @@ def f_rnd(l: int, rng: np.random.Generator,  # noqa: E741 - the paper's symbol
     b, c, d ~ U(-1, 1) ("symmetric") or U(0, 1) ("positive") are drawn afresh on every call
     (one ``rng.uniform`` call); the sum is clipped to the actuator range [-1, 1].
     """
-    _check_int("l", l, 1)
-    _check_int("n_actuators", n_actuators, 1)
-    _check_int("n_k", n_k, 0)
-    _check_choice("time_base", time_base, TIME_BASES)
-    _check_choice("coefficients", coefficients, COEFFICIENTS)
-    _check_positive("step_s", step_s, 1.0)
+    for name, value, low in (("l", l, 1), ("n_actuators", n_actuators, 1), ("n_k", n_k, 0)):
+        check_int(name, value, low)
+    check_choice("time_base", time_base, TIME_BASES)
+    check_choice("coefficients", coefficients, COEFFICIENTS)
+    check_real("step_s", step_s, 0.0, 1.0, open_low=True)
     return _fourier_signal(_fourier_basis(l, n_k, time_base, step_s), rng, n_actuators,
                            _COEFFICIENT_LOW[coefficients])
 
@@ -397,8 +347,7 @@ class ExtractedFragment:
 class _Record:
     """The explorer's working, mutable copy of an ExtractedFragment."""
 
-    __slots__ = ("id", "actions", "born_step", "u", "v", "plays", "judged", "discarded_step",
-                 "parent")
+    __slots__ = tuple(f.name for f in dataclasses.fields(ExtractedFragment))
 
     def __init__(self, id_: int, actions: np.ndarray, born_step: int, u: int, v: int,
                  parent: int) -> None:
@@ -408,8 +357,7 @@ class _Record:
         self.discarded_step = -1
 
     def snapshot(self) -> ExtractedFragment:
-        return ExtractedFragment(self.id, self.actions, self.born_step, self.u, self.v,
-                                 self.plays, self.judged, self.discarded_step, self.parent)
+        return ExtractedFragment(*(getattr(self, name) for name in self.__slots__))
 
 
 class Explorer:
@@ -430,10 +378,9 @@ class Explorer:
             raise TypeError(f"params must be an ExplorerParams, got {type(params).__name__}")
         if not isinstance(rng, np.random.Generator):
             raise TypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
-        _check_int("n_sensors", n_sensors, 1)
-        _check_int("n_values", n_values, 1)
-        _check_int("n_actuators", n_actuators, 1)
-        _check_int("max_episode_steps", max_episode_steps, 1)
+        for name, value in (("n_sensors", n_sensors), ("n_values", n_values),
+                            ("n_actuators", n_actuators), ("max_episode_steps", max_episode_steps)):
+            check_int(name, value, 1)
         n_bins = n_values ** n_sensors
         if n_bins > _MAX_BINS:
             raise ValueError(f"n_values ** n_sensors must be <= {_MAX_BINS:,}, got {n_bins:,}")
@@ -588,9 +535,8 @@ class Explorer:
         """Take the sensor values after the first k steps of the last piece; int array (k, m).
 
         Updates D_m, extracts I_i at each discovery, credits v_i, counts u_i and judges plays.
-        Returns the offsets (0 .. k-1) within the piece that were discoveries: s(t) fell in a
-        bin with n_b = 0 in D_m(t-1); a bin new twice in the piece counts once, at its first
-        step.
+        Returns the offsets (0 .. k-1) in the piece that were discoveries (s(t) in a bin with
+        n_b = 0 in D_m(t-1)); a bin new twice in the piece counts once, at its first step.
         """
         piece = self._piece
         if piece is None:
@@ -626,10 +572,8 @@ class Explorer:
             record.u += k
             record.plays += 1
 
-        if self._seen[bins].all():                 # the common case: nothing new
-            found = self._no_offsets
-        else:
-            found = self._discover(bins, start, step0)
+        # the common case: nothing new
+        found = self._no_offsets if self._seen[bins].all() else self._discover(bins, start, step0)
 
         if record is not None:                    # judge this play now, or when its window closes
             if self._p.discard == "literal":

@@ -21,8 +21,6 @@ ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -34,7 +32,7 @@ from .episodes import play_from_rest
 from .experiment import DEFAULT_SETTING, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
-                     MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS)
+                     MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
 from .style import PRESET_LABELS
@@ -52,23 +50,15 @@ class EmptyBaseActions(RuntimeError):
     """U_I held no fragment to play (every extracted fragment was discarded, or none found)."""
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
-
-
-def _is_real(value) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-
-
 @dataclass(frozen=True)
 class GifRequest:
     """One GIF of an explorer's behaviour.
 
     algorithm: "A", "A'" or "random" (``algorithm.preset``, Table 1 parameters).
     seed: the trial's seed.
-    seconds: s of the recorded episode (steps = round(seconds / 0.02)).
+    seconds: s of the recorded episode (steps = round(seconds / dt)).
     learned_episodes: full episodes of learning, unrecorded, before the recorded one.
-    steps_per_reset: steps of 0.02 s in each learning episode (paper: 50,000 = 1000 s).
+    steps_per_reset: steps of dt = 0.02 s in each learning episode (paper: 50,000 = 1000 s).
     every: steps per frame; fps: frames per second of the GIF; dpi: resolution (70: 462 x 392 px).
     base_actions: play the fragments kept in U_I instead of the episode.
     max_fragments: at most this many fragments (the most played) in a base-actions GIF.
@@ -87,23 +77,14 @@ class GifRequest:
 
     def __post_init__(self) -> None:
         preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
-        checks = [
-            ("seed", _is_int(self.seed) and 0 <= self.seed <= MAX_SEED, f"an integer in [0, {MAX_SEED:,}]"),
-            ("seconds", _is_real(self.seconds) and _DT <= self.seconds <= MAX_GIF_SECONDS,
-             f"a number of seconds in [{_DT:g}, {MAX_GIF_SECONDS:g}]"),
-            ("learned_episodes", _is_int(self.learned_episodes) and 0 <= self.learned_episodes <= MAX_RESETS,
-             f"an integer in [0, {MAX_RESETS:,}]"),
-            ("steps_per_reset", _is_int(self.steps_per_reset) and 1 <= self.steps_per_reset <= MAX_STEPS_PER_RESET,
-             f"an integer in [1, {MAX_STEPS_PER_RESET:,}]"),
-            ("every", _is_int(self.every) and 1 <= self.every <= 1000, "an integer in [1, 1,000]"),
-            ("fps", _is_int(self.fps) and 1 <= self.fps <= 100, "an integer in [1, 100]"),
-            ("dpi", _is_real(self.dpi) and 10 <= self.dpi <= 300, "a number in [10, 300]"),
-            ("max_fragments", _is_int(self.max_fragments) and 1 <= self.max_fragments <= MAX_GIF_FRAGMENTS,
-             f"an integer in [1, {MAX_GIF_FRAGMENTS}]"),
-        ]
-        for name, ok, allowed in checks:
-            if not ok:
-                raise ValueError(f"{name} must be {allowed}, got {getattr(self, name)!r}")
+        check_int("seed", self.seed, 0, MAX_SEED)
+        check_real("seconds", self.seconds, _DT, MAX_GIF_SECONDS)
+        check_int("learned_episodes", self.learned_episodes, 0, MAX_RESETS)
+        check_int("steps_per_reset", self.steps_per_reset, 1, MAX_STEPS_PER_RESET)
+        check_int("every", self.every, 1, 1000)
+        check_int("fps", self.fps, 1, 100)
+        check_real("dpi", self.dpi, 10, 300)
+        check_int("max_fragments", self.max_fragments, 1, MAX_GIF_FRAGMENTS)
         if self.learned_episodes * self.steps_per_reset > MAX_TRIAL_STEPS:
             raise ValueError(f"learned_episodes x steps_per_reset must be <= {MAX_TRIAL_STEPS:,} steps, "
                              f"got {self.learned_episodes:,} x {self.steps_per_reset:,}")

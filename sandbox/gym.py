@@ -31,6 +31,7 @@ from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 
 from .actions import FragmentSet
+from .limits import check_choice, check_int, check_real
 from .render import RgbRenderer
 from .tasks import Novelty, box_to_region
 from .world import World, WorldParams
@@ -39,15 +40,6 @@ __all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions", "make_vector_env"
 
 ENV_ID = "sandbox/BoxPush-v0"
 TASKS = (None, "box_to_region", "novelty")
-
-
-def _positive_int(name: str, value, allow_none: bool = False):
-    if allow_none and value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise ValueError(f"{name} must be an integer >= 1{' or None' if allow_none else ''}, "
-                         f"got {value!r}")
-    return int(value)
 
 
 class BoxPushEnv(gymnasium.Env):
@@ -105,20 +97,15 @@ class BoxPushEnv(gymnasium.Env):
                  heading_jitter: float = math.pi, max_episode_steps: int | None = None,
                  task: str | None = None, target_box: int = 0, target_region: int = 2,
                  render_size: int = 400):
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, "
-                             f"got {render_mode!r}")
-        if task not in TASKS:
-            raise ValueError(f"task must be one of {TASKS}, got {task!r}")
-        if not (isinstance(heading_jitter, (int, float)) and 0 <= heading_jitter <= math.pi):
-            raise ValueError(f"heading_jitter must be in [0, pi] rad, got {heading_jitter!r}")
-        self.render_mode = render_mode
-        self.frame_skip = _positive_int("frame_skip", frame_skip)
-        self.max_episode_steps = _positive_int("max_episode_steps", max_episode_steps, True)
+        self.render_mode = check_choice("render_mode", render_mode,
+                                        (None, *self.metadata["render_modes"]))
+        self.task = check_choice("task", task, TASKS)
+        self.heading_jitter = check_real("heading_jitter", heading_jitter, 0.0, math.pi)  # rad
+        self.frame_skip = check_int("frame_skip", frame_skip, 1)
+        self.max_episode_steps = (None if max_episode_steps is None
+                                  else check_int("max_episode_steps", max_episode_steps, 1))
         self.observe_pose = bool(observe_pose)
         self.random_start = bool(random_start)
-        self.heading_jitter = float(heading_jitter)
-        self.task = task
         self.world = World(params)
         p = self.params = self.world.params
         # the task's rule (tasks.py): validated against the world for "box_to_region"
@@ -126,10 +113,7 @@ class BoxPushEnv(gymnasium.Env):
                                     region_name="target_region")
                       if task == "box_to_region" else None)
         self.target_box, self.target_region = int(target_box), int(target_region)
-        if isinstance(render_size, bool) or not isinstance(render_size, (int, np.integer)) \
-                or render_size < 16:
-            raise ValueError(f"render_size must be an integer >= 16 px, got {render_size!r}")
-        self.render_size = int(render_size)
+        self.render_size = check_int("render_size", render_size, 16)  # px
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / (p.dt * self.frame_skip)}
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -272,7 +256,7 @@ class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
 def make_vector_env(num_envs: int = 1, **kwargs) -> gymnasium.vector.SyncVectorEnv:
     """``num_envs`` copies of ``BoxPushEnv(**kwargs)`` stepped in turn: the vector entry point
     behind ``gymnasium.make_vec(ENV_ID, num_envs, vectorization_mode="vector_entry_point")``."""
-    _positive_int("num_envs", num_envs)
+    check_int("num_envs", num_envs, 1)
     return gymnasium.vector.SyncVectorEnv([lambda: BoxPushEnv(**kwargs) for _ in range(num_envs)])
 
 

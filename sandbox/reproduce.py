@@ -21,6 +21,7 @@ import numpy as np
 from . import plots
 from .algorithm import A_READING, preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass
+from .claims import claim_descriptions, evaluate_claims
 from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, run_trials, setting,
                          validate_run_size)
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
@@ -427,10 +428,9 @@ def _keep_compute_time(summary: dict, old_path: Path, computed: list) -> None:
 
 
 def _claims_description(results: StoredResults) -> dict:
-    """The protocol's seven tests (fidelity.claim_descriptions) on this reproduction's trials,
+    """The protocol's seven tests (claims.claim_descriptions) on this reproduction's trials,
     as description: the decisive verdicts come from ``python -m sandbox claims``. The
     checkpoints are the ends of episodes R/5, 2R/5, ..., R."""
-    from .fidelity import claim_descriptions, evaluate_claims
     sc, g = results.scale, results.main
     episodes = sorted({max(1, round(k * sc.resets / 5)) for k in range(1, 6)})
     times = np.array(episodes) * sc.steps_per_reset * g["A"][0].dt

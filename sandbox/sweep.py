@@ -58,7 +58,7 @@ from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
 from .files import check_writable_folder, remove_stale_tmp
-from .limits import MAX_TRIALS, check_int, check_seed, check_workers
+from .limits import MAX_SEED, MAX_TRIALS, check_int, check_seed, check_workers, is_int
 from .store import Job, TrialStore
 from .workers import WORKER_TIMEOUT_S, ClusterError
 
@@ -166,12 +166,12 @@ def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm:
 
 
 def _check_seeds(seeds) -> tuple[int, ...]:
-    message = "seeds must be distinct integers >= 0, at least one"
+    message = f"seeds must be distinct integers >= 0 (and <= {MAX_SEED:,}), at least one"
     if not _is_values(seeds):
         raise ValueError(f"{message}, got {seeds!r}")
     seeds = tuple(seeds)
-    bad = [s for s in seeds if isinstance(s, bool) or not isinstance(s, numbers.Integral) or s < 0]
-    if not seeds or bad or len(set(seeds)) != len(seeds):
+    in_range = all(is_int(s) and 0 <= s <= MAX_SEED for s in seeds)
+    if not seeds or not in_range or len(set(seeds)) != len(seeds):
         raise ValueError(f"{message}, got {list(seeds)!r}")
     return tuple(int(s) for s in seeds)
 

@@ -21,18 +21,14 @@ Used by ``gym.py`` (``task="box_to_region"``, ``task="novelty"``) and ``downstre
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
+from .limits import check_int, is_int
 from .world import WorldParams, region_of
 
 __all__ = ["BoxToRegion", "box_to_region", "start_region", "Novelty"]
-
-
-def _is_int(value) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -47,12 +43,8 @@ class BoxToRegion:
     region: int
 
     def __post_init__(self):
-        if not _is_int(self.box) or self.box < 0:
-            raise ValueError(f"box must be an integer >= 0, got {self.box!r}")
-        if not _is_int(self.region) or self.region < 1:
-            raise ValueError(f"region must be an integer >= 1, got {self.region!r}")
-        object.__setattr__(self, "box", int(self.box))
-        object.__setattr__(self, "region", int(self.region))
+        object.__setattr__(self, "box", check_int("box", self.box, 0))
+        object.__setattr__(self, "region", check_int("region", self.region, 1))
 
     def reached(self, sensors) -> np.ndarray:
         """Per row of s(t) (k, n_boxes), or for one s(t) (n_boxes,): is the box in the region?
@@ -75,9 +67,9 @@ def box_to_region(box, region, params: WorldParams, *, box_name: str = "box",
     """``BoxToRegion(box, region)`` checked against the world ``params``: ``box`` an index
     0..n_boxes-1, ``region`` a region 1..n_regions other than the box's start region. A
     ValueError names the caller's option (``box_name``, ``region_name``)."""
-    if not _is_int(box) or not 0 <= box < params.n_boxes:
+    if not is_int(box) or not 0 <= box < params.n_boxes:
         raise ValueError(f"{box_name} must be an index 0..{params.n_boxes - 1}, got {box!r}")
-    if not _is_int(region) or not 1 <= region <= params.n_regions:
+    if not is_int(region) or not 1 <= region <= params.n_regions:
         raise ValueError(f"{region_name} must be a region 1..{params.n_regions}, got {region!r}")
     if start_region(params, box) == region:
         raise ValueError(f"box {box} starts in region {region}: choose another {region_name}")

@@ -37,12 +37,18 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk_cffi import lib as _cp
 
+from .limits import DT, check_choice, check_int, check_real
+
 __all__ = ["WorldParams", "World", "region_of", "MOTORS"]
 
 # Collision filter categories: solid bodies collide with solid bodies; region sensors only
 # with box-centre points.
 _SOLID, _REGION, _POINT = 0b001, 0b010, 0b100
-_MAY_BE_ZERO = ("wheel_friction", "box_floor_friction", "contact_friction", "elasticity")
+# (low, high, low excluded) of the bounded numbers of WorldParams; every other one is > 0.
+_RANGES = MappingProxyType({"wheel_friction": (0.0, None, False),
+                            "box_floor_friction": (0.0, None, False),
+                            "contact_friction": (0.0, None, False),
+                            "elasticity": (0.0, 1.0, False), "drive_load_share": (0.0, 1.0, True)})
 MOTORS = ("speed", "dc")  # speed-controlled wheels, or voltage-controlled DC motors
 # Fields added after the first stored trials, with the value those trials implied.
 LEGACY = MappingProxyType({"motor": "speed"})
@@ -59,7 +65,7 @@ class WorldParams:
     compared and are documented in the README.
     """
 
-    dt: float = 0.02  # s, one physics step (section 3.1)
+    dt: float = DT  # s, one physics step, 0.02 s (section 3.1; limits.DT)
     field_size: float = 10.0  # m, side L of the square field (Fig 4a)
     regions_per_side: int = 3  # 3 x 3 = 9 regions (Fig 4b)
 
@@ -89,23 +95,16 @@ class WorldParams:
 
     def __post_init__(self):
         for f in fields(self):
-            if f.type not in ("float", "int"):
-                continue
             value = getattr(self, f.name)
-            if f.type == "int" and (isinstance(value, bool) or not isinstance(value, int)):
-                raise ValueError(f"{f.name} must be an integer, got {value!r}")
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ValueError(f"{f.name} must be a finite number, got {value!r}")
-            if f.name in _MAY_BE_ZERO and not value >= 0:
-                raise ValueError(f"{f.name} must be >= 0, got {value!r}")
-            if f.name not in _MAY_BE_ZERO and not value > 0:
-                raise ValueError(f"{f.name} must be > 0, got {value!r}")
-        if self.motor not in MOTORS:
-            raise ValueError(f"motor must be one of {', '.join(MOTORS)}, got {self.motor!r}")
-        if not 0 <= self.elasticity <= 1:
-            raise ValueError(f"elasticity must be in [0, 1], got {self.elasticity!r}")
-        if not 0 < self.drive_load_share <= 1:
-            raise ValueError(f"drive_load_share must be in (0, 1], got {self.drive_load_share!r}")
+            if f.type == "int":
+                object.__setattr__(self, f.name, check_int(f.name, value, 1))
+            elif f.type == "float":
+                low, high, open_low = _RANGES.get(f.name, (0.0, None, True))
+                checked = check_real(f.name, value, low, high, open_low=open_low)
+                # a Python number stays as given (trial keys hold its JSON); others become floats
+                if not isinstance(value, (int, float)):
+                    object.__setattr__(self, f.name, checked)
+        check_choice("motor", self.motor, MOTORS)
         if len(self.box_start_angles_deg) != self.n_boxes:
             raise ValueError(
                 f"box_start_angles_deg must have n_boxes = {self.n_boxes} entries, "
@@ -195,10 +194,8 @@ class World:
     def __init__(self, params: WorldParams = WorldParams(), sample_every: int = 0):
         if not isinstance(params, WorldParams):
             raise TypeError("params must be a WorldParams")
-        if sample_every < 0:
-            raise ValueError(f"sample_every must be >= 0, got {sample_every!r}")
         self.params = params
-        self.sample_every = int(sample_every)
+        self.sample_every = check_int("sample_every", sample_every, 0)
         self.reset()
 
     # ---------------------------------------------------------------- building

@@ -24,7 +24,7 @@ SLIPS = [
     (["run", "--algorithm", "A", "--lmax", "5000", "--out", "{o}"], "l_max must be an integer in [1, 1,000]"),
     (["run", "--algorithm", "A", "--resets", "10000", "--steps-per-reset", "1000000", "--out", "{o}"],
      "resets x steps_per_reset must be <= 100,000,000"),
-    (["gif", "--seconds", "1e9", "--out", "{o}/x.gif"], "seconds must be a number of seconds in [0.02, 600]"),
+    (["gif", "--seconds", "1e9", "--out", "{o}/x.gif"], "seconds must be in [0.02, 600]"),
     (["downstream", "--scale", "quick", "--episodes", "100000000000", "--out", "{o}", "--cache", "{o}/c"],
      "--episodes must be an integer in [1, 100,000]"),
     (["downstream", "--scale", "quick", "--seeds", "100000000000", "--out", "{o}", "--cache", "{o}/c"],

@@ -77,11 +77,11 @@ def test_python_api_matches_the_cli(tmp_path):
 
 
 @pytest.mark.parametrize("args, must_name", [
-    (["--seconds", "0"], "seconds must be a number of seconds in [0.02, 600]"),
+    (["--seconds", "0"], "seconds must be in [0.02, 600]"),
     (["--seconds", "nan"], "seconds must be"),
     (["--every", "0"], "every must be an integer in [1, 1,000]"),
     (["--fps", "0"], "fps must be an integer in [1, 100]"),
-    (["--dpi", "5000"], "dpi must be a number in [10, 300]"),
+    (["--dpi", "5000"], "dpi must be in [10, 300]"),
     (["--learned-episodes", "-1"], "learned_episodes must be an integer in [0, 10,000]"),
     (["--steps-per-reset", "0"], "steps_per_reset must be an integer in [1, 1,000,000]"),
     (["--seed", "-2"], "seed must be an integer in [0, 4,294,967,295]"),

@@ -6,7 +6,7 @@
   ``tests/test_algorithm.py`` is run, in a fresh process where both libraries cannot be imported.
 - Sizes: no module over 550 lines (``algorithm.py``: 650), no function over 70 lines (argument
   parsers aside), no module docstring over 30 lines.
-- The time step 0.02 s is written only in ``world.py``.
+- The time step 0.02 s is written only in ``limits.py`` (``DT``, read by world and algorithm).
 
 Today's code breaks some of these. Every current breach is in an allowlist below, with its
 reason, so the tests pass today. Each test fails on a NEW breach, and also when an allowlisted
@@ -17,6 +17,7 @@ as the redesign proceeds; an empty allowlist is the goal.
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 import textwrap
@@ -43,10 +44,13 @@ FLOORS = (
 # Modules the floors of DESIGN.md do not name, placed by what they are and what they import.
 PLACED = {
     "__init__": 0,        # the package itself: importing any module runs it first (imports nothing)
-    "limits": 0,          # input bounds and their checks; imports only the standard library
+    "limits": 0,          # input bounds, their checks and the time step DT; standard library only
     "manifest": 0,        # figures/MANIFEST.json guard; imports files only (same floor)
     "workers": 0,         # local worker processes; standard library only
-    "verdicts": 2,        # statistics of the claims (bootstrap, intervals): numpy only, with analysis
+    "verdicts": 2,        # the claims' decision rules (tests, verdicts): numpy only, with analysis
+    "bootstrap": 2,       # bootstrap intervals, p-values and Holm under verdicts: numpy only
+    "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
+    "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
     "claims_map": 3,      # the claims-map figure: DESIGN lists it under plots/
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
@@ -236,16 +240,9 @@ PARSERS = {"cli._build_parser"}
 
 _SPLIT = "to be split in the redesign"
 LONG_MODULES = {
-    "sandbox/algorithm.py": "over 650 with its 90-line docstring of decisions: move that to "
-                            "docs/decisions.md",
-    "sandbox/analysis.py": "eqs 20-21, heat maps, statistics and claims in one room; " + _SPLIT,
-    "sandbox/fidelity.py": "the claims protocol with its scales, stages and figures; " + _SPLIT,
-    "sandbox/verdicts.py": "tests, intervals and verdict texts; " + _SPLIT,
 }
 # "room.qualname" (the room, not the file: a function keeps its key when its room is split)
 LONG_FUNCTIONS = {
-    "claims_map.calibration_figure": "figure layout in one function; " + _SPLIT,
-    "claims_map.claims_map_figure": "figure layout in one function; " + _SPLIT,
     "grid_panel.GridPanel._build_figure": "figure layout in one method; " + _SPLIT,
     "plots.fig03_flowchart": "every box and arrow of the flowchart; " + _SPLIT,
     "plots.fig06_motion_vectors": "three panels in one function; " + _SPLIT,
@@ -336,19 +333,7 @@ LAYOUT_CALLS = {"text", "colorbar", "annotate", "add_axes", "subplots_adjust", "
 # "room::where" -> (how many, reason); "where" is the enclosing function or class (<module> at
 # top level). Not file:line: lines move with every edit and files with every split of a room,
 # the room and the enclosing name do not. The failure message gives file:line.
-_SHOULD = "should read WorldParams.dt (or a config's dt)"
-DT_ALLOWED = {
-    "algorithm::ExplorerParams": (1, "step_s (eq 14's seconds): algorithm may not import world; "
-                                     "one dt on the bottom floor in the redesign"),
-    "algorithm::<module>": (1, "a preset's step_s, as above"),
-    "algorithm::_fourier_basis": (1, "default step_s, as above"),
-    "algorithm::f_rnd": (1, "default step_s, as above"),
-    "downstream::sets_markdown.<genexpr>": (1, "fragment seconds in notebook 08's text; " + _SHOULD),
-    "fidelity::checkpoints_s": (1, "default dt; " + _SHOULD),
-    "fidelity::map_stage": (1, "episode seconds of a stage; " + _SHOULD),
-    "reproduce::demo": (1, "episode seconds in a progress line; " + _SHOULD),
-    "slider_grid::SliderGrid.provenance_line": (1, "episode seconds in a text; " + _SHOULD),
-}
+DT_ALLOWED: dict[str, tuple[int, str]] = {}
 
 
 def dt_literals(path: Path) -> list[tuple[str, int]]:
@@ -380,7 +365,7 @@ def dt_literals(path: Path) -> list[tuple[str, int]]:
 def test_the_time_step_is_written_only_in_the_world():
     counts, lines = Counter(), {}
     for path in modules():
-        if rel(path) == "sandbox/world.py":
+        if rel(path) == "sandbox/limits.py":
             continue
         for where, line in dt_literals(path):
             key = f"{room(path)}::{where}"
@@ -392,7 +377,7 @@ def test_the_time_step_is_written_only_in_the_world():
     problems += [f"{k}: {DT_ALLOWED[k][0]} allowed, {counts[k]} left: lower or delete its entry "
                  f"in DT_ALLOWED" for k in DT_ALLOWED if counts[k] < DT_ALLOWED[k][0]]
     assert not problems, "\n".join(problems)
-    assert dt_literals(PACKAGE / "world.py"), "world.py no longer writes dt = 0.02: update this test"
+    assert dt_literals(PACKAGE / "limits.py"), "limits.py no longer writes DT = 0.02: update this test"
 
 
 def test_the_time_step_finder(tmp_path):
@@ -420,3 +405,66 @@ def test_no_module_holds_mutable_state():
             if (isinstance(value, mutable) or is_call) and names != ["__all__"]:
                 found.append(f"{rel(path)}:{node.lineno} {', '.join(names)}")
     assert not found, f"module-level mutable state (use a tuple or MappingProxyType): {found}"
+
+
+# --------------------------------------------------------------------------- who runs physics
+
+# Rooms that build both a World and an Explorer (the loop of section 2 on the world of 3.1).
+JOINERS = {"episodes", "experiment"}
+JOINERS_ALLOWED = {"bench": "times the bare loop without episodes.play, to show what it costs"}
+# Calls that step the world or learn: drawing rooms take results and draw.
+PLAYING = {"World", "Explorer", "run_trial", "run_trials", "record_episode", "play", "learn",
+           "from_rest", "play_from_rest", "play_until", "play_fragments", "record_fragments"}
+DRAWING_ROOMS = {"plots", "render"}
+
+
+def called_names(path: Path) -> set[str]:
+    """Names called in ``path`` (``World(...)``, ``episodes.play(...)`` -> World, play)."""
+    names = set()
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.Call):
+            f = node.func
+            names.add(f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None))
+    return names - {None}
+
+
+def test_only_the_loop_rooms_join_world_and_algorithm():
+    joiners = {room(p) for p in modules() if {"World", "Explorer"} <= called_names(p)}
+    assert joiners - JOINERS == set(JOINERS_ALLOWED), (
+        f"rooms that build both a World and an Explorer: {sorted(joiners)}; only "
+        f"{sorted(JOINERS)} join them (play through sandbox.episodes instead)")
+
+
+def test_drawing_rooms_never_run_physics():
+    """A drawing room may ask ``episodes`` for a reset state or Fig 1's first pieces (nothing is
+    stepped); it never steps a world or learns."""
+    found = [f"{rel(p)} calls {sorted(called_names(p) & PLAYING)}" for p in modules()
+             if room(p) in DRAWING_ROOMS and called_names(p) & PLAYING]
+    assert not found, "plots and render take results and draw; they never play:\n" + "\n".join(found)
+
+
+def test_the_physics_finder(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("import x\ndef f():\n    w = World(p)\n    x.episodes.play(e, w)\n    g(1)\n")
+    assert called_names(path) == {"World", "play", "g"}
+
+
+# --------------------------------------------------------------------------- one colour each
+
+HEX = re.compile(r"#[0-9A-Fa-f]{6}")
+
+
+def test_palette_colours_are_written_only_in_the_palette():
+    """A colour the palette names (style.py, render/palette.py) is read from it, never written
+    again as a literal: one definition per colour."""
+    palette_files = (PACKAGE / "style.py", PACKAGE / "render" / "palette.py")
+    palette = {m.upper() for f in palette_files for m in HEX.findall(f.read_text())}
+    found = []
+    for path in modules():
+        if path in palette_files:
+            continue
+        for node in ast.walk(_tree(path)):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) \
+                    and HEX.fullmatch(node.value) and node.value.upper() in palette:
+                found.append(f"{rel(path)}:{node.lineno} {node.value}")
+    assert not found, "palette colours written again (read them from sandbox.style):\n" + "\n".join(found)

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..limits import MAX_EPISODES
-from .task import Outcome, SmdpTask, _check_int, _check_real
+from ..limits import MAX_EPISODES, check_int, check_real
+from .task import Outcome, SmdpTask
 
 
 @dataclass(frozen=True)
@@ -35,13 +35,11 @@ class LearnerParams:
     eval_episodes: int = 5
 
     def __post_init__(self):
-        for name in ("episodes", "eval_every"):
-            object.__setattr__(self, name, _check_int(name, getattr(self, name), 1, MAX_EPISODES))
-        object.__setattr__(self, "eval_episodes",
-                           _check_int("eval_episodes", self.eval_episodes, 0, MAX_EPISODES))
-        object.__setattr__(self, "alpha", _check_real("alpha", self.alpha, 0.0, 1.0, open_low=True))
-        object.__setattr__(self, "gamma", _check_real("gamma", self.gamma, 0.0, 1.0))
-        object.__setattr__(self, "epsilon", _check_real("epsilon", self.epsilon, 0.0, 1.0))
+        for name, low in (("episodes", 1), ("eval_every", 1), ("eval_episodes", 0)):
+            object.__setattr__(self, name, check_int(name, getattr(self, name), low, MAX_EPISODES))
+        object.__setattr__(self, "alpha", check_real("alpha", self.alpha, 0.0, 1.0, open_low=True))
+        object.__setattr__(self, "gamma", check_real("gamma", self.gamma, 0.0, 1.0))
+        object.__setattr__(self, "epsilon", check_real("epsilon", self.epsilon, 0.0, 1.0))
 
     @property
     def eval_at(self) -> np.ndarray:

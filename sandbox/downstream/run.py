@@ -22,17 +22,17 @@ from ..actions import empty_field
 from ..algorithm import preset
 from ..episodes import play_from_rest, record_fragments
 from ..experiment import Config, EpisodeRecord, TrialResult, as_config, run_trial
-from ..files import (DamagedFile, atomic_write, atomic_write_text, check_writable_folder, move_aside,
+from ..files import (DamagedFile, atomic_write, atomic_write_text, move_aside,
                      remove_stale_tmp)
 from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
-                      check_int)
-from ..manifest import Producer, guard
+                      check_int, check_real, check_workers)
+from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
 from ..workers import local_pool
 from .comparison import Comparison, compare, learning_figure, results_table
 from .learner import LearnerParams, greedy_action
 from .sets import FragmentSet, build_sets
-from .task import BoxTask, TaskParams, _check_int, _check_real
+from .task import BoxTask, TaskParams
 
 
 def greedy_record(task: TaskParams, fragment_set: FragmentSet, q: np.ndarray,
@@ -84,12 +84,14 @@ class DownstreamScale:
         for n, low, high in (("source_resets", 1, MAX_RESETS), ("source_steps", 1, MAX_STEPS_PER_RESET),
                              ("seeds", 1, MAX_LEARNING_SEEDS), ("source_seed", 0, MAX_SEED),
                              ("random_seed", 0, MAX_SEED), ("block", 1, MAX_EPISODES)):
-            _check_int(n, getattr(self, n), low, high)
+            check_int(n, getattr(self, n), low, high)
         if not isinstance(self.learner, LearnerParams):
             raise TypeError("learner must be a LearnerParams")
-        _check_real("gif_dpi", self.gif_dpi, 10.0, 300.0)
+        check_real("gif_dpi", self.gif_dpi, 10.0, 300.0)
 
 
+FOLDERS = Destinations("downstream", full="paper", out="figures", quick_out="runs/quick-downstream",
+                       store="runs/downstream", quick_store="cache", store_option="--cache")
 DOWNSTREAM_SCALES = MappingProxyType({
     # paper: seed 4 is the first of the reproduction's A seeds (figures/summary.json) whose
     # U_I is not empty after 200 episodes under A's reading base_rate (seeds 0-3 keep none)
@@ -166,14 +168,8 @@ def plan_downstream(scale: str = "paper", out=None, cache=None, *,
     if episodes is not None:
         sc = replace(sc, learner=replace(sc.learner, episodes=check_int("--episodes", episodes, 1,
                                                                           MAX_EPISODES)))
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"--workers must be an integer >= 1, got {workers!r}")
-    paper = scale == "paper"
-    out = Path(out if out is not None else ("figures" if paper else "runs/quick-downstream"))
-    cache = Path(cache if cache is not None else ("runs/downstream" if paper else "runs/quick-downstream/cache"))
-    check_writable_folder(out, "--out")
-    check_writable_folder(cache, "--cache")
-    guard(out, _producer(sc))
+    check_workers(workers, "--workers")
+    out, cache = FOLDERS.resolve(scale, out, cache, _producer(sc))
     return DownstreamPlan(sc, out, cache, workers)
 
 

@@ -15,8 +15,8 @@ import numpy as np
 from ..actions import BaseActionSet, FragmentSet, base_action_set, measure_effect
 from ..algorithm import ExplorerParams, f_rnd
 from ..experiment import TrialResult
+from ..limits import check_int, check_real
 from ..world import WorldParams
-from .task import _check_int, _check_real
 
 __all__ = ["EmptyActionSet", "FragmentSet", "turn_command", "hand_designed_set", "random_set",
            "discovered_set", "kept_set", "build_sets"]
@@ -58,7 +58,7 @@ def hand_designed_set(params: WorldParams = WorldParams(), steps: int = 50,
     """Forward, backward, turn left 90°, turn right 90°: constant wheel commands, ``steps``
     (l_u = 50) steps each. forward_u = 0.5 drives about 0.9 m in 1 s (the size of the
     discovered straight moves); the turn command comes from ``turn_command``."""
-    _check_real("forward_u", forward_u, 0.0, 1.0, open_low=True)
+    check_real("forward_u", forward_u, 0.0, 1.0, open_low=True)
     u = turn_command(params, steps)
     commands = [(forward_u, forward_u), (-forward_u, -forward_u), (-u, u), (u, -u)]
     return FragmentSet("hand-designed", ("forward", "backward", "turn left 90°", "turn right 90°"),
@@ -68,7 +68,7 @@ def hand_designed_set(params: WorldParams = WorldParams(), steps: int = 50,
 def random_set(k: int, rng: np.random.Generator, explorer: ExplorerParams = ExplorerParams()) -> FragmentSet:
     """``k`` random Fourier fragments f_rnd (eq 14), lengths uniform in [l_min, l_max] of
     ``explorer`` (10-50 steps), n_k and the eq 14 setting of ``explorer``."""
-    _check_int("k", k, 1)
+    check_int("k", k, 1)
     lengths = [int(rng.integers(explorer.l_min, explorer.l_max + 1)) for _ in range(k)]
     frags = tuple(f_rnd(n, rng, n_k=explorer.n_k, time_base=explorer.time_base,
                         coefficients=explorer.coefficients, step_s=explorer.step_s) for n in lengths)
@@ -85,7 +85,7 @@ def discovered_set(action_set: BaseActionSet, name: str = "A (discovered)") -> F
 
 def kept_set(result: TrialResult, k: int, name: str = "A' (kept, most played)") -> FragmentSet:
     """The ``k`` most played fragments of a trial's final U_I (ties: more credit v_i, then id)."""
-    _check_int("k", k, 1)
+    check_int("k", k, 1)
     ranked = sorted(result.fragments, key=lambda f: (-int(f["plays"]), -int(f["v"]), int(f["id"])))[:k]
     if not ranked:
         raise EmptyActionSet("the trial kept no fragment in U_I")

@@ -10,8 +10,6 @@ and this state: docs/decisions.md, "Downstream learning".
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -20,30 +18,12 @@ import numpy as np
 from ..algorithm import bin_index
 from ..episodes import play_until
 from ..experiment import DEFAULT_SETTING, setting
-from ..limits import check_int
+from ..limits import check_bool, check_int, check_real
 from ..tasks import BoxToRegion, box_to_region, start_region
 from ..world import World, WorldParams
 
 if TYPE_CHECKING:
     from ..actions import FragmentSet
-
-
-def _check_int(name: str, value, low: int, high: int | None = None) -> int:
-    if high is not None:
-        return check_int(name, value, low, high)
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
-
-
-def _check_real(name: str, value, low: float, high: float, *, open_low: bool = False) -> float:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-    ok = ok and (value > low if open_low else value >= low) and value <= high
-    if not ok:
-        bracket = "(" if open_low else "["
-        raise ValueError(f"{name} must be in {bracket}{low:g}, {high:g}], got {value!r}")
-    return float(value)
-
 
 # --------------------------------------------------------------------------- parameters
 
@@ -74,14 +54,12 @@ class TaskParams:
     def __post_init__(self):
         if not isinstance(self.world, WorldParams):
             raise TypeError("world must be a WorldParams")
-        _check_int("box", self.box, 0)
+        check_int("box", self.box, 0)
         box_to_region(self.box, self.goal_region, self.world, region_name="goal_region")
-        _check_int("time_limit_steps", self.time_limit_steps, 1)
-        _check_real("goal_reward", self.goal_reward, 0.0, math.inf, open_low=True)
-        _check_real("time_cost", self.time_cost, 0.0, math.inf)
-        if not isinstance(self.last_action, (bool, np.bool_)):
-            raise ValueError(f"last_action must be True or False, got {self.last_action!r}")
-        object.__setattr__(self, "last_action", bool(self.last_action))
+        check_int("time_limit_steps", self.time_limit_steps, 1)
+        check_real("goal_reward", self.goal_reward, 0.0, open_low=True)
+        check_real("time_cost", self.time_cost, 0.0)
+        object.__setattr__(self, "last_action", check_bool("last_action", self.last_action))
 
     @property
     def start_region(self) -> int:
