@@ -10,25 +10,27 @@ chooses the next piece when it ends; the reset at the end of an episode cuts the
 a fresh reset (the effect of a base action, its GIF). ``play_until`` plays one fragment and
 finds the goal step in it; ``play_fragments`` lets a policy (sec 5's learner reusing the base
 action set, downstream/) choose whole fragments until a goal or a time limit, and
-``record_fragments`` records that episode step by step. Only this module and
-``experiment.py`` join the algorithm and the world.
+``record_fragments`` records that episode step by step. ``start_state`` reads the reset
+state (Figs 4a, 4b draw it) and ``first_pieces`` the first pieces of an explorer that has
+observed nothing (Fig 1). Only this module and ``experiment.py`` join the algorithm and the world.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING, Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from .algorithm import Explorer, Piece
+from .algorithm import Explorer, ExplorerParams, Piece
 from .world import World, WorldParams
 
 if TYPE_CHECKING:
     from .experiment import Config, EpisodeRecord
 
 __all__ = ["play", "learn", "from_rest", "play_from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
-           "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook"]
+           "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook", "StartState",
+           "start_state", "first_pieces"]
 
 TOUCH_M = 0.01  # m: a box moved this much was touched (a fragment played from rest)
 
@@ -163,3 +165,33 @@ def record_fragments(world: World, fragments: Sequence[np.ndarray], policy: Poli
         boxes=world.box_samples()[:played], discoveries=np.zeros(0, np.int64), extracted=[],
         fragments=[], start_robot=start_robot, start_boxes=start_boxes)
     return record, reached
+
+
+# ----------------------------------------------------------------------------- before any play
+class StartState(NamedTuple):
+    """The world's reset state: robot (x m, y m, heading rad), boxes (n, 3) x, y (m) and
+    angle (rad) of each box, sensors s(0) (n,), the region 1..9 of each box."""
+
+    robot: np.ndarray
+    boxes: np.ndarray
+    sensors: np.ndarray
+
+
+def start_state(params: WorldParams) -> StartState:
+    """The reset state of a fresh ``World(params)``, read before any step (what Figs 4a and
+    4b draw: ``render.environment_figure``, ``render.regions_figure``)."""
+    world = World(params)
+    boxes = np.column_stack([world.box_positions(), world.box_angles()])
+    return StartState(world.robot_pose(), boxes, world.sensors())
+
+
+def first_pieces(params: ExplorerParams, world: WorldParams, seed: int, n: int) -> list[np.ndarray]:
+    """The first ``n`` pieces (actuator arrays (l, 2)) an ``Explorer`` on ``params`` with
+    ``default_rng(seed)`` hands out (``next_piece``) in a world of ``world``'s sensor sizes.
+    With U_I empty (nothing observed) each is f_rnd(l_g) of eq 14, l_g and the coefficients
+    from the one rng, as in Algorithm Random's trial (Fig 1). s(0) enters no random piece, so
+    a start value of ones stands for it."""
+    explorer = Explorer(params, n_sensors=world.n_boxes, n_values=world.n_regions,
+                        rng=np.random.default_rng(seed))
+    explorer.start_episode(np.ones(world.n_boxes, dtype=np.int64))
+    return [explorer.next_piece().actions for _ in range(n)]

@@ -34,7 +34,7 @@ from .claims import (CENTRES, CLAIM_GROUPS, CLAIM_TEXT, DELTA_KAPPA, DELTA_RS, D
                      lock_in, sensitivity_descriptions)
 from .experiment import SETTINGS, Config, setting
 from .files import atomic_write_text, provenance, remove_stale_tmp, save_png
-from .limits import check_workers
+from .limits import check_choice, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
@@ -363,10 +363,8 @@ class ClaimsPlan:
 def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None",
                 until: str = "map", workers: int | None = None) -> ClaimsPlan:
     """Validate; default folders: figures/ and runs/fidelity/ (medium), runs/quick-claims/ (quick)."""
-    if scale not in FIDELITY_SCALES:
-        raise ValueError(f"scale must be one of {', '.join(FIDELITY_SCALES)}, got {scale!r}")
-    if until not in STAGES:
-        raise ValueError(f"until must be one of {', '.join(STAGES)}, got {until!r}")
+    check_choice("--scale", scale, tuple(FIDELITY_SCALES))
+    check_choice("--until", until, STAGES)
     check_workers(workers)
     out, store = FOLDERS.resolve(scale, out, store)
     return ClaimsPlan(FIDELITY_SCALES[scale], out, store, until, workers)

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import analysis
 from .algorithm import A_READING
+from .limits import check_choice
 from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
 from .world import WorldParams
 
@@ -119,8 +120,7 @@ def notebook_scale(environ: Mapping[str, str] | None = None,
     ``SANDBOX_FIGURES`` (default: ``<repo>/figures``). ``environ`` defaults to os.environ."""
     env = os.environ if environ is None else environ
     name = env.get("SANDBOX_SCALE", "").strip() or "full"
-    if name not in NOTEBOOK_SCALES:
-        raise ValueError(f"SANDBOX_SCALE must be one of {', '.join(NOTEBOOK_SCALES)}, got {name!r}")
+    check_choice("SANDBOX_SCALE", name, tuple(NOTEBOOK_SCALES))
     root = find_repo_root(start)
     figures = env.get("SANDBOX_FIGURES", "").strip()
     figures = Path(figures).expanduser() if figures else root / "figures"

@@ -26,7 +26,7 @@ from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, r
                          validate_run_size)
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
                     remove_stale_tmp, save_png)
-from .limits import MAX_TRIALS, check_int, check_seed, check_workers
+from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
@@ -262,8 +262,7 @@ class Reproduction:
 
 def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -> Path:
     """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad)."""
-    if scale not in SCALES:
-        raise ValueError(f"scale must be one of {', '.join(SCALES)}, got {scale!r}")
+    check_choice("--scale", scale, tuple(SCALES))
     check_workers(workers)
     return FOLDERS.resolve(scale, out)[0]
 

@@ -33,6 +33,7 @@ import numpy as np
 from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING
 from .files import atomic_write, atomic_write_text, provenance, remove_stale_tmp
+from .limits import check_choice
 from .manifest import Destinations
 from .manifest import record as manifest_record
 from .sweep import SweepPlan, plan_sweep
@@ -218,8 +219,7 @@ def build_grid(spec: GridSpec, a_runs: dict, random_runs: list[TrialSummary], me
 def check_grid(scale: str, out=None, store=None) -> tuple[GridSpec, Path, Path]:
     """The spec and the folders of ``make_grid``; ValueError naming the option if one is bad
     or if ``out`` holds a grid of a larger scale. Creates nothing."""
-    if scale not in GRID_SCALES:
-        raise ValueError(f"--scale must be one of {', '.join(GRID_SCALES)}, got {scale!r}")
+    check_choice("--scale", scale, tuple(GRID_SCALES))
     out, store = FOLDERS.resolve(scale, out, store)
     return GRID_SCALES[scale], out, store
 

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.grid_panel import NO_GRID, GridPanel, slider_panel
 from sandbox.slider_grid import Cell, GridSpec, SliderGrid
 from sandbox.widgets import ExperimentPanel
+from sandbox.widgets.grid import NO_GRID, GridPanel, slider_panel
 
 SPEC = GridSpec("planted", r_r=(0.1, 0.3, 0.5), l_u=(25, 50), seeds=(7, 8), resets=1,
                 steps_per_reset=1600, n_times=11, reference=(0.3, 50))
@@ -136,3 +136,16 @@ def test_the_committed_grid_opens_in_the_panel():
     assert isinstance(panel, GridPanel)
     assert panel.grid.spec == GridSpec() and len(panel.grid.a) == 9 and panel.grid.random.n == 10
     assert "seeds 4000-4009" in panel.provenance.value
+
+
+def test_the_notebooks_import_paths_give_the_panel_and_the_seed_lesson():
+    """``from sandbox import grid_panel`` / ``how_many_seeds`` (notebooks 00 and 06) reach the
+    code in ``sandbox/widgets/``, the same objects."""
+    from sandbox import grid_panel, how_many_seeds, widgets
+    from sandbox.widgets import grid, seeds
+
+    for name in grid_panel.__all__:
+        assert getattr(grid_panel, name) is getattr(grid, name), name
+    for name in how_many_seeds.__all__:
+        assert getattr(how_many_seeds, name) is getattr(seeds, name), name
+    assert widgets.GridPanel is GridPanel and widgets.slider_panel is slider_panel

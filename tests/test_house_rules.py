@@ -8,10 +8,11 @@
   parsers aside), no module docstring over 30 lines.
 - The time step 0.02 s is written only in ``limits.py`` (``DT``, read by world and algorithm).
 
-Today's code breaks some of these. Every current breach is in an allowlist below, with its
-reason, so the tests pass today. Each test fails on a NEW breach, and also when an allowlisted
-breach is gone (split, shortened, moved): then delete its entry. The allowlists only shrink
-as the redesign proceeds; an empty allowlist is the goal.
+- Only ``episodes`` and ``experiment`` build both a World and an Explorer; plots and render
+  never step a world; a colour of the palette is written only in the palette.
+
+An exception goes into the allowlist of its rule, with its reason (the allowlists are empty
+today). Each test fails on a breach not listed, and also on a listed breach that is gone.
 """
 
 from __future__ import annotations
@@ -238,18 +239,12 @@ MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 650, 70, 3
 # argument parsers are one add_argument per option: long by nature, flat to read
 PARSERS = {"cli._build_parser"}
 
-_SPLIT = "to be split in the redesign"
-LONG_MODULES = {
-}
+# Allowlists, "what" -> reason: each test fails on a breach not listed here, and on an entry
+# whose breach is gone. All empty since the redesign (issue 11); a new entry needs a reason.
+LONG_MODULES: dict[str, str] = {}
 # "room.qualname" (the room, not the file: a function keeps its key when its room is split)
-LONG_FUNCTIONS = {
-    "grid_panel.GridPanel._build_figure": "figure layout in one method; " + _SPLIT,
-    "plots.fig03_flowchart": "every box and arrow of the flowchart; " + _SPLIT,
-    "plots.fig06_motion_vectors": "three panels in one function; " + _SPLIT,
-    "render.WorldView.__init__": "every artist built in one method; " + _SPLIT,
-}
-LONG_DOCSTRINGS = {
-}
+LONG_FUNCTIONS: dict[str, str] = {}
+LONG_DOCSTRINGS: dict[str, str] = {}
 
 
 @lru_cache(maxsize=None)

@@ -16,6 +16,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from sandbox import analysis as an  # noqa: E402
 from sandbox import plots  # noqa: E402
 from sandbox.algorithm import A_READING, Explorer, preset  # noqa: E402
+from sandbox.episodes import first_pieces  # noqa: E402
 from sandbox.experiment import DEFAULT_SETTING, Config, record_episode, run_trial, setting  # noqa: E402
 
 SIZE = dict(resets=2, steps_per_reset=3000)  # 2 episodes of 60 s
@@ -90,6 +91,18 @@ def test_fig01_draws_fresh_f_rnd_fragments_back_to_back():
     assert labels == [f"$f_{{rnd}}({len(x)})$" for x in pieces]
     assert not np.allclose(pieces[0][:10], pieces[1][:10])  # fresh coefficients per fragment
     assert "time (s)" in fig.axes[1].get_xlabel()
+
+
+def test_first_pieces_are_what_algorithm_random_plays_first():
+    """episodes.first_pieces (Fig 1's pieces): f_rnd fragments of eq 14, l_g in [l_min, l_max],
+    a_j in [-1, 1], exactly the actions Algorithm Random's episode plays with that seed."""
+    random = setting(DEFAULT_SETTING).config("random")
+    pieces = first_pieces(random.explorer, random.world, 5, 6)
+    p = random.explorer
+    assert all(p.l_min <= len(x) <= p.l_max and np.abs(x).max() <= 1.0 for x in pieces)
+    drawn = np.concatenate(pieces)
+    np.testing.assert_array_equal(drawn, record_episode("random", 5, steps=len(drawn)).actions)
+    assert not np.array_equal(pieces[0], first_pieces(p, random.world, 6, 1)[0])  # the seed counts
 
 
 def test_fig01_is_what_algorithm_random_plays_first():

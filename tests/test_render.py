@@ -29,7 +29,7 @@ from PIL import Image  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # so plain `pytest` works too
 
 from sandbox import render  # noqa: E402
-from sandbox.episodes import from_rest  # noqa: E402
+from sandbox.episodes import from_rest, start_state  # noqa: E402
 from sandbox.experiment import record_episode  # noqa: E402
 from sandbox.world import World, WorldParams  # noqa: E402
 
@@ -293,6 +293,7 @@ def test_fragment_gif_draws_only_what_was_played(tmp_path, monkeypatch):
         raise AssertionError("render played the world")
 
     monkeypatch.setattr(World, "run", no_physics)
+    monkeypatch.setattr(World, "__init__", no_physics)  # nor builds one (not even for a pose)
     render.fragment_gif(played, fragments, tmp_path / "drawn.gif", pause=2, dpi=40)
     assert (tmp_path / "drawn.gif").read_bytes() == (tmp_path / "played.gif").read_bytes()
 
@@ -395,6 +396,34 @@ def test_regions_figure_numbers_the_nine_regions_and_notes_s0():
     ax = fig.axes[0]
     pos = {t.get_text(): t.get_position() for t in ax.texts if (t.get_gid() or "").startswith("region")}
     assert pos["1"][1] > pos["9"][1] and pos["1"][0] < pos["9"][0]
+
+
+def test_start_state_is_the_reset_state_of_the_world():
+    start = start_state(P)
+    world = World(P)
+    np.testing.assert_array_equal(start.robot, world.robot_pose())
+    np.testing.assert_array_equal(start.boxes[:, :2], world.box_positions())
+    np.testing.assert_array_equal(start.boxes[:, 2], world.box_angles())
+    assert tuple(start.sensors) == (5, 5, 5) and start.boxes.shape == (P.n_boxes, 3)
+    distances = np.hypot(*(start.boxes[:, :2] - start.robot[:2]).T)
+    np.testing.assert_allclose(distances, P.box_start_radius)  # "placed around it"
+
+
+def test_figs_4a_and_4b_draw_the_start_state_handed_in_and_build_no_world(monkeypatch):
+    start = start_state(P)
+    moved = start._replace(robot=np.array([3.0, 7.0, 0.5]), sensors=np.array([1, 2, 3]))
+
+    def no_world(*args, **kwargs):
+        raise AssertionError("render built a World")
+
+    monkeypatch.setattr(World, "__init__", no_world)
+    field = render.environment_figure(P, moved).axes[0]
+    (robot,) = [a for a in field.patches if a.get_gid() == "robot"]
+    c, s, hl, hw = math.cos(0.5), math.sin(0.5), P.robot_length / 2, P.robot_width / 2
+    _same_points(robot.get_xy(), [(3.0 + c * u - s * v, 7.0 + s * u + c * v)
+                                  for u in (-hl, hl) for v in (-hw, hw)])
+    texts = _texts(render.regions_figure(P, moved))
+    assert any("s(0) = (1, 2, 3)" in t for t in texts)
 
 
 def test_frame_figure_caption_tells_time_sensors_and_piece(record_with_extraction):

@@ -177,7 +177,7 @@ def test_bad_scale_names_the_variable():
 
 
 def test_repo_root_without_pyproject_falls_back_to_the_package(tmp_path):
-    assert (find_repo_root(tmp_path) / "sandbox" / "widgets.py").exists()
+    assert (find_repo_root(tmp_path) / "sandbox" / "widgets" / "__init__.py").exists()
 
 
 def test_missing_summary_says_how_to_make_it(tmp_path):

@@ -1,8 +1,9 @@
 """The comparison: every action set learned with the same seeds, stored, tabled and drawn.
 
 ``compare`` (optionally in worker processes; the results do not depend on it), ``Comparison``
-(``save`` / ``load``: .npz arrays and Q tables + .json, no pickles), ``results_table``
-(Markdown) and ``learning_figure`` (the learning curves, mean ± sample std over seeds).
+(``save`` / ``load``: .npz arrays and Q tables + .json, no pickles) and ``results_table``
+(Markdown). The learning curves (``learning_figure``) and their colours (``SET_COLOURS``) are
+drawn in ``plots/learning.py`` and re-exported here.
 """
 
 from __future__ import annotations
@@ -12,24 +13,16 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Sequence
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from .. import plots
 from ..files import atomic_write, atomic_write_text, read_json, read_npz, reading
+from ..plots.learning import SET_COLOURS, learning_figure  # drawn there; this import path kept
 from ..workers import local_pool
 from .learner import LearnerParams, LearningRun, q_learning
 from .sets import FragmentSet
 from .task import BoxTask, TaskParams
-
-
-SET_COLOURS = MappingProxyType({"A (discovered)": plots.ALGORITHM_COLOURS["A"],
-                                "A' (kept, most played)": plots.ALGORITHM_COLOURS["A'"],
-                                "hand-designed": "#009E73",
-                                "random f_rnd": plots.ALGORITHM_COLOURS["Random"]})
 
 
 def _learn_job(fragment_set: FragmentSet, task: TaskParams, learner: LearnerParams,
@@ -120,19 +113,6 @@ def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParam
         q=[[runs[i * len(seeds) + j].q for j in range(len(seeds))] for i in range(len(sets))])
 
 
-def _blocks(x: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per-block means along the last axis; returns (block end episodes, means)."""
-    n = x.shape[-1] // block * block
-    means = x[..., :n].reshape(*x.shape[:-1], -1, block).mean(axis=-1)
-    return np.arange(block, n + 1, block), means
-
-
-def _mean_std(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and sample std (ddof = 1) over the seeds (axis 0); std 0 for a single seed."""
-    std = x.std(axis=0, ddof=1) if len(x) > 1 else np.zeros(x.shape[1:])
-    return x.mean(axis=0), std
-
-
 def results_table(c: Comparison, last: int = 100) -> str:
     """A Markdown table: per set, mean ± std over seeds of the success rate of the last
     ``last`` training episodes (epsilon-greedy), of the final greedy evaluation, and of the
@@ -161,57 +141,3 @@ def _pm(x: np.ndarray, digits: int = 2) -> str:
 
 def _state_label(task: dict) -> str:
     return "s(t) + last action" if task.get("last_action") else "s(t)"
-
-
-def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int = 20) -> Figure:
-    """Learning curves, one row per comparison (e.g. state = s(t), state = s(t) + last action):
-    (a) success rate and (b) time to goal of the training episodes, in blocks of ``block``
-    episodes, (c) success rate of the greedy policy at its evaluations; mean ± 1 sample std
-    over seeds (a band, not drawn for one seed; clipped by the axes)."""
-    comparisons = [comparisons] if isinstance(comparisons, Comparison) else list(comparisons)
-    if not comparisons:
-        raise ValueError("need at least one Comparison")
-    fig = Figure(figsize=(12, 0.5 + 3.6 * len(comparisons)), layout="constrained")
-    subfigs = fig.subfigures(len(comparisons), 1, squeeze=False)[:, 0]
-    for sub, c in zip(subfigs, comparisons):
-        row = sub.subplots(1, 3)
-        b = max(1, min(block, c.success.shape[-1]))
-        for i, name in enumerate(c.names):
-            colour = SET_COLOURS.get(name, plots.colour_for(name, i))
-            label = f"{name}, K = {int(c.k[i])}"
-            x, succ = _blocks(c.success[i].astype(float), b)
-            _, tgo = _blocks(c.time_s[i], b)
-            panels = [(row[0], x, succ), (row[1], x, tgo)]
-            if c.eval_success.shape[-1]:
-                panels.append((row[2], c.eval_at, c.eval_success[i]))
-            for ax, xs, ys in panels:
-                mean, std = _mean_std(ys)
-                ax.plot(xs, mean, color=colour, lw=1.8, label=label, marker="o", ms=2.5)
-                if len(c.seeds) > 1:
-                    ax.fill_between(xs, mean - std, mean + std, color=colour, alpha=0.12, lw=0)
-        limit = c.task["time_limit_steps"] * c.task["world"]["dt"]
-        row[0].set(title="(a) training episodes (ε-greedy): success",
-                   ylabel=f"success rate per {b} episodes", ylim=(-0.03, 1.03))
-        row[1].set(title="(b) training episodes: time to goal",
-                   ylabel=f"time to goal (s; {limit:g} if not reached)", ylim=(0, limit * 1.03))
-        row[2].set(title="(c) greedy policy (ε = 0)", ylabel="success rate", ylim=(-0.03, 1.03))
-        for ax in row:
-            ax.set_xlabel("training episode")
-            ax.grid(alpha=0.3)
-        row[0].legend(fontsize=7.5, loc="upper left")
-        memory = c.task.get("last_action")
-        sub.suptitle(f"state = {_state_label(c.task)}" + (
-            " (one action of memory, 729 × (K + 1) states)" if memory else
-            " (the paper's sensor: 729 bins of the box regions)"), fontsize=10.5, fontweight="bold")
-    c = comparisons[0]
-    t, lr = c.task, c.learner
-    limit = t["time_limit_steps"] * t["world"]["dt"]
-    fig.suptitle(f"Box {t['box'] + 1} into region {t['goal_region']} within {limit:g} s: tabular SMDP "
-                 f"Q-learning, one action = one whole fragment, per action set", fontsize=11.5)
-    fig.text(0.01, 0.0, f"{len(c.seeds)} seeds × {c.success.shape[-1]} episodes per set; mean ± 1 "
-             f"sample std over seeds; α = {lr['alpha']:g}, γ = {lr['gamma']:g} per s, ε = "
-             f"{lr['epsilon']:g}, Q = 0 at the start; greedy: {lr['eval_episodes']} episodes every "
-             f"{lr['eval_every']}; the robot's pose is never part of the state", fontsize=7.5,
-             color="0.35", va="bottom")
-    fig.get_layout_engine().set(rect=(0, 0.025, 1, 0.975))
-    return fig

@@ -25,7 +25,7 @@ from ..experiment import Config, EpisodeRecord, TrialResult, as_config, run_tria
 from ..files import (DamagedFile, atomic_write, atomic_write_text, move_aside,
                      remove_stale_tmp)
 from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
-                      check_int, check_real, check_workers)
+                      check_choice, check_int, check_real, check_workers)
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
 from ..workers import local_pool
@@ -160,8 +160,7 @@ def plan_downstream(scale: str = "paper", out=None, cache=None, *,
     and its range. ``out``/``cache`` default to figures/ and runs/downstream/ at paper scale,
     and to runs/quick-downstream/ (figures and cache) at any smaller scale: a quick run never
     writes into figures/."""
-    if scale not in DOWNSTREAM_SCALES:
-        raise ValueError(f"--scale must be one of {', '.join(DOWNSTREAM_SCALES)}, got {scale!r}")
+    check_choice("--scale", scale, tuple(DOWNSTREAM_SCALES))
     sc = DOWNSTREAM_SCALES[scale]
     if seeds is not None:
         sc = replace(sc, seeds=check_int("--seeds", seeds, 1, MAX_LEARNING_SEEDS))

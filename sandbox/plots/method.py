@@ -24,11 +24,12 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from .. import analysis
-from ..algorithm import A_READING, Explorer, ExplorerParams
+from ..algorithm import A_READING, ExplorerParams
 from ..analysis import TrialSummary
+from ..episodes import first_pieces
 from ..experiment import DEFAULT_SETTING, TrialResult, setting
-from ..style import (ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, RANDOM_PIECE_COLOUR,
-                     piece_colour)
+from ..style import (ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OKABE_ITO,
+                     RANDOM_PIECE_COLOUR, piece_colour)
 from ..world import WorldParams
 from .common import _figure, _footnote
 
@@ -37,31 +38,20 @@ __all__ = ["fig01_random_motion", "fig02a_extraction", "fig02b_generation", "fig
 
 # --------------------------------------------------------------------------- Fig 1
 
-def _random_pieces(params: ExplorerParams, seed: int, n: int) -> list[np.ndarray]:
-    """The first ``n`` pieces an ``Explorer`` on ``params`` with ``default_rng(seed)`` hands
-    out (``next_piece``): with U_I empty (nothing observed) each is f_rnd(l_g) of eq 14, l_g
-    and the coefficients from the one rng, as in Algorithm Random's trial. s(0) enters no
-    random piece, so a start value of ones stands for it."""
-    world = setting(DEFAULT_SETTING).config("random").world
-    explorer = Explorer(params, n_sensors=world.n_boxes, n_values=world.n_regions,
-                        rng=np.random.default_rng(seed))
-    explorer.start_episode(np.ones(world.n_boxes, dtype=np.int64))
-    return [explorer.next_piece().actions for _ in range(n)]
-
-
 def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
                         params: ExplorerParams | None = None, dt: float = WorldParams.dt) -> Figure:
     """Fig 1 / eq 14: ``n_fragments`` random fragments f_rnd(l_g), l_g uniform in
     [l_min, l_max], concatenated, for both wheels. Every fragment draws fresh coefficients.
 
     The pieces are Algorithm Random's first ones with the same seed: drawn by the algorithm
-    itself (``_random_pieces``: ``Explorer.next_piece``), on the frozen setting's eq 14
+    itself (``episodes.first_pieces``: ``Explorer.next_piece``), on the frozen setting's eq 14
     unless ``params`` says otherwise.
     """
     if isinstance(n_fragments, bool) or not isinstance(n_fragments, int) or n_fragments < 1:
         raise ValueError(f"n_fragments must be an integer >= 1, got {n_fragments!r}")
-    p = params if params is not None else setting(DEFAULT_SETTING).config("random").explorer
-    pieces = _random_pieces(p, seed, n_fragments)
+    random = setting(DEFAULT_SETTING).config("random")
+    p = params if params is not None else random.explorer
+    pieces = first_pieces(p, random.world, seed, n_fragments)
     signal = np.concatenate(pieces)
     bounds = np.cumsum([0] + [len(x) for x in pieces])
     t = np.arange(len(signal)) * dt
@@ -133,7 +123,7 @@ def fig02a_extraction(record, start: int | None = None, steps: int | None = None
     axes = fig.subplots(3, 1, sharex=True, height_ratios=[1, 1, 0.8])
     for ax in axes:
         for w in windows:
-            ax.axvspan(w["start"] * dt, (w["end"] + 1) * dt, color="#56B4E9", alpha=0.22, lw=0,
+            ax.axvspan(w["start"] * dt, (w["end"] + 1) * dt, color=OKABE_ITO["sky_blue"], alpha=0.22, lw=0,
                        gid=f"window:{w['id']}")
         for d in found:
             ax.axvline((d + 1) * dt, color=DISCOVERY_COLOUR, lw=1.3, gid="discovery")
@@ -266,70 +256,87 @@ def fig03_flowchart(discard: str | None = None, grace_plays: int | None = None) 
     ax.set_xlim(0, 10)
     ax.set_ylim(0, 17)
     ax.axis("off")
-
-    def box(x, y, w, h, text, kind="process", colour="#EAF2FB", gid=None):
-        if kind == "decision":
-            patch = Polygon([(x - w / 2, y), (x, y + h / 2), (x + w / 2, y), (x, y - h / 2)],
-                            closed=True, facecolor="#FFF4D6", edgecolor="#8A6D00", lw=1.3, gid=gid)
-        else:
-            style = "round,pad=0.02,rounding_size=0.38" if kind == "terminal" else "round,pad=0.02,rounding_size=0.15"
-            patch = FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle=style, facecolor=colour,
-                                   edgecolor="#2F4F6F", lw=1.3, gid=gid)
-        ax.add_patch(patch)
-        ax.text(x, y, text, ha="center", va="center", fontsize=8.6, wrap=False)
-
-    def arrow(points, label=None, label_at=0, offset=(0.15, 0.12)):
-        pts = np.asarray(points, dtype=float)
-        if len(pts) > 2:
-            ax.plot(pts[:-1, 0], pts[:-1, 1], color="#333333", lw=1.2)
-        ax.add_patch(FancyArrowPatch(tuple(pts[-2]), tuple(pts[-1]), arrowstyle="-|>",
-                                     mutation_scale=12, color="#333333", lw=1.2,
-                                     shrinkA=0, shrinkB=0))
-        if label:
-            x, y = pts[label_at]
-            ax.text(x + offset[0], y + offset[1], label, fontsize=8.5, color="#333333",
-                    fontweight="bold")
-
-    cx, ex = 4.0, 8.05  # centres of the main column and of the extraction box
-    box(cx, 16.1, 5.6, 0.9, "Start: $D_m$ empty, $U_I = \\emptyset$; boxes and robot at their start",
-        kind="terminal", colour="#E3F1E3", gid="start")
-    box(cx, 14.2, 6.4, 1.8,
-        "Generate the next piece $g(j)$ (eqs 15–17)\n"
-        "probability $r_r$: $f_{rnd}(l_g)$, $l_g \\in [l_{min}, l_{max}]$ (eq 14)\n"
-        "probability $(1 - r_r)/n(U_I)$ each: an $I_k \\in U_I$\n"
-        "($f_{rnd}$ whenever $U_I$ is empty)", gid="generate")
-    box(cx, 12.25, 6.0, 0.9, "Play the piece; read $s(t)$ after every step", gid="play")
-    box(cx, 10.4, 4.0, 1.9, "$s(t)$ undiscovered?\n$n_b(s(t)) = 0$ in $D_m(t-1)$",
-        kind="decision", gid="undiscovered")
-    box(ex, 10.4, 3.2, 1.9,
-        "Extract $I_i = F[t - l_u : t]$\ninto $U_I$; credit $v_k$ to\nthe $I_k$ steps played in\n"
-        "$[t - l_u, t]$ (each once)", colour="#E8F0FF", gid="extract")
-    box(cx, 8.4, 6.0, 0.95, "Add $s(t)$ to $D_m$; $u_k$ += steps of $I_k$ played", gid="update")
-    rule = _DISCARD_TEXT[discard].format(g=grace_plays)
-    box(cx, 6.55, 7.2, 1.5,
-        f"Judge: $w_k = v_k / u_k$ (eqs 18–19)\n{rule}\n"
-        f"(reading '{discard}'; paper: $w_i < w$, $w = 0$)", colour="#FBEAEA", gid="judge")
-    box(cx, 4.55, 4.0, 1.7, "50,000 steps\nsince the reset?", kind="decision", gid="reset?")
-    box(cx, 2.55, 5.4, 0.95, "Reset boxes and robot ($D_m$, $U_I$ are kept)", gid="reset")
-    box(cx, 0.8, 3.6, 0.8, "End after 200 resets", kind="terminal", colour="#E3F1E3", gid="end")
-
-    arrow([(cx, 15.65), (cx, 15.1)])
-    arrow([(cx, 13.3), (cx, 12.7)])
-    arrow([(cx, 11.8), (cx, 11.35)])
-    arrow([(cx + 2.0, 10.4), (ex - 1.6, 10.4)], label="yes", label_at=0, offset=(0.08, 0.15))
-    arrow([(ex, 9.45), (ex, 8.4), (cx + 3.0, 8.4)])
-    arrow([(cx, 9.45), (cx, 8.88)], label="no", label_at=0, offset=(0.12, -0.3))
-    arrow([(cx, 7.93), (cx, 7.3)])
-    arrow([(cx, 5.8), (cx, 5.4)])
-    arrow([(cx, 3.7), (cx, 3.03)], label="yes", label_at=0, offset=(0.12, -0.3))
-    arrow([(cx, 2.08), (cx, 1.2)], label="after 200", label_at=0, offset=(0.12, -0.35))
-    arrow([(cx - 2.0, 4.55), (0.3, 4.55), (0.3, 14.2), (cx - 3.2, 14.2)], label="no",
-          label_at=0, offset=(-0.55, 0.15))
-    arrow([(cx + 2.7, 2.55), (9.85, 2.55), (9.85, 14.2), (cx + 3.2, 14.2)], label="next episode",
-          label_at=1, offset=(-1.6, 0.15))
+    _flowchart_boxes(ax, discard, grace_plays)
+    _flowchart_arrows(ax)
     fig.suptitle("Fig. 3 — Flowchart of the proposed algorithm (Algorithm A, sections 2.4–2.5)",
                  fontsize=12)
     return fig
+
+
+_CX, _EX = 4.0, 8.05  # centres of the flowchart's main column and of its extraction box
+
+
+def _flow_box(ax, x, y, w, h, text, kind="process", colour="#EAF2FB", gid=None) -> None:
+    """A flowchart box centred at (x, y): a process box, a rounder terminal or a decision diamond."""
+    if kind == "decision":
+        patch = Polygon([(x - w / 2, y), (x, y + h / 2), (x + w / 2, y), (x, y - h / 2)],
+                        closed=True, facecolor="#FFF4D6", edgecolor="#8A6D00", lw=1.3, gid=gid)
+    else:
+        style = "round,pad=0.02,rounding_size=0.38" if kind == "terminal" else "round,pad=0.02,rounding_size=0.15"
+        patch = FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle=style, facecolor=colour,
+                               edgecolor="#2F4F6F", lw=1.3, gid=gid)
+    ax.add_patch(patch)
+    ax.text(x, y, text, ha="center", va="center", fontsize=8.6, wrap=False)
+
+
+def _flow_arrow(ax, points, label=None, label_at=0, offset=(0.15, 0.12)) -> None:
+    """A polyline through ``points`` with an arrowhead on its last leg, labelled near
+    ``points[label_at]``."""
+    pts = np.asarray(points, dtype=float)
+    if len(pts) > 2:
+        ax.plot(pts[:-1, 0], pts[:-1, 1], color="#333333", lw=1.2)
+    ax.add_patch(FancyArrowPatch(tuple(pts[-2]), tuple(pts[-1]), arrowstyle="-|>",
+                                 mutation_scale=12, color="#333333", lw=1.2,
+                                 shrinkA=0, shrinkB=0))
+    if label:
+        x, y = pts[label_at]
+        ax.text(x + offset[0], y + offset[1], label, fontsize=8.5, color="#333333",
+                fontweight="bold")
+
+
+def _flowchart_boxes(ax, discard: str, grace_plays: int) -> None:
+    """The boxes of Fig 3, top to bottom; the judge box shows the ``discard`` reading."""
+    cx, ex = _CX, _EX
+    _flow_box(ax, cx, 16.1, 5.6, 0.9, "Start: $D_m$ empty, $U_I = \\emptyset$; boxes and robot at their start",
+              kind="terminal", colour="#E3F1E3", gid="start")
+    _flow_box(ax, cx, 14.2, 6.4, 1.8,
+              "Generate the next piece $g(j)$ (eqs 15–17)\n"
+              "probability $r_r$: $f_{rnd}(l_g)$, $l_g \\in [l_{min}, l_{max}]$ (eq 14)\n"
+              "probability $(1 - r_r)/n(U_I)$ each: an $I_k \\in U_I$\n"
+              "($f_{rnd}$ whenever $U_I$ is empty)", gid="generate")
+    _flow_box(ax, cx, 12.25, 6.0, 0.9, "Play the piece; read $s(t)$ after every step", gid="play")
+    _flow_box(ax, cx, 10.4, 4.0, 1.9, "$s(t)$ undiscovered?\n$n_b(s(t)) = 0$ in $D_m(t-1)$",
+              kind="decision", gid="undiscovered")
+    _flow_box(ax, ex, 10.4, 3.2, 1.9,
+              "Extract $I_i = F[t - l_u : t]$\ninto $U_I$; credit $v_k$ to\nthe $I_k$ steps played in\n"
+              "$[t - l_u, t]$ (each once)", colour="#E8F0FF", gid="extract")
+    _flow_box(ax, cx, 8.4, 6.0, 0.95, "Add $s(t)$ to $D_m$; $u_k$ += steps of $I_k$ played", gid="update")
+    rule = _DISCARD_TEXT[discard].format(g=grace_plays)
+    _flow_box(ax, cx, 6.55, 7.2, 1.5,
+              f"Judge: $w_k = v_k / u_k$ (eqs 18–19)\n{rule}\n"
+              f"(reading '{discard}'; paper: $w_i < w$, $w = 0$)", colour="#FBEAEA", gid="judge")
+    _flow_box(ax, cx, 4.55, 4.0, 1.7, "50,000 steps\nsince the reset?", kind="decision", gid="reset?")
+    _flow_box(ax, cx, 2.55, 5.4, 0.95, "Reset boxes and robot ($D_m$, $U_I$ are kept)", gid="reset")
+    _flow_box(ax, cx, 0.8, 3.6, 0.8, "End after 200 resets", kind="terminal", colour="#E3F1E3", gid="end")
+
+
+def _flowchart_arrows(ax) -> None:
+    """The arrows of Fig 3 between the boxes of ``_flowchart_boxes``, with their labels."""
+    cx, ex = _CX, _EX
+    _flow_arrow(ax, [(cx, 15.65), (cx, 15.1)])
+    _flow_arrow(ax, [(cx, 13.3), (cx, 12.7)])
+    _flow_arrow(ax, [(cx, 11.8), (cx, 11.35)])
+    _flow_arrow(ax, [(cx + 2.0, 10.4), (ex - 1.6, 10.4)], label="yes", label_at=0, offset=(0.08, 0.15))
+    _flow_arrow(ax, [(ex, 9.45), (ex, 8.4), (cx + 3.0, 8.4)])
+    _flow_arrow(ax, [(cx, 9.45), (cx, 8.88)], label="no", label_at=0, offset=(0.12, -0.3))
+    _flow_arrow(ax, [(cx, 7.93), (cx, 7.3)])
+    _flow_arrow(ax, [(cx, 5.8), (cx, 5.4)])
+    _flow_arrow(ax, [(cx, 3.7), (cx, 3.03)], label="yes", label_at=0, offset=(0.12, -0.3))
+    _flow_arrow(ax, [(cx, 2.08), (cx, 1.2)], label="after 200", label_at=0, offset=(0.12, -0.35))
+    _flow_arrow(ax, [(cx - 2.0, 4.55), (0.3, 4.55), (0.3, 14.2), (cx - 3.2, 14.2)], label="no",
+                label_at=0, offset=(-0.55, 0.15))
+    _flow_arrow(ax, [(cx + 2.7, 2.55), (9.85, 2.55), (9.85, 14.2), (cx + 3.2, 14.2)],
+                label="next episode", label_at=1, offset=(-1.6, 0.15))
 
 
 # --------------------------------------------------------------------------- Figs 4-5
@@ -357,6 +364,9 @@ def fig05_frame(record, step: int) -> Figure:
 
 
 # --------------------------------------------------------------------------- Fig 6
+
+_Q_PREV_COLOUR, _Q_COLOUR = OKABE_ITO["blue"], OKABE_ITO["vermillion"]  # q(t - t'), q(t)
+_ZOOM_COLOUR = DISCOVERY_COLOUR  # the outline of the zoomed stretch: Fig 2a's red
 
 def _pick_triple(p: np.ndarray) -> int | None:
     """Index i of p(t) for the drawn triple p[i-2], p[i-1], p[i]: the one with the longest
@@ -404,14 +414,7 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
 
     fig = _figure(11, 5.4)
     ax_all, ax = fig.subplots(1, 2, width_ratios=[1, 1.25])
-    if len(xy):
-        ax_all.plot(xy[:, 0], xy[:, 1], color="0.55", lw=0.7, alpha=0.6, gid="trajectory")
-        ax_all.plot(*xy[0], "o", color="#009E73", ms=5, label="start")
-    ax_all.set_aspect("equal", adjustable="datalim")
-    ax_all.set_xlabel("x (m)")
-    ax_all.set_ylabel("y (m)")
-    ax_all.set_title(f"trajectory, {len(xy) * sample_every * dt:g} s", fontsize=10)
-    ax_all.grid(alpha=0.25, lw=0.5)
+    _trajectory_panel(ax_all, xy, sample_every, dt)
     fig.suptitle(f"Fig. 6 — Motion vectors of the robot (eq 21): "
                  f"$q(t) = p(t) - p(t - t')$, t' = {t_prime} steps = {t_prime * dt:g} s",
                  fontsize=11)
@@ -421,25 +424,56 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
         ax.set_axis_off()
         return fig
 
-    a, b, c = p[i - 2], p[i - 1], p[i]
-    q_prev, q = b - a, c - b
-    theta = math.atan2(q_prev[0] * q[1] - q_prev[1] * q[0], float(q_prev @ q))
-    if theta <= -math.pi:
-        theta = math.pi
-    pts = np.array([a, b, c])
+    pts = np.array([p[i - 2], p[i - 1], p[i]])
     span = max(np.ptp(pts, axis=0).max(), 0.05)
     lo, hi = pts.min(axis=0) - 0.3 * span, pts.max(axis=0) + 0.3 * span
-    ax_all.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor="#C0392B", lw=1.0))
+    ax_all.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor=_ZOOM_COLOUR, lw=1.0))
     ax_all.legend(loc="best", fontsize=8)
 
     j0, j1 = (i - 2 + 1) * stride - 1, (i + 1) * stride  # samples from p(t - 2t') to p(t)
     ax.plot(xy[max(0, j0 - stride):j1 + stride, 0], xy[max(0, j0 - stride):j1 + stride, 1],
             color="0.6", lw=1.0, alpha=0.7, gid="path")
+    theta = _draw_motion_vectors(ax, *pts)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(alpha=0.25, lw=0.5)
+    ax.set_title(f"t = {(i + 1) * t_prime * dt:g} s: |q(t)| = {np.hypot(*(pts[2] - pts[1])):.2f} m, "
+                 f"θ = {theta:+.2f} rad (counter-clockwise > 0)", fontsize=10)
+    return fig
+
+
+def _trajectory_panel(ax, xy: np.ndarray, sample_every: int, dt: float) -> None:
+    """Fig 6, left: the whole sampled trajectory (m) and its start."""
+    if len(xy):
+        ax.plot(xy[:, 0], xy[:, 1], color="0.55", lw=0.7, alpha=0.6, gid="trajectory")
+        ax.plot(*xy[0], "o", color=OKABE_ITO["bluish_green"], ms=5, label="start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"trajectory, {len(xy) * sample_every * dt:g} s", fontsize=10)
+    ax.grid(alpha=0.25, lw=0.5)
+
+
+def _signed_angle(q_prev: np.ndarray, q: np.ndarray) -> float:
+    """theta of eq 21: the angle from q(t - t') to q(t), rad, counter-clockwise > 0, in (-pi, pi]."""
+    theta = math.atan2(q_prev[0] * q[1] - q_prev[1] * q[0], float(q_prev @ q))
+    return math.pi if theta <= -math.pi else theta
+
+
+def _draw_motion_vectors(ax, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    """Fig 6, right: the points p(t - 2t') = a, p(t - t') = b, p(t) = c, the vectors
+    q(t - t') = b - a and q(t) = c - b, and the arc of theta between them; returns theta (rad)."""
+    q_prev, q = b - a, c - b
+    theta = _signed_angle(q_prev, q)
+    pts = np.array([a, b, c])
     ax.plot(pts[:, 0], pts[:, 1], "o", color="black", ms=6, zorder=5, gid="points")
     for point, label in zip(pts, ["$p(t - 2t')$", "$p(t - t')$", "$p(t)$"]):
         ax.annotate(label, point, xytext=(6, 6), textcoords="offset points", fontsize=10)
-    for start, vec, colour, gid, name in ((a, q_prev, "#0072B2", "q_prev", "$q(t - t')$"),
-                                          (b, q, "#D55E00", "q_now", "$q(t)$")):
+    for start, vec, colour, gid, name in ((a, q_prev, _Q_PREV_COLOUR, "q_prev", "$q(t - t')$"),
+                                          (b, q, _Q_COLOUR, "q_now", "$q(t)$")):
         ax.add_patch(FancyArrowPatch(tuple(start), tuple(start + vec), arrowstyle="-|>",
                                      mutation_scale=16, color=colour, lw=2.2, gid=gid,
                                      shrinkA=0, shrinkB=0))
@@ -449,7 +483,7 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
                     color=colour, fontsize=10, ha="center", va="center")
     # the dashed continuation of q(t - t') and the arc of theta from it to q(t)
     ext = q_prev / np.hypot(*q_prev) * np.hypot(*q)
-    ax.plot([b[0], b[0] + ext[0]], [b[1], b[1] + ext[1]], ls="--", color="#0072B2", lw=1.0,
+    ax.plot([b[0], b[0] + ext[0]], [b[1], b[1] + ext[1]], ls="--", color=_Q_PREV_COLOUR, lw=1.0,
             alpha=0.7, gid="continuation")
     r = 0.35 * min(np.hypot(*q_prev), np.hypot(*q))
     a0 = math.degrees(math.atan2(q_prev[1], q_prev[0]))
@@ -460,12 +494,4 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
     ax.text(b[0] + 1.35 * r * math.cos(mid_angle), b[1] + 1.35 * r * math.sin(mid_angle),
             f"θ = {math.degrees(theta):+.0f}°", fontsize=10, ha="center", va="center",
             gid="theta_label")
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.grid(alpha=0.25, lw=0.5)
-    ax.set_title(f"t = {(i + 1) * t_prime * dt:g} s: |q(t)| = {np.hypot(*q):.2f} m, "
-                 f"θ = {theta:+.2f} rad (counter-clockwise > 0)", fontsize=10)
-    return fig
+    return theta

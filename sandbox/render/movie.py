@@ -29,7 +29,8 @@ from ..world import WorldParams
 from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, LIT_COLOUR,
                       LIT_NUMBER_COLOUR, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE,
                       TEXT_COLOUR, WALL_COLOUR, WHEEL_COLOUR)
-from .view import _Blitter, _EpisodeFrames, _frame_layout, _start_state
+from .canvas import Blitter
+from .view import _EpisodeFrames, _frame_layout
 
 __all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif"]
 
@@ -171,7 +172,7 @@ def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, star
     """
     steps = _steps(record, start, stop, every)
     frames = _EpisodeFrames(record, steps, trail_s, dpi)
-    blitter = _Blitter(frames.fig, frames.moving_artists(), frames.static_key)
+    blitter = Blitter(frames.fig, frames.moving_artists(), frames.static_key)
     gif = _GifFrames()
     for f in range(len(steps)):
         frames.draw(f)
@@ -230,14 +231,14 @@ def fragment_gif(played, fragments, path, *, params: WorldParams = WorldParams()
     fig, view, bars = _frame_layout(params, dpi, show_boxes=False)
     view.sensor_caption.set_visible(False)  # no boxes drawn, so no s(t)
     view.add_start_outline(played[0].path[0])
-    _, box_poses, _ = _start_state(params)
+    no_boxes = np.zeros((0, 3))  # the boxes are hidden: the view is given none to place
     dt = params.dt
-    blitter = _Blitter(fig, view.moving_artists() + bars.moving_artists(),
-                       lambda: bars.note.get_text())
+    blitter = Blitter(fig, view.moving_artists() + bars.moving_artists(),
+                      lambda: bars.note.get_text())
     gif = _GifFrames()
     for k, i, left in plan:
         path_k, n = played[k].path, len(fragments[k])
-        view.update(path_k[i], box_poses, trail_xy=path_k[:i + 1, :2])
+        view.update(path_k[i], no_boxes, trail_xy=path_k[:i + 1, :2])
         if left is None:
             status = f"t = {i * dt:5.2f} s of {n * dt:.2f} s"
         else:

@@ -1,14 +1,15 @@
 """Drawing the world: Figs 4a, 4b and 5 of section 3.1, and RGB pictures of a state.
 
-This module only draws. It takes poses that the world (``world.py``) or a recorded episode
-(``experiment.EpisodeRecord``) produced and never decides physics or algorithm behaviour.
+This module only draws. It takes poses that the world produced (the reset state:
+``episodes.start_state``) or a recorded episode (``experiment.EpisodeRecord``); it builds no
+world and never decides physics or algorithm behaviour.
 Everything is plain matplotlib artists on a ``Figure`` (no pyplot state): ``WorldView``
 creates the artists of one top-down view once and ``WorldView.update`` moves them.
 
 Coordinates are the world's: metres, the field [0, L] x [0, L], x east, y north, headings in
 radians counter-clockwise from east; regions numbered like a phone keypad, 1 2 3 on the north
 row (``world.region_of``). Artists carry a ``gid`` ("robot", "box1", "region5", "trail", ...).
-RGB arrays are grabbed by blitting (``_Blitter``): the static layer is drawn once and again
+RGB arrays are grabbed by blitting (``canvas.Blitter``): the static layer is drawn once and again
 only when the lit regions change; per frame only the moving artists are drawn over it.
 """
 
@@ -18,14 +19,15 @@ import math
 from collections import deque
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon, Rectangle
 from matplotlib.transforms import offset_copy
 
+from ..episodes import StartState, start_state
 from ..experiment import EpisodeRecord
-from ..world import WorldParams, World, region_of
+from ..world import WorldParams, region_of
+from .canvas import Blitter, new_figure
 from .palette import (BOX_COLOURS, FIELD_COLOUR, GRID_COLOUR, HEADING_COLOUR, LIT_COLOUR,
                       LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR,
                       ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOUR, WALL_M, WHEEL_COLOUR,
@@ -33,6 +35,8 @@ from .palette import (BOX_COLOURS, FIELD_COLOUR, GRID_COLOUR, HEADING_COLOUR, LI
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
            "frame_figure", "render_rgb", "piece_label", "piece_colour"]
+
+DIMENSIONS_MARGIN_M = 1.1  # m of floor shown around the field when Fig 4a's dimensions are drawn
 
 # ----------------------------------------------------------------------------- small helpers
 def _corners(x: float, y: float, angle: float, length: float, width: float,
@@ -59,26 +63,6 @@ def piece_label(source: int) -> str:
     return "random fragment f_rnd" if source < 0 else f"extracted fragment I_{source}"
 
 
-def _start_state(params: WorldParams):
-    """The world's reset state, read from ``World``: robot pose, (n, 3) box poses, s(0)."""
-    world = World(params)
-    poses = np.column_stack([world.box_positions(), world.box_angles()])
-    return world.robot_pose(), poses, world.sensors()
-
-
-def _new_figure(width_in: float, height_in: float, dpi: float = 100, agg: bool = True) -> Figure:
-    """A Figure (no pyplot, no display), with an Agg canvas unless ``agg`` is False.
-
-    Animations keep matplotlib's base canvas, whose ``draw()`` does nothing: FuncAnimation
-    calls ``canvas.draw_idle()`` after every frame, and with an Agg canvas that would render
-    each frame twice when saving (once for nothing). ``savefig`` works with either canvas.
-    """
-    fig = Figure(figsize=(width_in, height_in), dpi=dpi, facecolor="white")
-    if agg:
-        FigureCanvasAgg(fig)
-    return fig
-
-
 # ----------------------------------------------------------------------------- the view
 class WorldView:
     """Artists for one top-down view of the world; ``update()`` moves them (no clearing).
@@ -89,9 +73,10 @@ class WorldView:
         show_regions: draw the 3 x 3 sensor regions; the ones holding a box light up.
         show_region_numbers: draw each region's keypad number 1..9 in its north-west corner
             (the centre of region 5 is where the robot starts).
-        show_dimensions: draw the dimensions of Fig 4a in metres at the reset state, in two
-            groups of artists in ``self.dimensions``: "field" (sides, walls) and "objects"
-            (robot and box sizes, start radius; readable on a zoom of the centre).
+        dimensions: a reset state (``episodes.start_state``): draw the dimensions of Fig 4a
+            in metres at it, in two groups of artists in ``self.dimensions``: "field" (sides,
+            walls) and "objects" (robot and box sizes, start radius; readable on a zoom of the
+            centre). None: no dimensions.
         trail_steps: if > 0 and ``update`` is given no ``trail_xy``, the view keeps the last
             ``trail_steps`` robot positions it was shown and draws them as the trail.
         show_caption: draw the caption above the field (time, s(t), which piece is playing).
@@ -100,12 +85,28 @@ class WorldView:
     """
 
     def __init__(self, ax, params: WorldParams = WorldParams(), *, show_regions=True,
-                 show_region_numbers=True, show_dimensions=False, trail_steps=0,
+                 show_region_numbers=True, dimensions: StartState | None = None, trail_steps=0,
                  show_caption=True, show_boxes=True, show_axes=True):
         self.ax, self.params = ax, params
         self.show_regions = show_regions
-        p, L = params, params.field_size
-        margin = 1.1 if show_dimensions else MARGIN_M
+        self._set_up_axes(DIMENSIONS_MARGIN_M if dimensions is not None else MARGIN_M, show_axes)
+        # Static background: floor, regions with numbers, walls.
+        self._draw_floor_and_regions(show_regions, show_region_numbers, show_axes)
+        self._draw_walls()
+        # Moving parts: trail, boxes, robot (with wheels and heading marker), captions.
+        self._make_trail_and_boxes(show_boxes)
+        self._make_robot()
+        self._make_captions(show_caption)
+        self.show_boxes = show_boxes
+        self.lit: tuple[int, ...] = ()  # regions currently highlighted, sorted
+        self._trail = deque(maxlen=trail_steps) if trail_steps > 0 else None
+        if dimensions is not None:
+            self._draw_dimensions(dimensions)
+
+    # ------------------------------------------------------------------ the artists, once
+    def _set_up_axes(self, margin: float, show_axes: bool) -> None:
+        """Limits (the field and ``margin`` m around it), aspect, metre ticks or none."""
+        ax, L = self.ax, self.params.field_size
         ax.set_xlim(-margin, L + margin)
         ax.set_ylim(-margin, L + margin)
         ax.set_aspect("equal", adjustable="box")
@@ -122,7 +123,11 @@ class WorldView:
         else:
             ax.set_axis_off()
 
-        # Static background: floor, regions with numbers, walls.
+    def _draw_floor_and_regions(self, show_regions: bool, show_region_numbers: bool,
+                                show_axes: bool) -> None:
+        """The floor, the 3 x 3 regions (``self.regions``) and their keypad numbers
+        (``self.region_numbers``)."""
+        ax, p, L = self.ax, self.params, self.params.field_size
         ax.add_patch(Rectangle((0, 0), L, L, facecolor=FIELD_COLOUR, edgecolor="none",
                                zorder=0, gid="field"))
         self.regions: dict[int, Rectangle] = {}
@@ -141,18 +146,25 @@ class WorldView:
                         x0 + 0.08 * s, y0 + 0.92 * s, str(region), ha="left", va="top",
                         fontsize=20 if show_axes else 16, fontweight="bold",
                         color=NUMBER_COLOUR, zorder=0.6, gid=f"region_number{region}")
+
+    def _draw_walls(self) -> None:
+        """The four walls, WALL_M thick, outside the field."""
+        L = self.params.field_size
         for xy, w, h in [((-WALL_M, -WALL_M), L + 2 * WALL_M, WALL_M),  # south
                          ((-WALL_M, L), L + 2 * WALL_M, WALL_M),  # north
                          ((-WALL_M, 0), WALL_M, L), ((L, 0), WALL_M, L)]:  # west, east
-            ax.add_patch(Rectangle(xy, w, h, facecolor=WALL_COLOUR, edgecolor="none",
-                                   zorder=1, gid="wall"))
+            self.ax.add_patch(Rectangle(xy, w, h, facecolor=WALL_COLOUR, edgecolor="none",
+                                        zorder=1, gid="wall"))
 
-        # Moving parts: trail, boxes, robot (with wheels and heading marker), captions.
+    def _make_trail_and_boxes(self, show_boxes: bool) -> None:
+        """The robot's trail (``self.trail``) and the boxes with their numbers (``self.boxes``,
+        ``self.box_labels``), placed by ``update``."""
+        ax = self.ax
         self.trail = Line2D([], [], color=TRAIL_COLOUR, alpha=0.45, linewidth=1.6,
                             solid_capstyle="round", zorder=2, gid="trail")
         ax.add_line(self.trail)
         self.boxes, self.box_labels = [], []
-        for i in range(p.n_boxes):
+        for i in range(self.params.n_boxes):
             color = BOX_COLOURS[i % len(BOX_COLOURS)]
             patch = Polygon(np.zeros((4, 2)), closed=True, facecolor=color,
                             edgecolor=tuple(0.6 * c for c in color), linewidth=1.0,
@@ -162,6 +174,10 @@ class WorldView:
                                            fontsize=8, fontweight="bold", color="white",
                                            zorder=3.5, gid=f"box_label{i + 1}",
                                            visible=show_boxes))
+
+    def _make_robot(self) -> None:
+        """The robot's body, its two wheels and its heading marker, placed by ``update``."""
+        ax, p = self.ax, self.params
         self.robot = ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=ROBOT_COLOUR,
                                           edgecolor=ROBOT_EDGE, linewidth=1.0, zorder=4,
                                           gid="robot"))
@@ -175,7 +191,11 @@ class WorldView:
         self._arrow_local = np.array([[front - 0.03, 0.0],
                                       [front * 0.25, +0.22 * p.robot_width],
                                       [front * 0.25, -0.22 * p.robot_width]])
-        # Caption: the time (changes every frame), then s(t) (changes rarely: static layer).
+
+    def _make_captions(self, show_caption: bool) -> None:
+        """Above the field: the time (changes every frame), then s(t) (changes rarely: static
+        layer), and on the right the badge of the piece playing."""
+        ax = self.ax
         caption = dict(va="bottom", fontsize=9, color=TEXT_COLOUR, family="monospace",
                        visible=show_caption)
         self.caption = ax.text(0.0, 1.015, "", transform=ax.transAxes, ha="left", gid="caption",
@@ -188,11 +208,6 @@ class WorldView:
                                      fontweight="bold", gid="piece_caption", visible=show_caption,
                                      bbox=dict(boxstyle="round,pad=0.3", facecolor=RANDOM_PIECE_COLOUR,
                                                edgecolor="none"))
-        self.show_boxes = show_boxes
-        self.lit: tuple[int, ...] = ()  # regions currently highlighted, sorted
-        self._trail = deque(maxlen=trail_steps) if trail_steps > 0 else None
-        if show_dimensions:
-            self._draw_dimensions()
 
     # ------------------------------------------------------------------ per frame
     def update(self, robot_pose, box_poses, *, sensors=None, source=None, trail_xy=None,
@@ -279,14 +294,14 @@ class WorldView:
                                          gid="start_outline"))
 
     # ------------------------------------------------------------------ Fig 4a dimensions
-    def _draw_dimensions(self) -> None:
-        """Static dimension lines and labels of Fig 4a, in metres, at the reset state.
+    def _draw_dimensions(self, start: StartState) -> None:
+        """Static dimension lines and labels of Fig 4a, in metres, at the reset state ``start``.
 
         Two groups in ``self.dimensions``: "field" (the field's sides, the walls) reads well on
         the whole field, "objects" (robot, boxes, start radius) on a zoom of the centre.
         """
         ax, p, L = self.ax, self.params, self.params.field_size
-        robot, boxes, _ = _start_state(p)
+        robot, boxes = start.robot, start.boxes
         dim = dict(arrowstyle="<->", color=TEXT_COLOUR, linewidth=0.9, shrinkA=0, shrinkB=0)
         note = dict(arrowstyle="-", color=TEXT_COLOUR, linewidth=0.7, shrinkA=1, shrinkB=1)
         text = dict(color=TEXT_COLOUR, zorder=6, clip_on=True)
@@ -365,40 +380,10 @@ class WheelBars:
         return [*self.bars, *self.values]
 
 
-class _Blitter:
-    """Grabs RGB frames of a figure by blitting (the classic matplotlib recipe).
-
-    The static layer (everything but ``moving``) is drawn once and kept; it is redrawn only
-    when ``static_key()`` changes. For each frame the kept layer is restored and only the
-    moving artists are drawn over it. The moving artists are marked ``animated``, which a
-    normal ``canvas.draw()`` skips, so use this figure for grabbing only.
-    """
-
-    def __init__(self, fig: Figure, moving: list, static_key=lambda: None):
-        self.fig, self.moving, self.static_key = fig, moving, static_key
-        self.canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
-        for artist in moving:
-            artist.set_animated(True)
-        self._key, self._background = object(), None
-
-    def grab(self) -> np.ndarray:
-        """(H, W, 3) uint8 picture of the figure as it is now."""
-        key = self.static_key()
-        if key != self._key:
-            self.canvas.draw()  # the static layer only: animated artists are skipped
-            self._background = self.canvas.copy_from_bbox(self.fig.bbox)
-            self._key = key
-        else:
-            self.canvas.restore_region(self._background)
-        for artist in self.moving:
-            self.fig.draw_artist(artist)
-        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
-
-
 # ----------------------------------------------------------------------------- frames of an episode
 def _frame_layout(params: WorldParams, dpi: float = 100, agg: bool = True, **view_kwargs):
     """The animation layout: the field on the left, the wheel bars on the right."""
-    fig = _new_figure(6.6, 5.6, dpi, agg)
+    fig = new_figure(6.6, 5.6, dpi, agg)
     view = WorldView(fig.add_axes((0.10, 0.09, 0.70, 0.80)), params, **view_kwargs)
     bars = WheelBars(fig.add_axes((0.855, 0.34, 0.12, 0.40)))
     return fig, view, bars
@@ -464,10 +449,10 @@ class RgbRenderer:
             raise ValueError(f"size_px must be an integer >= 16, got {size_px!r}")
         # A 4 x 4 inch figure at size_px / 4 dpi: exactly size_px pixels, and the same
         # drawing (line widths, fonts) at every size.
-        self.fig = _new_figure(4.0, 4.0, dpi=size_px / 4)
+        self.fig = new_figure(4.0, 4.0, dpi=size_px / 4)
         self.view = WorldView(self.fig.add_axes((0, 0, 1, 1)), params, show_caption=False,
                               show_axes=False)
-        self._blitter = _Blitter(self.fig, self.view.moving_artists(), self.view.static_key)
+        self._blitter = Blitter(self.fig, self.view.moving_artists(), self.view.static_key)
         self.size_px = int(size_px)
 
     def __call__(self, robot_pose, box_poses, *, sensors=None) -> np.ndarray:
@@ -483,20 +468,22 @@ def render_rgb(params: WorldParams, robot_pose, box_poses, *, sensors=None,
 
 
 # ----------------------------------------------------------------------------- Figs 4a, 4b
-def environment_figure(params: WorldParams = WorldParams()) -> Figure:
+def environment_figure(params: WorldParams = WorldParams(), start: StartState | None = None) -> Figure:
     """Fig 4a: the experimental environment (unit: m) at the reset state.
 
     Left, the whole field with its walls and side lengths; right, a zoom of the centre with
     the robot (facing east), its size, the boxes, their size and their start radius.
+    ``start``: the reset state drawn (default ``episodes.start_state(params)``).
     """
-    fig = _new_figure(11.0, 5.8)
-    robot, boxes, sensors = _start_state(params)
+    fig = new_figure(11.0, 5.8)
+    start = start_state(params) if start is None else start
+    robot, boxes, sensors = start
     ax_field = fig.add_axes((0.06, 0.08, 0.42, 0.82))
     ax_zoom = fig.add_axes((0.55, 0.08, 0.42, 0.82))
     for ax, group, title in [(ax_field, "objects", "Experimental environment (unit: m)"),
                              (ax_zoom, "field", "Centre of the field at the start (unit: m)")]:
         view = WorldView(ax, params, show_regions=False, show_region_numbers=False,
-                         show_dimensions=True, show_caption=False)
+                         dimensions=start, show_caption=False)
         view.update(robot, boxes, sensors=sensors)
         for artist in view.dimensions[group]:
             artist.set_visible(False)
@@ -514,15 +501,16 @@ def environment_figure(params: WorldParams = WorldParams()) -> Figure:
     return fig
 
 
-def regions_figure(params: WorldParams = WorldParams()) -> Figure:
+def regions_figure(params: WorldParams = WorldParams(), start: StartState | None = None) -> Figure:
     """Fig 4b: the nine sensor regions, numbered like a phone keypad (1 2 3 on the north row).
 
-    The boxes are drawn at the reset state; their regions light up and s(0) is noted.
+    The boxes are drawn at the reset state ``start`` (default ``episodes.start_state(params)``);
+    their regions light up and s(0) is noted.
     """
-    fig = _new_figure(6.0, 6.6)
+    fig = new_figure(6.0, 6.6)
     ax = fig.add_axes((0.11, 0.16, 0.84, 0.76))
     view = WorldView(ax, params, show_caption=False)
-    robot, boxes, sensors = _start_state(params)
+    robot, boxes, sensors = start_state(params) if start is None else start
     view.update(robot, boxes, sensors=sensors)
     for number in view.region_numbers.values():
         number.set_fontsize(30)

@@ -1,41 +1,25 @@
-"""The classroom face: the ipywidgets panels of the notebooks (``notebooks/*.ipynb``), and the
-static picture every panel leaves in an exported page.
+"""The live experiment panel: sliders that rerun one small trial and redraw what it found.
 
 Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
-This module decides no physics and no algorithm behaviour: the panel builds the paper's
-parameters (``algorithm.preset``), runs ``experiment.run_trial`` and draws what it returns with
-``analysis`` (eq 20, eq 21) in the house style (``style``).
-
-ExperimentPanel
-    Sliders for r_r (eq 17), l_u (sec 2.4), w (eq 18), the seed, t' (eq 21) and the run
-    length; a matplotlib Figure with the sensor cover rate r_s over time (eq 20, Fig 7) and the
-    motion-vector heat map (eq 21, Fig 8), shown as a PNG in an ``ipywidgets.Image`` (no
-    ipympl, no display server). A slider move reruns the trial (t' only redraws the heat map,
-    since it does not change the run) and UPDATES the existing line and image artists.
-    ``continuous_update=False``: a run starts when the slider is released. While U_I has
-    held no fragment in the run, r_r changes nothing (eq 17 only chooses between f_rnd and
-    U_I), and the panel says so ("U_I is empty: r_r has no effect yet").
-show_panel / snapshot_bundle
-    Outside a live notebook (``jupyter nbconvert --to html``, offline, no kernel) a widget is
-    blank. Displaying a panel therefore emits two outputs: a static picture of it as it is
-    now (its figure as PNG, in HTML), then the live widget; the live widget hides that
-    picture with a one-line ``<style>`` once a widget manager draws it, so a live notebook
-    shows the panel once and an exported page still shows its figure.
-ClaimsMapPanel, DownstreamPanel
-    Notebook 09's claims-map verdicts of one cell; notebook 08's live downstream comparison.
-The notebooks' scale switch and their paper-vs-ours text are in ``notebook.py``.
+``ExperimentPanel``: sliders for r_r (eq 17), l_u (sec 2.4), w (eq 18), the seed, t' (eq 21)
+and the run length; a matplotlib Figure with the sensor cover rate r_s over time (eq 20,
+Fig 7) and the motion-vector heat map (eq 21, Fig 8), shown as a PNG in an
+``ipywidgets.Image`` (no ipympl, no display server). A slider move reruns the trial (t' only
+redraws the heat map, since it does not change the run) and UPDATES the existing line and
+image artists. ``continuous_update=False``: a run starts when the slider is released. While
+U_I has held no fragment in the run, r_r changes nothing (eq 17 only chooses between f_rnd
+and U_I), and the panel says so (``UI_EMPTY``). The panel builds the paper's parameters
+(``algorithm.preset``), runs ``experiment.run_trial`` and draws what it returns with
+``analysis`` in the house style (``style``); it decides no physics and no algorithm behaviour.
 """
 
 from __future__ import annotations
 
-import base64
-import io
 import math
 import time
-import uuid
-from typing import Mapping, Sequence
+from typing import Sequence
 
 import ipywidgets
 import numpy as np
@@ -43,82 +27,20 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
-from . import analysis, downstream
-from .algorithm import ExplorerParams, preset
-from .experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
-                         validate_run_size)
-# the notebooks' text helpers, re-exported: notebooks call them as widgets.<name>
-from .notebook import (NOTEBOOK_SCALES, PANEL_EPISODES, PAPER, NotebookScale, _SYMBOL,
-                       calibration_table, claims_table, compare_cover_rate, compare_discard,
-                       compare_heatmaps, compare_random_rate, compare_time_interval, find_repo_root,
-                       fragment_table, notebook_scale, peak_table, selection_table)
-from .plots import heat_map_guides
-from .style import (ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS, PRESET_LABELS,
-                    VERDICT_TINTS)
+from .. import analysis
+from ..algorithm import ExplorerParams, preset
+from ..experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
+                          validate_run_size)
+from ..notebook import PANEL_EPISODES
+from ..plots import heat_map_guides
+from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS, PRESET_LABELS
+from .snapshot import figure_png, show_panel, snapshot_bundle
 
-__all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "notebook_scale",
-           "find_repo_root", "figure_png", "snapshot_bundle", "show_panel", "UI_EMPTY", "PAPER",
-           "compare_cover_rate", "compare_heatmaps", "compare_random_rate", "compare_discard",
-           "compare_time_interval", "fragment_table", "peak_table", "calibration_table",
-           "selection_table", "claims_table", "ClaimsMapPanel", "DownstreamPanel"]
+__all__ = ["ExperimentPanel", "CONTROLS", "UI_EMPTY"]
 
 CONTROLS = ("algorithm", "r_r", "l_u", "w", "seed", "t_prime", "episodes")
 _ALGORITHMS = tuple((PRESET_LABELS[name], name) for name in ("A", "A'", "random"))
-_LABELS = PRESET_LABELS  # the old name of this room
 UI_EMPTY = "U_I is empty: r_r has no effect yet"
-
-
-# --------------------------------------------------------------------------- static fallback
-
-_SNAPSHOT = "sandbox-panel-snapshot"
-
-
-def snapshot_bundle(png: bytes = b"", html: str = "", *, key: str = "") -> dict:
-    """A display bundle (raw, for ``display(..., raw=True)``) with a static picture of a panel:
-    ``png`` (its figure now) as ``image/png`` and, with the ``html`` below it, as ``text/html``
-    in a ``<div class="sandbox-panel-snapshot" data-panel="key">``, which is what an exported
-    page (nbconvert prefers text/html) shows."""
-    parts = [f'<div class="{_SNAPSHOT}" data-panel="{key}">']
-    bundle = {"text/plain": "<the panel as it was drawn; its controls need a running kernel>"}
-    if png:
-        encoded = base64.b64encode(bytes(png)).decode("ascii")
-        bundle["image/png"] = encoded
-        parts.append(f'<img src="data:image/png;base64,{encoded}" alt="the panel\'s figure" '
-                     'style="display:block;max-width:100%">')
-    if html:
-        parts.append(f"<div>{html}</div>")
-    parts.append("<div style='font-size:85%;color:#666'>A picture of the live panel as it was "
-                 "run: its controls need a running kernel.</div></div>")
-    bundle["text/html"] = "".join(parts)
-    return bundle
-
-
-def _hide_snapshot(key: str) -> str:
-    return f'<style>.{_SNAPSHOT}[data-panel="{key}"] {{display: none}}</style>'
-
-
-def show_panel(widget, png: bytes = b"", html: str = "") -> None:
-    """Display a static picture of a panel (``snapshot_bundle``), then the live ``widget``
-    with an invisible HTML widget whose ``<style>`` hides that picture once the widget is
-    drawn: a live notebook shows the panel once; an exported page, where the widget stays
-    blank (offline, or no widget state), shows the picture."""
-    from IPython.display import display
-
-    key = uuid.uuid4().hex
-    display(snapshot_bundle(png, html, key=key), raw=True)
-    hide = ipywidgets.HTML(_hide_snapshot(key), layout=ipywidgets.Layout(display="none"))
-    display(ipywidgets.VBox([hide, widget]))
-
-
-# --------------------------------------------------------------------------- the panel
-
-def figure_png(fig: Figure, dpi: float | None = None) -> bytes:
-    """The Figure as PNG bytes (Agg, no display)."""
-    if not isinstance(fig.canvas, FigureCanvasAgg):
-        FigureCanvasAgg(fig)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi if dpi is not None else fig.dpi)
-    return buf.getvalue()
 
 
 def _shares(counts: np.ndarray) -> np.ndarray:
@@ -240,7 +162,7 @@ class ExperimentPanel:
 
     def _label(self) -> str:
         c = self.controls
-        base = _LABELS[self.algorithm]
+        base = PRESET_LABELS[self.algorithm]
         if self.algorithm == "random":
             return base
         return f"{base} (r_r = {c['r_r'].value:.2f}, l_u = {c['l_u'].value}, w = {c['w'].value:.2f})"
@@ -330,9 +252,9 @@ class ExperimentPanel:
         ax_r, ax_h = self.line.axes, self.heatmap.axes
         t, rs = r.cover_rate_curve()
         self.line.set_data(t / 1000.0, rs)
-        colour = ALGORITHM_COLOURS[_LABELS[self.algorithm]]
+        colour = ALGORITHM_COLOURS[PRESET_LABELS[self.algorithm]]
         self.line.set_color(colour)
-        self.line.set_label(_LABELS[self.algorithm])
+        self.line.set_label(PRESET_LABELS[self.algorithm])
         top = float(rs.max())
         show_base = self.baseline and self.algorithm != "random" and self.baseline_result is not None
         self.baseline_line.set_visible(show_base)
@@ -379,7 +301,7 @@ class ExperimentPanel:
 
     def _status_html(self) -> str:
         r = self.result
-        parts = [f"<b>{_LABELS[self.algorithm]}</b>: final r<sub>s</sub> = {r.final_cover_rate:.4f}"]
+        parts = [f"<b>{PRESET_LABELS[self.algorithm]}</b>: final r<sub>s</sub> = {r.final_cover_rate:.4f}"]
         if self.algorithm != "random":
             parts.append(f"n(U<sub>I</sub>) at the end = {len(r.fragments)}, "
                          f"discarded = {r.n_discarded}")
@@ -404,106 +326,3 @@ class ExperimentPanel:
     def _ipython_display_(self):
         """A static picture of the panel (for an exported page), then the live panel."""
         show_panel(self.widget, bytes(self.image.value), self.status.value)
-
-
-class ClaimsMapPanel:
-    """Pick a setting and a discard reading: the seven verdicts of that cell of the claims map
-    (claims.json "map", 10 trials per cell) beside the decisive 30-trial verdicts. It reads
-    the stored verdicts; nothing is rerun."""
-
-    def __init__(self, claims: Mapping):
-        self.claims = claims
-        m = claims["map"]
-        self.cells = {(c["setting"], c["column"]): c for c in m["cells"]}
-        style = {"description_width": "initial"}
-        self.setting = ipywidgets.ToggleButtons(options=list(m["settings"]), value=m["chosen"]["setting"],
-                                                description="setting", style=style)
-        self.column = ipywidgets.ToggleButtons(options=list(m["columns"]), value=m["chosen"]["column"],
-                                               description="discard reading", style=style)
-        self.table = ipywidgets.HTML()
-        for w in (self.setting, self.column):
-            w.observe(lambda change: self.redraw(), names="value")
-        self.redraw()
-
-    def verdicts(self) -> dict:
-        """{claim: verdict} of the chosen cell; {} if that cell was not run."""
-        cell = self.cells.get((self.setting.value, self.column.value))
-        return dict(cell["verdicts"]) if cell else {}
-
-    def redraw(self) -> None:
-        cell = self.verdicts()
-        decisive = self.claims.get("claims", {}).get("verdicts", {})
-        colour = VERDICT_TINTS
-        rows = []
-        for cid, text in self.claims["claims_text"].items():
-            here = cell.get(cid, "not run")
-            best = decisive.get(cid, {}).get("verdict", {}).get("verdict", "not run")
-            rows.append(f"<tr><td><b>{cid}</b></td><td>{text}</td>"
-                        f"<td style='background:{colour.get(here, '#fff')}'>{_SYMBOL.get(here, here)}</td>"
-                        f"<td style='background:{colour.get(best, '#fff')}'>{_SYMBOL.get(best, best)}</td></tr>")
-        m = self.claims["map"]
-        self.table.value = (
-            "<table><tr><th>claim</th><th>the paper says</th>"
-            f"<th>{self.setting.value} / {self.column.value}<br>({m['trials']} trials)</th>"
-            "<th>decisive<br>(30 trials)</th></tr>" + "".join(rows) + "</table>")
-
-    def _repr_mimebundle_(self, **kwargs):
-        """The live widgets, with the chosen cell's table as static HTML for an exported page."""
-        bundle = ipywidgets.VBox([self.setting, self.column, self.table])._repr_mimebundle_(**kwargs)
-        bundle = dict(bundle) if bundle else {}
-        bundle["text/html"] = self.table.value
-        return bundle
-
-    def _ipython_display_(self):
-        """The chosen cell's table as a static output (kept by an exported page even when the
-        notebook saved its widget state), then the live widgets (``show_panel``)."""
-        show_panel(ipywidgets.VBox([self.setting, self.column, self.table]), html=self.table.value)
-
-
-# --------------------------------------------------------------------------- notebook 08
-
-class DownstreamPanel:
-    """Notebook 08's live comparison (section 5's downstream learning, ``downstream``): pick
-    the state reading, the episodes and the seeds, press "run"; ``downstream.compare`` reruns
-    and its learning curves and table are redrawn (ipywidgets, PNG)."""
-
-    def __init__(self, sets: Sequence[downstream.FragmentSet], *, episodes: int = 100,
-                 seeds: int = 2, last_action: bool = True, workers: int | None = None,
-                 autorun: bool = True):
-        self.sets, self.workers = list(sets), workers
-        style = {"description_width": "12em"}
-        self.state = ipywidgets.ToggleButtons(options=[("s(t)", False), ("s(t) + last action", True)],
-                                              value=last_action, description="state", style=style)
-        self.episodes = ipywidgets.IntSlider(value=episodes, min=min(5, episodes), max=max(400, episodes),
-                                             step=5, description="training episodes", style=style)
-        self.seeds = ipywidgets.IntSlider(value=seeds, min=1, max=max(5, seeds),
-                                          description="seeds", style=style)
-        self.button = ipywidgets.Button(description="run", button_style="primary")
-        self.image = ipywidgets.Image(format="png")
-        self.table = ipywidgets.HTML()
-        self.button.on_click(lambda _: self.rerun())
-        self.widget = ipywidgets.VBox([self.state, self.episodes, self.seeds, self.button,
-                                       self.image, self.table])
-        self.comparison: downstream.Comparison | None = None
-        if autorun:
-            self.rerun()
-
-    def rerun(self) -> downstream.Comparison:
-        episodes = int(self.episodes.value)
-        learner = downstream.LearnerParams(episodes=episodes, eval_every=max(1, episodes // 4),
-                                           eval_episodes=2)
-        task = downstream.TaskParams(last_action=bool(self.state.value))
-        self.comparison = downstream.compare(self.sets, task, learner, range(int(self.seeds.value)),
-                                             self.workers)
-        fig = downstream.learning_figure(self.comparison, block=max(1, episodes // 10))
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=70)
-        self.image.value = buf.getvalue()
-        rows = downstream.results_table(self.comparison, last=max(1, episodes // 4)).splitlines()
-        self.table.value = "<pre>" + "\n".join(rows) + "</pre>"
-        return self.comparison
-
-    def _ipython_display_(self):
-        """A static picture of the curves and the table (an exported page keeps it), then the
-        live panel (``show_panel``)."""
-        show_panel(self.widget, bytes(self.image.value), self.table.value)

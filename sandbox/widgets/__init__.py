@@ -1,0 +1,44 @@
+"""The classroom face: every ipywidgets panel of the notebooks (``notebooks/*.ipynb``), and the
+static picture each panel leaves in an exported page.
+
+Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
+
+The panels decide no physics and no algorithm behaviour: they build the paper's parameters,
+run ``experiment.run_trial`` (or read stored results) and draw what comes back.
+
+Rooms (every name below is importable from ``sandbox.widgets`` as well):
+    snapshot.py    snapshot_bundle, show_panel, figure_png: the static picture of a panel
+                   that an exported page (nbconvert, no kernel) shows
+    experiment.py  ExperimentPanel (CONTROLS, UI_EMPTY): sliders for r_r (eq 17), l_u, w
+                   (eq 18), the seed, t' (eq 21) that rerun one small trial and redraw its
+                   cover rate (eq 20) and heat map (eq 21)
+    grid.py        GridPanel, slider_panel: the r_r / l_u panel answered from the stored
+                   grid (``slider_grid.py``); ``sandbox.grid_panel`` re-exports it
+    claims.py      ClaimsMapPanel: notebook 09's verdicts of one cell of the claims map
+    downstream.py  DownstreamPanel: notebook 08's live downstream comparison (section 5)
+    seeds.py       the 1/3/10/30-seed lesson (a figure and a table, no widget);
+                   ``sandbox.how_many_seeds`` re-exports it
+The notebooks' scale switch and their paper-vs-ours text are in ``notebook.py``; they are
+re-exported here because the notebooks call them as ``widgets.<name>``.
+"""
+
+from __future__ import annotations
+
+# the notebooks' text helpers, re-exported: notebooks call them as widgets.<name>
+from ..notebook import (NOTEBOOK_SCALES, PAPER, NotebookScale, calibration_table, claims_table,
+                        compare_cover_rate, compare_discard, compare_heatmaps, compare_random_rate,
+                        compare_time_interval, find_repo_root, fragment_table, notebook_scale,
+                        peak_table, selection_table)
+from .claims import ClaimsMapPanel
+from .downstream import DownstreamPanel
+from .experiment import CONTROLS, UI_EMPTY, ExperimentPanel
+from .grid import GridPanel, slider_panel
+from .snapshot import figure_png, show_panel, snapshot_bundle
+
+__all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "notebook_scale",
+           "find_repo_root", "figure_png", "snapshot_bundle", "show_panel", "UI_EMPTY", "PAPER",
+           "compare_cover_rate", "compare_heatmaps", "compare_random_rate", "compare_discard",
+           "compare_time_interval", "fragment_table", "peak_table", "calibration_table",
+           "selection_table", "claims_table", "ClaimsMapPanel", "DownstreamPanel", "GridPanel",
+           "slider_panel"]

@@ -1,0 +1,82 @@
+"""How many trials it takes to see the effect of r_r: the same comparison with the first 1,
+3, 10 and 30 seeds of the protocol's claims stage (figures/claims.json; 30 trials x 50
+episodes of 1000 s per configuration, docs/protocol.md).
+
+It is the notebooks' lesson on why the paper ran ten trials: with one seed the difference
+between two r_r is a single noisy number; its 95 % interval narrows as 1 / sqrt(n).
+``sandbox.how_many_seeds`` re-exports this module (the notebooks' import path).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..verdicts import bootstrap_diff, percentile_ci
+
+__all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "seeds_figure", "seeds_markdown"]
+
+SEED_COUNTS = (1, 3, 10, 30)
+_BOOT_B, _BOOT_SEED = 10_000, 20261216
+
+
+def final_rates(claims: dict) -> dict[str, np.ndarray]:
+    """Final r_s (eq 20) per trial, in seed order, of each configuration of the claims stage
+    ("A" is r_r = 0.3; "A r_r=0.1", "A r_r=0.7", "A'", "Random")."""
+    stage = claims["claims"]
+    rates = {name: np.asarray(v["final_cover_rate"], dtype=float) for name, v in stage["lock_in"].items()}
+    rates["Random"] = np.asarray(stage["verdicts"]["C2"]["description"]["arguments"]["y"], dtype=float)
+    return rates
+
+
+def compare_by_seeds(x: np.ndarray, y: np.ndarray, counts: Sequence[int] = SEED_COUNTS) -> list[dict]:
+    """mean(x) - mean(y) over the first n trials of each, for each n in ``counts`` that both
+    have, with the 95 % percentile-bootstrap interval (B = 10,000; none with one trial)."""
+    rows = []
+    for n in (n for n in counts if n <= min(len(x), len(y))):
+        a, b = x[:n], y[:n]
+        row = {"n": n, "x": float(a.mean()), "y": float(b.mean()), "diff": float(a.mean() - b.mean()),
+               "lo": np.nan, "hi": np.nan}
+        if n > 1:
+            rng = np.random.default_rng(_BOOT_SEED)
+            lo, hi = percentile_ci(bootstrap_diff(a, b, paired=False, n_boot=_BOOT_B, rng=rng), 0.95)
+            row.update(lo=float(lo), hi=float(hi))
+        rows.append(row)
+    return rows
+
+
+def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0)) -> Figure:
+    """The difference at each seed count with its interval, against 0 (no effect)."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot()
+    for k, row in enumerate(rows):
+        if np.isfinite(row["lo"]):
+            ax.plot([row["lo"], row["hi"]], [k, k], color="C0", lw=3, solid_capstyle="butt")
+        ax.plot(row["diff"], k, "o", color="k")
+        shows = np.isfinite(row["lo"]) and (row["lo"] > 0 or row["hi"] < 0)
+        ax.annotate("interval excludes 0" if shows else ("one number, no interval" if row["n"] == 1
+                                                          else "interval includes 0"),
+                    (1.0, k), xycoords=("axes fraction", "data"), xytext=(6, 0),
+                    textcoords="offset points", va="center", fontsize=8)
+    ax.axvline(0, color="0.5", lw=1, ls="--")
+    ax.set_yticks(range(len(rows)), [f"{r['n']} seed{'s' if r['n'] > 1 else ''}" for r in rows])
+    ax.invert_yaxis()
+    ax.set_xlabel(f"final r_s: {x_label} minus {y_label} (mean, 95 % interval)")
+    return fig
+
+
+def seeds_markdown(rows: list[dict], x_label: str, y_label: str) -> str:
+    """The rows of ``compare_by_seeds`` as a Markdown table, with what each says."""
+    lines = [f"| seeds | {x_label} | {y_label} | difference | 95 % interval | what it says |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["n"] == 1:
+            says, interval = "one number: no way to tell an effect from luck", "—"
+        else:
+            interval = f"[{r['lo']:+.3f}, {r['hi']:+.3f}]"
+            says = ("the effect shows" if r["lo"] > 0 else "the opposite shows" if r["hi"] < 0
+                    else "cannot tell")
+        lines.append(f"| {r['n']} | {r['x']:.3f} | {r['y']:.3f} | {r['diff']:+.3f} | {interval} | {says} |")
+    return "\n".join(lines)
