@@ -4,15 +4,18 @@ Reproduces "Algorithm for Base Action Set Generation Focusing on Undiscovered Se
 Values", Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
 Floors, bottom up (../shared/DESIGN.md; nothing imports upward, tests/test_house_rules.py):
-    world, algorithm, files, limits, manifest, workers   physics (sec 3.1) / the algorithm
-                                         (sec 2) / atomic writes, bounds, MANIFEST.json, pools
-    experiment, episodes                 the one loop that joins them; trials, results on disk
-    analysis, verdicts, store, render/, actions   eqs 20-21, statistics, the trial store,
-                                         drawing and GIFs, the discovered base action set
-    plots/, claims_map, gym, downstream/ paper figures / Gymnasium (extra) / future work
-    reproduce, fidelity, sweep, slider_grid, gifs   protocols
-    widgets, notebook, grid_panel, how_many_seeds   notebook panels and text
-    bench; cli                           the benchmark; python -m sandbox ... (parsing only)
+    world, algorithm, files, limits, manifest, workers   physics (sec 3.1), the algorithm
+                        (sec 2), atomic writes, bounds and DT, MANIFEST.json, worker pools
+    experiment, episodes                    trials and their results; the one play loop
+    analysis, motion, verdicts, bootstrap, claims, store, render/, actions/, tasks
+                        eqs 20-21 and summaries, statistics and the seven claims, the trial
+                        store, drawing the world and GIFs, the base action set, the tasks
+    style, plots/, gym, downstream/         palette and labels, paper figures, Gymnasium,
+                                            the base action set reused by Q-learning
+    reproduce, fidelity, sweep, slider_grid, gifs, widgets/, notebook   protocols, panels
+    bench; cli                              the benchmark; python -m sandbox (parsing only)
+``claims_map``, ``grid_panel`` and ``how_many_seeds`` are old import paths of
+``plots/claims.py``, ``widgets/grid.py`` and ``widgets/seeds.py``.
 """
 
 __version__ = "0.1.0"

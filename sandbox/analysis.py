@@ -39,7 +39,7 @@ from .algorithm import ExplorerParams
 from .experiment import Config, CoverRate, TrialResult
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 # eq 21 and the heat-map grid live in motion.py; importable from here as before
-from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, _check_stride, _counts,
+from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, check_stride, _counts,
                      _episode_vectors, heatmap_counts, mag_edges, mag_max_for, motion_vectors,
                      peak_mass, share_within, theta_edges)
 from .world import WorldParams
@@ -49,7 +49,7 @@ __all__ = [
     "motion_vectors", "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for",
     "TrialSummary", "summarize", "as_summary", "cover_rate_band", "final_std", "final_mean",
     "mean_band", "ui_size_band", "peak_mass", "group", "total_heatmap", "share_within",
-    "lineage_share",
+    "lineage_share", "summaries_of", "check_stride",
 ]
 
 SAMPLE_TRAJECTORY_S = 200.0  # s, length of the trajectory stretch kept for Fig 6
@@ -278,7 +278,7 @@ def summarize(result: TrialResult, t_primes: Sequence[int] = T_PRIMES) -> TrialS
     of the last episode's trajectory. Every t' must be a multiple of result.sample_every."""
     se = int(result.sample_every)
     for t_prime in (*t_primes, QUARTER_T_PRIME):
-        _check_stride(t_prime, se)
+        check_stride(t_prime, se)
     world = result.config.world
     poses = result.poses
     S, R = int(result.steps_per_reset), int(result.resets)
@@ -336,7 +336,8 @@ def as_summary(x: "TrialSummary | TrialResult") -> TrialSummary:
     raise TypeError(f"expected a TrialSummary or TrialResult, got {type(x).__name__}")
 
 
-def _summaries(summaries) -> list[TrialSummary]:
+def summaries_of(summaries) -> list[TrialSummary]:
+    """One trial or many (TrialSummary or TrialResult) as a non-empty list of TrialSummary."""
     if isinstance(summaries, (TrialSummary, TrialResult)):
         summaries = [summaries]
     out = [as_summary(s) for s in summaries]
@@ -361,25 +362,25 @@ def cover_rate_band(summaries, times_s) -> tuple[np.ndarray, np.ndarray]:
     The std is the sample standard deviation (ddof = 1), as "standard deviation" over the ten
     trials of Table 2; nan with a single trial. A trial shorter than a time holds its last value.
     """
-    runs = _summaries(summaries)
+    runs = summaries_of(summaries)
     return mean_band([s.cover_rate_at(times_s) for s in runs])
 
 
 def ui_size_band(summaries, times_s) -> tuple[np.ndarray, np.ndarray]:
     """Mean and standard deviation (ddof = 1) over trials of n(U_I) at ``times_s``."""
-    runs = _summaries(summaries)
+    runs = summaries_of(summaries)
     return mean_band([s.ui_size_at(times_s) for s in runs])
 
 
 def final_mean(summaries) -> float:
     """Mean over trials of the final sensor cover rate."""
-    return float(np.mean([s.final_cover_rate for s in _summaries(summaries)]))
+    return float(np.mean([s.final_cover_rate for s in summaries_of(summaries)]))
 
 
 def final_std(summaries) -> float:
     """Standard deviation over trials (ddof = 1) of the final sensor cover rate (Table 2);
     nan with a single trial."""
-    return float(mean_band([s.final_cover_rate for s in _summaries(summaries)])[1])
+    return float(mean_band([s.final_cover_rate for s in summaries_of(summaries)])[1])
 
 
 def lineage_share(lineage: np.ndarray) -> float:
@@ -413,7 +414,7 @@ def group(summaries, key: Callable[[TrialSummary], object] | None = None) -> dic
 
 def total_heatmap(summaries, t_prime: int = QUARTER_T_PRIME) -> np.ndarray:
     """The heat-map counts at t' summed over trials (Fig 8: "all the vectors of ten trials")."""
-    runs = _summaries(summaries)
+    runs = summaries_of(summaries)
     missing = [s.name for s in runs if int(t_prime) not in s.heatmaps]
     if missing:
         raise ValueError(f"t_prime={t_prime} has no heat map in trial(s) of {sorted(set(missing))}; "

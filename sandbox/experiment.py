@@ -33,7 +33,7 @@ from .algorithm import COEFFICIENTS, TIME_BASES, Explorer, ExplorerParams, bin_i
 from .episodes import learn, play
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed, check_workers
-from .workers import local_pool, stop_pool
+from .workers import pool_for
 from .world import MOTORS, World, WorldParams
 
 __all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
@@ -493,18 +493,9 @@ def run_trials(configs: Sequence["Config | ExplorerParams | str"], seeds: Iterab
             if on_result is not None:
                 on_result(results[-1])
         return results
-    own = executor is None
-    pool = local_pool(min(workers, len(jobs))) if own else executor
-    try:
+    with pool_for(executor, min(workers, len(jobs))) as pool:
         futures = [pool.submit(run_trial, c, s, **kwargs) for c, s in jobs]
         if on_result is not None:
             for f in as_completed(futures):
                 on_result(f.result())
         return [f.result() for f in futures]
-    except BaseException:
-        if own:  # Ctrl-C or a failed trial: do not wait for the running ones
-            stop_pool(pool)
-        raise
-    finally:
-        if own:
-            pool.shutdown(cancel_futures=True)

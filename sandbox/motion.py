@@ -26,7 +26,7 @@ import numpy as np
 
 __all__ = ["T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "motion_vectors",
            "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for", "peak_mass",
-           "share_within"]
+           "share_within", "check_stride"]
 
 T_PRIMES = (20, 50, 100, 150)  # steps, the intervals t' of Fig 13; Table 1's t' = 50
 QUARTER_T_PRIME = 50  # steps, t' of the quarter heat maps (Fig 10)
@@ -36,7 +36,7 @@ MAG_BINS = 40  # rows of a heat map: [0, mag_max] in 40 equal parts
 
 # --------------------------------------------------------------------------- eq 21
 
-def _check_stride(t_prime, sample_every) -> int:
+def check_stride(t_prime, sample_every) -> int:
     """t' / sample_every, or a ValueError naming t_prime."""
     if isinstance(sample_every, bool) or not isinstance(sample_every, numbers.Integral) \
             or sample_every < 1:
@@ -51,7 +51,7 @@ def _check_stride(t_prime, sample_every) -> int:
 def _episode_vectors(xy: np.ndarray, t_prime: int, sample_every: int,
                      min_length: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """theta, |q(t)| and t (steps since the reset) of every angle of one episode (eq 21)."""
-    stride = _check_stride(t_prime, sample_every)
+    stride = check_stride(t_prime, sample_every)
     xy = np.asarray(xy)
     if xy.ndim != 2 or xy.shape[1] < 2:
         raise ValueError(f"xy must have shape (J, 2) (extra columns are ignored), got {xy.shape}")
@@ -149,7 +149,7 @@ def heatmap_counts(poses: np.ndarray, t_prime: int, sample_every: int, mag_max: 
         reset. The total is the number of motion vectors.
     """
     mag_max = _check_mag_max(mag_max)
-    _check_stride(t_prime, sample_every)
+    check_stride(t_prime, sample_every)
     poses = np.asarray(poses)
     if poses.ndim != 3 or poses.shape[2] < 2:
         raise ValueError(f"poses must have shape (resets, J, 2 or 3), got {poses.shape}")

@@ -252,7 +252,7 @@ def compare_random_rate(summary: Mapping) -> str:
 def compare_time_interval(summaries, t_primes: Sequence[int] = analysis.T_PRIMES) -> str:
     """Markdown: the paper's Fig 13 (strong responses only when t' = l_u = 50) beside the
     share of our vectors near the four directions at each t' (``peak_table``)."""
-    runs = analysis._summaries(summaries)
+    runs = analysis.summaries_of(summaries)
     l_u = int(runs[0].explorer["l_u"])
     heat = {int(t): analysis.total_heatmap(runs, t) for t in t_primes}
     share = {t: sum(analysis.peak_mass(c).values()) for t, c in heat.items()}

@@ -33,8 +33,8 @@ from .store import Job, TrialStore
 from .style import PRESET_LABELS
 from .world import WorldParams
 
-__all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "SCALES", "Scale",
-           "paper_configs", "study_configs", "check_reproduce", "reproduce", "Reproduction",
+__all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "REPRODUCE_SCALES",
+           "ReproduceScale", "paper_configs", "study_configs", "check_reproduce", "reproduce", "Reproduction",
            "StoredResults", "load_results"]
 
 
@@ -187,7 +187,7 @@ def demo(workers: int | None = None) -> list[TrialResult]:
 # The paper's protocol (section 3): python -m sandbox reproduce --scale {paper,quick}
 
 @dataclass(frozen=True)
-class Scale:
+class ReproduceScale:
     """How big a reproduction is. ``paper`` is section 3's protocol."""
 
     name: str
@@ -200,10 +200,11 @@ class Scale:
     record_learned: int = 10  # episodes of learning before that recording
 
 
-SCALES = MappingProxyType({
-    "paper": Scale("paper", trials=10, resets=200, steps_per_reset=50_000, study_trials=10, study_resets=20),
-    "quick": Scale("quick", trials=3, resets=4, steps_per_reset=5_000, study_trials=2, study_resets=2,
-                   record_steps=1000, record_learned=2),
+REPRODUCE_SCALES = MappingProxyType({
+    "paper": ReproduceScale("paper", trials=10, resets=200, steps_per_reset=50_000, study_trials=10,
+                            study_resets=20),
+    "quick": ReproduceScale("quick", trials=3, resets=4, steps_per_reset=5_000, study_trials=2,
+                            study_resets=2, record_steps=1000, record_learned=2),
 })
 # the trials live in OUT/data/trials
 FOLDERS = Destinations("reproduce", full="paper", out="figures", quick_out="runs/quick-figures")
@@ -243,7 +244,7 @@ def study_configs(choices: Choices = Choices()) -> list[Config]:
     return configs
 
 
-def _jobs(scale: Scale, choices: Choices) -> tuple[list[Job], list[Job]]:
+def _jobs(scale: ReproduceScale, choices: Choices) -> tuple[list[Job], list[Job]]:
     main = [Job(c, seed, scale.resets, scale.steps_per_reset)
             for c in paper_configs(choices) for seed in range(scale.trials)]
     study = [Job(c, seed, scale.study_resets, scale.steps_per_reset)
@@ -262,7 +263,7 @@ class Reproduction:
 
 def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -> Path:
     """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad)."""
-    check_choice("--scale", scale, tuple(SCALES))
+    check_choice("--scale", scale, tuple(REPRODUCE_SCALES))
     check_workers(workers)
     return FOLDERS.resolve(scale, out)[0]
 
@@ -279,7 +280,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     out = check_reproduce(scale, out, workers)
     setting(setting_name)  # ValueError naming the settings
     choices = Choices(setting_name)
-    sc = SCALES[scale]
+    sc = REPRODUCE_SCALES[scale]
     started = time.perf_counter()
     store = TrialStore(out / "data" / "trials")
     main_jobs, study_jobs = _jobs(sc, choices)
@@ -305,7 +306,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
 class StoredResults:
     """The stored summaries of a reproduction, grouped as the figures use them."""
 
-    scale: Scale
+    scale: ReproduceScale
     choices: Choices
     main: dict[str, list[TrialSummary]]  # "A", "A'", "Random", "A r_r=0.1", ...
     study: dict[str, list[TrialSummary]]  # "discard=never", ..., "Random"
@@ -327,10 +328,10 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
         raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
     summary = json.loads(summary_path.read_text())
     scale = scale or summary["scale"]
-    return _stored(SCALES[scale], TrialStore(out / "data" / "trials"), Choices.from_summary(summary))
+    return _stored(REPRODUCE_SCALES[scale], TrialStore(out / "data" / "trials"), Choices.from_summary(summary))
 
 
-def _stored(sc: Scale, store: TrialStore, choices: Choices) -> StoredResults:
+def _stored(sc: ReproduceScale, store: TrialStore, choices: Choices) -> StoredResults:
     """Every trial of the scale's protocol from the store, grouped by config name."""
     main_jobs, study_jobs = _jobs(sc, choices)
 

@@ -40,7 +40,7 @@ from .sweep import SweepPlan, plan_sweep
 from .verdicts import bootstrap_diff, bootstrap_stat, percentile_ci
 from .world import WorldParams
 
-__all__ = ["GridSpec", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
+__all__ = ["GridScale", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
            "make_grid", "GRID_FILE"]
 
 GRID_FILE = "slider_grid"  # figures/data/slider_grid.npz + .json
@@ -50,7 +50,7 @@ _QUANTILES = (0.025, 0.975)  # the range where single trials fall
 
 
 @dataclass(frozen=True)
-class GridSpec:
+class GridScale:
     """The pre-registered grid (docs/slider_grid.md). Sizes: episodes x steps of 0.02 s."""
 
     name: str = "paper"
@@ -67,13 +67,13 @@ class GridSpec:
 FOLDERS = Destinations("slider-grid", full="paper", out="figures/data", quick_out="runs/quick-slider-grid",
                        store="runs/slider-grid")
 GRID_SCALES = MappingProxyType({
-    "paper": GridSpec(),
-    "quick": GridSpec("quick", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(4000, 4001, 4002), resets=2,
+    "paper": GridScale(),
+    "quick": GridScale("quick", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(4000, 4001, 4002), resets=2,
                       steps_per_reset=2_000, n_times=21),
 })
 
 
-def grid_plans(spec: GridSpec, store: "str | Path", workers: int | None = None) -> tuple[SweepPlan, SweepPlan]:
+def grid_plans(spec: GridScale, store: "str | Path", workers: int | None = None) -> tuple[SweepPlan, SweepPlan]:
     """The two sweeps of the grid: A over r_r x l_u, and Random as one cell (its l_u is
     unused: Random extracts nothing). Trials in ``store``/A/trials and ``store``/random/trials."""
     store = Path(store)
@@ -119,7 +119,7 @@ def _aggregate(label: str, runs: list[TrialSummary], times: np.ndarray, t_primes
 class SliderGrid:
     """Every cell of a grid, ready to draw. ``a[i][j]`` is A at r_r[i], l_u[j]."""
 
-    spec: GridSpec
+    spec: GridScale
     times_s: np.ndarray  # (T,) s
     t_primes: tuple[int, ...]  # the stored t' of the heat maps, steps
     mag_max: tuple[float, ...]  # the heat maps' magnitude range per t', m
@@ -181,7 +181,7 @@ class SliderGrid:
             with np.load(npz, allow_pickle=False) as z:
                 a = {k: z[k] for k in z.files}
             spec_d = meta.pop("spec")
-            spec = GridSpec(**{k: tuple(v) if isinstance(v, list) else v for k, v in spec_d.items()})
+            spec = GridScale(**{k: tuple(v) if isinstance(v, list) else v for k, v in spec_d.items()})
             cells = [Cell(label, a["cover"][k].astype(float), a["ui"][k].astype(float), a["final"][k],
                           a["heat"][k], n) for k, (label, n) in enumerate(zip(meta.pop("labels"), meta.pop("n")))]
         except (OSError, ValueError, KeyError, TypeError) as error:
@@ -196,7 +196,7 @@ class SliderGrid:
                    cells[-1], criterion, meta)
 
 
-def build_grid(spec: GridSpec, a_runs: dict, random_runs: list[TrialSummary], meta: dict | None = None
+def build_grid(spec: GridScale, a_runs: dict, random_runs: list[TrialSummary], meta: dict | None = None
                ) -> SliderGrid:
     """Reduce the trials to the grid. ``a_runs[(r_r, l_u)]``: the cell's summaries."""
     rng = np.random.default_rng(_BOOT["seed"])
@@ -216,7 +216,7 @@ def build_grid(spec: GridSpec, a_runs: dict, random_runs: list[TrialSummary], me
                       criterion, dict(meta or {}))
 
 
-def check_grid(scale: str, out=None, store=None) -> tuple[GridSpec, Path, Path]:
+def check_grid(scale: str, out=None, store=None) -> tuple[GridScale, Path, Path]:
     """The spec and the folders of ``make_grid``; ValueError naming the option if one is bad
     or if ``out`` holds a grid of a larger scale. Creates nothing."""
     check_choice("--scale", scale, tuple(GRID_SCALES))

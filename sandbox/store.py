@@ -51,7 +51,7 @@ except ImportError:  # not a POSIX system: no locks (one process per store)
 from .analysis import TrialSummary, summarize
 from .experiment import SAMPLE_EVERY, Config, run_trial
 from .files import DamagedFile, atomic_write_text, move_aside, read_json, remove_stale_tmp, sha256_of
-from .workers import local_pool, stop_pool
+from .workers import pool_for
 
 __all__ = ["Job", "TrialStore"]
 
@@ -208,9 +208,7 @@ class TrialStore:
         steps = [j.resets * j.steps_per_reset for j in jobs]
         total, done_steps, computed = sum(steps), 0, []
         started = time.perf_counter()
-        own = executor is None
-        pool = executor or local_pool(min(workers or os.cpu_count() or 1, len(jobs)))
-        try:
+        with pool_for(executor, min(workers or os.cpu_count() or 1, len(jobs))) as pool:
             futures = {pool.submit(_run_job, j): (j, n) for j, n in zip(jobs, steps)}
             for future in as_completed(futures):
                 job, n = futures[future]
@@ -224,13 +222,6 @@ class TrialStore:
                       file=sys.stderr, flush=True)
                 if on_trial is not None:
                     on_trial(job, summary)
-        except BaseException:
-            if own:  # Ctrl-C or a failed trial: do not wait for the running ones
-                stop_pool(pool)
-            raise
-        finally:
-            if own:
-                pool.shutdown(wait=True, cancel_futures=True)
         return computed
 
 

@@ -28,7 +28,7 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["local_pool", "stop_pool", "interrupt_safely", "ClusterError", "WORKER_TIMEOUT_S"]
+__all__ = ["local_pool", "pool_for", "stop_pool", "interrupt_safely", "ClusterError", "WORKER_TIMEOUT_S"]
 
 WORKER_TIMEOUT_S = 120.0  # s without a Dask worker before a run stops (--worker-timeout)
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -67,6 +67,24 @@ def local_pool(max_workers: int) -> ProcessPoolExecutor:
     parent = os.getpid() if method in ("fork", "spawn") else None  # forkserver: not our child
     return _LocalPool(max_workers=max_workers, mp_context=context, initializer=_init_worker,
                       initargs=(parent, fork_thread))
+
+
+@contextlib.contextmanager
+def pool_for(executor, workers: int):
+    """``executor`` as it is, or a ``local_pool`` of ``workers`` processes owned by the block:
+    on an error or Ctrl-C its workers are killed at once (``stop_pool``: no running trial is
+    waited for), and it is shut down when the block ends."""
+    if executor is not None:
+        yield executor
+        return
+    pool = local_pool(workers)
+    try:
+        yield pool
+    except BaseException:
+        stop_pool(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def stop_pool(pool: ProcessPoolExecutor) -> None:

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.slider_grid import Cell, GridSpec, SliderGrid
+from sandbox.slider_grid import Cell, GridScale, SliderGrid
 from sandbox.widgets import ExperimentPanel
 from sandbox.widgets.grid import NO_GRID, GridPanel, slider_panel
 
-SPEC = GridSpec("planted", r_r=(0.1, 0.3, 0.5), l_u=(25, 50), seeds=(7, 8), resets=1,
+SPEC = GridScale("planted", r_r=(0.1, 0.3, 0.5), l_u=(25, 50), seeds=(7, 8), resets=1,
                 steps_per_reset=1600, n_times=11, reference=(0.3, 50))
 T_PRIMES = (20, 50)
 
@@ -134,7 +134,7 @@ def test_the_committed_grid_opens_in_the_panel():
     from sandbox.widgets import find_repo_root
     panel = slider_panel(find_repo_root() / "figures" / "data")
     assert isinstance(panel, GridPanel)
-    assert panel.grid.spec == GridSpec() and len(panel.grid.a) == 9 and panel.grid.random.n == 10
+    assert panel.grid.spec == GridScale() and len(panel.grid.a) == 9 and panel.grid.random.n == 10
     assert "seeds 4000-4009" in panel.provenance.value
 
 

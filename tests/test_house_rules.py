@@ -46,17 +46,17 @@ FLOORS = (
 PLACED = {
     "__init__": 0,        # the package itself: importing any module runs it first (imports nothing)
     "limits": 0,          # input bounds, their checks and the time step DT; standard library only
-    "manifest": 0,        # figures/MANIFEST.json guard; imports files only (same floor)
+    "manifest": 0,        # MANIFEST.json guard, default folders by scale; imports files only
     "workers": 0,         # local worker processes; standard library only
     "verdicts": 2,        # the claims' decision rules (tests, verdicts): numpy only, with analysis
     "bootstrap": 2,       # bootstrap intervals, p-values and Holm under verdicts: numpy only
     "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
-    "claims_map": 3,      # the claims-map figure: DESIGN lists it under plots/
+    "claims_map": 3,      # old import path of plots/claims.py (re-exports only): with plots
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
-    "grid_panel": 4,      # the ipywidgets panel over the slider grid: with widgets
-    "how_many_seeds": 4,  # the 1/3/10/30-seed lesson figure of the notebooks: with widgets
+    "grid_panel": 4,      # old import path of widgets/grid.py (re-exports only): with widgets
+    "how_many_seeds": 4,  # old import path of widgets/seeds.py (re-exports only): with widgets
     "__main__": 6,        # ``python -m sandbox``: with cli
 }
 FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names} | PLACED

@@ -402,3 +402,11 @@ def test_figures_accept_trial_results_and_flat_lists(groups):
     assert [ln.get_gid() for ln in by_gid(fig.axes[0].lines, "mean:")] == ["mean:A"]
     flat = [s for runs in groups.values() for s in runs]
     assert len(heat_axes(plots.fig08_heatmaps(flat))) == 3
+
+
+def test_wrap_parts_keeps_lines_within_the_limit_and_marks_the_breaks():
+    from sandbox.plots.common import wrap_parts
+    assert wrap_parts("a; bb; ccc; dddd".split("; "), "; ", 7) == ["a; bb;", "ccc;", "dddd"]
+    assert wrap_parts("first-reading-of-eq14".split("-"), "-", 8) == ["first-", "reading-", "of-eq14"]
+    assert wrap_parts(["much-too-long-part"], "-", 4) == ["much-too-long-part"]  # never split inside
+    assert wrap_parts(["a", "b"], "; ", 100) == ["a; b"]

@@ -8,7 +8,7 @@ import pytest
 from sandbox.algorithm import A_READING, preset
 from sandbox.analysis import summarize
 from sandbox.experiment import DEFAULT_SETTING, Config, run_trial
-from sandbox.reproduce import SCALES, paper_configs, reproduce, study_configs
+from sandbox.reproduce import REPRODUCE_SCALES, paper_configs, reproduce, study_configs
 from sandbox.store import Job, TrialStore
 
 PAPER_ITEMS = [
@@ -44,7 +44,7 @@ def test_summary_has_every_field(uninterrupted):
                 "order_A_gt_Aprime_gt_Random", "heatmap_peak_mass_t50", "discard_study", *PROVENANCE,
                 "setting", "a_reading", "claims_at_this_scale"):
         assert key in s, key
-    sc = SCALES["quick"]
+    sc = REPRODUCE_SCALES["quick"]
     assert (s["scale"], s["trials"], s["resets"], s["steps_per_reset"]) == ("quick", sc.trials, sc.resets,
                                                                             sc.steps_per_reset)
     assert set(s["configs"]) == {c.name for c in paper_configs()}

@@ -271,3 +271,20 @@ def test_a_worker_killed_while_sending_its_result_does_not_hang_the_exit(tmp_pat
     script.write_text(_HALF_SENT)
     proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and proc.stdout.strip() == "stopped", proc.stderr
+
+
+def test_pool_for_kills_its_own_pool_on_an_error_and_leaves_a_given_one_alone():
+    """A failed block must not wait for a long trial; an executor handed in is the caller's."""
+    from sandbox.workers import pool_for
+    started = time.perf_counter()
+    with pytest.raises(KeyError):
+        with pool_for(None, 1) as pool:
+            pool.submit(time.sleep, 60)
+            processes = list(pool._processes.values())
+            raise KeyError("a failed trial")
+    assert time.perf_counter() - started < 20  # not the 60 s of the running task
+    assert processes and not any(p.is_alive() for p in processes)
+    with local_pool(1) as given:
+        with pool_for(given, 1) as pool:
+            assert pool is given
+        assert given.submit(abs, -3).result(timeout=60) == 3  # still open

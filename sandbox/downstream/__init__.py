@@ -11,7 +11,8 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
     learner.py     LearnerParams, smdp_update, greedy_action, q_learning, LearningRun
     sets.py        EmptyActionSet and the four sets (``actions.FragmentSet``, re-exported);
                    build_sets, turn_command
-    comparison.py  compare, Comparison (save / load), results_table, learning_figure
+    comparison.py  compare, Comparison (save / load), results_table (its figure,
+                   learning_figure, is drawn in plots/learning.py; re-exported here)
     run.py         DownstreamScale, DOWNSTREAM_SCALES, plan_downstream, source_trial,
                    best_seed, greedy_record, run_downstream
     notebook.py    notebook_sets, sets_markdown, stored_tables (notebook 08; its live

@@ -22,7 +22,7 @@ from ..plots.learning import SET_COLOURS, learning_figure  # drawn there; this i
 from ..workers import local_pool
 from .learner import LearnerParams, LearningRun, q_learning
 from .sets import FragmentSet
-from .task import BoxTask, TaskParams
+from .task import BoxTask, TaskParams, state_label
 
 
 def _learn_job(fragment_set: FragmentSet, task: TaskParams, learner: LearnerParams,
@@ -52,6 +52,10 @@ class Comparison:
     learner: dict
     wall_time_s: float = 0.0
     q: list = field(default_factory=list, repr=False)  # [set][seed] final Q tables
+
+    @property
+    def state_label(self) -> str:
+        return state_label(bool(self.task.get("last_action")))
 
     def save(self, path: "str | os.PathLike") -> Path:
         """``path`` + .npz (arrays, Q tables included) and + .json (the rest), atomically."""
@@ -118,7 +122,7 @@ def results_table(c: Comparison, last: int = 100) -> str:
     ``last`` training episodes (epsilon-greedy), of the final greedy evaluation, and of the
     greedy time to the goal (s; a failed episode counts as the time limit)."""
     last = min(last, c.success.shape[-1])
-    lines = [f"state = {_state_label(c.task)}", "",
+    lines = [f"state = {c.state_label}", "",
              f"| action set | K | success, last {last} training episodes | greedy policy: success "
              f"| greedy policy: time to goal (s) |", "|---|---|---|---|---|"]
     for i, name in enumerate(c.names):
@@ -137,7 +141,3 @@ def results_table(c: Comparison, last: int = 100) -> str:
 def _pm(x: np.ndarray, digits: int = 2) -> str:
     std = float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
     return f"{float(np.mean(x)):.{digits}f} ± {std:.{digits}f}"
-
-
-def _state_label(task: dict) -> str:
-    return "s(t) + last action" if task.get("last_action") else "s(t)"

@@ -27,6 +27,11 @@ if TYPE_CHECKING:
 
 # --------------------------------------------------------------------------- parameters
 
+def state_label(last_action: bool) -> str:
+    """The learner's state in words: the sensor value s(t), with or without the last action."""
+    return "s(t) + last action" if last_action else "s(t)"
+
+
 @dataclass(frozen=True)
 class TaskParams:
     """The box-pushing task. Validated on creation.
@@ -83,7 +88,7 @@ class TaskParams:
 
     @property
     def state_label(self) -> str:
-        return "s(t) + last action" if self.last_action else "s(t)"
+        return state_label(self.last_action)
 
 
 # --------------------------------------------------------------------------- the task

@@ -19,6 +19,8 @@ Rooms (every name is importable from ``sandbox.plots`` as well):
     cover.py     Figs 7, 11 and Table 2: the sensor cover rate r_s (eq 20, section 3.2)
     heatmaps.py  Figs 8-10, 12, 13: motion-vector heat maps (section 3.3), heat_map_guides
     study.py     fig_discard_readings: the project's study of the w = 0 discard rule (eq 18)
+    claims.py    the claims map, the calibration on Random, the lock-in figure (docs/protocol.md)
+    learning.py  learning_figure: the downstream comparison's training curves (future work)
 """
 
 from __future__ import annotations
@@ -26,11 +28,13 @@ from __future__ import annotations
 from ..style import (ALGORITHM_COLOURS, DISCARD_COLOURS, HEATMAP_CMAP, PAPER_TABLE2, RR_CMAP,
                      RANDOM_PIECE_COLOUR as _RANDOM_PIECE_COLOUR)
 from .common import _figure, _footnote, band_times, colour_for, rr_colour
+from .claims import calibration_figure, claims_map_figure, lock_in_figure
 from .cover import fig07_cover_rate, fig11_cover_rate_rr, table2
 from .heatmaps import (PER_PANEL_NOTE, PER_PANEL_QUANTILE, fig08_heatmaps, fig09_heatmaps_per_trial,
                        fig10_quarters, fig12_heatmaps_rr, fig13_heatmaps_tprime, heat_map_guides)
 from .method import (fig01_random_motion, fig02a_extraction, fig02b_generation, fig03_flowchart,
                      fig04a_environment, fig04b_regions, fig05_frame, fig06_motion_vectors)
+from .learning import SET_COLOURS, learning_figure
 from .study import fig_discard_readings
 
 __all__ = [
@@ -40,5 +44,6 @@ __all__ = [
     "fig04a_environment", "fig04b_regions", "fig05_frame", "fig06_motion_vectors",
     "fig07_cover_rate", "table2", "fig08_heatmaps", "fig09_heatmaps_per_trial",
     "fig10_quarters", "fig11_cover_rate_rr", "fig12_heatmaps_rr", "fig13_heatmaps_tprime",
-    "fig_discard_readings",
+    "fig_discard_readings", "claims_map_figure", "calibration_figure", "lock_in_figure",
+    "SET_COLOURS", "learning_figure",
 ]

@@ -31,7 +31,7 @@ from matplotlib.patches import Patch, Rectangle
 from matplotlib.transforms import offset_copy
 
 from ..style import ALGORITHM_COLOURS, OKABE_ITO, VERDICT_COLOURS, VERDICT_SYMBOLS
-from .common import _figure, _footnote
+from .common import _figure, _footnote, wrap_parts
 
 __all__ = ["VERDICT_COLOURS", "VERDICT_SYMBOLS", "MISSING_COLOUR", "R3_COLOURS",
            "claims_map_figure", "calibration_figure", "lock_in_figure"]
@@ -79,15 +79,7 @@ def _wrap_name(name: str, chars: int) -> str:
     """A setting name split at its hyphens into lines of at most ``chars`` characters."""
     if len(name) <= chars:
         return name
-    lines, line = [], ""
-    for part in name.split("-"):
-        candidate = f"{line}-{part}" if line else part
-        if line and len(candidate) > chars:
-            lines.append(line + "-")
-            line = part
-        else:
-            line = candidate
-    return "\n".join(lines + [line])
+    return "\n".join(wrap_parts(name.split("-"), "-", chars))
 
 
 def _draw_cell(ax, x: int, y: int, verdict: str | None, gid: str, symbol_size: float,

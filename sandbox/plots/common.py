@@ -47,6 +47,20 @@ def rr_colour(r_r: float):
     return colormaps[RR_CMAP](0.05 + 0.8 * float(r_r))
 
 
+def wrap_parts(parts, joiner: str, limit: int) -> list[str]:
+    """Join ``parts`` with ``joiner`` into lines of at most ``limit`` characters (a part longer
+    than that gets a line of its own); a line that goes on ends with ``joiner``'s first mark."""
+    lines, line = [], ""
+    for part in parts:
+        candidate = f"{line}{joiner}{part}" if line else part
+        if line and len(candidate) > limit:
+            lines.append(line + joiner.strip())
+            line = part
+        else:
+            line = candidate
+    return lines + [line]
+
+
 def _figure(width: float, height: float) -> Figure:
     return Figure(figsize=(width, height), layout="constrained")
 
@@ -55,15 +69,7 @@ def _footnote(fig: Figure, text: str) -> None:
     """A small grey note at the bottom of the figure, wrapped at '; ', kept clear of the axes."""
     width, height = fig.get_size_inches()
     limit = max(40, int(width * 17))  # characters per line at 7.5 pt
-    lines, line = [], ""
-    for part in text.replace("   (", "; (").split("; "):
-        candidate = f"{line}; {part}" if line else part
-        if line and len(candidate) > limit:
-            lines.append(line + ";")
-            line = part
-        else:
-            line = candidate
-    lines.append(line)
+    lines = wrap_parts(text.replace("   (", "; (").split("; "), "; ", limit)
     h = min(0.3, (0.1 + 0.15 * len(lines)) / height)
     fig.get_layout_engine().set(rect=(0, h, 1, 1 - h))
     fig.text(0.01, h / 2, "\n".join(lines), fontsize=7.5, color="0.35", va="center", ha="left",
@@ -73,7 +79,7 @@ def _footnote(fig: Figure, text: str) -> None:
 def _as_groups(groups) -> dict[str, list[TrialSummary]]:
     """A dict name -> trials (summarized) from a dict or a flat list of trials."""
     if isinstance(groups, Mapping):
-        out = {k: analysis._summaries(v) for k, v in groups.items()}
+        out = {k: analysis.summaries_of(v) for k, v in groups.items()}
     else:
         out = analysis.group(groups)
     if not out:
@@ -83,7 +89,7 @@ def _as_groups(groups) -> dict[str, list[TrialSummary]]:
 
 def _as_rr_groups(groups_by_rr) -> dict[float, list[TrialSummary]]:
     if isinstance(groups_by_rr, Mapping):
-        out = {float(k): analysis._summaries(v) for k, v in groups_by_rr.items()}
+        out = {float(k): analysis.summaries_of(v) for k, v in groups_by_rr.items()}
     else:
         out = analysis.group(groups_by_rr, key=lambda s: float(s.explorer["r_r"]))
     if not out:
@@ -108,13 +114,13 @@ def _scale_note(groups: Mapping) -> str:
 def band_times(summaries) -> np.ndarray:
     """Times (s) at which the mean cover-rate curve of these trials can change: 0, every
     discovery and the end. Evaluating the step functions there gives the exact mean."""
-    runs = analysis._summaries(summaries)
+    runs = analysis.summaries_of(summaries)
     t = np.unique(np.concatenate([s.cover_rate_curve()[0] for s in runs]))
     return t
 
 
 def _ui_times(summaries, cap: int = 4000) -> np.ndarray:
-    runs = analysis._summaries(summaries)
+    runs = analysis.summaries_of(summaries)
     t_max = max(s.t_max_s for s in runs)
     t = np.unique(np.concatenate([[0.0, t_max]] + [(s.ui_size[1:, 0] + 1) * s.dt for s in runs]))
     if len(t) > cap:  # many changes (A discards often): a fine regular grid is enough

@@ -182,7 +182,7 @@ def fig09_heatmaps_per_trial(groups, t_prime: int = 50) -> Figure:
 def fig10_quarters(summaries) -> Figure:
     """Fig 10: Algorithm A's heat maps (t' = 50, all trials) in the four quarters of the run,
     [0, t_max/4], [t_max/4, t_max/2], [t_max/2, 3 t_max/4], [3 t_max/4, t_max]."""
-    runs = analysis._summaries(summaries)
+    runs = analysis.summaries_of(summaries)
     t_prime = analysis.QUARTER_T_PRIME
     mag_max = _mag_max(runs, t_prime)
     quarters = np.sum([s.quarter_heatmaps for s in runs], axis=0, dtype=np.int64)
@@ -219,7 +219,7 @@ def fig12_heatmaps_rr(groups_by_rr, t_prime: int = 50) -> Figure:
 def fig13_heatmaps_tprime(summaries, t_primes: Sequence[int] = analysis.T_PRIMES) -> Figure:
     """Fig 13: Algorithm A's heat maps (all trials) for the intervals t' = 20, 50, 100, 150.
     Each panel's magnitude axis runs to v_max t' dt."""
-    runs = analysis._summaries(summaries)
+    runs = analysis.summaries_of(summaries)
     panels = [(_tprime_note(t, runs), analysis.total_heatmap(runs, t), _mag_max(runs, t))
               for t in t_primes]
     fig = _figure(3.7 * len(panels) + 1.2, 4.2)

@@ -48,7 +48,7 @@ def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int
     (a) success rate and (b) time to goal of the training episodes, in blocks of ``block``
     episodes, (c) success rate of the greedy policy at its evaluations; mean ± 1 sample std
     over seeds (a band, not drawn for one seed; clipped by the axes)."""
-    from ..downstream.comparison import Comparison, _state_label  # it re-exports this function
+    from ..downstream.comparison import Comparison  # it re-exports this function
 
     comparisons = [comparisons] if isinstance(comparisons, Comparison) else list(comparisons)
     if not comparisons:
@@ -83,7 +83,7 @@ def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int
         row[0].legend(fontsize=7.5, loc="upper left")
         world = c.task["world"]
         n_bins = (world["regions_per_side"] ** 2) ** world["n_boxes"]  # n_bin of eq 20
-        sub.suptitle(f"state = {_state_label(c.task)}" + (
+        sub.suptitle(f"state = {c.state_label}" + (
             f" (one action of memory, {n_bins} × (K + 1) states)" if c.task.get("last_action") else
             f" (the paper's sensor: {n_bins} bins of the box regions)"), fontsize=10.5, fontweight="bold")
     c = comparisons[0]

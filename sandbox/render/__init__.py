@@ -12,6 +12,7 @@ Rooms (every name is importable from ``sandbox.render`` as well):
     view.py     the top-down view (WorldView, WheelBars), Figs 4a, 4b (environment_figure,
                 regions_figure), Fig 5 (frame_figure), RGB pictures (RgbRenderer, render_rgb)
     movie.py    animations and GIFs: animate, to_jshtml, gif_html, save_gif, fragment_gif
+    canvas.py   a Figure without pyplot (new_figure) and blitting for the live panels (Blitter)
 """
 
 from __future__ import annotations

@@ -85,7 +85,7 @@ class ExperimentPanel:
         if unknown:
             raise ValueError(f"controls must be a subset of {CONTROLS}, got {unknown}")
         validate_run_size(episodes, steps_per_reset)
-        analysis._check_stride(t_prime, SAMPLE_EVERY)
+        analysis.check_stride(t_prime, SAMPLE_EVERY)
         extra = {} if discard is None else {"discard": discard}
         preset(algorithm, r_r=r_r, l_u=l_u, w=w, **extra)  # a ValueError names a bad parameter
         self.steps_per_reset = int(steps_per_reset)
