@@ -177,6 +177,29 @@ def test_ctrl_c_gives_one_line_and_130_at_any_moment(tmp_path):
         assert took < 5, f"{where}: took {took:.1f} s to stop"
 
 
+_CTRL_C_WHILE_LOADING = textwrap.dedent("""
+    import runpy, sys
+
+    class CtrlC:
+        \"\"\"Ctrl-C arrives while pymunk is being imported (the first ~0.3 s of a command).\"\"\"
+        def find_spec(self, name, path=None, target=None):
+            if name == "pymunk":
+                raise KeyboardInterrupt
+            return None
+
+    sys.meta_path.insert(0, CtrlC())
+    sys.argv = ["sandbox", "demo"]
+    runpy.run_module("sandbox", run_name="__main__")
+""")
+
+
+def test_ctrl_c_while_the_libraries_load_is_one_line_too():
+    done = subprocess.run([sys.executable, "-c", _CTRL_C_WHILE_LOADING], capture_output=True,
+                          text=True, timeout=60, cwd=Path(__file__).resolve().parent.parent)
+    assert done.returncode == 130 and done.stderr.splitlines() == [
+        "sandbox: interrupted before anything started"], done.stderr
+
+
 CALLBACKS = textwrap.dedent("""
     import contextlib, sys
     import pymunk
