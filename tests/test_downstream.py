@@ -332,3 +332,30 @@ def test_cli_unwritable_out(tmp_path, capsys):
     assert main(["downstream", "--out", str(blocker / "sub"), "--cache", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err
     assert "--out must be a writable folder" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_second_run_reads_the_learning_runs_back_and_draws_the_same_bytes(tmp_path):
+    """Same sets, task, learner and seeds: the stored comparison is reused, and what it draws
+    is byte-identical; other seeds (another key) learn again; a damaged one is moved aside."""
+    from sandbox.downstream import plan_downstream, run_downstream
+    plan = plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=1, episodes=3, workers=1)
+    said = []
+    run_downstream(plan, log=said.append)
+    first = {p.name: p.read_bytes() for p in (tmp_path / "out").glob("*.*") if p.suffix != ".json"}
+    assert not any(line.startswith("learning runs of state") for line in said)
+    said.clear()
+    run_downstream(plan, log=said.append)
+    assert sum(line.startswith("learning runs of state") for line in said) == 2  # both state readings
+    assert {p.name: p.read_bytes() for p in (tmp_path / "out").glob("*.*") if p.suffix != ".json"} == first
+    said.clear()
+    run_downstream(plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3,
+                                   workers=1), log=said.append)
+    assert not any(line.startswith("learning runs of state") for line in said)  # two seeds: another key
+    stem = tmp_path / "cache" / "comparison_quick_sensor"
+    assert Comparison.load(stem).key and len(Comparison.load(stem).seeds) == 2
+    stem.with_name(stem.name + ".npz").write_bytes(b"not a zip")
+    said.clear()
+    run_downstream(plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3,
+                                   workers=1), log=said.append)
+    assert sum(line.startswith("learning runs of state") for line in said) == 1  # the damaged one learned again
+    assert list((tmp_path / "cache" / "damaged").glob("*comparison_quick_sensor.npz"))

@@ -1,13 +1,14 @@
 """The comparison: every action set learned with the same seeds, stored, tabled and drawn.
 
 ``compare`` (optionally in worker processes; the results do not depend on it), ``Comparison``
-(``save`` / ``load``: .npz arrays and Q tables + .json, no pickles) and ``results_table``
-(Markdown). The learning curves (``learning_figure``) and their colours (``SET_COLOURS``) are
+(``save`` / ``load``: .npz arrays and Q tables + .json, no pickles; ``key``, the sha256 of
+what it was learned from, ``comparison_key``) and ``results_table`` (Markdown). The learning curves (``learning_figure``) and their colours (``SET_COLOURS``) are
 drawn in ``plots/learning.py`` and re-exported here.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
@@ -38,6 +39,7 @@ class Comparison:
     success, time_s: (n_sets, n_seeds, episodes) per training episode (see LearningRun).
     eval_at: (j,); eval_success, eval_time_s: (n_sets, n_seeds, j).
     task, learner: the dicts of TaskParams / LearnerParams; wall_time_s: s of computing.
+    key: ``comparison_key`` of the sets, task, learner and seeds ("" if stored without one).
     """
 
     names: list[str]
@@ -52,6 +54,7 @@ class Comparison:
     learner: dict
     wall_time_s: float = 0.0
     q: list = field(default_factory=list, repr=False)  # [set][seed] final Q tables
+    key: str = ""
 
     @property
     def state_label(self) -> str:
@@ -66,7 +69,7 @@ class Comparison:
         arrays.update({f"q_{i}_{j}": q for i, row in enumerate(self.q) for j, q in enumerate(row)})
         atomic_write(path.with_name(path.name + ".npz"), lambda f: np.savez_compressed(f, **arrays))
         meta = {"format": "sandbox.downstream.Comparison/1", "names": self.names, "task": self.task,
-                "learner": self.learner, "wall_time_s": self.wall_time_s}
+                "learner": self.learner, "wall_time_s": self.wall_time_s, "key": self.key}
         return atomic_write_text(path.with_name(path.name + ".json"), json.dumps(meta, indent=1))
 
     @classmethod
@@ -84,7 +87,23 @@ class Comparison:
             arrays = [a[k] for k in ("k", "seeds", "success", "time_s", "eval_at", "eval_success",
                                      "eval_time_s")]
         with reading(js):
-            return cls(meta["names"], *arrays, meta["task"], meta["learner"], meta["wall_time_s"], q)
+            return cls(meta["names"], *arrays, meta["task"], meta["learner"], meta["wall_time_s"], q,
+                       meta.get("key", ""))
+
+
+def comparison_key(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParams,
+                   seeds: Sequence[int]) -> str:
+    """sha256 of all a comparison is learned from: each set's name, labels and wheel commands
+    (every fragment's float64 bytes), the task, the learner and the seeds. The same key means
+    the same learning runs (a change in the learner's code is not seen: clear the cache)."""
+    digest = hashlib.sha256(json.dumps({
+        "sets": [[fs.name, list(fs.labels), [a.shape for a in fs.fragments]] for fs in sets],
+        "task": task.to_dict(), "learner": learner.to_dict(), "seeds": [int(s) for s in seeds],
+    }, sort_keys=True).encode())
+    for fs in sets:
+        for a in fs.fragments:
+            digest.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    return digest.hexdigest()
 
 
 def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParams,
@@ -114,7 +133,8 @@ def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParam
         eval_at=learner.eval_at, eval_success=stack("eval_success"),
         eval_time_s=stack("eval_time_s"), task=task.to_dict(), learner=learner.to_dict(),
         wall_time_s=time.perf_counter() - started,
-        q=[[runs[i * len(seeds) + j].q for j in range(len(seeds))] for i in range(len(sets))])
+        q=[[runs[i * len(seeds) + j].q for j in range(len(seeds))] for i in range(len(sets))],
+        key=comparison_key(sets, task, learner, seeds))
 
 
 def results_table(c: Comparison, last: int = 100) -> str:

@@ -29,7 +29,7 @@ from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MA
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
 from ..workers import local_pool
-from .comparison import Comparison, compare, learning_figure, results_table
+from .comparison import Comparison, compare, comparison_key, learning_figure, results_table
 from .learner import LearnerParams, greedy_action
 from .sets import FragmentSet, build_sets
 from .task import BoxTask, TaskParams
@@ -206,18 +206,38 @@ def _source_trials(sc: DownstreamScale, cache: Path, workers: int | None, log) -
     return [source_trial(name, sc, cache, log) for name in ("A", "A'")]
 
 
-def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet],
-                 tasks: list[TaskParams]) -> tuple[list[Comparison], list[Path]]:
-    """One comparison per task (state reading), each saved as comparison_<scale>_<state>."""
+def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet], tasks: list[TaskParams],
+                 log=None) -> tuple[list[Comparison], list[Path]]:
+    """One comparison per task (state reading), saved as comparison_<scale>_<state>; one
+    already stored there from the same sets, task, learner and seeds is read back instead."""
     sc = plan.scale
     comparisons, stems = [], []
     for task in tasks:
-        c = compare(sets, task, sc.learner, range(sc.seeds), plan.workers)
         stem = plan.cache / f"comparison_{sc.name}_{'last_action' if task.last_action else 'sensor'}"
-        c.save(stem)
+        c = _cached_comparison(stem, comparison_key(sets, task, sc.learner, range(sc.seeds)))
+        if c is None:
+            c = compare(sets, task, sc.learner, range(sc.seeds), plan.workers)
+            c.save(stem)
+        elif log:
+            log(f"learning runs of state {task.state_label}: read from {stem}.json/.npz "
+                f"(the same sets, task, learner and seeds)")
         comparisons.append(c)
         stems.append(stem)
     return comparisons, stems
+
+
+def _cached_comparison(stem: Path, key: str) -> Comparison | None:
+    """The Comparison stored at ``stem`` if it was learned from ``key``'s inputs; None if
+    absent, of other inputs, or damaged (then moved aside, with one line on stderr)."""
+    files = [stem.with_name(stem.name + ".json"), stem.with_name(stem.name + ".npz")]
+    if not all(f.exists() for f in files):
+        return None
+    try:
+        c = Comparison.load(stem)
+    except DamagedFile as damage:
+        move_aside(files, damage, what="damaged cached comparison")
+        return None
+    return c if c.key == key else None
 
 
 def _base_action_gifs(plan: DownstreamPlan, a_set) -> list[Path]:
@@ -269,7 +289,8 @@ def run_downstream(plan: DownstreamPlan, log=print) -> dict:
     Writes into ``plan.out``: downstream_learning.png, gif_base_action_<k>.gif (k = 1..K, one
     per base action of A's set) and gif_downstream_policy.gif (the greedy policy of A's set:
     the best seed of the state reading whose best seed does best, ties to s(t)); into
-    ``plan.cache``: comparison_<scale>_<state>.json/.npz and summary_<scale>.json.
+    ``plan.cache``: comparison_<scale>_<state>.json/.npz (read back by the next run with the
+    same sets, task, learner and seeds: a redraw learns nothing again) and summary_<scale>.json.
     Returns {"figure", "policy_gif", "base_action_gifs", "comparisons", "tables", "timings_s"}.
     """
     from .. import render  # noqa: F401  matplotlib animation only here (imported first, as always)
@@ -288,7 +309,7 @@ def run_downstream(plan: DownstreamPlan, log=print) -> dict:
 
     t0 = time.perf_counter()
     tasks = [replace(plan.task, last_action=False), replace(plan.task, last_action=True)]
-    comparisons, stems = _comparisons(plan, sets, tasks)
+    comparisons, stems = _comparisons(plan, sets, tasks, log)
     timings["learning_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
