@@ -2,8 +2,9 @@
 
 ``compare`` (optionally in worker processes; the results do not depend on it), ``Comparison``
 (``save`` / ``load``: .npz arrays and Q tables + .json, no pickles; ``key``, the sha256 of
-what it was learned from, ``comparison_key``) and ``results_table`` (Markdown). The learning curves (``learning_figure``) and their colours (``SET_COLOURS``) are
-drawn in ``plots/learning.py`` and re-exported here.
+what it was learned from, ``comparison_key``) and ``results_table`` (Markdown). The learning
+curves (``learning_figure``) and their colours (``SET_COLOURS``) are drawn in
+``plots/learning.py`` and re-exported here.
 """
 
 from __future__ import annotations
