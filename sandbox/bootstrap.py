@@ -14,25 +14,15 @@ holm                Holm step-down adjusted p-values (family-wise error rate)
 
 from __future__ import annotations
 
-import math
 from typing import Callable
 
 import numpy as np
 
+from .limits import check_real
+
 __all__ = ["bootstrap_stat", "bootstrap_diff", "bootstrap_pvalues", "percentile_ci", "holm"]
 
 _BLOCK = 1 << 22  # at most this many resampled values in memory at once (about 32 MB)
-
-
-# --------------------------------------------------------------------------- checks
-
-def _is_int(value) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-
-
-def _is_real(value) -> bool:
-    return ((_is_int(value) or isinstance(value, (float, np.floating)))
-            and math.isfinite(float(value)))
 
 
 # --------------------------------------------------------------------------- primitives
@@ -123,8 +113,7 @@ def bootstrap_pvalues(observed, replicates) -> tuple:
 def percentile_ci(replicates, level: float) -> tuple:
     """Two-sided percentile interval (low, high) of the replicates (along axis 0) with
     coverage ``level``: the (1 - level)/2 and (1 + level)/2 quantiles, linear interpolation."""
-    if not (_is_real(level) and 0 < level < 1):
-        raise ValueError(f"level must be in (0, 1), got {level!r}")
+    check_real("level", level, 0.0, 1.0, open_low=True, open_high=True)
     low, high = np.quantile(np.asarray(replicates, dtype=float),
                             [(1 - level) / 2, (1 + level) / 2], axis=0, method="linear")
     return low, high

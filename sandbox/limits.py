@@ -22,7 +22,7 @@ import numbers
 
 __all__ = ["DT", "MAX_SEED", "MAX_RESETS", "MAX_STEPS_PER_RESET", "MAX_TRIAL_STEPS", "MAX_TRIALS",
            "MAX_FRAGMENT_STEPS", "MAX_GIF_SECONDS", "MAX_GIF_FRAGMENTS", "MAX_EPISODES",
-           "MAX_LEARNING_SEEDS", "MAX_WORKERS", "is_int", "check_int", "check_real", "check_choice",
+           "MAX_LEARNING_SEEDS", "MAX_WORKERS", "is_int", "is_real", "check_int", "check_real", "check_choice",
            "check_bool", "check_seed", "check_workers"]
 
 DT = 0.02                        # s, one physics step of the paper's simulation (section 3.1)
@@ -43,6 +43,11 @@ MAX_WORKERS = 256                # local worker processes (a 2-core machine: 2)
 def is_int(value) -> bool:
     """Is ``value`` an integer (Python or numpy)? A bool is not."""
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def is_real(value) -> bool:
+    """Is ``value`` a finite real number (Python or numpy)? A bool, nan or inf is not."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _show(value) -> str:
@@ -68,8 +73,7 @@ def check_real(name: str, value, low: float, high: float | None = None, *,
     """``value`` as a finite float in [low, high], the ends left out with ``open_low`` /
     ``open_high`` (high None or inf: no upper bound); ValueError if not (nan never passes)."""
     high = None if high == math.inf else high
-    ok = (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-          and (value > low if open_low else value >= low)
+    ok = (is_real(value) and (value > low if open_low else value >= low)
           and (high is None or (value < high if open_high else value <= high)))
     if ok:
         return float(value)

@@ -19,10 +19,11 @@ p(t), the angle theta, the grid): docs/decisions.md, "Motion vectors and spread"
 from __future__ import annotations
 
 import math
-import numbers
 from typing import Iterable, Mapping
 
 import numpy as np
+
+from .limits import check_int, is_int, is_real
 
 __all__ = ["T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "motion_vectors",
            "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for", "peak_mass",
@@ -38,11 +39,8 @@ MAG_BINS = 40  # rows of a heat map: [0, mag_max] in 40 equal parts
 
 def check_stride(t_prime, sample_every) -> int:
     """t' / sample_every, or a ValueError naming t_prime."""
-    if isinstance(sample_every, bool) or not isinstance(sample_every, numbers.Integral) \
-            or sample_every < 1:
-        raise ValueError(f"sample_every must be an integer >= 1, got {sample_every!r}")
-    if isinstance(t_prime, bool) or not isinstance(t_prime, numbers.Integral) or t_prime < 1 \
-            or t_prime % sample_every:
+    check_int("sample_every", sample_every, 1)
+    if not is_int(t_prime) or t_prime < 1 or t_prime % sample_every:
         raise ValueError(f"t_prime must be a positive multiple of sample_every={sample_every} "
                          f"steps, got {t_prime!r}")
     return int(t_prime) // int(sample_every)
@@ -115,7 +113,7 @@ def _counts(theta, mag, mag_max) -> np.ndarray:
 
 
 def _check_mag_max(mag_max) -> float:
-    if not (isinstance(mag_max, numbers.Real) and math.isfinite(mag_max) and mag_max > 0):
+    if not (is_real(mag_max) and mag_max > 0):
         raise ValueError(f"mag_max must be a finite number > 0 (m), got {mag_max!r}")
     return float(mag_max)
 

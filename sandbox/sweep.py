@@ -39,7 +39,6 @@ import itertools
 import json
 import logging
 import math
-import numbers
 import socket
 import sys
 import threading
@@ -58,7 +57,7 @@ from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
 from .files import check_writable_folder, remove_stale_tmp
-from .limits import MAX_SEED, MAX_TRIALS, check_int, check_seed, check_workers, is_int
+from .limits import MAX_SEED, MAX_TRIALS, check_int, check_seed, check_workers, is_int, is_real
 from .store import Job, TrialStore
 from .workers import WORKER_TIMEOUT_S, ClusterError
 
@@ -472,7 +471,7 @@ def connect(address: str, *, timeout: float = 10.0, worker_timeout: float = WORK
     if not isinstance(address, str) or not address.strip():
         raise ValueError(f"scheduler must be an address like tcp://host:8786, got {address!r}")
     for name, value in (("timeout", timeout), ("worker_timeout", worker_timeout)):
-        if isinstance(value, bool) or not (isinstance(value, numbers.Real) and math.isfinite(value) and value > 0):
+        if not (is_real(value) and value > 0):
             raise ValueError(f"{name} must be a number of seconds > 0, got {value!r}")
     try:
         from dask.distributed import Client

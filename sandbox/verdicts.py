@@ -40,8 +40,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 # the bootstrap primitives live in bootstrap.py; importable from here as before
-from .bootstrap import (Stat, _check_paired, _is_int, _is_real, _trials, bootstrap_diff,
+from .bootstrap import (Stat, _check_paired, _trials, bootstrap_diff,
                         bootstrap_pvalues, bootstrap_stat, holm, percentile_ci)
+from .limits import check_int, is_int, is_real
 
 __all__ = ["TestSpec", "Verdict", "VERDICTS", "KINDS", "bootstrap_stat", "bootstrap_diff",
            "bootstrap_pvalues", "percentile_ci", "holm", "greater", "greater_throughout",
@@ -69,12 +70,10 @@ class TestSpec:
     seed: int = 20261216
 
     def __post_init__(self):
-        if not (_is_real(self.alpha) and 0 < self.alpha < 0.5):
+        if not (is_real(self.alpha) and 0 < self.alpha < 0.5):
             raise ValueError(f"alpha must be a number in (0, 0.5), got {self.alpha!r}")
-        if not (_is_int(self.n_boot) and self.n_boot >= 100):
-            raise ValueError(f"n_boot must be an integer >= 100, got {self.n_boot!r}")
-        if not (_is_int(self.seed) and self.seed >= 0):
-            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        check_int("n_boot", self.n_boot, 100)
+        check_int("seed", self.seed, 0)
 
 
 # --------------------------------------------------------------------------- the result
@@ -86,7 +85,7 @@ def _plain(value):
         return value
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    if _is_int(value):
+    if is_int(value):
         return int(value)
     if isinstance(value, (float, np.floating)):
         value = float(value)
@@ -160,7 +159,7 @@ def _margin(value, *, required: bool = False) -> float | None:
     """None (equivalence branch off; not allowed if ``required``) or a number > 0."""
     if value is None and not required:
         return None
-    if not (_is_real(value) and value > 0):
+    if not (is_real(value) and value > 0):
         allowed = "a number > 0" if required else "None or a number > 0"
         raise ValueError(f"margin must be {allowed}, got {value!r}")
     return float(value)
@@ -406,7 +405,7 @@ def at_least(claim: str, x, threshold: float, *, statistic: str,
     """
     claim, statistic = _text("claim", claim), _text("statistic", statistic)
     x = _trials("x", x)
-    if not _is_real(threshold):
+    if not is_real(threshold):
         raise ValueError(f"threshold must be a finite number, got {threshold!r}")
     threshold = float(threshold)
     rng = _setup(spec)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sandbox.limits import DT, check_bool, check_choice, check_int, check_real, is_int
+from sandbox.limits import DT, check_bool, check_choice, check_int, check_real, is_int, is_real
 
 
 def test_dt_is_the_papers_step_and_both_floors_read_it():
@@ -22,6 +22,12 @@ def test_dt_is_the_papers_step_and_both_floors_read_it():
 def test_is_int_takes_python_and_numpy_integers_never_bools():
     assert is_int(0) and is_int(-3) and is_int(np.int64(7)) and is_int(np.uint8(1))
     assert not any(is_int(v) for v in (True, False, np.bool_(True), 1.0, "1", None))
+
+
+def test_is_real_takes_finite_python_and_numpy_numbers_never_bools():
+    assert is_real(0) and is_real(-2.5) and is_real(np.float32(0.1)) and is_real(np.int64(3))
+    assert not any(is_real(v) for v in (True, np.bool_(False), math.nan, math.inf, -np.inf,
+                                        np.float64("nan"), "1", None))
 
 
 @pytest.mark.parametrize("value", [1, 5, 10, np.int64(10)])

@@ -6,13 +6,13 @@ the whole story."""
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Sequence
 
 import numpy as np
 
 from ..episodes import TOUCH_M, play_from_rest
+from ..limits import check_real
 from ..world import WorldParams
 
 _EMPTY_MARGIN_M = 0.05  # m, gap left between the box ring and the field's edge in empty_field
@@ -45,11 +45,7 @@ class ActionSetParams:
 
     def __post_init__(self):
         for f in fields(self):
-            value = getattr(self, f.name)
-            if not (isinstance(value, numbers.Real) and not isinstance(value, bool)
-                    and math.isfinite(value) and value > 0):
-                raise ValueError(f"{f.name} must be a finite number > 0, got {value!r}")
-            object.__setattr__(self, f.name, float(value))
+            object.__setattr__(self, f.name, check_real(f.name, getattr(self, f.name), 0.0, open_low=True))
 
     def to_dict(self) -> dict:
         return asdict(self)

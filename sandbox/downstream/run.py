@@ -118,7 +118,7 @@ def source_trial(algorithm: str, scale: DownstreamScale, cache: "str | os.PathLi
         raise ValueError(f"algorithm must be 'A' or \"A'\", got {algorithm!r}")
     label = "Aprime" if algorithm == "A'" else "A"
     stem = Path(cache) / f"{label}_seed{scale.source_seed}_{scale.source_resets}x{scale.source_steps}"
-    cached = _cached_trial(stem)
+    cached = _cached(stem, TrialResult.load, "trial")
     if cached is not None and cached.config.to_dict() == as_config(algorithm).to_dict():
         return cached  # else absent, damaged, or the parameters changed since it was stored
     if log:
@@ -129,16 +129,16 @@ def source_trial(algorithm: str, scale: DownstreamScale, cache: "str | os.PathLi
     return result
 
 
-def _cached_trial(stem: Path) -> TrialResult | None:
-    """The TrialResult stored at ``stem`` (.json + .npz), or None if absent or damaged (then
-    moved aside, with one line on stderr)."""
+def _cached(stem: Path, load, what: str):
+    """What ``load`` reads from ``stem`` (.json + .npz: a TrialResult or a Comparison), or
+    None if absent or damaged (then moved aside, with one line on stderr naming the ``what``)."""
     files = [stem.with_name(stem.name + ".json"), stem.with_name(stem.name + ".npz")]
     if not all(f.exists() for f in files):
         return None
     try:
-        return TrialResult.load(stem)
+        return load(stem)
     except DamagedFile as damage:
-        move_aside(files, damage, what="damaged cached trial")
+        move_aside(files, damage, what=f"damaged cached {what}")
         return None
 
 
@@ -214,8 +214,8 @@ def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet], tasks: list[Task
     comparisons, stems = [], []
     for task in tasks:
         stem = plan.cache / f"comparison_{sc.name}_{'last_action' if task.last_action else 'sensor'}"
-        c = _cached_comparison(stem, comparison_key(sets, task, sc.learner, range(sc.seeds)))
-        if c is None:
+        c = _cached(stem, Comparison.load, "comparison")
+        if c is None or c.key != comparison_key(sets, task, sc.learner, range(sc.seeds)):
             c = compare(sets, task, sc.learner, range(sc.seeds), plan.workers)
             c.save(stem)
         elif log:
@@ -224,20 +224,6 @@ def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet], tasks: list[Task
         comparisons.append(c)
         stems.append(stem)
     return comparisons, stems
-
-
-def _cached_comparison(stem: Path, key: str) -> Comparison | None:
-    """The Comparison stored at ``stem`` if it was learned from ``key``'s inputs; None if
-    absent, of other inputs, or damaged (then moved aside, with one line on stderr)."""
-    files = [stem.with_name(stem.name + ".json"), stem.with_name(stem.name + ".npz")]
-    if not all(f.exists() for f in files):
-        return None
-    try:
-        c = Comparison.load(stem)
-    except DamagedFile as damage:
-        move_aside(files, damage, what="damaged cached comparison")
-        return None
-    return c if c.key == key else None
 
 
 def _base_action_gifs(plan: DownstreamPlan, a_set) -> list[Path]:

@@ -28,6 +28,7 @@ from ..algorithm import A_READING, ExplorerParams
 from ..analysis import TrialSummary
 from ..episodes import first_pieces
 from ..experiment import DEFAULT_SETTING, TrialResult, setting
+from ..limits import check_int
 from ..style import (ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OKABE_ITO,
                      RANDOM_PIECE_COLOUR, piece_colour)
 from ..world import WorldParams
@@ -47,8 +48,7 @@ def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
     itself (``episodes.first_pieces``: ``Explorer.next_piece``), on the frozen setting's eq 14
     unless ``params`` says otherwise.
     """
-    if isinstance(n_fragments, bool) or not isinstance(n_fragments, int) or n_fragments < 1:
-        raise ValueError(f"n_fragments must be an integer >= 1, got {n_fragments!r}")
+    check_int("n_fragments", n_fragments, 1)
     random = setting(DEFAULT_SETTING).config("random")
     p = params if params is not None else random.explorer
     pieces = first_pieces(p, random.world, seed, n_fragments)
