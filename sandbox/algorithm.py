@@ -43,7 +43,10 @@ __all__ = ["COEFFICIENTS", "DISCARD_READINGS", "TIME_BASES", "PRESETS", "ActionF
            "Explorer", "ExplorerParams", "ExtractedFragment", "Piece", "bin_index", "f_rnd",
            "preset"]
 
-DISCARD_READINGS = ("never", "literal", "after_window", "after_plays", "birth_credit", "base_rate")
+DISCARD_READINGS = ("never", "literal", "after_window", "after_plays", "birth_credit", "base_rate",
+                    "lifetime_rate", "window_rate", "noise_rate")
+# readings that compare w_i with a rate of eq 19 once u_i * rate >= base_rate_k
+_RATE_READINGS = ("base_rate", "lifetime_rate", "window_rate", "noise_rate")
 TIME_BASES = ("periods", "seconds", "steps")  # eq 14: t = 2 pi tau / l, tau * step_s, tau
 COEFFICIENTS = ("symmetric", "positive")  # eq 14: b, c, d ~ U(-1, 1) or U(0, 1)
 PRESETS = ("random", "A", "A'")
@@ -66,7 +69,8 @@ class ExplorerParams:
     extract: False switches extraction off: Algorithm Random.
     discard: reading of the discard rule, one of DISCARD_READINGS ("never" = Algorithm A').
     grace_plays: judged plays before a fragment may be discarded ("after_plays" only).
-    base_rate_k: steps of credit, u_i P(A), before a fragment may be discarded ("base_rate").
+    base_rate_k: steps of credit, u_i P(A), before a fragment may be discarded (the rate readings).
+    rate_window: episodes over which "window_rate" measures P(A).
     time_base: eq 14's t, one of TIME_BASES.
     coefficients: eq 14's coefficient range, one of COEFFICIENTS.
     step_s: s per step, eq 14's t with time_base "seconds" (the world's dt: limits.DT, 0.02 s).
@@ -82,6 +86,7 @@ class ExplorerParams:
     discard: str = "after_plays"
     grace_plays: int = 3
     base_rate_k: float = 3.0
+    rate_window: int = 10
     time_base: str = "periods"
     coefficients: str = "symmetric"
     step_s: float = DT
@@ -100,6 +105,7 @@ class ExplorerParams:
         check_choice("discard", self.discard, DISCARD_READINGS)
         store("grace_plays", check_int("grace_plays", self.grace_plays, 1))
         store("base_rate_k", check_real("base_rate_k", self.base_rate_k, 0, 1000.0, open_low=True))
+        store("rate_window", check_int("rate_window", self.rate_window, 1, 10_000))
         check_choice("time_base", self.time_base, TIME_BASES)
         check_choice("coefficients", self.coefficients, COEFFICIENTS)
         store("step_s", check_real("step_s", self.step_s, 0.0, 1.0, open_low=True))
@@ -127,7 +133,7 @@ def _check_fields(names) -> None:
 
 # Fields added after the first stored trials, with the value those trials implied: ``to_dict``
 # leaves a field out while it holds that value, so the keys of the stored trials stay valid.
-LEGACY = MappingProxyType({"base_rate_k": 3.0, "time_base": "periods",
+LEGACY = MappingProxyType({"base_rate_k": 3.0, "rate_window": 10, "time_base": "periods",
                            "coefficients": "symmetric", "step_s": DT})
 
 
@@ -345,9 +351,13 @@ class ExtractedFragment:
 
 
 class _Record:
-    """The explorer's working, mutable copy of an ExtractedFragment."""
+    """The explorer's working, mutable copy of an ExtractedFragment.
 
-    __slots__ = tuple(f.name for f in dataclasses.fields(ExtractedFragment))
+    mark: the explorer's rate counters at extraction (``Explorer._counters``), so the rate
+    readings can measure P(A) over the fragment's own lifetime.
+    """
+
+    __slots__ = (*(f.name for f in dataclasses.fields(ExtractedFragment)), "mark")
 
     def __init__(self, id_: int, actions: np.ndarray, born_step: int, u: int, v: int,
                  parent: int) -> None:
@@ -355,9 +365,10 @@ class _Record:
         self.u, self.v, self.parent = u, v, parent
         self.plays = self.judged = 0
         self.discarded_step = -1
+        self.mark = (0, 0, 0, 0)
 
     def snapshot(self) -> ExtractedFragment:
-        return ExtractedFragment(*(getattr(self, name) for name in self.__slots__))
+        return ExtractedFragment(*(getattr(self, name) for name in self.__slots__[:-1]))
 
 
 class Explorer:
@@ -405,6 +416,9 @@ class Explorer:
         self._ep_step = 0
         self._total_steps = 0
         self._window_steps = 0  # steps inside some discovery's window: P(A) = this / total
+        self._rnd_steps = 0  # steps played from f_rnd pieces ...
+        self._rnd_window_steps = 0  # ... and those inside some discovery's window
+        self._episode_marks: deque[tuple[int, int]] = deque(maxlen=params.rate_window)
         self._n_episodes = 0
 
         # eq 14 basis for every random length l_g, computed once
@@ -505,6 +519,7 @@ class Explorer:
         self._ep_credited[:used] = False
         self._ep_step = 0
         self._n_episodes += 1
+        self._episode_marks.append((self._total_steps, self._window_steps))
         self._counts[b0] += 1
         if not self._seen[b0]:
             self._seen[b0] = True
@@ -571,6 +586,8 @@ class Explorer:
             record = self._records[piece.source]
             record.u += k
             record.plays += 1
+        else:
+            self._rnd_steps += k
 
         # the common case: nothing new
         found = self._no_offsets if self._seen[bins].all() else self._discover(bins, start, step0)
@@ -607,6 +624,7 @@ class Explorer:
         credited = self._ep_credited[lo:t + 1]
         fresh = source[(source >= 0) & ~credited]
         self._window_steps += len(credited) - int(np.count_nonzero(credited))
+        self._rnd_window_steps += int(np.count_nonzero((source < 0) & ~credited))
         credited[:] = True                         # each step is credited at most once
         if fresh.size:
             ids, counts = np.unique(fresh, return_counts=True)
@@ -620,6 +638,7 @@ class Explorer:
         credit = len(actions) if self._p.discard == "birth_credit" else 0
         parent = int(self._ep_source[t])
         record = _Record(len(self._records), actions, global_step, u=credit, v=credit, parent=parent)
+        record.mark = self._counters()
         self._records.append(record)
         self._pool.append(record)                  # usable from the next piece
 
@@ -636,8 +655,8 @@ class Explorer:
             drop = w_i <= p.w
         elif p.discard == "after_plays":
             drop = record.judged >= p.grace_plays and w_i <= p.w
-        elif p.discard == "base_rate":
-            base = self.base_rate
+        elif p.discard in _RATE_READINGS:
+            base = self._rate_for(record)
             drop = record.u * base >= p.base_rate_k and w_i < base
         else:  # "never"
             drop = False
@@ -645,3 +664,29 @@ class Explorer:
             self._pool.remove(record)
             record.discarded_step = self._total_steps
             self._discarded.append(record)
+
+    def _counters(self) -> tuple[int, int, int, int]:
+        """(steps played, of those in a discovery window, f_rnd steps, of those in a window)."""
+        return self._total_steps, self._window_steps, self._rnd_steps, self._rnd_window_steps
+
+    def _rate_for(self, record: _Record) -> float:
+        """The P(A) of eq 19 that I_i's w_i is compared with, by the discard reading:
+
+        base_rate: over every step of the trial so far.
+        lifetime_rate: over the steps played since I_i was extracted.
+        window_rate: over the steps of the last ``rate_window`` episodes (the running one in).
+        noise_rate: P(A | f_rnd), over the f_rnd steps played since I_i was extracted.
+        0 while the span holds no step (so nothing is judged).
+        """
+        reading = self._p.discard
+        if reading == "base_rate":
+            return self.base_rate
+        now = self._counters()
+        if reading == "window_rate":
+            steps, window = self._episode_marks[0]
+            d_steps, d_window = now[0] - steps, now[1] - window
+        else:
+            first = 2 if reading == "noise_rate" else 0
+            d_steps = now[first] - record.mark[first]
+            d_window = now[first + 1] - record.mark[first + 1]
+        return d_window / d_steps if d_steps else 0.0

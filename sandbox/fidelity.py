@@ -41,7 +41,7 @@ from .store import Job, TrialStore
 from .world import WorldParams
 
 __all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
-           "calibration_jobs", "calibrate", "choose_setting", "select", "choose_reading",
+           "READINGS_2", "calibration_jobs", "calibrate", "choose_setting", "select", "choose_reading",
            "claims_stage", "map_stage", "claim_descriptions", "evaluate_claims", "contrast",
            "ClaimsPlan", "plan_claims", "run_claims", "FrozenChoiceError",
            # from claims.py
@@ -178,6 +178,13 @@ READINGS = MappingProxyType({  # docs/protocol.md, section 2, in the protocol's 
     "base_rate k=3": {"discard": "base_rate", "base_rate_k": 3.0},
     "base_rate k=10": {"discard": "base_rate", "base_rate_k": 10.0},
 })
+# protocol 2's candidates (docs/protocol.md, addendum), in its order (tie-break): protocol2.py
+READINGS_2 = MappingProxyType({
+    "lifetime_rate": {"discard": "lifetime_rate", "base_rate_k": 3.0},
+    "window_rate": {"discard": "window_rate", "base_rate_k": 3.0, "rate_window": 10},
+    "noise_rate": {"discard": "noise_rate", "base_rate_k": 3.0},
+    "base_rate k=3": {"discard": "base_rate", "base_rate_k": 3.0},
+})
 MIN_MEDIAN_FRAGMENTS = 5  # A keeps a set
 TIE_MARGIN = 0.005  # final r_s
 
@@ -186,11 +193,11 @@ def trial_config(setting_name: str, algorithm: str, reading: str | None = None,
                  r_r: float = 0.3) -> Config:
     """The one way every stage names and builds a trial's config (so stages share trials).
 
-    algorithm: "random", "A" or "A'"; reading: a key of READINGS (A only)."""
+    algorithm: "random", "A" or "A'"; reading: a key of READINGS or READINGS_2 (A only)."""
     s = setting(setting_name)
     if algorithm == "random":
         return s.config("random", name=f"Random [{s.name}]")
-    overrides = dict(READINGS[reading]) if algorithm == "A" else {}
+    overrides = dict({**READINGS, **READINGS_2}[reading]) if algorithm == "A" else {}
     label = "A" if algorithm == "A" else "A'"
     tail = f" / {reading}" if algorithm == "A" else ""
     return s.config(algorithm, name=f"{label} r_r={r_r} [{s.name}{tail}]", r_r=r_r, **overrides)
@@ -256,16 +263,18 @@ def checkpoints_s(scale: FidelityScale, dt: float = WorldParams.dt) -> np.ndarra
     return np.arange(1, 6) * per * scale.steps_per_reset * dt
 
 
-def claim_jobs(scale: FidelityScale, configs: dict[str, Config], trials: int) -> dict[str, list[Job]]:
-    seeds = range(CLAIM_SEED0, CLAIM_SEED0 + trials)
+def claim_jobs(scale: FidelityScale, configs: dict[str, Config], trials: int,
+               seed0: int = CLAIM_SEED0) -> dict[str, list[Job]]:
+    seeds = range(seed0, seed0 + trials)
     return {group: [Job(c, seed, scale.claim_resets, scale.steps_per_reset) for seed in seeds]
             for group, c in configs.items()}
 
 
 def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, reading: str, *,
-                 workers: int | None = None, executor: Executor | None = None) -> dict:
+                 workers: int | None = None, executor: Executor | None = None,
+                 seed0: int = CLAIM_SEED0) -> dict:
     """Stage 3: the five groups on fresh seeds; the seven verdicts with their descriptions."""
-    jobs = claim_jobs(scale, claim_configs(setting_name, reading), scale.claim_trials)
+    jobs = claim_jobs(scale, claim_configs(setting_name, reading), scale.claim_trials, seed0)
     print(f"claims: {len(jobs)} groups x {scale.claim_trials} trials on {setting_name} / {reading}",
           file=sys.stderr, flush=True)
     store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)

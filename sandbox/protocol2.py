@@ -1,0 +1,142 @@
+"""Protocol 2 (docs/protocol.md, addendum): A's discard reading chosen again, so A keeps a set.
+
+Stages, each resumable (trials live in a ``TrialStore``), added to protocol 1's claims.json
+without touching what protocol 1 wrote:
+
+select   A with each candidate reading, 10 seeds x 200 episodes; the criterion: a set kept
+         (n(U_I) >= 1 at every episode end from 10 on) on the most seeds, then the highest
+         mean final r_s.
+claims   the five configurations of protocol 1 with the chosen reading on fresh seeds.
+map      the chosen reading as a new column of protocol 1's claims map (the map's seeds).
+"""
+
+from __future__ import annotations
+
+import sys
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from .analysis import TrialSummary
+from .fidelity import (CLAIM_SEED0, READINGS_2, claim_configs, claim_jobs, claims_stage,
+                       evaluate_claims, claim_descriptions, checkpoints_s, trial_config)
+from .store import Job, TrialStore
+
+__all__ = ["Protocol2Scale", "PROTOCOL2_SCALES", "KEEP_FROM_EPISODE", "selection_jobs",
+           "claim_jobs_2", "reading_row", "choose_reading", "select", "claims", "map_column"]
+
+
+@dataclass(frozen=True)
+class Protocol2Scale:
+    """Trials and episodes of each stage of protocol 2 (50,000 steps = one 1000 s episode)."""
+
+    name: str
+    steps_per_reset: int
+    selection_trials: int  # A per candidate reading (protocol 2: 10 x 200)
+    selection_resets: int
+    claim_trials: int  # per configuration (30 x 50, as protocol 1)
+    claim_resets: int
+    map_trials: int  # per map cell (10, protocol 1's map seeds 3000-3009)
+
+
+PROTOCOL2_SCALES = MappingProxyType({
+    "medium": Protocol2Scale("medium", 50_000, 10, 200, 30, 50, 10),
+    "quick": Protocol2Scale("quick", 2_000, 2, 12, 3, 5, 2),
+})
+SELECTION_SEED0, CLAIM2_SEED0 = 5000, 6000
+KEEP_FROM_EPISODE = 10  # a seed keeps a set if n(U_I) >= 1 at the end of every episode from here
+TIE_MARGIN = 0.005  # final r_s
+REPORT_EPISODES = (10, 50, 100, 200)
+
+
+# --------------------------------------------------------------------------- select
+def selection_jobs(scale: Protocol2Scale, setting_name: str) -> dict[str, list[Job]]:
+    seeds = range(SELECTION_SEED0, SELECTION_SEED0 + scale.selection_trials)
+    return {reading: [Job(trial_config(setting_name, "A", reading), seed, scale.selection_resets,
+                          scale.steps_per_reset) for seed in seeds]
+            for reading in READINGS_2}
+
+
+def sizes_at_episode_ends(s: TrialSummary) -> np.ndarray:
+    """n(U_I) at the end of episodes 1 .. R, int array (R,)."""
+    return s.ui_size_at(np.arange(1, s.resets + 1) * s.episode_s).astype(int)
+
+
+def reading_row(reading: str, summaries: list[TrialSummary]) -> dict:
+    """Every figure the addendum reports for one candidate, per seed and pooled."""
+    sizes = np.array([sizes_at_episode_ends(s) for s in summaries])  # (trials, R)
+    first = min(KEEP_FROM_EPISODE, sizes.shape[1]) - 1
+    keeps = (sizes[:, first:] >= 1).all(axis=1)
+    half = [s.resets // 2 * s.steps_per_reset for s in summaries]
+    rates = [s.final_cover_rate for s in summaries]
+    at = {str(e): {"min": int(sizes[:, e - 1].min()), "median": float(np.median(sizes[:, e - 1])),
+                   "max": int(sizes[:, e - 1].max())}
+          for e in REPORT_EPISODES if e <= sizes.shape[1]}
+    return {"reading": reading, **READINGS_2[reading], "seeds": [s.seed for s in summaries],
+            "keeps_a_set": keeps.tolist(), "seeds_keeping": int(keeps.sum()),
+            "n_fragments_at_episode_end": at,
+            "max_held": [int(s.ui_size[:, 1].max()) if len(s.ui_size) else 0 for s in summaries],
+            "discards_in_second_half": [int((s.lineage[:, 6] >= h).sum()) for s, h in zip(summaries, half)],
+            "final_cover_rate": rates, "final_cover_rate_mean": float(np.mean(rates)),
+            "final_cover_rate_std": float(np.std(rates, ddof=1)) if len(rates) > 1 else 0.0,
+            "final_n_fragments": [s.n_fragments for s in summaries],
+            "top_lineage_share": [s.top_lineage_share() for s in summaries]}
+
+
+def choose_reading(rows: list[dict]) -> dict:
+    """The addendum's rule: the readings keeping a set on the most seeds (all, if any does),
+    then the highest mean final r_s (within 0.005: the first listed)."""
+    most = max(r["seeds_keeping"] for r in rows)
+    keeping = [r for r in rows if r["seeds_keeping"] == most]
+    top = max(r["final_cover_rate_mean"] for r in keeping)
+    best = next(r for r in keeping if r["final_cover_rate_mean"] >= top - TIE_MARGIN)
+    n = len(rows[0]["seeds"])
+    return {"reading": best["reading"], "keeps_on_every_seed": most == n,
+            "reason": f"{len(keeping)} of {len(rows)} readings keep a set on {most} of {n} seeds "
+                      f"(n(U_I) >= 1 at every episode end from {KEEP_FROM_EPISODE}); the highest "
+                      f"mean final r_s (ties within {TIE_MARGIN}: the first listed)"}
+
+
+def select(scale: Protocol2Scale, store: TrialStore, setting_name: str, *,
+           workers: int | None = None, executor: Executor | None = None) -> dict:
+    """Stage select: A with every candidate reading on the new seeds; the chosen reading."""
+    jobs = selection_jobs(scale, setting_name)
+    print(f"protocol 2 select: A with {len(jobs)} readings on {setting_name}", file=sys.stderr, flush=True)
+    store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
+    rows = [reading_row(r, store.load_all(js)) for r, js in jobs.items()]
+    return {"scale": scale.name, "setting": setting_name, "rows": rows, "choice": choose_reading(rows)}
+
+
+# --------------------------------------------------------------------------- claims, map
+def claim_jobs_2(scale: Protocol2Scale, setting_name: str, reading: str) -> dict[str, list[Job]]:
+    """The five groups with ``reading`` on the fresh seeds 6000-6029."""
+    return claim_jobs(scale, claim_configs(setting_name, reading), scale.claim_trials, CLAIM2_SEED0)
+
+
+def claims(scale: Protocol2Scale, store: TrialStore, setting_name: str, reading: str, *,
+           workers: int | None = None, executor: Executor | None = None) -> dict:
+    """Stage claims: protocol 1's claims stage, on seeds 6000-6029."""
+    return claims_stage(scale, store, setting_name, reading, workers=workers, executor=executor,
+                        seed0=CLAIM2_SEED0)
+
+
+def map_column(scale: Protocol2Scale, store: TrialStore, settings: list[str], reading: str, *,
+               workers: int | None = None, executor: Executor | None = None) -> list[dict]:
+    """Stage map: one cell per setting for ``reading``, on protocol 1's map seeds."""
+    cells_jobs = {s: claim_jobs(scale, claim_configs(s, reading), scale.map_trials, CLAIM_SEED0)
+                  for s in settings}
+    all_jobs = [j for cell in cells_jobs.values() for js in cell.values() for j in js]
+    print(f"protocol 2 map: {len(settings)} settings, {len({j.key for j in all_jobs})} trials",
+          file=sys.stderr, flush=True)
+    store.run_missing(all_jobs, workers=workers, executor=executor)
+    times = checkpoints_s(scale)
+    cells = []
+    for s, jobs in cells_jobs.items():
+        verdicts = evaluate_claims(claim_descriptions({g: store.load_all(js) for g, js in jobs.items()},
+                                                      times))
+        cells.append({"setting": s, "column": reading,
+                      "verdicts": {c: v.verdict for c, v in verdicts.items()},
+                      "effects": {c: v.to_dict()["effect"] for c, v in verdicts.items()}})
+    return cells
