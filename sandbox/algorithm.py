@@ -59,7 +59,9 @@ _MAX_BINS = 100_000_000
 
 @dataclass(frozen=True)
 class ExplorerParams:
-    """Parameters of Algorithm A / A' / Random; defaults are Table 1 of the paper.
+    """Parameters of Algorithm A / A' / Random; the defaults are Algorithm A as the committed
+    runs use it: Table 1 of the paper, A's discard reading (docs/protocol.md) and eq 14 as the
+    frozen setting reads it (experiment.DEFAULT_SETTING). Other readings only by name.
 
     l_u: action fragment extraction length, steps (I_i = last l_u actions, sec 2.4).
     r_r: action generation random rate, probability of f_rnd in eq 17, in [0, 1].
@@ -83,11 +85,11 @@ class ExplorerParams:
     l_max: int = 50
     n_k: int = 3
     extract: bool = True
-    discard: str = "after_plays"
+    discard: str = "base_rate"
     grace_plays: int = 3
     base_rate_k: float = 3.0
     rate_window: int = 10
-    time_base: str = "periods"
+    time_base: str = "seconds"
     coefficients: str = "symmetric"
     step_s: float = DT
 
@@ -117,9 +119,10 @@ class ExplorerParams:
 
     @classmethod
     def from_dict(cls, d: dict) -> ExplorerParams:
-        """Inverse of ``to_dict``; missing keys take their defaults, unknown keys are an error."""
+        """Inverse of ``to_dict``: a missing key takes its ``LEGACY`` value (what a stored trial
+        written before the field existed implied), else its default; unknown keys are an error."""
         _check_fields(d)
-        return cls(**d)
+        return cls(**{**LEGACY, **d})
 
 
 def _check_fields(names) -> None:
@@ -137,22 +140,23 @@ LEGACY = MappingProxyType({"base_rate_k": 3.0, "rate_window": 10, "time_base": "
                            "coefficients": "symmetric", "step_s": DT})
 
 
-# Algorithm A's discard reading (docs/protocol.md, stage "select").
-A_READING = MappingProxyType({"discard": "base_rate", "base_rate_k": 3.0})
+# Algorithm A's discard reading (docs/protocol.md, stage "select"): the defaults' own.
+A_READING = MappingProxyType({"discard": ExplorerParams.discard,
+                              "base_rate_k": ExplorerParams.base_rate_k})
 
 
 def preset(name: str, **overrides) -> ExplorerParams:
     """Parameters of the paper's three algorithms (sec 3.1), with optional field overrides.
 
-    "A": Table 1 with the default discard reading; "A'": the same without discard;
-    "random": r_r = 1, no extraction, no discard. Aliases: "a", "a'", "Random", "A_prime",
+    "A": the defaults (Table 1, A's discard reading, the frozen setting's eq 14); "A'": the
+    same without discard; "random": r_r = 1, no extraction, no discard. Aliases: "a", "a'", "Random", "A_prime",
     "Aprime". Example: ``preset("A", r_r=0.5)``.
     """
     canonical = _PRESET_ALIASES.get(name) if isinstance(name, str) else None
     if canonical is None:
         raise ValueError(f"algorithm must be one of {', '.join(PRESETS)}, got {name!r}")
     _check_fields(overrides)
-    base = {"A": ExplorerParams(**A_READING), "A'": ExplorerParams(discard="never"),
+    base = {"A": ExplorerParams(), "A'": ExplorerParams(discard="never"),
             "random": ExplorerParams(r_r=1.0, extract=False, discard="never")}[canonical]
     return dataclasses.replace(base, **overrides)
 
@@ -239,7 +243,7 @@ class ActionFragment:
 
 # --------------------------------------------------------------------------- eq 14
 
-def _fourier_basis(l: int, n_k: int, time_base: str = "periods",  # noqa: E741
+def _fourier_basis(l: int, n_k: int, time_base: str,  # noqa: E741
                    step_s: float = DT) -> np.ndarray:
     """Columns [1, cos(k t) for k = 1..n_k, sin(k t) for k = 1..n_k] at tau = 0 .. l-1 steps,
     t = 2 pi tau / l ("periods"), tau * step_s ("seconds") or tau ("steps")."""
@@ -261,12 +265,12 @@ _COEFFICIENT_LOW = MappingProxyType({"symmetric": -1.0, "positive": 0.0})
 
 
 def f_rnd(l: int, rng: np.random.Generator,  # noqa: E741 - the paper's symbol
-          n_actuators: int = 2, n_k: int = 3, *, time_base: str = "periods",
+          n_actuators: int = 2, n_k: int = 3, *, time_base: str = ExplorerParams.time_base,
           coefficients: str = "symmetric", step_s: float = DT) -> np.ndarray:
     """Random action fragment f_rnd(l) of eq 14: (l, n_actuators) signals in [-1, 1].
 
     a_j(tau) = b_j + sum_{k=1..n_k} (c_kj cos(k t) + d_kj sin(k t)), tau = 0 .. l-1 steps,
-    t as ``time_base`` says (default: t = 2 pi tau / l, whole periods over the fragment).
+    t as ``time_base`` says (default, the frozen setting's: t = tau * step_s, seconds).
     b, c, d ~ U(-1, 1) ("symmetric") or U(0, 1) ("positive") are drawn afresh on every call
     (one ``rng.uniform`` call); the sum is clipped to the actuator range [-1, 1].
     """

@@ -55,10 +55,10 @@ class Setting:
     """
 
     name: str
-    time_base: str = "periods"
-    coefficients: str = "symmetric"
-    motor: str = "speed"
-    solver_iterations: int = 10
+    time_base: str
+    coefficients: str
+    motor: str
+    solver_iterations: int
 
     def __post_init__(self) -> None:
         for field_name, choices in (("time_base", TIME_BASES), ("coefficients", COEFFICIENTS),
@@ -94,7 +94,7 @@ def _candidate_settings() -> dict[str, Setting]:
     """"original" (the first landed world, 10 iterations) and every combination of eq 14's
     time base and coefficients with the two motors at 5 solver iterations (the fewest that
     keep every physics test of tests/test_world.py within its tolerance)."""
-    out = {"original": Setting("original")}
+    out = {"original": Setting("original", "periods", "symmetric", "speed", 10)}
     for time_base, coefficients, motor in itertools.product(TIME_BASES, COEFFICIENTS, MOTORS):
         name = f"{time_base}-{coefficients}-{motor}"
         out[name] = Setting(name, time_base, coefficients, motor, solver_iterations=5)
@@ -114,9 +114,13 @@ def setting(name: str) -> Setting:
 
 @dataclass(frozen=True)
 class Config:
-    """What a trial runs: the algorithm's parameters and the world's constants."""
+    """What a trial runs: the algorithm's parameters and the world's constants.
 
-    explorer: ExplorerParams = field(default_factory=lambda: preset("A"))
+    ``Config()`` is Algorithm A on the frozen setting, as the committed runs: the defaults of
+    ExplorerParams and WorldParams are that setting's (a test checks they agree).
+    """
+
+    explorer: ExplorerParams = field(default_factory=ExplorerParams)
     world: WorldParams = field(default_factory=WorldParams)
     name: str = ""  # a label for tables and plots, e.g. "A" or "A r_r=0.5"
 
@@ -135,8 +139,8 @@ class Config:
 
 
 def as_config(config: "Config | ExplorerParams | str") -> Config:
-    """Accept a Config, an ExplorerParams (on the first world, as given), or a preset name
-    ("random", "A", "A'": on the frozen setting DEFAULT_SETTING)."""
+    """Accept a Config, an ExplorerParams (on the default world, WorldParams()), or a preset
+    name ("random", "A", "A'"); with nothing else named, all three are the frozen setting."""
     if isinstance(config, Config):
         return config
     if isinstance(config, ExplorerParams):

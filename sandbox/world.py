@@ -90,7 +90,7 @@ class WorldParams:
     box_start_angles_deg: tuple[float, ...] = (90.0, 210.0, 330.0)  # ... at these bearings
 
     gravity: float = 9.81  # m/s^2
-    solver_iterations: int = 10  # Chipmunk's velocity-solver iterations
+    solver_iterations: int = 5  # Chipmunk's velocity-solver iterations (the frozen setting's)
     collision_slop: float = 0.002  # m, allowed overlap of contacts
 
     def __post_init__(self):
@@ -167,7 +167,8 @@ class WorldParams:
 
     @classmethod
     def from_dict(cls, d: dict) -> "WorldParams":
-        d = dict(d)
+        """Inverse of ``to_dict``; a missing key takes its ``LEGACY`` value, else its default."""
+        d = {**LEGACY, **d}
         if "box_start_angles_deg" in d:
             d["box_start_angles_deg"] = tuple(d["box_start_angles_deg"])
         return cls(**d)
