@@ -35,7 +35,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .algorithm import ExplorerParams
+from .params import ExplorerParams
 from .experiment import Config, CoverRate, TrialResult
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 # eq 21 and the heat-map grid live in motion.py; importable from here as before

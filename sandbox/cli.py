@@ -13,7 +13,9 @@ import sys
 from pathlib import Path
 from types import MappingProxyType
 
-from .algorithm import DISCARD_READINGS, PRESETS
+from .params import PRESETS
+
+from .readings import DISCARD_READINGS
 from .experiment import DEFAULT_SETTING, SETTINGS, setting
 from .files import DamagedFile, WriteError
 from .workers import WORKER_TIMEOUT_S, ClusterError, interrupt_safely

@@ -22,7 +22,9 @@ from typing import TYPE_CHECKING, Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from .algorithm import Explorer, ExplorerParams, Piece
+from .algorithm import Explorer, Piece
+
+from .params import ExplorerParams
 from .world import World, WorldParams
 
 if TYPE_CHECKING:

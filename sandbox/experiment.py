@@ -29,7 +29,11 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .algorithm import COEFFICIENTS, TIME_BASES, Explorer, ExplorerParams, bin_index, preset
+from .algorithm import Explorer, bin_index
+
+from .params import ExplorerParams, preset
+
+from .readings import COEFFICIENTS, TIME_BASES
 from .episodes import learn, play
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed, check_workers

@@ -392,7 +392,7 @@ class FrozenChoiceError(RuntimeError):
 
 def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     """Run (or resume) the stages up to ``plan.until``; write claims.json after each stage."""
-    from .algorithm import A_READING
+    from .params import A_READING
     from .experiment import DEFAULT_SETTING
     started = time.perf_counter()
     remove_stale_tmp(plan.out)  # left by a run killed while writing

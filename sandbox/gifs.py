@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from . import render
-from .algorithm import preset
+from .params import preset
 from .episodes import play_from_rest
 from .experiment import DEFAULT_SETTING, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp

@@ -26,7 +26,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from . import analysis
-from .algorithm import A_READING
+from .params import A_READING
 from .limits import check_choice
 from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
 from .world import WorldParams

@@ -19,7 +19,7 @@ from typing import Callable
 import numpy as np
 
 from . import plots
-from .algorithm import A_READING, preset
+from .params import A_READING, preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass
 from .claims import claim_descriptions, evaluate_claims
 from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, run_trials, setting,

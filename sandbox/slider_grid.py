@@ -231,7 +231,7 @@ def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str
     Defaults: paper scale into figures/data with its trials in runs/slider-grid; quick scale
     into runs/quick-slider-grid (never figures/). ValueError before anything runs if an
     argument is bad, or if ``out`` holds a grid made at a larger scale."""
-    from .algorithm import A_READING
+    from .params import A_READING
     from .sweep import run_sweep
     spec, out, store = check_grid(scale, out, store)
     plans = grid_plans(spec, store, workers)

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from types import MappingProxyType
 
-from .algorithm import PRESETS
+from .params import PRESETS
 from .experiment import _preset_label
 from .render.palette import FRAGMENT_COLOURS, RANDOM_PIECE_COLOUR, piece_colour
 

@@ -52,7 +52,7 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .algorithm import ExplorerParams, preset
+from .params import ExplorerParams, preset
 from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text

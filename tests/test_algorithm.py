@@ -11,16 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from sandbox.algorithm import (
-    DISCARD_READINGS,
-    PRESETS,
-    ActionFragment,
-    Explorer,
-    ExplorerParams,
-    bin_index,
-    f_rnd,
-    preset,
-)
+from sandbox.algorithm import Explorer, bin_index, f_rnd
+from sandbox.fragments import ActionFragment
+from sandbox.params import A_READING, PRESETS, ExplorerParams, preset
+from sandbox.readings import DISCARD_READINGS
 
 
 # --------------------------------------------------------------------------- helpers
@@ -147,7 +141,7 @@ def test_fragment_rejects_mismatched_lengths():
 
 def test_f_rnd_follows_eq_14_with_whole_periods():
     l, n_k = 8, 2
-    got = f_rnd(l, np.random.default_rng(3), n_actuators=2, n_k=n_k)
+    got = f_rnd(l, np.random.default_rng(3), n_actuators=2, n_k=n_k, time_base="periods")
     coeffs = np.random.default_rng(3).uniform(-1, 1, size=(1 + 2 * n_k, 2))
     b, c, d = coeffs[0], coeffs[1:1 + n_k], coeffs[1 + n_k:]
     expected = np.empty((l, 2))
@@ -538,7 +532,8 @@ def test_episode_cannot_outgrow_its_buffers():
 def test_table_1_defaults():
     p = ExplorerParams()
     assert (p.l_u, p.r_r, p.w, p.l_min, p.l_max) == (50, 0.3, 0.0, 10, 50)
-    assert p.discard == "after_plays" and p.extract
+    assert p.discard == A_READING["discard"] and p.extract
+    assert (p.time_base, p.coefficients, p.step_s) == ("seconds", "symmetric", 0.02)  # frozen setting
 
 
 @pytest.mark.parametrize("field, value, message", [
@@ -553,7 +548,7 @@ def test_table_1_defaults():
     ("n_k", -1, "n_k must be an integer >= 0, got -1"),
     ("extract", 1, "extract must be True or False, got 1"),
     ("discard", "foo", "discard must be one of never, literal, after_window, after_plays, "
-                       "birth_credit, base_rate, got 'foo'"),
+                       "birth_credit, base_rate, lifetime_rate, window_rate, noise_rate, got 'foo'"),
     ("grace_plays", 0, "grace_plays must be an integer >= 1, got 0"),
 ])
 def test_validation_names_the_parameter_and_its_range(field, value, message):
@@ -579,15 +574,16 @@ def test_params_are_frozen_and_round_trip_through_a_dict():
 def test_presets_aliases_and_overrides():
     assert PRESETS == ("random", "A", "A'")
     assert set(DISCARD_READINGS) == {"never", "literal", "after_window", "after_plays",
-                                     "birth_credit", "base_rate"}
-    assert preset("A") == ExplorerParams(discard="base_rate", base_rate_k=3.0)  # A_READING
+                                     "birth_credit", "base_rate", "lifetime_rate", "window_rate",
+                                     "noise_rate"}
+    assert preset("A") == ExplorerParams() == ExplorerParams(**A_READING)
     assert preset("A'") == ExplorerParams(discard="never")
     rnd = preset("random")
     assert (rnd.r_r, rnd.extract, rnd.discard) == (1.0, False, "never")
     assert preset("a") == preset("A")
-    assert preset("a'") == preset("A_prime") == preset("Aprime") == preset("A'")
+    assert preset("a'") == preset("A'")
     assert preset("Random") == rnd
-    assert preset("A", r_r=0.5).r_r == 0.5 and preset("A", r_r=0.5).discard == "base_rate"
+    assert preset("A", r_r=0.5).r_r == 0.5 and preset("A", r_r=0.5).discard == A_READING["discard"]
     with pytest.raises(ValueError, match=r"algorithm must be one of random, A, A', got 'x'"):
         preset("x")
     with pytest.raises(ValueError, match="r_r must be in"):

@@ -6,7 +6,9 @@ import re
 import numpy as np
 import pytest
 
-from sandbox.algorithm import bin_index, preset
+from sandbox.algorithm import bin_index
+
+from sandbox.params import preset
 from sandbox.experiment import Config, TrialResult, as_config, record_episode, run_trial, run_trials
 
 SMALL = dict(resets=2, steps_per_reset=3_000)

@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # so plain `pytest
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from sandbox import gym as sgym  # noqa: E402
-from sandbox.algorithm import ActionFragment  # noqa: E402
+from sandbox.fragments import ActionFragment  # noqa: E402
 from sandbox.render import render_rgb  # noqa: E402
 from sandbox.world import World, WorldParams, region_of  # noqa: E402
 

@@ -11,7 +11,8 @@ from sandbox.limits import DT, check_bool, check_choice, check_int, check_real, 
 
 
 def test_dt_is_the_papers_step_and_both_floors_read_it():
-    from sandbox.algorithm import LEGACY, ExplorerParams, f_rnd
+    from sandbox.algorithm import f_rnd
+    from sandbox.params import LEGACY, ExplorerParams
     from sandbox.world import WorldParams
 
     assert DT == 0.02

@@ -15,7 +15,8 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from sandbox import analysis as an  # noqa: E402
 from sandbox import plots  # noqa: E402
-from sandbox.algorithm import A_READING, Explorer, preset  # noqa: E402
+from sandbox.algorithm import Explorer  # noqa: E402
+from sandbox.params import A_READING, preset
 from sandbox.episodes import first_pieces  # noqa: E402
 from sandbox.experiment import DEFAULT_SETTING, Config, record_episode, run_trial, setting  # noqa: E402
 

@@ -5,7 +5,7 @@ from dataclasses import replace
 
 import pytest
 
-from sandbox.algorithm import A_READING, preset
+from sandbox.params import A_READING, preset
 from sandbox.analysis import summarize
 from sandbox.experiment import DEFAULT_SETTING, Config, run_trial
 from sandbox.reproduce import REPRODUCE_SCALES, paper_configs, reproduce, study_configs

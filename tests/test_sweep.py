@@ -16,7 +16,7 @@ import numpy as np
 
 import pytest
 
-from sandbox.algorithm import preset
+from sandbox.params import preset
 from sandbox.analysis import summarize
 from sandbox.experiment import DEFAULT_SETTING, Config, run_trial, run_trials, setting
 from sandbox.sweep import DASK_HINT, connect, parse_grid, plan_sweep, sweep, trial_seeds

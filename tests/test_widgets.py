@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sandbox import analysis
-from sandbox.algorithm import preset
+from sandbox.params import preset
 from sandbox.experiment import DEFAULT_SETTING, run_trial, setting
 from sandbox.widgets import (CONTROLS, UI_EMPTY, ClaimsMapPanel, ExperimentPanel,
                              compare_cover_rate, compare_discard, compare_heatmaps,

@@ -19,7 +19,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..actions import empty_field
-from ..algorithm import preset
+from ..params import preset
 from ..episodes import play_from_rest, record_fragments
 from ..experiment import Config, EpisodeRecord, TrialResult, as_config, run_trial
 from ..files import (DamagedFile, atomic_write, atomic_write_text, move_aside,

@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from ..actions import BaseActionSet, FragmentSet, base_action_set, measure_effect
-from ..algorithm import ExplorerParams, f_rnd
+from ..algorithm import f_rnd
+from ..params import ExplorerParams
 from ..experiment import TrialResult
 from ..limits import check_int, check_real
 from ..world import WorldParams

@@ -24,7 +24,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from .. import analysis
-from ..algorithm import A_READING, ExplorerParams
+from ..params import A_READING, ExplorerParams
 from ..analysis import TrialSummary
 from ..episodes import first_pieces
 from ..experiment import DEFAULT_SETTING, TrialResult, setting

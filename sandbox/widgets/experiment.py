@@ -28,7 +28,7 @@ from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
 from .. import analysis
-from ..algorithm import ExplorerParams, preset
+from ..params import ExplorerParams, preset
 from ..experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
                           validate_run_size)
 from ..notebook import PANEL_EPISODES

@@ -40,7 +40,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from .. import plots, render
-from ..algorithm import preset
+from ..params import preset
 from ..experiment import EpisodeRecord, TrialResult, record_episode, run_trial, setting
 from ..notebook import find_repo_root
 from ..slider_grid import Cell, SliderGrid
