@@ -96,7 +96,7 @@ def test_help_says_what_runs_not_how_the_code_is_split():
     top = _help()
     assert "Parsing only" not in top and "only parses" not in top
     assert "Random, A and A'" in _help("demo")
-    assert "about 28 min on 2 cores" in _help("reproduce")  # the README's measured 1663 s
+    assert "about 28 min on 2 cores" in _help("reproduce")  # docs/results.md's measured 1663 s
     assert "(default 200, the paper's)" in _help("run")
 
 

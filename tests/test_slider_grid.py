@@ -77,8 +77,8 @@ def test_a_damaged_grid_is_named_and_a_missing_one_says_how_to_make_it(tmp_path,
 
 
 def test_the_paper_grid_reuses_the_trials_of_the_documented_sweep_commands(tmp_path):
-    """grid_plans must name exactly the jobs of the two `sweep` command lines of the README
-    (docs/slider_grid.md), so trials computed either way are found by the other."""
+    """grid_plans must name exactly the jobs of the two `sweep` command lines of docs/notebooks.md
+    ("The grid panel"; docs/slider_grid.md), so trials computed either way are found by the other."""
     spec = GRID_SCALES["paper"]
     a, random = grid_plans(spec, tmp_path)
     kw = dict(resets=20, steps_per_reset=50_000, workers=None)
