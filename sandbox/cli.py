@@ -165,6 +165,9 @@ def _build_parser() -> _Parser:
                      help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
     clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default="map",
                      help="the last stage to run (default map: all)")
+    clm.add_argument("--protocol", type=int, choices=(1, 2), default=1,
+                     help="1: the first protocol; 2: its addendum (A's reading chosen again, claims "
+                          "on fresh seeds, a new map column), added to protocol 1's claims.json")
     clm.add_argument("--out", type=_path, default=None,
                      help="folder for claims.json and the figures "
                           "(default: figures/ for medium, runs/quick-claims/ for quick)")
@@ -285,16 +288,24 @@ def _downstream(args):
 
 def _claims(args):
     from .fidelity import FrozenChoiceError, plan_claims, run_claims
-    plan = plan_claims(args.scale, args.out, args.store, args.until, args.workers)
+    from .claims import CLAIM_TEXT
+    from .protocol2 import plan_protocol2, run_protocol2
+    plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
+                                                                  args.until, args.workers)
     executor = _executor(args)
 
     def work():
         try:
-            doc = run_claims(plan, executor=executor)
+            doc = (run_protocol2 if args.protocol == 2 else run_claims)(plan, executor=executor)
         except FrozenChoiceError as error:
             raise _Stopped(error) from None
-        for cid, item in doc.get("claims", {}).get("verdicts", {}).items():
-            print(f"{cid} {item['verdict']['verdict']:9s} {item['text']}")
+        first = doc.get("claims", {}).get("verdicts", {})
+        second = doc.get("protocol_2", {}).get("claims", {}).get("verdicts", {})
+        if first or second:
+            print(f"     {'protocol 1':11s}{'protocol 2':11s}")
+        for cid in dict.fromkeys([*first, *second]):
+            one, two = (p.get(cid, {}).get("verdict", {}).get("verdict", "-") for p in (first, second))
+            print(f"{cid}   {one:11s}{two:11s}{CLAIM_TEXT.get(cid, '')}")
     return work
 
 

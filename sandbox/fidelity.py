@@ -406,7 +406,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
         doc["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
         doc.update(provenance(started))
         written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
-        manifest_record(plan.out, FOLDERS.producer(plan.scale.name), written + _draw(plan.out, doc))
+        manifest_record(plan.out, FOLDERS.producer(plan.scale.name), written + draw_claims_figures(plan.out, doc))
         print(f"{stage}: written to {path}", file=sys.stderr, flush=True)
 
     doc["calibration"] = calibrate(plan.scale, store, **kw)
@@ -433,7 +433,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     return doc
 
 
-def _draw(out: Path, doc: dict) -> list[Path]:
+def draw_claims_figures(out: Path, doc: dict) -> list[Path]:
     """The calibration figure and, once the map stage is done, the claims map; their paths."""
     from .plots.claims import calibration_figure, claims_map_figure
     figures = {"calibration_random": lambda: calibration_figure(doc["calibration"])}

@@ -12,20 +12,29 @@ map      the chosen reading as a new column of protocol 1's claims map (the map'
 
 from __future__ import annotations
 
+import json
 import sys
+import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
 
 from .analysis import TrialSummary
-from .fidelity import (CLAIM_SEED0, READINGS_2, claim_configs, claim_jobs, claims_stage,
-                       evaluate_claims, claim_descriptions, checkpoints_s, trial_config)
+from .fidelity import (CLAIM_SEED0, READINGS_2, checkpoints_s, claim_configs, claim_descriptions,
+                       claim_jobs, claims_stage, evaluate_claims, trial_config)
+from .files import atomic_write_text, provenance, read_json, remove_stale_tmp
+from .limits import check_choice, check_workers
+from .manifest import Destinations, Producer
+from .manifest import record as manifest_record
+from .params import A_READING
 from .store import Job, TrialStore
 
 __all__ = ["Protocol2Scale", "PROTOCOL2_SCALES", "KEEP_FROM_EPISODE", "selection_jobs",
-           "claim_jobs_2", "reading_row", "choose_reading", "select", "claims", "map_column"]
+           "claim_jobs_2", "reading_row", "choose_reading", "select", "claims", "map_column",
+           "Protocol2Plan", "plan_protocol2", "run_protocol2"]
 
 
 @dataclass(frozen=True)
@@ -140,3 +149,79 @@ def map_column(scale: Protocol2Scale, store: TrialStore, settings: list[str], re
                       "verdicts": {c: v.verdict for c, v in verdicts.items()},
                       "effects": {c: v.to_dict()["effect"] for c, v in verdicts.items()}})
     return cells
+
+
+# --------------------------------------------------------------------------- the command
+STAGES = ("select", "claims", "map")
+FOLDERS = Destinations("claims", full="medium", out="figures", quick_out="runs/quick-claims",
+                       store="runs/fidelity2")
+
+
+@dataclass(frozen=True)
+class Protocol2Plan:
+    """A validated ``python -m sandbox claims --protocol 2``."""
+
+    scale: Protocol2Scale
+    out: Path  # holds protocol 1's claims.json; protocol 2 is added to it
+    store: Path
+    until: str
+    workers: int | None
+
+
+def plan_protocol2(scale: str, out, store, until: str = "map", workers: int | None = None) -> Protocol2Plan:
+    """Validate; protocol 1's claims.json must be in ``out`` (its verdicts stay on record)."""
+    check_choice("--scale", scale, tuple(PROTOCOL2_SCALES))
+    check_choice("--until", until, STAGES + ("calibrate",))  # calibrate: protocol 1's, done
+    check_workers(workers)
+    out, store = FOLDERS.resolve(scale, out, store)
+    if not (out / "claims.json").exists():
+        raise ValueError(f"--out {str(out)!r} holds no claims.json: protocol 2 adds to protocol 1's "
+                         f"(run `python -m sandbox claims --scale {scale}` there first)")
+    return Protocol2Plan(PROTOCOL2_SCALES[scale], out, store, "select" if until == "calibrate" else until,
+                         workers)
+
+
+def run_protocol2(plan: Protocol2Plan, executor: Executor | None = None) -> dict:
+    """Run (or resume) protocol 2's stages up to ``plan.until``; after each, claims.json is
+    written again with protocol 1's content as it was and ``protocol_2`` beside it."""
+    from .experiment import DEFAULT_SETTING
+    from .fidelity import FrozenChoiceError, draw_claims_figures
+    started = time.perf_counter()
+    remove_stale_tmp(plan.out)
+    path = plan.out / "claims.json"
+    doc = read_json(path)
+    store = TrialStore(plan.store / "trials")
+    p2 = {"protocol": "docs/protocol.md, addendum 'Protocol 2'", "scale": plan.scale.name}
+    kw = dict(workers=plan.workers, executor=executor)
+
+    def write(stage: str) -> None:
+        p2["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
+        p2.update(provenance(started))
+        doc["protocol_2"] = p2
+        written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
+        maker = Producer.of_scale("claims", f"python -m sandbox claims --protocol 2 --scale {plan.scale.name}",
+                                  plan.scale.name)
+        manifest_record(plan.out, maker, written + draw_claims_figures(plan.out, doc))
+        print(f"protocol 2 {stage}: written to {path}", file=sys.stderr, flush=True)
+
+    setting_name = doc.get("setting", DEFAULT_SETTING)
+    p2["selection"] = select(plan.scale, store, setting_name, **kw)
+    reading = p2["selection"]["choice"]["reading"]
+    write("select")
+    if plan.until == "select":
+        return doc
+    default = next((r for r, v in READINGS_2.items()
+                    if v["discard"] == A_READING["discard"] and v["base_rate_k"] == A_READING["base_rate_k"]), None)
+    if plan.scale.name == "medium" and reading != default:
+        raise FrozenChoiceError(f"protocol 2 chose the reading {reading!r} but A's default is {default!r}: "
+                                f"freeze it in sandbox/params.py ExplorerParams.discard (and commit) first")
+    p2["setting"], p2["reading"] = setting_name, reading
+    p2["claims"] = claims(plan.scale, store, setting_name, reading, **kw)
+    write("claims")
+    if plan.until == "claims":
+        return doc
+    settings = doc.get("map", {}).get("settings") or [setting_name]
+    p2["map"] = {"trials": plan.scale.map_trials, "column": reading, "settings": settings,
+                 "cells": map_column(plan.scale, store, settings, reading, **kw)}
+    write("map")
+    return doc
