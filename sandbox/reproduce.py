@@ -244,12 +244,28 @@ def study_configs(choices: Choices = Choices()) -> list[Config]:
     return configs
 
 
-def _jobs(scale: ReproduceScale, choices: Choices) -> tuple[list[Job], list[Job]]:
+# protocol 1's reading of A (docs/protocol.md): the life of U_I is drawn under it too
+PROTOCOL1_READING = (("base_rate_k", 3.0), ("discard", "base_rate"))
+
+
+def earlier_a_config(choices: Choices = Choices()) -> Config | None:
+    """A at the paper's parameters under protocol 1's reading, if that is not A's reading now
+    (named "A", as the trials made when it was: they are reused)."""
+    if choices.a_reading == PROTOCOL1_READING:
+        return None
+    return setting(choices.setting).config("A", name="A", **dict(PROTOCOL1_READING))
+
+
+def _jobs(scale: ReproduceScale, choices: Choices) -> tuple[list[Job], list[Job], list[Job]]:
+    """(the paper's configurations, the discard study, A under protocol 1's reading)."""
     main = [Job(c, seed, scale.resets, scale.steps_per_reset)
             for c in paper_configs(choices) for seed in range(scale.trials)]
     study = [Job(c, seed, scale.study_resets, scale.steps_per_reset)
              for c in study_configs(choices) for seed in range(scale.study_trials)]
-    return main, study
+    earlier = earlier_a_config(choices)
+    before = [] if earlier is None else [Job(earlier, seed, scale.resets, scale.steps_per_reset)
+                                         for seed in range(scale.trials)]
+    return main, study, before
 
 
 @dataclass
@@ -283,8 +299,8 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     sc = REPRODUCE_SCALES[scale]
     started = time.perf_counter()
     store = TrialStore(out / "data" / "trials")
-    main_jobs, study_jobs = _jobs(sc, choices)
-    jobs = list({j.key: j for j in main_jobs + study_jobs}.values())
+    main_jobs, study_jobs, earlier_jobs = _jobs(sc, choices)
+    jobs = list({j.key: j for j in main_jobs + study_jobs + earlier_jobs}.values())
     print(f"reproduce --scale {scale}: {len(jobs)} trials", file=sys.stderr, flush=True)
     computed = store.run_missing(jobs, workers=workers, executor=executor, on_trial=on_trial)
     results = _stored(sc, store, choices)
@@ -310,6 +326,7 @@ class StoredResults:
     choices: Choices
     main: dict[str, list[TrialSummary]]  # "A", "A'", "Random", "A r_r=0.1", ...
     study: dict[str, list[TrialSummary]]  # "discard=never", ..., "Random"
+    earlier_a: list[TrialSummary]  # A under protocol 1's reading (empty if it is A's reading)
 
     def by_rr(self) -> dict[float, list[TrialSummary]]:
         """Figs 11-12: A for each r_r, Random standing for r_r = 1.0."""
@@ -333,12 +350,14 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
 
 def _stored(sc: ReproduceScale, store: TrialStore, choices: Choices) -> StoredResults:
     """Every trial of the scale's protocol from the store, grouped by config name."""
-    main_jobs, study_jobs = _jobs(sc, choices)
+    main_jobs, study_jobs, earlier_jobs = _jobs(sc, choices)
+    hint = f"run `python -m sandbox reproduce --scale {sc.name}`"
 
     def grouped(jobs: list[Job]) -> dict[str, list[TrialSummary]]:
-        return group(store.load_all(jobs, f"run `python -m sandbox reproduce --scale {sc.name}`"))
+        return group(store.load_all(jobs, hint))
 
-    return StoredResults(sc, choices, grouped(main_jobs), grouped(study_jobs))
+    return StoredResults(sc, choices, grouped(main_jobs), grouped(study_jobs),
+                         store.load_all(earlier_jobs, hint) if earlier_jobs else [])
 
 
 def _by_rr(groups: dict[str, list]) -> dict[float, list]:
@@ -372,11 +391,22 @@ def _write_figures(out: Path, results: StoredResults, record) -> list[Path]:
         "fig12_heatmaps_rr": lambda: plots.fig12_heatmaps_rr(results.by_rr()),
         "fig13_heatmaps_tprime": lambda: plots.fig13_heatmaps_tprime(groups["A"]),
         "study_discard_readings": lambda: plots.fig_discard_readings(results.study),
+        "study_ui_life": lambda: plots.fig_ui_life(ui_life_groups(results)),
     }
     written = [save_png(make(), out / f"{name}.png") for name, make in figures.items()]
     csv, markdown = plots.table2(first_three)
     return written + [atomic_write_text(out / "table2_std.csv", csv),
                       atomic_write_text(out / "table2_std.md", markdown)]
+
+
+def ui_life_groups(results: StoredResults) -> dict[str, list[TrialSummary]]:
+    """The columns of the U_I life figure: A under its reading (and protocol 1's), and A'."""
+    reading = dict(results.choices.a_reading)["discard"]
+    columns = {f"A ({reading})": results.main["A"]}
+    if results.earlier_a:
+        columns["A (base_rate, protocol 1)"] = results.earlier_a
+    columns["A'"] = results.main["A'"]
+    return columns
 
 
 def _stats(values) -> dict:

@@ -21,6 +21,7 @@ Rooms (every name is importable from ``sandbox.plots`` as well):
     study.py     fig_discard_readings: the project's study of the w = 0 discard rule (eq 18)
     claims.py    the claims map, the calibration on Random, the lock-in figure (docs/protocol.md)
     learning.py  learning_figure: the downstream comparison's training curves (future work)
+    lineage.py   fig_ui_life: the life of U_I over a run (size, births, discards, lock-in)
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from .heatmaps import (PER_PANEL_NOTE, PER_PANEL_QUANTILE, fig08_heatmaps, fig09
 from .method import (fig01_random_motion, fig02a_extraction, fig02b_generation, fig03_flowchart,
                      fig04a_environment, fig04b_regions, fig05_frame, fig06_motion_vectors)
 from .learning import SET_COLOURS, learning_figure
+from .lineage import fig_ui_life
 from .study import fig_discard_readings
 
 __all__ = [
@@ -45,5 +47,5 @@ __all__ = [
     "fig07_cover_rate", "table2", "fig08_heatmaps", "fig09_heatmaps_per_trial",
     "fig10_quarters", "fig11_cover_rate_rr", "fig12_heatmaps_rr", "fig13_heatmaps_tprime",
     "fig_discard_readings", "claims_map_figure", "calibration_figure", "lock_in_figure",
-    "SET_COLOURS", "learning_figure",
+    "SET_COLOURS", "learning_figure", "fig_ui_life",
 ]
