@@ -140,6 +140,9 @@ def _build_parser() -> _Parser:
                      help="folder of trials written by 'sandbox run --out' (all its trials are "
                           "pooled), or a reproduction's store, e.g. figures/data/trials (its A trials)")
     act.add_argument("--seed", type=int, default=None, help="only the trial of this seed")
+    act.add_argument("--discard", choices=DISCARD_READINGS, default=None,
+                     help="in a store: the A trials of this discard reading (default: A's, "
+                          "params.A_READING); trials of other readings are not pooled in")
     act.add_argument("--out", required=True, type=_path, help="the JSON file for the base action set")
 
     down = _command(sub, "downstream", help="the discovered set as the action set of a Q-learner "
@@ -261,7 +264,7 @@ def _gif(args):
 
 def _actions(args):
     from .actions import base_action_set, check_out, format_table, load_trials, trial_files
-    files = trial_files(args.source, args.seed)
+    files = trial_files(args.source, args.seed, discard=args.discard)
     check_out(args.out)
     results = load_trials(files)
 

@@ -15,6 +15,7 @@ import numpy as np
 from ..episodes import play_from_rest
 from ..experiment import TrialResult
 from ..files import DamagedFile, read_json, sha256_of
+from ..params import A_READING
 from ..world import WorldParams
 from .effects import empty_field
 from .sets import BaseActionSet
@@ -24,18 +25,19 @@ _SUMMARY_FORMAT = "sandbox.TrialSummary/2"  # a stored summary that keeps its fi
 
 
 def trial_files(folder: "str | os.PathLike", seed: int | None = None,
-                name: str | None = None) -> list[Path]:
+                name: str | None = None, discard: str | None = None) -> list[Path]:
     """The trials in ``folder``: every ``*.json`` in it that ``TrialResult.save`` wrote
     (``python -m sandbox run --out``) or that a trial store holds as a summary with its final
     U_I (``figures/data/trials``), with its ``.npz`` beside it, sorted by name; only those of
     ``seed`` and of the config ``name`` if given (a store holds every configuration: there
-    ``name`` defaults to "A"). Returns the paths without suffix. Raises ValueError naming
+    ``name`` defaults to "A", and only the trials of the discard reading ``discard``, by
+    default A's, ``params.A_READING``, are taken). Returns the paths without suffix. Raises ValueError naming
     ``--from`` (or ``--seed``) when there is none, and naming the file when a trial is
     damaged: a .json beside an .npz that is not JSON, or a trial's .json without its .npz."""
     folder = Path(folder)
     if not folder.is_dir():
         raise ValueError(f"--from must be a folder of trial results, got {str(folder)!r} (no such folder)")
-    found, seeds = [], set()
+    found, seeds, other_readings = [], set(), set()
     for path in sorted(folder.glob("*.json")):
         stem = path.with_name(path.name[: -len(".json")])
         has_npz = stem.with_name(stem.name + ".npz").is_file()
@@ -57,9 +59,16 @@ def trial_files(folder: "str | os.PathLike", seed: int | None = None,
         if wanted is not None and meta.get("name") != wanted and \
                 meta.get("config", {}).get("name") != wanted:
             continue
+        reading = meta.get("explorer", {}).get("discard")
+        if kind == _SUMMARY_FORMAT and reading != (discard or A_READING["discard"]):
+            other_readings.add(str(reading))  # a store holds A under other readings: never pooled
+            continue
         seeds.add(meta.get("seed"))
         if seed is None or meta.get("seed") == seed:
             found.append(stem)
+    if not seeds and other_readings:
+        raise ValueError(f"--discard {discard or A_READING['discard']}: {str(folder)!r} holds no A trial "
+                         f"of that reading (it holds: {', '.join(sorted(other_readings))})")
     if not seeds:
         raise ValueError(f"--from must hold trial results (<name>_seed<k>.json + .npz from "
                          f"'python -m sandbox run --out'), found none in {str(folder)!r}")
