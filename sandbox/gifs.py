@@ -39,7 +39,7 @@ from .style import PRESET_LABELS
 from .world import WorldParams
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
-           "fragments_gif", "play_from_rest", "make_gifs", "FIGURE_GIFS"]
+           "fragments_gif", "play_from_rest", "make_gifs", "share_from_u_i", "FIGURE_GIFS"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
 _LABELS = PRESET_LABELS  # the old name of this room
@@ -166,7 +166,17 @@ def _record(request: GifRequest):
                           steps_per_reset=request.steps_per_reset)
 
 
+def share_from_u_i(record) -> float:
+    """Share of a recorded episode's steps played from extracted fragments I_i (eq 17's I_k),
+    the rest from f_rnd: how much of what the GIF shows is learned behaviour."""
+    return float(np.mean(record.source >= 0)) if len(record.source) else 0.0
+
+
 def _draw(request: GifRequest, record, path) -> Path:
+    if not request.base_actions and preset(request.algorithm).extract:
+        print(f"{request.label}, seed {request.seed}, after {request.learned_episodes} learned episodes: "
+              f"{share_from_u_i(record):.2f} of the {len(record.source):,} recorded steps played "
+              f"from U_I fragments, the rest from f_rnd")
     if request.base_actions:
         return base_actions_gif(record.fragments, path, params=record.config.world,
                                 every=request.every, fps=request.fps, dpi=request.dpi,
