@@ -93,9 +93,9 @@ class DownstreamScale:
 FOLDERS = Destinations("downstream", full="paper", out="figures", quick_out="runs/quick-downstream",
                        store="runs/downstream", quick_store="cache", store_option="--cache")
 DOWNSTREAM_SCALES = MappingProxyType({
-    # paper: seed 4 is the first of the reproduction's A seeds (figures/summary.json) whose
-    # U_I is not empty after 200 episodes under A's reading base_rate (seeds 0-3 keep none)
-    "paper": DownstreamScale("paper", 200, 50_000, seeds=10, source_seed=4,
+    # paper: the source trials are seed 0 of the reproduction's (protocol 2's reading keeps a
+    # set; under protocol 1's, base_rate, seeds 0-3 kept none and seed 4 was taken)
+    "paper": DownstreamScale("paper", 200, 50_000, seeds=10, source_seed=0,
                              learner=LearnerParams(episodes=400)),
     # quick: seed 7 is a seed whose short A trial keeps fragments (most keep none that early)
     "quick": DownstreamScale("quick", 4, 10_000, seeds=2, source_seed=7, block=5, gif_dpi=40.0,
