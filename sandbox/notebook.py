@@ -34,7 +34,8 @@ from .world import WorldParams
 __all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root", "PAPER",
            "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
            "compare_discard", "compare_time_interval", "fragment_table", "peak_table",
-           "calibration_table", "selection_table", "claims_table"]
+           "calibration_table", "selection_table", "claims_table", "selection_table_2",
+           "claims_side_by_side"]
 
 PANEL_EPISODES = 4  # of 50,000 steps: a live panel's move answers in 1-2 s (bench: slider_response_s)
 
@@ -375,3 +376,46 @@ def claims_table(claims: Mapping, sensitivity: bool = True) -> str:
     return "\n".join(lines)
 
 
+
+
+def selection_table_2(claims: Mapping) -> str:
+    """Markdown: protocol 2's candidates on its selection seeds (claims.json "protocol_2"),
+    every figure the addendum reports, and the choice."""
+    sel = claims["protocol_2"]["selection"]
+    lines = ["| reading | seeds keeping a set | n(U_I) at episode 10 / 50 / 100 / 200 (median [min, max]) "
+             "| most ever held (median) | discards in the 2nd half (median) | final r_s, mean ± sd "
+             "| top lineage's share (median) |", "|---|---:|---|---:|---:|---:|---:|"]
+    for r in sel["rows"]:
+        name = f"**{r['reading']}**" if r["reading"] == sel["choice"]["reading"] else r["reading"]
+        at = " / ".join(f"{a['median']:g} [{a['min']}, {a['max']}]" for a in r["n_fragments_at_episode_end"].values())
+        shares = [x for x in r["top_lineage_share"] if x is not None and math.isfinite(x)]
+        lines.append(f"| {name} | {r['seeds_keeping']} of {len(r['seeds'])} | {at} | "
+                     f"{float(np.median(r['max_held'])):g} | {float(np.median(r['discards_in_second_half'])):g} | "
+                     f"{r['final_cover_rate_mean']:.3f} ± {r['final_cover_rate_std']:.3f} | "
+                     f"{_num(float(np.median(shares)) if shares else None, 2)} |")
+    seeds = sel["rows"][0]["seeds"]
+    lines += ["", f"Algorithm A on `{sel['setting']}`, seeds {seeds[0]}–{seeds[-1]} × 200 episodes "
+              f"(docs/protocol.md, addendum). Chosen: **{sel['choice']['reading']}** — "
+              f"{sel['choice']['reason']}."]
+    return "\n".join(lines)
+
+
+def claims_side_by_side(claims: Mapping) -> str:
+    """Markdown: each claim's verdict under protocol 1 and under protocol 2 (fresh seeds, A's
+    reading chosen again), with each protocol's effect and 95 % CI. Protocol 1's stand as made."""
+    one = claims["claims"]
+    two = claims.get("protocol_2", {}).get("claims")
+    head = f"| claim | the paper says | protocol 1 (`{one['reading']}`, seeds {one['seeds'][0]}–{one['seeds'][-1]}) |"
+    if two:
+        head += f" protocol 2 (`{two['reading']}`, seeds {two['seeds'][0]}–{two['seeds'][-1]}) |"
+    lines = [head, "|---|---|---|" + ("---|" if two else "")]
+    for cid, item in one["verdicts"].items():
+        cells = [item["verdict"]] + ([two["verdicts"][cid]["verdict"]] if two else [])
+        shown = [f"{_SYMBOL[v['verdict']]}: {_num(v['effect'])} [{_num(v['ci_low'])}, {_num(v['ci_high'])}]"
+                 for v in cells]
+        lines.append(f"| {cid} | {item['text']} | " + " | ".join(shown) + " |")
+    sizes = [f"{p['trials']} trials per configuration × {p['resets']} episodes" for p in (one, two) if p]
+    lines += ["", " (protocol 1); ".join(sizes) + (" (protocol 2)" if two else "") +
+              ". The statistics, margins and rules are the same (docs/protocol.md). For a claim in "
+              "parts the effect is its first part's."]
+    return "\n".join(lines)

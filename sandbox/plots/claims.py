@@ -131,6 +131,8 @@ def _map_grid(claims: dict) -> _MapGrid:
     decisive_stage = claims.get("claims") or {}
     decisive = {cid: _verdict_word(v) for cid, v in (decisive_stage.get("verdicts") or {}).items()}
     cells = {(c["setting"], c["column"]): c for c in m.get("cells", [])}
+    second = (claims.get("protocol_2") or {}).get("map") or {}  # protocol 2's reading: a column more
+    cells.update({(c["setting"], f"{c['column']} (protocol 2)"): c for c in second.get("cells", [])})
     settings = list(dict.fromkeys([*m.get("settings", []), *(s for s, _ in cells)]))
     columns = list(dict.fromkeys([*m.get("columns", []), *(c for _, c in cells)]))
     texts = dict(claims.get("claims_text") or {})
@@ -265,6 +267,9 @@ def _map_caption(claims: dict, m: dict, decisive_stage: dict) -> str:
     else:
         parts.append("first column (decisive claims stage): not run yet")
     parts.append("A' column = A without discard")
+    if (claims.get("protocol_2") or {}).get("map"):
+        parts.append("'(protocol 2)' columns: A under protocol 2's reading, the map's seeds "
+                     "(the outline marks protocol 1's choice)")
     parts.append("α = 0.05 per claim, Holm")
     return "; ".join(parts)
 
