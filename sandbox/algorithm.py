@@ -18,24 +18,22 @@ The code follows the paper's order: eq 14 ``f_rnd``; sec 2.4 the histogram D_m a
 extraction of I_i into U_I (``observe``); eqs 15-17 ``next_piece``; eqs 18-19 credit v_i, use
 u_i and the discard rule (``_credit``, ``_judge``). The readings of what the text leaves open
 (docs/decisions.md, "The algorithm's open points") are the defaults of ``ExplorerParams``;
-the alternatives are named in ``readings.py``. Eqs 1-13 (the fragment algebra): ``fragments.py``.
+the alternatives are named in ``readings.py``. Eqs 1-13 (the fragment algebra) and the two
+things the explorer hands out, a Piece g(j) and an ExtractedFragment I_i: ``fragments.py``.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections import deque
-from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
 from .limits import DT, check_choice, check_int, check_real
+from .fragments import ExtractedFragment, Piece
 from .params import ExplorerParams
 from .readings import COEFFICIENT_LOW, COEFFICIENTS, DISCARDS, TIME_BASES, time_axis
 
-__all__ = ["Explorer", "ExtractedFragment", "Piece", "bin_index", "f_rnd"]
+__all__ = ["Explorer", "bin_index", "f_rnd"]
 
 _MAX_BINS = 100_000_000
 
@@ -98,56 +96,6 @@ def bin_index(sensors: np.ndarray, n_values: int):
     if s.size and (s.min() < 1 or s.max() > n_values):
         raise ValueError(f"sensor values must be integers in [1, {n_values}]")
     return (s.astype(np.int64) - 1) @ _place_values(s.shape[-1], n_values)
-
-
-# --------------------------------------------------------------------------- what it hands out
-@dataclass(frozen=True, eq=False)
-class Piece:
-    """One g(j) of eq 17, handed to the world.
-
-    actions: (l, n_actuators) float64 actuator signals, read-only.
-    source: -1 for a random fragment f_rnd(l_g), else the id of the ExtractedFragment played.
-    """
-
-    actions: np.ndarray
-    source: int
-
-    def __len__(self) -> int:
-        return len(self.actions)
-
-
-@dataclass(eq=False)
-class ExtractedFragment:
-    """One extracted action fragment I_i (sec 2.4-2.5). The explorer updates it as it plays;
-    read it, do not change it.
-
-    id: unique, increasing in extraction order, never reused within a trial.
-    actions: (l_i, n) actuator part of I_i, read-only; l_i <= l_u.
-    born_step: total step index (over the trial) of the discovery that extracted it.
-    u, v: u_i, steps of I_i played so far, and v_i, those credited to a discovery (eq 18).
-    plays: number of plays (a prefix cut by a reset counts as a play).
-    judged: plays whose credit window has closed and that were judged.
-    discarded_step: total step at which it left U_I, -1 while it is in U_I.
-    parent: id of the I_k whose copy was being played at the discovery step, -1 if that step
-        came from f_rnd: the fragment's lineage.
-    mark: the explorer's counters at extraction (``Explorer._counters``), for P(A) since then.
-    """
-
-    id: int
-    actions: np.ndarray
-    born_step: int
-    u: int
-    v: int
-    plays: int = 0
-    judged: int = 0
-    discarded_step: int = -1
-    parent: int = -1
-    mark: tuple = (0, 0, 0, 0)
-
-    @property
-    def w(self) -> float:
-        """w_i = v_i / u_i (eqs 18-19), an estimate of P(discovery | I_i); nan if u_i = 0."""
-        return self.v / self.u if self.u else math.nan
 
 
 class _Judged:

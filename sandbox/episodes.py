@@ -22,7 +22,8 @@ from typing import TYPE_CHECKING, Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from .algorithm import Explorer, Piece
+from .algorithm import Explorer
+from .fragments import Piece
 
 from .params import ExplorerParams
 from .world import World, WorldParams

@@ -1,17 +1,19 @@
-"""Action fragments, eqs 1-13 of the paper (section 2.2): F = [s | a], F_A + F_B, F[ts:te].
+"""Action fragments (section 2.2, eqs 1-13) and the two kinds the explorer hands out.
 
-The algorithm itself (``algorithm.py``) keeps only the actuator part of a fragment, as a
-numpy array; this class is the paper's full notation, for reading beside section 2.2, for the
-notebooks and for tests.
+``ActionFragment``: the paper's full notation F = [s | a], F_A + F_B (eqs 10-12) and F[ts:te]
+(eq 13), for reading beside section 2.2, for the notebooks and for tests. The algorithm
+(``algorithm.py``) keeps only the actuator part: a ``Piece`` g(j) of eq 17 handed to the world,
+and an ``ExtractedFragment`` I_i of U_I with its credit (sec 2.4-2.5).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ActionFragment"]
+__all__ = ["ActionFragment", "Piece", "ExtractedFragment"]
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -89,3 +91,52 @@ class ActionFragment:
                 and (self.m, self.n) == (other.m, other.n))
 
     __hash__ = None
+
+
+@dataclass(frozen=True, eq=False)
+class Piece:
+    """One g(j) of eq 17, handed to the world.
+
+    actions: (l, n_actuators) float64 actuator signals, read-only.
+    source: -1 for a random fragment f_rnd(l_g), else the id of the ExtractedFragment played.
+    """
+
+    actions: np.ndarray
+    source: int
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+@dataclass(eq=False)
+class ExtractedFragment:
+    """One extracted action fragment I_i (sec 2.4-2.5). The explorer updates it as it plays;
+    read it, do not change it.
+
+    id: unique, increasing in extraction order, never reused within a trial.
+    actions: (l_i, n) actuator part of I_i, read-only; l_i <= l_u.
+    born_step: total step index (over the trial) of the discovery that extracted it.
+    u, v: u_i, steps of I_i played so far, and v_i, those credited to a discovery (eq 18).
+    plays: number of plays (a prefix cut by a reset counts as a play).
+    judged: plays whose credit window has closed and that were judged.
+    discarded_step: total step at which it left U_I, -1 while it is in U_I.
+    parent: id of the I_k whose copy was being played at the discovery step, -1 if that step
+        came from f_rnd: the fragment's lineage.
+    mark: the explorer's counters at extraction (``Explorer._counters``), for P(A) since then.
+    """
+
+    id: int
+    actions: np.ndarray
+    born_step: int
+    u: int
+    v: int
+    plays: int = 0
+    judged: int = 0
+    discarded_step: int = -1
+    parent: int = -1
+    mark: tuple = (0, 0, 0, 0)
+
+    @property
+    def w(self) -> float:
+        """w_i = v_i / u_i (eqs 18-19), an estimate of P(discovery | I_i); nan if u_i = 0."""
+        return self.v / self.u if self.u else math.nan

@@ -23,8 +23,9 @@ from types import MappingProxyType
 import numpy as np
 
 from .analysis import TrialSummary
-from .fidelity import (CLAIM_SEED0, READINGS_2, checkpoints_s, claim_configs, claim_descriptions,
-                       claim_jobs, claims_stage, evaluate_claims, trial_config)
+from .claims import claim_descriptions, evaluate_claims
+from .fidelity import (CLAIM_SEED0, READINGS_2, checkpoints_s, claim_configs, claim_jobs,
+                       claims_stage, trial_config)
 from .files import atomic_write_text, provenance, read_json, remove_stale_tmp
 from .limits import check_choice, check_workers
 from .manifest import Destinations, Producer
