@@ -4,8 +4,9 @@ Source: *Algorithm for Base Action Set Generation Focusing on Undiscovered Senso
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, eqs 14-19 and Table 1.
 
 This module speaks only sensor integers and actuator arrays: it knows no physics and imports
-nothing but numpy, the standard library, ``limits`` (input checks, DT) and ``readings`` (the
-alternatives to the readings chosen here). Time is counted in steps. ``episodes.py`` joins
+nothing but numpy, the standard library and four rooms of the bottom floor that import numpy
+alone: ``limits`` (input checks, DT), ``params`` (Table 1), ``fragments`` (what it hands out)
+and ``readings`` (the alternatives to the readings chosen here). Time is counted in steps. ``episodes.py`` joins
 it to the world like this::
 
     explorer.start_episode(world.reset())          # after every reset
@@ -14,9 +15,10 @@ it to the world like this::
         sensors = world.run(piece.actions[:steps_left])   # eq 16: the reset cuts F_p
         explorer.observe(sensors)                    # histogram, extraction, credit, discard
 
-The code follows the paper's order: eq 14 ``f_rnd``; sec 2.4 the histogram D_m and the
-extraction of I_i into U_I (``observe``); eqs 15-17 ``next_piece``; eqs 18-19 credit v_i, use
-u_i and the discard rule (``_credit``, ``_judge``). The readings of what the text leaves open
+The code follows the paper: eq 14 ``f_rnd`` (sec 2.3); the bins of D_m; then the explorer's
+turn, eqs 15-17 ``next_piece``, sec 2.4's undiscovered values and the extraction of I_i into
+U_I (``observe``, ``_discover``, ``_extract``), and sec 2.5's eqs 18-19: credit v_i, use u_i,
+w_i and the discard rule against P(A) (``_credit``, ``_judge``, ``p_a``). The readings of what the text leaves open
 (docs/decisions.md, "The algorithm's open points") are the defaults of ``ExplorerParams``;
 the alternatives are named in ``readings.py``. Eqs 1-13 (the fragment algebra) and the two
 things the explorer hands out, a Piece g(j) and an ExtractedFragment I_i: ``fragments.py``.
