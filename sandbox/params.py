@@ -49,7 +49,7 @@ class ExplorerParams:
     l_max: int = 50
     n_k: int = 3
     extract: bool = True
-    discard: str = "base_rate"
+    discard: str = "lifetime_rate"
     grace_plays: int = 3
     base_rate_k: float = 3.0
     rate_window: int = 10

@@ -10,7 +10,7 @@ Palette (Okabe-Ito where a role has a hue, colour-blind safe; ``OKABE_ITO`` name
                         the pieces of eqs 15-17, f_rnd grey and I_i by id, in Fig 2b and the
                         GIFs alike; defined in ``render/palette.py`` (render is a floor below
                         style and draws them too) and re-exported here
-    DISCARD_COLOURS     the discard readings of eq 18 ("base_rate", A's, is A's blue)
+    DISCARD_COLOURS     the discard readings of eq 18 ("lifetime_rate", A's, is A's blue)
     VERDICT_COLOURS     holds / fails / undecided (claims map); VERDICT_TINTS their light
                         table backgrounds (the claims panel)
     ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OTHER_COLOURS   Figs 1, 2a, others
@@ -49,7 +49,8 @@ ALGORITHM_COLOURS = MappingProxyType({"A": _OI["blue"], "A'": _OI["orange"], "Ra
 DISCARD_COLOURS = MappingProxyType({
     "never": ALGORITHM_COLOURS["A'"], "literal": _OI["vermillion"],
     "after_window": _OI["bluish_green"], "after_plays": _OI["sky_blue"],
-    "birth_credit": _OI["reddish_purple"], "base_rate": ALGORITHM_COLOURS["A"],
+    "birth_credit": _OI["reddish_purple"], "base_rate": _OI["black"],
+    "lifetime_rate": ALGORITHM_COLOURS["A"], "window_rate": _OI["yellow"], "noise_rate": "#8C564B",
 })
 VERDICT_COLOURS = MappingProxyType({"holds": _OI["bluish_green"], "fails": _OI["vermillion"],
                                     "undecided": "#DDDDDD"})

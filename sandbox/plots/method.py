@@ -237,6 +237,12 @@ _DISCARD_TEXT = MappingProxyType({
     "after_plays": "as after_window, from judged play {g} on: $w_k \\leq w$ → discard $I_k$",
     "birth_credit": "$u_k = v_k = l_u$ at birth; after the window: $w_k < w$ → discard $I_k$",
     "base_rate": "after the window, once $u_k P(A) \\geq k$: $w_k < P(A)$ → discard $I_k$",
+    "lifetime_rate": "after the window, once $u_k P(A) \\geq k$: $w_k < P(A)$ since $I_k$'s "
+                     "extraction → discard $I_k$",
+    "window_rate": "after the window, once $u_k P(A) \\geq k$: $w_k < P(A)$ of the last episodes "
+                   "→ discard $I_k$",
+    "noise_rate": "after the window, once $u_k P(A) \\geq k$: $w_k < P(A | f_{rnd})$ since $I_k$'s "
+                  "extraction → discard $I_k$",
 })
 
 
