@@ -33,7 +33,7 @@ from .claims import (CENTRES, CLAIM_GROUPS, CLAIM_TEXT, DELTA_KAPPA, DELTA_RS, D
                      THETA_SHARE, claim_descriptions, contrast, cover_rates, evaluate_claims,
                      lock_in, sensitivity_descriptions)
 from .experiment import SETTINGS, Config, setting
-from .files import atomic_write_text, provenance, remove_stale_tmp, save_png
+from .files import atomic_write_text, provenance, read_json, remove_stale_tmp, save_png
 from .limits import check_choice, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
@@ -400,6 +400,10 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     path = plan.out / "claims.json"
     doc = {"format": "sandbox.Claims/1", "scale": plan.scale.name, "protocol": "docs/protocol.md",
            "claims_text": dict(CLAIM_TEXT), "bootstrap": {"B": 10_000, "seed": 20261216, "alpha": 0.05}}
+    if path.exists():  # protocol 2 (protocol2.py) lives in the same file: a rerun keeps it
+        second = read_json(path).get("protocol_2")
+        if second is not None:
+            doc["protocol_2"] = second
     kw = dict(workers=plan.workers, executor=executor)
 
     def write(stage: str) -> None:

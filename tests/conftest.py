@@ -11,12 +11,18 @@ import pytest
 
 @pytest.fixture(scope="session")
 def quick_reproduction(tmp_path_factory):
-    """``reproduce --scale quick`` and ``claims --scale quick`` into a temporary folder, made
-    once (claims.json beside summary.json, as in figures/)."""
+    """``reproduce --scale quick``, ``claims --scale quick`` and ``claims --protocol 2 --scale
+    quick`` into a temporary folder, made once (claims.json beside summary.json, as in
+    figures/); ``protocol1_claims``: claims.json as protocol 1 left it."""
+    import json
+
     from sandbox.fidelity import plan_claims, run_claims
+    from sandbox.protocol2 import plan_protocol2, run_protocol2
     from sandbox.reproduce import reproduce
 
     out = tmp_path_factory.mktemp("quick-figures")
     result = reproduce("quick", out, workers=2)
     result.claims = run_claims(plan_claims("quick", out, None, workers=2))
+    result.protocol1_claims = json.loads((out / "claims.json").read_text())
+    result.claims = run_protocol2(plan_protocol2("quick", out, None, workers=2))
     return result

@@ -4,15 +4,13 @@ candidate, and claims.json at quick scale with protocol 1's content left as it w
 from __future__ import annotations
 
 import json
-import shutil
 
 import numpy as np
 import pytest
 
 from sandbox.experiment import CoverRate
 from sandbox.plots.lineage import ui_life
-from sandbox.protocol2 import (PROTOCOL2_SCALES, choose_reading, plan_protocol2, reading_row,
-                               run_protocol2)
+from sandbox.protocol2 import PROTOCOL2_SCALES, choose_reading, plan_protocol2, reading_row
 
 
 def row(reading, keeping, mean, n=10):
@@ -73,18 +71,17 @@ def test_a_seed_keeps_a_set_only_if_u_i_is_never_empty_at_an_episode_end_from_10
 
 
 @pytest.fixture(scope="module")
-def quick_protocol2(quick_reproduction, tmp_path_factory):
-    out = tmp_path_factory.mktemp("protocol2")
-    shutil.copy(quick_reproduction.out / "claims.json", out / "claims.json")
-    before = json.loads((out / "claims.json").read_text())
-    doc = run_protocol2(plan_protocol2("quick", out, None, workers=2))
-    return out, before, doc
+def quick_protocol2(quick_reproduction):
+    out = quick_reproduction.out
+    return out, quick_reproduction.protocol1_claims, quick_reproduction.claims
 
 
 def test_protocol_2_is_added_beside_protocol_1_which_stays_as_it_was(quick_protocol2):
     out, before, _ = quick_protocol2
     stored = json.loads((out / "claims.json").read_text())
-    assert {k: v for k, v in stored.items() if k != "protocol_2"} == before
+    stamp = {"protocol_2", "commit", "date", "wall_time_s", "cores"}  # a rerun re-stamps them
+    assert {k: v for k, v in stored.items() if k not in stamp} == \
+        {k: v for k, v in before.items() if k not in stamp}
     p2 = stored["protocol_2"]
     assert p2["stages_done"] == ["select", "claims", "map"]
     assert [r["reading"] for r in p2["selection"]["rows"]] == ["lifetime_rate", "window_rate",
@@ -99,3 +96,11 @@ def test_protocol_2_is_added_beside_protocol_1_which_stays_as_it_was(quick_proto
 def test_protocol_2_needs_protocol_1s_claims_json(tmp_path):
     with pytest.raises(ValueError, match="holds no claims.json"):
         plan_protocol2("quick", tmp_path, None)
+
+
+def test_rerunning_protocol_1_keeps_protocol_2(quick_protocol2):
+    from sandbox.fidelity import plan_claims, run_claims
+    out, _, doc = quick_protocol2
+    again = run_claims(plan_claims("quick", out, None, workers=1))
+    assert again["protocol_2"] == json.loads((out / "claims.json").read_text())["protocol_2"]
+    assert again["protocol_2"]["claims"]["verdicts"] == doc["protocol_2"]["claims"]["verdicts"]
