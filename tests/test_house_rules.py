@@ -4,7 +4,7 @@
   functions count too); ``world`` and ``algorithm`` never import each other.
 - ``algorithm.py`` never imports pymunk, matplotlib or ``world.py``: it is imported, and
   ``tests/test_algorithm.py`` is run, in a fresh process where both libraries cannot be imported.
-- Sizes: no module over 550 lines (``algorithm.py``: 650), no function over 70 lines (argument
+- Sizes: no module over 550 lines (``algorithm.py``: 400, the paper's section 2 to read), no function over 70 lines (argument
   parsers aside), no module docstring over 30 lines.
 - The time step 0.02 s is written only in ``limits.py`` (``DT``, read by world and algorithm).
 
@@ -46,6 +46,9 @@ FLOORS = (
 PLACED = {
     "__init__": 0,        # the package itself: importing any module runs it first (imports nothing)
     "limits": 0,          # input bounds, their checks and the time step DT; standard library only
+    "params": 0,          # Table 1 and the presets (ExplorerParams): limits and readings only
+    "readings": 0,        # the open points' alternatives as named strategies: numpy only
+    "fragments": 0,       # eqs 1-13 and the fragment types the explorer hands out: numpy only
     "manifest": 0,        # MANIFEST.json guard, default folders by scale; imports files only
     "workers": 0,         # local worker processes; standard library only
     "verdicts": 2,        # the claims' decision rules (tests, verdicts): numpy only, with analysis
@@ -54,6 +57,7 @@ PLACED = {
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
     "claims_map": 3,      # old import path of plots/claims.py (re-exports only): with plots
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
+    "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
     "grid_panel": 4,      # old import path of widgets/grid.py (re-exports only): with widgets
     "how_many_seeds": 4,  # old import path of widgets/seeds.py (re-exports only): with widgets
@@ -229,13 +233,15 @@ def test_the_algorithm_tests_import_only_numpy_pytest_and_the_algorithm():
             imported.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
             imported.add("." * node.level + (node.module or ""))
-    allowed = set(sys.stdlib_module_names) | {"numpy", "pytest", "sandbox.algorithm"}
+    # the algorithm and the bottom-floor rooms it reads: Table 1, the readings, the fragment types
+    allowed = set(sys.stdlib_module_names) | {"numpy", "pytest", "sandbox.algorithm", "sandbox.params",
+                                              "sandbox.readings", "sandbox.fragments"}
     assert imported <= allowed, f"tests/test_algorithm.py imports {sorted(imported - allowed)}"
 
 
 # --------------------------------------------------------------------------- sizes
 
-MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 650, 70, 30
+MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 400, 70, 30
 # argument parsers are one add_argument per option: long by nature, flat to read
 PARSERS = {"cli._build_parser"}
 
