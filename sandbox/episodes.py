@@ -10,15 +10,16 @@ chooses the next piece when it ends; the reset at the end of an episode cuts the
 a fresh reset (the effect of a base action, its GIF). ``play_until`` plays one fragment and
 finds the goal step in it; ``play_fragments`` lets a policy (sec 5's learner reusing the base
 action set, downstream/) choose whole fragments until a goal or a time limit, and
-``record_fragments`` records that episode step by step. ``start_state`` reads the reset
-state (Figs 4a, 4b draw it) and ``first_pieces`` the first pieces of an explorer that has
-observed nothing (Fig 1). Only this module and ``experiment.py`` join the algorithm and the world.
+``record_fragments`` records that episode step by step, as an ``EpisodeRecord`` (the
+record ``experiment.record_episode`` makes too). ``start_state`` reads the reset state (Figs
+4a, 4b draw it) and ``first_pieces`` the first pieces of an explorer that has observed
+nothing (Fig 1). Only this module and ``experiment.py`` join the algorithm and the world.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, NamedTuple, Sequence
+from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -28,12 +29,9 @@ from .fragments import Piece
 from .params import ExplorerParams
 from .world import World, WorldParams
 
-if TYPE_CHECKING:
-    from .experiment import Config, EpisodeRecord
-
 __all__ = ["play", "learn", "from_rest", "play_from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
            "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook", "StartState",
-           "start_state", "first_pieces"]
+           "start_state", "first_pieces", "EpisodeRecord"]
 
 TOUCH_M = 0.01  # m: a box moved this much was touched (a fragment played from rest)
 
@@ -138,17 +136,45 @@ def play_fragments(world: World, fragments: Sequence[np.ndarray], policy: Policy
     return t, False
 
 
+# ----------------------------------------------------------------------------- recorded episodes
+@dataclass
+class EpisodeRecord:
+    """One episode recorded step by step, for figures and animations (small runs only):
+    ``experiment.record_episode`` (an explorer's episode) and ``record_fragments`` (a policy
+    over whole fragments) make it.
+
+    Row t of every array belongs to step t of the episode (the state after that step).
+    """
+
+    config: Any  # the experiment.Config that ran it (its name, explorer and world are read)
+    seed: int
+    learned_resets: int  # episodes the explorer had played before this one
+    actions: np.ndarray  # (k, 2) float: a_1, a_2 (left, right wheel command) in [-1, 1]
+    source: np.ndarray  # (k,) int: -1 for an f_rnd piece, else the id of the I_i played
+    piece_start: np.ndarray  # (k,) bool: a new piece g(j) begins at this step
+    sensors: np.ndarray  # (k, n_boxes) int: s(t), regions 1..9
+    robot: np.ndarray  # (k, 3) float: x, y (m), heading (rad)
+    boxes: np.ndarray  # (k, n_boxes, 3) float: x, y (m), angle (rad)
+    discoveries: np.ndarray  # (d,) int: steps whose sensor value was undiscovered
+    extracted: list[dict]  # I_i extracted in this episode: {"id", "start", "end"} (steps, end inclusive)
+    fragments: list[dict]  # U_I at the end: {"id", "actions", "u", "v", "plays", "born_step"}
+    start_robot: tuple[float, float, float]  # robot pose right after the reset
+    start_boxes: np.ndarray  # (n_boxes, 3) box poses right after the reset
+
+    @property
+    def dt(self) -> float:
+        return self.config.world.dt
+
+
 def record_fragments(world: World, fragments: Sequence[np.ndarray], policy: Policy, steps: int,
-                     config: "Config", *, goal: Goal | None = None,
-                     sources: Sequence[int] | None = None) -> "tuple[EpisodeRecord, bool]":
+                     config: Any, *, goal: Goal | None = None,
+                     sources: Sequence[int] | None = None) -> tuple[EpisodeRecord, bool]:
     """Reset ``world`` (built with ``sample_every=1``), play ``play_fragments`` and record
-    every step as an ``experiment.EpisodeRecord`` (for ``render.save_gif``), ending at the
+    every step as an ``EpisodeRecord`` (for ``render.save_gif``), ending at the
     goal step. ``source`` of a step: ``sources[k]`` of the fragment k played (the id of the
     extracted fragment I_i it is; -1 for every fragment when ``sources`` is None).
-    ``config`` only labels the record (seed 0, no explorer state: no discoveries, no U_I).
-    Returns (record, reached)."""
-    from .experiment import EpisodeRecord  # experiment imports this module
-
+    ``config`` (an ``experiment.Config``) only labels the record (seed 0, no explorer state:
+    no discoveries, no U_I). Returns (record, reached)."""
     world.reset()
     start_robot = world.robot_pose()
     start_boxes = np.column_stack([world.box_positions(), world.box_angles()])

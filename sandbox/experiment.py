@@ -34,13 +34,13 @@ from .algorithm import Explorer, bin_index
 from .params import ExplorerParams, preset
 
 from .readings import COEFFICIENTS, TIME_BASES
-from .episodes import learn, play
+from .episodes import EpisodeRecord, learn, play
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed, check_workers
 from .workers import pool_for
 from .world import MOTORS, World, WorldParams
 
-__all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "EpisodeRecord", "run_trial", "run_trials", "record_episode",
+__all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "run_trial", "run_trials", "record_episode",
            "as_config", "validate_run_size", "SAMPLE_EVERY"]
 
 SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
@@ -398,36 +398,9 @@ def lineage_array(explorer: Explorer) -> np.ndarray:
     return np.array(rows, dtype=np.int64).reshape(-1, len(LINEAGE_COLUMNS))
 
 
-@dataclass
-class EpisodeRecord:
-    """One episode recorded step by step, for figures and animations (small runs only).
-
-    Row t of every array belongs to step t of the episode (the state after that step).
-    """
-
-    config: Config
-    seed: int
-    learned_resets: int  # episodes the explorer had played before this one
-    actions: np.ndarray  # (k, 2) float: a_1, a_2 (left, right wheel command) in [-1, 1]
-    source: np.ndarray  # (k,) int: -1 for an f_rnd piece, else the id of the I_i played
-    piece_start: np.ndarray  # (k,) bool: a new piece g(j) begins at this step
-    sensors: np.ndarray  # (k, n_boxes) int: s(t), regions 1..9
-    robot: np.ndarray  # (k, 3) float: x, y (m), heading (rad)
-    boxes: np.ndarray  # (k, n_boxes, 3) float: x, y (m), angle (rad)
-    discoveries: np.ndarray  # (d,) int: steps whose sensor value was undiscovered
-    extracted: list[dict]  # I_i extracted in this episode: {"id", "start", "end"} (steps, end inclusive)
-    fragments: list[dict]  # U_I at the end: {"id", "actions", "u", "v", "plays", "born_step"}
-    start_robot: tuple[float, float, float]  # robot pose right after the reset
-    start_boxes: np.ndarray  # (n_boxes, 3) box poses right after the reset
-
-    @property
-    def dt(self) -> float:
-        return self.config.world.dt
-
-
 def record_episode(config: "Config | ExplorerParams | str", seed: int, steps: int = 1500, *,
                    learned_resets: int = 0, steps_per_reset: int = 50_000) -> EpisodeRecord:
-    """Record one episode of ``steps`` steps, every step.
+    """Record one episode of ``steps`` steps, every step (an ``episodes.EpisodeRecord``).
 
     With ``learned_resets`` > 0 the explorer first plays that many full episodes of
     ``steps_per_reset`` steps unrecorded (it learns), so the record shows learned behaviour.

@@ -20,8 +20,8 @@ import numpy as np
 
 from ..actions import empty_field
 from ..params import preset
-from ..episodes import play_from_rest, record_fragments
-from ..experiment import Config, EpisodeRecord, TrialResult, as_config, run_trial
+from ..episodes import EpisodeRecord, play_from_rest, record_fragments
+from ..experiment import Config, TrialResult, as_config, run_trial
 from ..files import (DamagedFile, atomic_write, atomic_write_text, move_aside,
                      remove_stale_tmp)
 from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
@@ -38,7 +38,7 @@ from .task import BoxTask, TaskParams
 def greedy_record(task: TaskParams, fragment_set: FragmentSet, q: np.ndarray,
                   rng: np.random.Generator, config: Config | None = None) -> tuple[EpisodeRecord, bool]:
     """Record one episode of the greedy policy of ``q`` (random tie-breaks from ``rng``), every
-    step, as an ``experiment.EpisodeRecord`` for ``render.save_gif`` (``episodes.record_fragments``).
+    step, as an ``episodes.EpisodeRecord`` for ``render.save_gif`` (``episodes.record_fragments``).
     ``source`` of a step is the id of the extracted fragment I_i played
     (``FragmentSet.sources``; -1 if it is none), so the GIF's caption names it. The record
     ends at the goal step. ``config`` labels the record (default: a placeholder, preset A in

@@ -4,7 +4,7 @@ Paper: "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, Figs 4a, 4b and 5.
 
 This package only draws. It takes poses that the world (``world.py``) or a recorded episode
-(``experiment.EpisodeRecord``, ``episodes.FromRest``) produced and never decides physics
+(``episodes.EpisodeRecord``, ``episodes.FromRest``) produced and never decides physics
 or algorithm behaviour.
 
 Rooms (every name is importable from ``sandbox.render`` as well):

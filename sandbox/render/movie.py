@@ -23,7 +23,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation
 from PIL import Image
 
-from ..experiment import EpisodeRecord
+from ..episodes import EpisodeRecord
 from ..files import atomic_write
 from ..world import WorldParams
 from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, LIT_COLOUR,

@@ -1,7 +1,7 @@
 """Drawing the world: Figs 4a, 4b and 5 of section 3.1, and RGB pictures of a state.
 
 This module only draws. It takes poses that the world produced (the reset state:
-``episodes.start_state``) or a recorded episode (``experiment.EpisodeRecord``); it builds no
+``episodes.start_state``) or a recorded episode (``episodes.EpisodeRecord``); it builds no
 world and never decides physics or algorithm behaviour.
 Everything is plain matplotlib artists on a ``Figure`` (no pyplot state): ``WorldView``
 creates the artists of one top-down view once and ``WorldView.update`` moves them.
@@ -24,8 +24,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon, Rectangle
 from matplotlib.transforms import offset_copy
 
-from ..episodes import StartState, start_state
-from ..experiment import EpisodeRecord
+from ..episodes import EpisodeRecord, StartState, start_state
 from ..world import WorldParams, region_of
 from .canvas import Blitter, new_figure
 from .palette import (BOX_COLOURS, FIELD_COLOUR, GRID_COLOUR, HEADING_COLOUR, LIT_COLOUR,

@@ -41,7 +41,8 @@ from matplotlib.patches import Patch
 
 from .. import plots, render
 from ..params import preset
-from ..experiment import EpisodeRecord, TrialResult, record_episode, run_trial, setting
+from ..episodes import EpisodeRecord
+from ..experiment import TrialResult, record_episode, run_trial, setting
 from ..notebook import find_repo_root
 from ..slider_grid import Cell, SliderGrid
 from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
