@@ -12,7 +12,7 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
     sets.py        EmptyActionSet and the four sets (``actions.FragmentSet``, re-exported);
                    build_sets, turn_command
     comparison.py  compare, Comparison (save / load), comparison_key, results_table (its figure,
-                   learning_figure, is drawn in plots/learning.py; re-exported here)
+                   ``plots.learning_figure``, is drawn in plots/learning.py)
     run.py         DownstreamScale, DOWNSTREAM_SCALES, plan_downstream, source_trial,
                    best_seed, greedy_record, run_downstream
     notebook.py    notebook_sets, sets_markdown, stored_tables (notebook 08; its live
@@ -30,7 +30,7 @@ from .task import BoxTask, Outcome, SmdpTask, TaskParams
 from .learner import LearnerParams, LearningRun, greedy_action, q_learning, smdp_update
 from .sets import (EmptyActionSet, FragmentSet, build_sets, discovered_set, hand_designed_set,
                    kept_set, random_set, turn_command)
-from .comparison import SET_COLOURS, Comparison, compare, comparison_key, learning_figure, results_table
+from .comparison import Comparison, compare, comparison_key, results_table
 from .run import (DOWNSTREAM_SCALES, DownstreamPlan, DownstreamScale, _producer, best_seed,
                   greedy_record, plan_downstream, run_downstream, source_trial)
 from .notebook import notebook_sets, sets_markdown, stored_tables
@@ -38,6 +38,6 @@ from .notebook import notebook_sets, sets_markdown, stored_tables
 __all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "FragmentSet", "Outcome", "SmdpTask", "BoxTask",
            "smdp_update", "greedy_action", "q_learning", "LearningRun", "turn_command",
            "hand_designed_set", "random_set", "discovered_set", "kept_set", "Comparison",
-           "compare", "comparison_key", "learning_figure", "results_table", "greedy_record", "DownstreamScale",
+           "compare", "comparison_key", "results_table", "greedy_record", "DownstreamScale",
            "DOWNSTREAM_SCALES", "source_trial", "build_sets", "best_seed", "DownstreamPlan",
            "plan_downstream", "run_downstream", "notebook_sets", "sets_markdown", "stored_tables"]

@@ -3,8 +3,8 @@
 ``compare`` (optionally in worker processes; the results do not depend on it), ``Comparison``
 (``save`` / ``load``: .npz arrays and Q tables + .json, no pickles; ``key``, the sha256 of
 what it was learned from, ``comparison_key``) and ``results_table`` (Markdown). The learning
-curves (``learning_figure``) and their colours (``SET_COLOURS``) are drawn in
-``plots/learning.py`` and re-exported here.
+curves (``plots.learning_figure``) and their colours (``plots.SET_COLOURS``) are drawn in
+``plots/learning.py``.
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from typing import Sequence
 import numpy as np
 
 from ..files import atomic_write, atomic_write_text, read_json, read_npz, reading
-from ..plots.learning import SET_COLOURS, learning_figure  # drawn there; this import path kept
 from ..workers import local_pool
 from .learner import LearnerParams, LearningRun, q_learning
 from .sets import FragmentSet
@@ -60,6 +59,11 @@ class Comparison:
     @property
     def state_label(self) -> str:
         return state_label(bool(self.task.get("last_action")))
+
+    @property
+    def time_limit_s(self) -> float:
+        """s, the length of an episode that misses the goal (the task's time limit)."""
+        return self.task["time_limit_steps"] * self.task["world"]["dt"]
 
     def save(self, path: "str | os.PathLike") -> Path:
         """``path`` + .npz (arrays, Q tables included) and + .json (the rest), atomically."""
@@ -155,7 +159,7 @@ def results_table(c: Comparison, last: int = 100) -> str:
             cells += ["—", "—"]
         lines.append("| " + " | ".join(cells) + " |")
     lines.append(f"\n{len(c.seeds)} seeds each, {c.success.shape[-1]} episodes of "
-                 f"{c.task['time_limit_steps'] * c.task['world']['dt']:g} s; mean ± sample std over seeds.")
+                 f"{c.time_limit_s:g} s; mean ± sample std over seeds.")
     return "\n".join(lines)
 
 

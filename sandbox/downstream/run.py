@@ -28,8 +28,9 @@ from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MA
                       check_choice, check_int, check_real, check_workers)
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
+from ..plots.learning import learning_figure
 from ..workers import local_pool
-from .comparison import Comparison, compare, comparison_key, learning_figure, results_table
+from .comparison import Comparison, compare, comparison_key, results_table
 from .learner import LearnerParams, greedy_action
 from .sets import FragmentSet, build_sets
 from .task import BoxTask, TaskParams

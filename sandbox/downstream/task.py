@@ -76,10 +76,6 @@ class TaskParams:
         """The rule: box ``box`` in region ``goal_region`` (``tasks.BoxToRegion``)."""
         return BoxToRegion(self.box, self.goal_region)
 
-    @property
-    def time_limit_s(self) -> float:
-        return self.time_limit_steps * self.world.dt
-
     def to_dict(self) -> dict:
         return {"box": self.box, "goal_region": self.goal_region,
                 "time_limit_steps": self.time_limit_steps, "goal_reward": self.goal_reward,

@@ -5,22 +5,20 @@ base action set to future work; ``sandbox.downstream`` builds that step).
 set, the success rate and the time to the goal of the training episodes in blocks, and the
 success of the greedy policy at its evaluations, mean ± 1 sample std over seeds.
 ``SET_COLOURS``: one colour per action set (A's and A''s as in every other figure).
-``sandbox.downstream`` re-exports both (``downstream.learning_figure``).
+It reads a ``Comparison``'s fields and imports nothing of ``sandbox.downstream``, which draws
+with it (``downstream.run``): the two rooms share a floor, and the import goes one way.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from ..style import ALGORITHM_COLOURS, OKABE_ITO
 from .common import colour_for
-
-if TYPE_CHECKING:
-    from ..downstream.comparison import Comparison
 
 __all__ = ["SET_COLOURS", "learning_figure"]
 
@@ -43,14 +41,13 @@ def _mean_std(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return x.mean(axis=0), std
 
 
-def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int = 20) -> Figure:
+def learning_figure(comparisons, block: int = 20) -> Figure:
     """Learning curves, one row per comparison (e.g. state = s(t), state = s(t) + last action):
     (a) success rate and (b) time to goal of the training episodes, in blocks of ``block``
     episodes, (c) success rate of the greedy policy at its evaluations; mean ± 1 sample std
-    over seeds (a band, not drawn for one seed; clipped by the axes)."""
-    from ..downstream.comparison import Comparison  # it re-exports this function
-
-    comparisons = [comparisons] if isinstance(comparisons, Comparison) else list(comparisons)
+    over seeds (a band, not drawn for one seed; clipped by the axes). ``comparisons``: one
+    ``downstream.Comparison`` or a sequence of them."""
+    comparisons = list(comparisons) if isinstance(comparisons, Iterable) else [comparisons]
     if not comparisons:
         raise ValueError("need at least one Comparison")
     fig = Figure(figsize=(12, 0.5 + 3.6 * len(comparisons)), layout="constrained")
@@ -71,7 +68,7 @@ def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int
                 ax.plot(xs, mean, color=colour, lw=1.8, label=label, marker="o", ms=2.5)
                 if len(c.seeds) > 1:
                     ax.fill_between(xs, mean - std, mean + std, color=colour, alpha=0.12, lw=0)
-        limit = c.task["time_limit_steps"] * c.task["world"]["dt"]
+        limit = c.time_limit_s
         row[0].set(title="(a) training episodes (ε-greedy): success",
                    ylabel=f"success rate per {b} episodes", ylim=(-0.03, 1.03))
         row[1].set(title="(b) training episodes: time to goal",
@@ -87,8 +84,7 @@ def learning_figure(comparisons: "Comparison | Sequence[Comparison]", block: int
             f" (one action of memory, {n_bins} × (K + 1) states)" if c.task.get("last_action") else
             f" (the paper's sensor: {n_bins} bins of the box regions)"), fontsize=10.5, fontweight="bold")
     c = comparisons[0]
-    t, lr = c.task, c.learner
-    limit = t["time_limit_steps"] * t["world"]["dt"]
+    t, lr, limit = c.task, c.learner, c.time_limit_s
     fig.suptitle(f"Box {t['box'] + 1} into region {t['goal_region']} within {limit:g} s: tabular SMDP "
                  f"Q-learning, one action = one whole fragment, per action set", fontsize=11.5)
     fig.text(0.01, 0.0, f"{len(c.seeds)} seeds × {c.success.shape[-1]} episodes per set; mean ± 1 "

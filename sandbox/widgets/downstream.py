@@ -8,7 +8,7 @@ from typing import Sequence
 
 import ipywidgets
 
-from .. import downstream
+from .. import downstream, plots
 from .snapshot import show_panel
 
 __all__ = ["DownstreamPanel"]
@@ -47,7 +47,7 @@ class DownstreamPanel:
         task = downstream.TaskParams(last_action=bool(self.state.value))
         self.comparison = downstream.compare(self.sets, task, learner, range(int(self.seeds.value)),
                                              self.workers)
-        fig = downstream.learning_figure(self.comparison, block=max(1, episodes // 10))
+        fig = plots.learning_figure(self.comparison, block=max(1, episodes // 10))
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=70)
         self.image.value = buf.getvalue()
