@@ -36,7 +36,7 @@ from .files import atomic_write, atomic_write_text, provenance, remove_stale_tmp
 from .limits import check_choice
 from .manifest import Destinations
 from .manifest import record as manifest_record
-from .sweep import SweepPlan, plan_sweep
+from .sweep import SweepPlan, plan_sweep, run_sweep
 from .verdicts import bootstrap_diff, bootstrap_stat, percentile_ci
 from .world import WorldParams
 
@@ -232,7 +232,6 @@ def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str
     into runs/quick-slider-grid (never figures/). ValueError before anything runs if an
     argument is bad, or if ``out`` holds a grid made at a larger scale."""
     from .params import A_READING
-    from .sweep import run_sweep
     spec, out, store = check_grid(scale, out, store)
     plans = grid_plans(spec, store, workers)
     started = time.perf_counter()

@@ -25,6 +25,7 @@ import textwrap
 from collections import Counter
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "sandbox"
@@ -87,32 +88,78 @@ def room(path: Path, package: Path = PACKAGE) -> str:
     return path.relative_to(package).with_suffix("").parts[0]
 
 
-def sandbox_imports(path: Path, package: Path = PACKAGE) -> list[tuple[int, str]]:
-    """(line, room) of every import of a sandbox module in ``path``, at any depth (inside
-    functions too): ``from .x import``, ``from ..x import``, ``from . import x``, ``import
-    sandbox.x``, ``from sandbox.x import``. ``sandbox`` itself is the room ``__init__``."""
+def module_name(path: Path, package: Path = PACKAGE) -> str:
+    """The dotted name of a module: ``sandbox/plots/cover.py`` -> ``sandbox.plots.cover``,
+    ``sandbox/plots/__init__.py`` -> ``sandbox.plots``."""
+    parts = ("sandbox",) + path.relative_to(package).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+class Import(NamedTuple):
+    line: int
+    target: str  # the sandbox module it loads, dotted: "sandbox.plots.cover", "sandbox"
+    deferred: bool  # inside a function, or under ``if TYPE_CHECKING:``: not run on import
+
+
+def _type_checking(test: ast.expr) -> bool:
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
+def import_sites(path: Path, package: Path = PACKAGE) -> list[Import]:
+    """Every import of a sandbox module in ``path``, at any depth: ``from .x import``, ``from
+    ..x import``, ``from . import x``, ``import sandbox.x``, ``from sandbox.x import``; one
+    per name when a name imported is itself a module (``from .plots import cover``)."""
+    known = {module_name(p, package) for p in modules(package)}
     rooms = {room(p, package) for p in modules(package)} | set(FLOOR_OF)
     parts = ("sandbox",) + path.relative_to(package).with_suffix("").parts
     parent = parts[:-1]  # the package a relative import starts from
     found = []
-    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+
+    def targets(node) -> list[str]:
         if isinstance(node, ast.Import):
-            targets = [a.name.split(".") for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            base = (list(parent[:len(parent) - (node.level - 1)]) if node.level
-                    else (node.module or "").split("."))
-            if node.level and node.module:
-                base += node.module.split(".")
-            if base == ["sandbox"]:  # from . import plots / from sandbox import __version__
-                targets = [base + ([a.name] if a.name in rooms else []) for a in node.names]
-            else:
-                targets = [base]
-        else:
-            continue
-        for target in targets:
-            if target[0] == "sandbox":
-                found.append((node.lineno, target[1] if len(target) > 1 else "__init__"))
+            return [a.name for a in node.names]
+        base = (list(parent[:len(parent) - (node.level - 1)]) if node.level
+                else (node.module or "").split("."))
+        if node.level and node.module:
+            base += node.module.split(".")
+        base = ".".join(base)
+        return [f"{base}.{a.name}" if f"{base}.{a.name}" in known
+                or (base == "sandbox" and a.name in rooms) else base for a in node.names]
+
+    def visit(node, deferred: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.Import, ast.ImportFrom)):
+                found.extend(Import(child.lineno, t, deferred) for t in targets(child)
+                             if t.split(".")[0] == "sandbox")
+            if isinstance(child, ast.If) and _type_checking(child.test):
+                for inner in child.body:
+                    visit(ast.Module(body=[inner], type_ignores=[]), True)
+                for inner in child.orelse:
+                    visit(ast.Module(body=[inner], type_ignores=[]), deferred)
+                continue
+            visit(child, deferred or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef,
+                                                        ast.Lambda)))
+
+    visit(_parse(path), False)
     return sorted(found)
+
+
+def _parse(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(), filename=str(path))
+
+
+def room_of(target: str) -> str:
+    """The room of a dotted sandbox module: ``sandbox.plots.cover`` -> ``plots``; ``sandbox``
+    itself is the room ``__init__``."""
+    parts = target.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def sandbox_imports(path: Path, package: Path = PACKAGE) -> list[tuple[int, str]]:
+    """(line, room) of every import of a sandbox module in ``path``, at any depth (inside
+    functions and under ``if TYPE_CHECKING:`` too)."""
+    return sorted((i.line, room_of(i.target)) for i in import_sites(path, package))
 
 
 def test_every_module_is_on_a_floor():
@@ -170,6 +217,186 @@ def test_the_package_init_imports_no_floor():
     """``import sandbox.algorithm`` runs ``sandbox/__init__.py`` first: it must pull in nothing
     (not even the bottom floor: ``world`` would bring pymunk to every user of the algorithm)."""
     assert sandbox_imports(PACKAGE / "__init__.py") == []
+
+
+# --------------------------------------------------------------------------- cycles
+
+# An import that does not run when its module loads (inside a function, or under ``if
+# TYPE_CHECKING:``) is a dependency all the same: it counts in every rule below. A deferred
+# import may keep a heavy library out of a light command (the CLI's parser, the benchmark's
+# panels), so it goes down a floor; a deferred import on its own floor is how a cycle hides
+# (issue 17: episodes <-> experiment and downstream.comparison <-> plots.learning).
+# (importer room, imported room) -> reason.
+DEFERRED_SAME_FLOOR_ALLOWED = {
+    ("actions", "render"): "matplotlib and PIL load only when a GIF is asked for "
+                           "(actions.action_set_gif); render imports nothing of actions",
+}
+
+
+def import_graph(package: Path = PACKAGE) -> dict[str, dict[str, Import]]:
+    """importer -> {imported module: the first import site}, dotted module names. Importing
+    ``sandbox.a.b`` runs the package ``sandbox.a`` first, so an import of a module reaches its
+    packages too, except those that hold the importer (they are loading already)."""
+    graph: dict[str, dict[str, Import]] = {}
+    known = {module_name(p, package): p for p in modules(package)}
+    for name, path in known.items():
+        edges = graph.setdefault(name, {})
+        holders = {".".join(name.split(".")[:i]) for i in range(1, name.count(".") + 2)}
+        for site in import_sites(path, package):
+            target = site.target
+            while target not in known and "." in target:  # "from .x import f" where x is a module
+                target = target.rpartition(".")[0]
+            parts = target.split(".")
+            for reached in (".".join(parts[:i]) for i in range(1, len(parts) + 1)):
+                if reached in known and reached not in holders and reached != name:
+                    edges.setdefault(reached, site._replace(target=reached))
+    return graph
+
+
+def cycles(graph: dict[str, dict]) -> list[list[str]]:
+    """The strongly connected parts of ``graph`` with more than one node (Tarjan), each as
+    one cycle through all of its nodes' first member: [a, b, ..., a]."""
+    index, low, stack, on_stack, parts = {}, {}, [], set(), []
+
+    def connect(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                connect(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            part = []
+            while not part or part[-1] != v:
+                part.append(stack.pop())
+                on_stack.discard(part[-1])
+            if len(part) > 1:
+                parts.append(set(part))
+
+    for v in sorted(graph):
+        if v not in index:
+            connect(v)
+    found = []
+    for part in parts:
+        start = min(part)
+        paths, seen = {start: [start]}, {start}
+        queue = [start]
+        while queue:  # the shortest way from start back to start, inside the part
+            v = queue.pop(0)
+            for w in sorted(graph.get(v, ())):
+                if w == start:
+                    found.append(paths[v] + [start])
+                    queue = []
+                    break
+                if w in part and w not in seen:
+                    seen.add(w)
+                    paths[w] = paths[v] + [w]
+                    queue.append(w)
+    return sorted(found)
+
+
+def _describe(cycle: list[str], graph: dict[str, dict[str, Import]], package: Path) -> str:
+    steps = []
+    for a, b in zip(cycle, cycle[1:]):
+        site = graph[a][b]
+        where = rel(_path_of(a, package)) if package == PACKAGE else a
+        steps.append(f"{a} -> {b} ({where}:{site.line}{', deferred' if site.deferred else ''})")
+    return "; ".join(steps)
+
+
+def _path_of(name: str, package: Path) -> Path:
+    parts = name.split(".")[1:]
+    path = package.joinpath(*parts)
+    return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+
+
+def room_graph(graph: dict[str, dict[str, Import]]) -> dict[str, dict[str, Import]]:
+    """The same imports between rooms (a room's own modules left out)."""
+    rooms: dict[str, dict[str, Import]] = {}
+    for a, edges in graph.items():
+        for b, site in edges.items():
+            if room_of(a) != room_of(b):
+                rooms.setdefault(room_of(a), {}).setdefault(room_of(b), site._replace(target=a))
+    return rooms
+
+
+def test_no_import_cycles():
+    """No module imports, through any chain, a module that imports it: deferred imports and
+    ``TYPE_CHECKING`` imports included."""
+    graph = import_graph()
+    found = [_describe(c, graph, PACKAGE) for c in cycles(graph)]
+    assert not found, "import cycles (break each: move the shared piece down a room):\n" + \
+        "\n".join(found)
+
+
+def test_no_cycles_between_rooms():
+    """Rooms of one floor may import each other one way only: two rooms that need each other
+    are one room, or share a piece that belongs a floor down."""
+    rooms = room_graph(import_graph())
+    found = []
+    for cycle in cycles(rooms):
+        found.append("; ".join(f"{a} -> {b} (sandbox module {rooms[a][b].target}, line "
+                               f"{rooms[a][b].line}{', deferred' if rooms[a][b].deferred else ''})"
+                               for a, b in zip(cycle, cycle[1:])))
+    assert not found, "rooms that import each other:\n" + "\n".join(found)
+
+
+def test_deferred_imports_go_down_a_floor():
+    seen, found = set(), []
+    for path in modules():
+        here = room(path)
+        for site in import_sites(path):
+            there = room_of(site.target)
+            if not site.deferred or here == there or there not in FLOOR_OF or here not in FLOOR_OF:
+                continue
+            if FLOOR_OF[there] >= FLOOR_OF[here]:
+                seen.add((here, there))
+                if (here, there) not in DEFERRED_SAME_FLOOR_ALLOWED:
+                    found.append(f"{rel(path)}:{site.line}: {here} imports {there} (floor "
+                                 f"{FLOOR_OF[there]}) inside a function or under TYPE_CHECKING")
+    assert not found, ("a deferred import on its own floor hides a dependency (and often a "
+                       "cycle): import it at the top, or move what it needs down:\n" + "\n".join(found))
+    gone = sorted(set(DEFERRED_SAME_FLOOR_ALLOWED) - seen)
+    assert not gone, f"no longer imported, delete from DEFERRED_SAME_FLOOR_ALLOWED: {gone}"
+
+
+def test_the_cycle_finder_sees_deferred_type_checking_and_package_cycles(tmp_path):
+    """The finder on a package made for it: a cycle closed by an import inside a function, one
+    closed under ``TYPE_CHECKING``, one through a package's ``__init__``, and a chain that is
+    no cycle."""
+    package = tmp_path / "sandbox"
+    (package / "plots").mkdir(parents=True)
+    files = {
+        "__init__.py": "",
+        "experiment.py": "from .episodes import play\n",
+        "episodes.py": "def record():\n    from .experiment import Record\n",
+        "comparison.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                         "    from .learning import figure\n",
+        "learning.py": "from . import comparison\n",
+        "plots/__init__.py": "from .cover import fig\n",
+        "plots/cover.py": "from .common import c\nfrom ..gym import env\n",
+        "plots/common.py": "",
+        "gym.py": "from sandbox.plots.common import c\n",
+        "world.py": "", "algorithm.py": "import sandbox.world\n",
+    }
+    for name, text in files.items():
+        (package / name).write_text(text)
+    graph = import_graph(package)
+    assert graph["sandbox.episodes"]["sandbox.experiment"].deferred
+    assert graph["sandbox.comparison"]["sandbox.learning"].deferred
+    assert not graph["sandbox.learning"]["sandbox.comparison"].deferred
+    assert "sandbox.plots" in graph["sandbox.gym"]  # its __init__ runs first
+    assert "sandbox.plots" not in graph["sandbox.plots.cover"]  # loading already
+    assert cycles(graph) == [
+        ["sandbox.comparison", "sandbox.learning", "sandbox.comparison"],
+        ["sandbox.episodes", "sandbox.experiment", "sandbox.episodes"],
+        ["sandbox.gym", "sandbox.plots", "sandbox.plots.cover", "sandbox.gym"]]
+    assert cycles(room_graph(graph)) == [["comparison", "learning", "comparison"],
+                                         ["episodes", "experiment", "episodes"],
+                                         ["gym", "plots", "gym"]]
 
 
 # --------------------------------------------------------------------------- algorithm alone

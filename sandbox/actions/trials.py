@@ -12,6 +12,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..analysis import TrialSummary
 from ..episodes import play_from_rest
 from ..experiment import TrialResult
 from ..files import DamagedFile, read_json, sha256_of
@@ -82,7 +83,6 @@ def load_trials(files: Sequence) -> list:
     """Load each path of ``trial_files`` (a TrialResult, or a TrialSummary from a store, checked
     against the sha256 in its job record); a broken trial, or trials of different worlds or
     sizes (resets x steps_per_reset) pooled together, is a ValueError naming ``--from``."""
-    from ..analysis import TrialSummary
     results = []
     for stem in files:
         try:
