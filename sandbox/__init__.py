@@ -14,8 +14,6 @@ Floors, bottom up (../shared/DESIGN.md; nothing imports upward, tests/test_house
                                             the base action set reused by Q-learning
     reproduce, fidelity, sweep, slider_grid, gifs, widgets/, notebook   protocols, panels
     bench; cli                              the benchmark; python -m sandbox (parsing only)
-``claims_map``, ``grid_panel`` and ``how_many_seeds`` are old import paths of
-``plots/claims.py``, ``widgets/grid.py`` and ``widgets/seeds.py``.
 """
 
 __version__ = "0.1.0"

@@ -10,7 +10,7 @@ Measured in one run on the same world, so the figures can be read as ratios:
     speedup_2_workers  throughput of 2 worker processes over 1, two equal trials
     slider_response_s  one move of a widgets.ExperimentPanel slider at its default settings:
                        rerun of its small trial + redraw of the PNG (the live fallback)
-    slider_grid_s      one move of the r_r slider of the grid panel (grid_panel.GridPanel on
+    slider_grid_s      one move of the r_r slider of the grid panel (widgets.GridPanel on
                        figures/data/slider_grid): read the cell, move the artists, the PNG;
                        the MEDIAN of moves through every r_r (what a student waits for)
     gif_500_frames_s   render.save_gif of a recorded episode, 500 frames (every 5 steps, 80 dpi)
@@ -111,7 +111,7 @@ def _slider_response_s(repeats: int) -> float:
 
 def _slider_grid_s(repeats: int) -> float | None:
     """Median of r_r slider moves of a GridPanel on the committed grid (None if absent)."""
-    from .grid_panel import GridPanel  # ipywidgets is imported only when measured
+    from .widgets.grid import GridPanel  # ipywidgets is imported only when measured
     from .slider_grid import SliderGrid
     from .widgets import find_repo_root
     try:

@@ -1,4 +1,4 @@
-"""claims_map.py: the claims map and the calibration figure drawn from a synthetic claims.json
+"""plots/claims.py: the claims map and the calibration figure drawn from a synthetic claims.json
 dict (3 settings x 4 columns, one cell missing); no trials are run."""
 
 import io
@@ -11,8 +11,8 @@ import pytest  # noqa: E402
 from matplotlib.colors import to_rgba  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from sandbox.claims_map import (MISSING_COLOUR, R3_COLOURS, VERDICT_COLOURS,  # noqa: E402
-                                calibration_figure, claims_map_figure)
+from sandbox.plots.claims import (MISSING_COLOUR, R3_COLOURS, VERDICT_COLOURS,  # noqa: E402
+                                  calibration_figure, claims_map_figure)
 
 IDS = [f"C{i}" for i in range(1, 8)]
 SETTINGS = ["original", "periods-symmetric-speed", "periods-positive-speed"]

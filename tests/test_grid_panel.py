@@ -137,15 +137,3 @@ def test_the_committed_grid_opens_in_the_panel():
     assert panel.grid.spec == GridScale() and len(panel.grid.a) == 9 and panel.grid.random.n == 10
     assert "seeds 4000-4009" in panel.provenance.value
 
-
-def test_the_notebooks_import_paths_give_the_panel_and_the_seed_lesson():
-    """``from sandbox import grid_panel`` / ``how_many_seeds`` (notebooks 00 and 06) reach the
-    code in ``sandbox/widgets/``, the same objects."""
-    from sandbox import grid_panel, how_many_seeds, widgets
-    from sandbox.widgets import grid, seeds
-
-    for name in grid_panel.__all__:
-        assert getattr(grid_panel, name) is getattr(grid, name), name
-    for name in how_many_seeds.__all__:
-        assert getattr(how_many_seeds, name) is getattr(seeds, name), name
-    assert widgets.GridPanel is GridPanel and widgets.slider_panel is slider_panel

@@ -56,12 +56,9 @@ PLACED = {
     "bootstrap": 2,       # bootstrap intervals, p-values and Holm under verdicts: numpy only
     "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
-    "claims_map": 3,      # old import path of plots/claims.py (re-exports only): with plots
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
-    "grid_panel": 4,      # old import path of widgets/grid.py (re-exports only): with widgets
-    "how_many_seeds": 4,  # old import path of widgets/seeds.py (re-exports only): with widgets
     "__main__": 6,        # ``python -m sandbox``: with cli
 }
 FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names} | PLACED

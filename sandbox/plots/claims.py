@@ -8,7 +8,6 @@ lock_in_figure        per trial, the most played lineage's share of plays and n(
 Each takes the plain dicts that ``fidelity.run_claims`` writes (no trials, no physics: every
 number drawn is read from the dict) and returns a ``matplotlib.figure.Figure`` made without
 pyplot, in the house style (``sandbox.style``: its Okabe-Ito palette; plots' footnote).
-``sandbox.claims_map`` re-exports them (the import path of the notebooks).
 
 Finding what was drawn: ``fig.cells[(claim, setting, column)]`` is the Rectangle of a map cell
 (missing cells included, hatched), ``fig.decisive[claim]`` the Rectangle of the 30-trial

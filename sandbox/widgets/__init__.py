@@ -14,11 +14,10 @@ Rooms (every name below is importable from ``sandbox.widgets`` as well):
                    (eq 18), the seed, t' (eq 21) that rerun one small trial and redraw its
                    cover rate (eq 20) and heat map (eq 21)
     grid.py        GridPanel, slider_panel: the r_r / l_u panel answered from the stored
-                   grid (``slider_grid.py``); ``sandbox.grid_panel`` re-exports it
+                   grid (``slider_grid.py``)
     claims.py      ClaimsMapPanel: notebook 09's verdicts of one cell of the claims map
     downstream.py  DownstreamPanel: notebook 08's live downstream comparison (section 5)
-    seeds.py       the 1/3/10/30-seed lesson (a figure and a table, no widget);
-                   ``sandbox.how_many_seeds`` re-exports it
+    seeds.py       the 1/3/10/30-seed lesson (a figure and a table, no widget)
 The notebooks' scale switch and their paper-vs-ours text are in ``notebook.py``; they are
 re-exported here because the notebooks call them as ``widgets.<name>``.
 """

@@ -20,7 +20,6 @@ grid trial used), draws it on the same time axis, then replays its last episode 
 ``experiment.record_episode`` and animates its last 30 s; "Export GIF" writes that
 animation under ``runs/`` (never into ``figures/``). ``slider_panel()`` falls back to the
 live ``ExperimentPanel`` (experiment.py) when there is no grid, and says so in one line.
-``sandbox.grid_panel`` re-exports this module (the notebooks' import path).
 """
 
 from __future__ import annotations

@@ -4,7 +4,6 @@ episodes of 1000 s per configuration, docs/protocol.md).
 
 It is the notebooks' lesson on why the paper ran ten trials: with one seed the difference
 between two r_r is a single noisy number; its 95 % interval narrows as 1 / sqrt(n).
-``sandbox.how_many_seeds`` re-exports this module (the notebooks' import path).
 """
 
 from __future__ import annotations
