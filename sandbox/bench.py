@@ -113,7 +113,7 @@ def _slider_grid_s(repeats: int) -> float | None:
     """Median of r_r slider moves of a GridPanel on the committed grid (None if absent)."""
     from .widgets.grid import GridPanel  # ipywidgets is imported only when measured
     from .slider_grid import SliderGrid
-    from .widgets import find_repo_root
+    from .notebook import find_repo_root
     try:
         grid = SliderGrid.load(find_repo_root() / "figures" / "data")
     except FileNotFoundError:

@@ -31,7 +31,7 @@ from .limits import check_choice
 from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
 from .world import WorldParams
 
-__all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root", "PAPER",
+__all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root",
            "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
            "compare_discard", "compare_time_interval", "fragment_table", "peak_table",
            "calibration_table", "selection_table", "claims_table", "selection_table_2",
@@ -132,7 +132,7 @@ def notebook_scale(environ: Mapping[str, str] | None = None,
 
 # --------------------------------------------------------------------------- paper vs ours
 
-# PAPER (style.py): the paper's reported numbers, re-exported here (widgets.PAPER, notebooks)
+# PAPER (style.py): the paper's reported numbers
 _PEAK_NAMES = (("0.0", "forward"), (repr(math.pi / 2), "turn left"),
                (repr(-math.pi / 2), "turn right"), (repr(math.pi), "backward"))
 

@@ -131,7 +131,7 @@ def test_without_a_grid_the_live_panel_answers_and_says_so(tmp_path):
 
 
 def test_the_committed_grid_opens_in_the_panel():
-    from sandbox.widgets import find_repo_root
+    from sandbox.notebook import find_repo_root
     panel = slider_panel(find_repo_root() / "figures" / "data")
     assert isinstance(panel, GridPanel)
     assert panel.grid.spec == GridScale() and len(panel.grid.a) == 9 and panel.grid.random.n == 10

@@ -13,10 +13,10 @@ import pytest
 from sandbox import analysis
 from sandbox.params import preset
 from sandbox.experiment import DEFAULT_SETTING, run_trial, setting
-from sandbox.widgets import (CONTROLS, UI_EMPTY, ClaimsMapPanel, ExperimentPanel,
-                             compare_cover_rate, compare_discard, compare_heatmaps,
-                             compare_random_rate, compare_time_interval, find_repo_root,
-                             fragment_table, notebook_scale, peak_table, snapshot_bundle)
+from sandbox.notebook import (compare_cover_rate, compare_discard, compare_heatmaps,
+                              compare_random_rate, compare_time_interval, find_repo_root,
+                              fragment_table, notebook_scale, peak_table)
+from sandbox.widgets import CONTROLS, UI_EMPTY, ClaimsMapPanel, ExperimentPanel, snapshot_bundle
 
 # seed 3 finds new sensor values within 6000 steps, so r_r and l_u change what happens
 SMALL = dict(seed=3, episodes=1, steps_per_reset=6000)

@@ -18,26 +18,17 @@ Rooms (every name below is importable from ``sandbox.widgets`` as well):
     claims.py      ClaimsMapPanel: notebook 09's verdicts of one cell of the claims map
     downstream.py  DownstreamPanel: notebook 08's live downstream comparison (section 5)
     seeds.py       the 1/3/10/30-seed lesson (a figure and a table, no widget)
-The notebooks' scale switch and their paper-vs-ours text are in ``notebook.py``; they are
-re-exported here because the notebooks call them as ``widgets.<name>``.
+The notebooks' scale switch and their paper-vs-ours text are in ``sandbox/notebook.py``
+(the notebooks call them as ``notebook.<name>``).
 """
 
 from __future__ import annotations
 
-# the notebooks' text helpers, re-exported: notebooks call them as widgets.<name>
-from ..notebook import (NOTEBOOK_SCALES, PAPER, NotebookScale, calibration_table, claims_table,
-                        compare_cover_rate, compare_discard, compare_heatmaps, compare_random_rate,
-                        compare_time_interval, find_repo_root, fragment_table, notebook_scale,
-                        peak_table, selection_table)
 from .claims import ClaimsMapPanel
 from .downstream import DownstreamPanel
 from .experiment import CONTROLS, UI_EMPTY, ExperimentPanel
 from .grid import GridPanel, slider_panel
 from .snapshot import figure_png, show_panel, snapshot_bundle
 
-__all__ = ["ExperimentPanel", "CONTROLS", "NotebookScale", "NOTEBOOK_SCALES", "notebook_scale",
-           "find_repo_root", "figure_png", "snapshot_bundle", "show_panel", "UI_EMPTY", "PAPER",
-           "compare_cover_rate", "compare_heatmaps", "compare_random_rate", "compare_discard",
-           "compare_time_interval", "fragment_table", "peak_table", "calibration_table",
-           "selection_table", "claims_table", "ClaimsMapPanel", "DownstreamPanel", "GridPanel",
-           "slider_panel"]
+__all__ = ["ExperimentPanel", "CONTROLS", "UI_EMPTY", "figure_png", "snapshot_bundle", "show_panel",
+           "ClaimsMapPanel", "DownstreamPanel", "GridPanel", "slider_panel"]
