@@ -19,6 +19,7 @@ from sandbox.algorithm import Explorer  # noqa: E402
 from sandbox.params import A_READING, preset
 from sandbox.episodes import first_pieces  # noqa: E402
 from sandbox.experiment import DEFAULT_SETTING, Config, record_episode, run_trial, setting  # noqa: E402
+from sandbox.style import ALGORITHM_COLOURS, DISCARD_COLOURS, RANDOM_PIECE_COLOUR  # noqa: E402
 
 SIZE = dict(resets=2, steps_per_reset=3000)  # 2 episodes of 60 s
 
@@ -143,7 +144,7 @@ def test_fig02b_colours_each_piece_by_its_source(record):
     sources = [int(p.get_gid().split(":")[1]) for p in pieces]
     assert any(s >= 0 for s in sources)  # by default the stretch shows a replayed I_k
     for p, s in zip(pieces, sources):
-        is_grey = matplotlib.colors.same_color(p.get_color(), plots._RANDOM_PIECE_COLOUR)
+        is_grey = matplotlib.colors.same_color(p.get_color(), RANDOM_PIECE_COLOUR)
         assert is_grey == (s < 0)
     starts = np.flatnonzero(record.piece_start)
     first = round(pieces[0].get_xdata()[0] / record.dt)
@@ -245,7 +246,7 @@ def test_fig07_lines_are_the_mean_cover_rate(groups):
         mean, std = an.cover_rate_band(runs, times)
         np.testing.assert_array_equal(line.get_xdata(), times / 1000)
         np.testing.assert_array_equal(line.get_ydata(), mean)
-        assert matplotlib.colors.same_color(line.get_color(), plots.ALGORITHM_COLOURS[name])
+        assert matplotlib.colors.same_color(line.get_color(), ALGORITHM_COLOURS[name])
         assert times[-1] == 120.0 and line.get_ydata()[-1] == an.final_mean(runs)
     assert len(by_gid(ax.collections, "band:")) == 3  # +-1 std, two trials each
     assert "10³ s" in ax.get_xlabel()
@@ -372,7 +373,7 @@ def test_fig_discard_readings_draws_cover_rate_and_n_ui(groups):
         t = line.get_xdata() * 1000
         np.testing.assert_allclose(line.get_ydata(), an.ui_size_band(runs, t)[0])
     (a_prime,) = by_gid(ax_r.lines, "mean:A'")
-    assert matplotlib.colors.same_color(a_prime.get_color(), plots.DISCARD_COLOURS["never"])
+    assert matplotlib.colors.same_color(a_prime.get_color(), DISCARD_COLOURS["never"])
     assert "never" in a_prime.get_label()
     (rnd_u,) = by_gid(ax_u.lines, "mean:Random")
     assert np.all(rnd_u.get_ydata() == 0)  # Random keeps no fragments

@@ -115,12 +115,12 @@ def test_lit_regions_are_exactly_the_sensor_values():
     view.update((5, 5, 0), START_BOXES, sensors=(4, 7, 2))
     assert view.lit == (2, 4, 7)
     for r, patch in view.regions.items():
-        expected = render.LIT_COLOR if r in (2, 4, 7) else render.FIELD_COLOR
+        expected = render.LIT_COLOUR if r in (2, 4, 7) else render.FIELD_COLOUR
         assert patch.get_facecolor()[:3] == pytest.approx(expected), r
     # Two boxes in one region light one region; the others go dark again.
     view.update((5, 5, 0), START_BOXES, sensors=(9, 9, 1))
     assert view.lit == (1, 9)
-    assert view.regions[4].get_facecolor()[:3] == pytest.approx(render.FIELD_COLOR)
+    assert view.regions[4].get_facecolor()[:3] == pytest.approx(render.FIELD_COLOUR)
 
 
 def test_without_sensors_the_regions_come_from_the_box_centres_keypad_order():
@@ -256,7 +256,7 @@ def test_save_gif_frame_shows_the_robot_colour(record, tmp_path):
     path = render.save_gif(record, tmp_path / "ep.gif", every=50, dpi=60)
     with Image.open(path) as im:
         rgb = np.asarray(im.convert("RGB")).reshape(-1, 3).astype(int)
-    robot = np.array(render.ROBOT_COLOR) * 255
+    robot = np.array(render.ROBOT_COLOUR) * 255
     assert (np.abs(rgb - robot).max(axis=1) <= 8).sum() > 20
 
 
@@ -335,8 +335,8 @@ def test_render_rgb_shape_and_type(size):
 
 def test_render_rgb_draws_the_robot_where_it_is():
     size = 400
-    robot = np.array(render.ROBOT_COLOR) * 255
-    field = np.array(render.FIELD_COLOR) * 255
+    robot = np.array(render.ROBOT_COLOUR) * 255
+    field = np.array(render.FIELD_COLOUR) * 255
     at_centre = render.render_rgb(P, (5.0, 5.0, 0.0), FAR_BOXES, size_px=size).astype(int)
     np.testing.assert_allclose(at_centre[_pixel(5.0, 5.0, size)], robot, atol=2)
     # Moved to the north-west (2, 8): red there, near the top of the picture; floor at the centre.
@@ -347,7 +347,7 @@ def test_render_rgb_draws_the_robot_where_it_is():
     assert np.abs(moved[_pixel(5.0, 5.0, size)] - robot).max() > 50
     np.testing.assert_allclose(moved[_pixel(5.6, 5.6, size)], field, atol=2)
     # Boxes in their own colours, and the images differ only around the two robot positions.
-    for (bx, by, _), colour in zip(FAR_BOXES, render.BOX_COLORS):
+    for (bx, by, _), colour in zip(FAR_BOXES, render.BOX_COLOURS):
         np.testing.assert_allclose(moved[_pixel(bx + 0.1, by + 0.1, size)], np.array(colour) * 255,
                                    atol=2)
     rows, cols = np.nonzero(np.abs(moved - at_centre).max(axis=2) > 0)
@@ -442,7 +442,7 @@ def test_frame_figure_caption_tells_time_sensors_and_piece(record_with_extractio
 
 
 def test_palette_is_distinct():
-    colours = [render.ROBOT_COLOR, *render.BOX_COLORS, render.FIELD_COLOR, render.WALL_COLOR]
+    colours = [render.ROBOT_COLOUR, *render.BOX_COLOURS, render.FIELD_COLOUR, render.WALL_COLOUR]
     rgb = np.array([to_rgb(c) for c in colours])
     gaps = np.abs(rgb[:, None] - rgb[None]).max(axis=2) + np.eye(len(rgb))
     assert gaps.min() > 0.2

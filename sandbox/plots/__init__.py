@@ -12,7 +12,7 @@ when it is the cell's value.
 
 Rooms (every name is importable from ``sandbox.plots`` as well):
     common.py    footnotes, scale notes, the cover-rate band; the house style (colours,
-                 scales, the paper's Table 2) is sandbox.style, re-exported here
+                 scales, the paper's Table 2) is sandbox.style
     method.py    Figs 1-6: random motion (eq 14), extraction, generation (eqs 15-17), the
                  flowchart (sections 2.4-2.5), environment and regions, a frame (sec 3.1),
                  motion vectors (eq 21)
@@ -26,8 +26,6 @@ Rooms (every name is importable from ``sandbox.plots`` as well):
 
 from __future__ import annotations
 
-from ..style import (ALGORITHM_COLOURS, DISCARD_COLOURS, HEATMAP_CMAP, PAPER_TABLE2, RR_CMAP,
-                     RANDOM_PIECE_COLOUR as _RANDOM_PIECE_COLOUR)
 from .common import _figure, _footnote, band_times, colour_for, rr_colour
 from .claims import calibration_figure, claims_map_figure, lock_in_figure
 from .cover import fig07_cover_rate, fig11_cover_rate_rr, table2
@@ -40,7 +38,6 @@ from .lineage import fig_ui_life
 from .study import fig_discard_readings
 
 __all__ = [
-    "ALGORITHM_COLOURS", "DISCARD_COLOURS", "PAPER_TABLE2", "HEATMAP_CMAP", "RR_CMAP",
     "colour_for", "rr_colour", "band_times", "heat_map_guides",
     "fig01_random_motion", "fig02a_extraction", "fig02b_generation", "fig03_flowchart",
     "fig04a_environment", "fig04b_regions", "fig05_frame", "fig06_motion_vectors",

@@ -1,9 +1,8 @@
 """The helpers every figure shares, and the house style as the figures use it.
 
-Colours, scales and the paper's numbers are defined once in ``sandbox.style`` and re-exported
-here under their old names (``plots.ALGORITHM_COLOURS``, ``plots.HEATMAP_CMAP``, ...): A blue,
-A' orange, Random grey; r_r on the sequential "viridis" scale (``rr_colour``); discard
-readings in ``DISCARD_COLOURS``.
+Colours, scales and the paper's numbers are defined once in ``sandbox.style`` and read from
+there (``style.ALGORITHM_COLOURS``: A blue, A' orange, Random grey; ``style.DISCARD_COLOURS``);
+r_r is coloured on the sequential "viridis" scale (``rr_colour``).
 Cover-rate curves: the mean over trials is exact (a step function evaluated at every
 discovery time of the group, ``band_times``); the band is +-1 sample standard deviation
 (ddof = 1), not drawn for a single trial. Time is in 10^3 s, as in the paper.
@@ -22,14 +21,10 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..analysis import TrialSummary
-from ..style import (ALGORITHM_COLOURS, DISCARD_COLOURS, HEATMAP_CMAP, OTHER_COLOURS, PAPER_SCALE,
-                     PAPER_TABLE2, RR_CMAP)
+from ..style import ALGORITHM_COLOURS, OTHER_COLOURS, PAPER_SCALE, RR_CMAP
 
-__all__ = ["ALGORITHM_COLOURS", "DISCARD_COLOURS", "PAPER_TABLE2", "HEATMAP_CMAP", "RR_CMAP",
-           "colour_for", "rr_colour", "band_times"]
+__all__ = ["colour_for", "rr_colour", "band_times"]
 
-# re-exported from style, the old names of this room: ALGORITHM_COLOURS, DISCARD_COLOURS,
-# PAPER_TABLE2, HEATMAP_CMAP, RR_CMAP
 _PAPER_SCALE = f"paper: {PAPER_SCALE}"
 
 

@@ -18,10 +18,9 @@ Rooms (every name is importable from ``sandbox.render`` as well):
 from __future__ import annotations
 
 from .movie import animate, fragment_gif, gif_html, save_gif, to_jshtml
-from .palette import (BOX_COLORS, BOX_COLOURS, FIELD_COLOR, FIELD_COLOUR, FRAGMENT_COLOURS,
-                      GRID_COLOUR, HEADING_COLOUR, LIT_COLOR, LIT_COLOUR, LIT_NUMBER_COLOUR,
-                      MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOR, ROBOT_COLOUR,
-                      ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOR, WALL_COLOUR, WALL_M,
+from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, HEADING_COLOUR,
+                      LIT_COLOUR, LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR,
+                      ROBOT_COLOUR, ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOUR, WALL_M,
                       WHEEL_COLOUR, WHEEL_WIDTH_M, piece_colour)
 from .view import (RgbRenderer, WheelBars, WorldView, environment_figure, frame_figure,
                    piece_label, regions_figure, render_rgb)

@@ -2,15 +2,13 @@
 
 One definition each: ``view.py`` draws with them, ``movie.py`` builds its GIF palette from
 them, and ``sandbox.style`` (a floor above) re-exports the piece colours, so Fig 2b colours
-f_rnd and the extracted fragments I_i as the GIFs do (``piece_colour``). British spelling; the
-``*_COLOR`` aliases at the end are kept for the names tests and notebooks use.
+f_rnd and the extracted fragments I_i as the GIFs do (``piece_colour``). British spelling.
 """
 
 __all__ = ["FIELD_COLOUR", "LIT_COLOUR", "GRID_COLOUR", "NUMBER_COLOUR", "LIT_NUMBER_COLOUR",
            "WALL_COLOUR", "ROBOT_COLOUR", "ROBOT_EDGE", "WHEEL_COLOUR", "HEADING_COLOUR",
            "TRAIL_COLOUR", "BOX_COLOURS", "TEXT_COLOUR", "RANDOM_PIECE_COLOUR", "FRAGMENT_COLOURS",
-           "piece_colour", "MARGIN_M", "WALL_M", "WHEEL_WIDTH_M",
-           "FIELD_COLOR", "LIT_COLOR", "WALL_COLOR", "ROBOT_COLOR", "BOX_COLORS"]
+           "piece_colour", "MARGIN_M", "WALL_M", "WHEEL_WIDTH_M"]
 
 # ----------------------------------------------------------------------------- palette (RGB 0..1)
 FIELD_COLOUR = (0.965, 0.957, 0.933)  # warm light floor
@@ -44,7 +42,3 @@ def piece_colour(source: int) -> tuple:
     for the extracted fragment I_source."""
     return RANDOM_PIECE_COLOUR if source < 0 else FRAGMENT_COLOURS[source % len(FRAGMENT_COLOURS)]
 
-
-# American spellings the tests use (render.FIELD_COLOR, ...): aliases, not new definitions.
-FIELD_COLOR, LIT_COLOR, WALL_COLOR, ROBOT_COLOR, BOX_COLORS = (
-    FIELD_COLOUR, LIT_COLOUR, WALL_COLOUR, ROBOT_COLOUR, BOX_COLOURS)
