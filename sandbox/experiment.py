@@ -41,7 +41,7 @@ from .workers import pool_for
 from .world import MOTORS, World, WorldParams
 
 __all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "run_trial", "run_trials", "record_episode",
-           "as_config", "validate_run_size", "SAMPLE_EVERY"]
+           "as_config", "validate_run_size", "SAMPLE_EVERY", "PRESET_LABELS", "preset_label"]
 
 SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
 # Columns of TrialResult.lineage: every I_i extracted, kept or discarded (parent -1: cut from
@@ -83,7 +83,7 @@ class Setting:
     def config(self, params: "ExplorerParams | str", name: str = "", **overrides) -> "Config":
         """A Config of this setting: ``params`` (or a preset name with ``overrides``)."""
         if isinstance(params, str):
-            name = name or _preset_label(params)
+            name = name or preset_label(params)
             params = preset(params, **overrides)
         world = self.world()
         return Config(self.explorer(params, world), world, name)
@@ -154,8 +154,14 @@ def as_config(config: "Config | ExplorerParams | str") -> Config:
     raise TypeError(f"config must be a Config, ExplorerParams or preset name, got {type(config).__name__}")
 
 
-def _preset_label(name: str) -> str:
-    return {"random": "Random", "a": "A", "a'": "A'"}.get(name.lower(), name)
+# The label of each preset (``algorithm.preset``) in trial names (Config.name), tables and plots.
+PRESET_LABELS = MappingProxyType({"random": "Random", "A": "A", "A'": "A'"})
+
+
+def preset_label(name: str) -> str:
+    """The label of a preset named in any case ("random", "RANDOM" -> "Random"); any other
+    name is its own label."""
+    return {p.lower(): label for p, label in PRESET_LABELS.items()}.get(name.lower(), name)
 
 
 def validate_run_size(resets: int, steps_per_reset: int, sample_every: int = SAMPLE_EVERY) -> None:

@@ -29,20 +29,18 @@ import numpy as np
 from . import render
 from .params import preset
 from .episodes import play_from_rest
-from .experiment import DEFAULT_SETTING, record_episode, setting
+from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
-from .style import PRESET_LABELS
 from .world import WorldParams
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
-           "fragments_gif", "play_from_rest", "make_gifs", "share_from_u_i", "FIGURE_GIFS"]
+           "fragments_gif", "make_gifs", "share_from_u_i", "FIGURE_GIFS"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
-_LABELS = PRESET_LABELS  # the old name of this room
 _DT = setting(DEFAULT_SETTING).world().dt  # s, one step of the world the GIFs record
 
 
@@ -99,7 +97,7 @@ class GifRequest:
 
     @property
     def label(self) -> str:
-        return _LABELS.get(self.algorithm, self.algorithm)
+        return PRESET_LABELS.get(self.algorithm, self.algorithm)
 
 
 def check_out(out, folder: bool = False, request: "GifRequest | None" = None) -> Path:

@@ -22,15 +22,14 @@ from . import plots
 from .params import A_READING, preset
 from .analysis import TrialSummary, cover_rate_band, group, peak_mass
 from .claims import claim_descriptions, evaluate_claims
-from .experiment import (DEFAULT_SETTING, Config, TrialResult, record_episode, run_trials, setting,
-                         validate_run_size)
+from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, record_episode,
+                         run_trials, setting, validate_run_size)
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
                     remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
 from .store import Job, TrialStore
-from .style import PRESET_LABELS
 from .world import WorldParams
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "REPRODUCE_SCALES",
@@ -228,8 +227,7 @@ class Choices:
 def paper_configs(choices: Choices = Choices()) -> list[Config]:
     """Fig 7-13: A, A' and Random (Table 1), and A with r_r = 0.1, 0.5, 0.7."""
     s, a = setting(choices.setting), dict(choices.a_reading)
-    configs = [s.config("A", name="A", **a), s.config("A'", name="A'"),
-               s.config("random", name="Random")]
+    configs = [s.config("A", **a), s.config("A'"), s.config("random")]  # named by PRESET_LABELS
     configs += [s.config("A", name=f"A r_r={r}", r_r=r, **a) for r in RANDOM_RATES if r != 0.3]
     return configs
 
@@ -240,7 +238,7 @@ def study_configs(choices: Choices = Choices()) -> list[Config]:
     configs = [s.config("A", name=f"discard={d}", discard=d)
                for d in ("never", "literal", "after_window", "after_plays")]
     configs.append(s.config("A", name="discard=birth_credit w=0.1", discard="birth_credit", w=0.1))
-    configs.append(s.config("random", name="Random"))
+    configs.append(s.config("random"))
     return configs
 
 

@@ -16,8 +16,8 @@ Palette (Okabe-Ito where a role has a hue, colour-blind safe; ``OKABE_ITO`` name
     ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OTHER_COLOURS   Figs 1, 2a, others
 Scales: HEATMAP_CMAP with HEAT_GAMMA (square-root colour scale), RR_CMAP (r_r), and the θ axis
 of every heat map, PI_TICKS (positions, labels).
-Labels: PRESET_LABELS, preset name -> display label ("random" -> "Random"), read from
-``experiment`` (the floor that names trials); VERDICT_SYMBOLS ✓ ✗ ? of a claim's verdict.
+Labels: VERDICT_SYMBOLS ✓ ✗ ? of a claim's verdict (a preset's label, "random" -> "Random", is
+``experiment.PRESET_LABELS``: the floor that names trials).
 The paper: PAPER (section 4, Fig 7, Table 2), PAPER_TABLE2, PAPER_SCALE.
 Everything here is immutable (tuples, strings, MappingProxyType).
 """
@@ -27,14 +27,12 @@ from __future__ import annotations
 import math
 from types import MappingProxyType
 
-from .params import PRESETS
-from .experiment import _preset_label
 from .render.palette import FRAGMENT_COLOURS, RANDOM_PIECE_COLOUR, piece_colour
 
 __all__ = ["OKABE_ITO", "ALGORITHM_COLOURS", "RANDOM_PIECE_COLOUR", "FRAGMENT_COLOURS",
            "piece_colour", "DISCARD_COLOURS", "VERDICT_COLOURS", "VERDICT_TINTS",
            "ACTUATOR_COLOURS", "BOX_TRACE_COLOURS", "DISCOVERY_COLOUR", "OTHER_COLOURS",
-           "HEATMAP_CMAP", "HEAT_GAMMA", "RR_CMAP", "PI_TICKS", "PRESET_LABELS", "VERDICT_SYMBOLS",
+           "HEATMAP_CMAP", "HEAT_GAMMA", "RR_CMAP", "PI_TICKS", "VERDICT_SYMBOLS",
            "PAPER", "PAPER_TABLE2", "PAPER_SCALE"]
 
 # --------------------------------------------------------------------------- palette
@@ -73,7 +71,6 @@ PI_TICKS = ((-math.pi, -math.pi / 2, 0.0, math.pi / 2, math.pi), ("−π", "−�
 
 # --------------------------------------------------------------------------- labels
 
-PRESET_LABELS = MappingProxyType({name: _preset_label(name) for name in PRESETS})
 VERDICT_SYMBOLS = MappingProxyType({"holds": "✓", "fails": "✗", "undecided": "?"})
 
 # --------------------------------------------------------------------------- the paper

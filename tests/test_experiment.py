@@ -145,3 +145,12 @@ def test_names_with_dots_keep_their_files_apart(tmp_path):
     b.save(tmp_path / "A r_r=0.7_seed0")
     assert TrialResult.load(tmp_path / "A r_r=0.5_seed0").discoveries.tolist() == [[9, 100]]
     assert TrialResult.load(tmp_path / "A r_r=0.7_seed0").discoveries.tolist() == [[19, 7]]
+
+
+def test_one_label_per_preset_and_trials_are_named_by_it():
+    from sandbox.experiment import DEFAULT_SETTING, PRESET_LABELS, preset_label, setting
+    for name, label in PRESET_LABELS.items():
+        preset(name)  # every key is a preset
+        assert preset_label(name.upper()) == preset_label(name.lower()) == label
+        assert setting(DEFAULT_SETTING).config(name).name == label
+    assert preset_label("A r_r=0.5") == "A r_r=0.5"

@@ -29,11 +29,11 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..params import ExplorerParams, preset
-from ..experiment import (DEFAULT_SETTING, SAMPLE_EVERY, Config, TrialResult, run_trial, setting,
-                          validate_run_size)
+from ..experiment import (DEFAULT_SETTING, PRESET_LABELS, SAMPLE_EVERY, Config, TrialResult,
+                          run_trial, setting, validate_run_size)
 from ..notebook import PANEL_EPISODES
 from ..plots import heat_map_guides
-from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS, PRESET_LABELS
+from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
 from .snapshot import figure_png, show_panel, snapshot_bundle
 
 __all__ = ["ExperimentPanel", "CONTROLS", "UI_EMPTY"]
