@@ -35,7 +35,6 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .params import ExplorerParams
 from .experiment import Config, CoverRate, TrialResult
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 # eq 21 and the heat-map grid live in motion.py; importable from here as before
@@ -135,10 +134,6 @@ class TrialSummary(CoverRate):
     def world_params(self) -> WorldParams:
         return WorldParams.from_dict(self.world)
 
-    @property
-    def explorer_params(self) -> ExplorerParams:
-        return ExplorerParams.from_dict(self.explorer)
-
     def mag_max(self, t_prime: int) -> float:
         """m, top of the magnitude axis of this trial's heat maps at t'."""
         return mag_max_for(self.world, t_prime)
@@ -160,14 +155,6 @@ class TrialSummary(CoverRate):
         """Share of all plays of extracted fragments taken by the most played lineage (a
         fragment and everything cut from its copies); nan if nothing was played (lock-in)."""
         return lineage_share(self.lineage)
-
-    def world_figures(self, wall_distance_m: float = 1.0) -> dict:
-        """The Random-only richness figures (as TrialResult.world_summary), per episode."""
-        near = self.box_wall_distance < wall_distance_m
-        return {"box_travel_m_per_episode": float(self.box_travel.mean()),
-                "share_episodes_any_box_near_wall": float(near.any(axis=1).mean()),
-                "discoveries_per_episode": len(self.discoveries) / self.resets,
-                "theta_share_within_90deg": share_within(self.heatmaps[50])}
 
     # ----------------------------------------------------------------- storage
     def _arrays(self) -> dict:
