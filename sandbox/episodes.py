@@ -29,7 +29,7 @@ from .fragments import Piece
 from .params import ExplorerParams
 from .world import World, WorldParams
 
-__all__ = ["play", "learn", "from_rest", "play_from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
+__all__ = ["cut_at_limit", "play", "learn", "from_rest", "play_from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
            "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook", "StartState",
            "start_state", "first_pieces", "EpisodeRecord"]
 
@@ -40,13 +40,20 @@ TOUCH_M = 0.01  # m: a box moved this much was touched (a fragment played from r
 PieceHook = Callable[[Piece, np.ndarray, np.ndarray, np.ndarray, int], None]
 
 
+def cut_at_limit(actions: np.ndarray, played: int, limit: int) -> np.ndarray:
+    """The rows of a piece ``actions`` (k, n) that fit in an episode of ``limit`` steps of
+    which ``played`` are played: the reset (or a time limit) cuts the last piece (eq 16);
+    none are left once the limit is reached."""
+    return actions[: max(0, limit - played)]
+
+
 def play(explorer: Explorer, world: World, steps: int, on_piece: PieceHook | None = None) -> None:
     """Play pieces from the world's current state until the episode has ``steps`` steps
     (the explorer's ``episode_step``; call ``explorer.start_episode`` after the reset)."""
     while explorer.episode_step < steps:
         piece = explorer.next_piece()
         start = explorer.episode_step
-        actions = piece.actions[: steps - start]  # the reset cuts the last piece (eq 16)
+        actions = cut_at_limit(piece.actions, start, steps)
         sensors = world.run(actions)
         found = explorer.observe(sensors)
         if on_piece is not None:
@@ -125,7 +132,7 @@ def play_fragments(world: World, fragments: Sequence[np.ndarray], policy: Policy
     sensor, last, t = world.sensors(), -1, 0
     while t < steps:
         k = policy(sensor, last)
-        actions = fragments[k][: steps - t]
+        actions = cut_at_limit(fragments[k], t, steps)
         sensors, n, reached = play_until(world, actions, goal)
         if on_fragment is not None:
             on_fragment(k, actions[:n], sensors[:n], t)

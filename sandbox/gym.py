@@ -6,7 +6,8 @@ section 2 (fragments, undiscovered sensor values).
 
 Only this module imports gymnasium; the core package never does. It sits on the plots floor:
 it uses ``world.py`` (the physics, untouched), ``sandbox.render`` (the picture), ``tasks.py``
-(the task rules) and ``actions.FragmentSet`` (the fragments of ``FragmentActions``).
+(the task rules), ``actions.FragmentSet`` (the fragments of ``FragmentActions``) and
+``episodes.cut_at_limit`` (the episode's limit cuts the last piece, as in every loop).
 
 ``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module): the spaces,
 reset, episode end, reward and render are spelled out in its class docstring.
@@ -31,6 +32,7 @@ from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 
 from .actions import FragmentSet
+from .episodes import cut_at_limit
 from .limits import check_choice, check_int, check_real
 from .render import RgbRenderer
 from .tasks import Novelty, box_to_region
@@ -160,7 +162,7 @@ class BoxPushEnv(gymnasium.Env):
         if a.ndim != 2 or a.shape[1] != 2:
             raise ValueError(f"actions must have shape (k, 2), got {a.shape}")
         if self.max_episode_steps is not None:
-            a = a[: max(0, self.max_episode_steps - self.world.steps)]
+            a = cut_at_limit(a, self.world.steps, self.max_episode_steps)
         sensors = self.world.run(a)
         reward, terminated = self._score(sensors)
         limit = self.max_episode_steps

@@ -10,7 +10,7 @@ from sandbox.cli import main
 from sandbox.downstream import (BoxTask, Comparison, FragmentSet, LearnerParams, Outcome,
                                 TaskParams, compare, greedy_action, greedy_record,
                                 hand_designed_set, kept_set, q_learning, random_set, smdp_update)
-from sandbox.episodes import play_fragments, play_until
+from sandbox.episodes import cut_at_limit, play_fragments, play_until
 from sandbox.tasks import BoxToRegion, Novelty, box_to_region, start_region
 from sandbox.world import World, WorldParams
 
@@ -226,6 +226,14 @@ def test_play_fragments_by_hand():
     world = Corridor()
     assert play_fragments(world, frags, lambda s, last: 1, 8) == (8, False)  # 3 + 3 + 2 (cut)
     assert world.t == 8
+
+
+def test_the_limit_cuts_the_last_piece():
+    """One rule for every loop (episodes.play, play_fragments, BoxTask.step, gym's play)."""
+    piece = np.arange(10).reshape(5, 2)
+    assert cut_at_limit(piece, 0, 8).tolist() == piece.tolist()  # fits whole
+    assert cut_at_limit(piece, 6, 8).tolist() == piece[:2].tolist()  # cut at the limit
+    assert cut_at_limit(piece, 8, 8).shape == (0, 2) == cut_at_limit(piece, 9, 8).shape
 
 
 def _turn_left_then_forward(task, fs):

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from ..algorithm import bin_index
-from ..episodes import play_until
+from ..episodes import cut_at_limit, play_until
 from ..experiment import DEFAULT_SETTING, setting
 from ..limits import check_bool, check_int, check_real
 from ..tasks import BoxToRegion, box_to_region, start_region
@@ -161,7 +161,7 @@ class BoxTask:
     def step(self, action: int) -> Outcome:
         """Play fragment ``action`` whole (cut at the time limit); stop the clock at the goal."""
         t = self.task
-        actions = self.fragment_set.fragments[action][: t.time_limit_steps - self.steps]
+        actions = cut_at_limit(self.fragment_set.fragments[action], self.steps, t.time_limit_steps)
         sensors, played, terminal = play_until(self.world, actions, self.goal.reached)
         self.steps += played
         self.last_sensors = sensors[:played]  # s(t) of the steps that count
