@@ -14,6 +14,9 @@ Palette (Okabe-Ito where a role has a hue, colour-blind safe; ``OKABE_ITO`` name
     VERDICT_COLOURS     holds / fails / undecided (claims map); VERDICT_TINTS their light
                         table backgrounds (the claims panel)
     ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OTHER_COLOURS   Figs 1, 2a, others
+    PAPER_COLOUR, ON_DARK_COLOUR, MARK_COLOUR, INK_COLOUR and the greys (NOTE_COLOUR, ...);
+    FLOWCHART_COLOURS (Fig 3), GRID_PANEL_COLOURS, WARNING_COLOURS, ...: every other colour
+    a figure or panel draws, named by what it shows (no module writes a colour of its own)
 Scales: HEATMAP_CMAP with HEAT_GAMMA (square-root colour scale), RR_CMAP (r_r), and the θ axis
 of every heat map, PI_TICKS (positions, labels).
 Labels: VERDICT_SYMBOLS ✓ ✗ ? of a claim's verdict (a preset's label, "random" -> "Random", is
@@ -32,6 +35,13 @@ from .render.palette import FRAGMENT_COLOURS, RANDOM_PIECE_COLOUR, piece_colour
 __all__ = ["OKABE_ITO", "ALGORITHM_COLOURS", "RANDOM_PIECE_COLOUR", "FRAGMENT_COLOURS",
            "piece_colour", "DISCARD_COLOURS", "VERDICT_COLOURS", "VERDICT_TINTS",
            "ACTUATOR_COLOURS", "BOX_TRACE_COLOURS", "DISCOVERY_COLOUR", "OTHER_COLOURS",
+           "PAPER_COLOUR", "ON_DARK_COLOUR", "MARK_COLOUR", "INK_COLOUR", "LABEL_COLOUR",
+           "REFERENCE_COLOUR", "NOTE_COLOUR", "OTHER_GROUP_COLOUR", "BAND_COLOURS",
+           "FRAGMENT_BOUNDARY_COLOUR", "EXTRACTED_LABEL_COLOUR", "PIECE_BOUNDARY_COLOUR",
+           "FLOWCHART_COLOURS", "TRAJECTORY_COLOUR", "PATH_COLOUR", "VERDICT_TEXT_COLOURS",
+           "MISSING_COLOUR", "MISSING_HATCH_COLOUR", "ORIGINAL_COLOUR", "POINT_NUMBER_COLOUR",
+           "GRID_PANEL_COLOURS", "WARNING_COLOURS", "NO_VERDICT_TINT", "SNAPSHOT_NOTE_COLOUR",
+           "INTERVAL_COLOUR", "ZERO_LINE_COLOUR",
            "HEATMAP_CMAP", "HEAT_GAMMA", "RR_CMAP", "PI_TICKS", "VERDICT_SYMBOLS",
            "PAPER", "PAPER_TABLE2", "PAPER_SCALE"]
 
@@ -61,6 +71,45 @@ ACTUATOR_COLOURS = (_OI["blue"], _OI["vermillion"])  # a_1 (left wheel), a_2 (ri
 # (render/palette.py BOX_COLOURS): unifying them would change Fig 2a.
 BOX_TRACE_COLOURS = ("#8C564B", "#2CA02C", "#9467BD")
 DISCOVERY_COLOUR = "#C0392B"  # an undiscovered sensor value (Fig 2a)
+
+# Neutrals, by what they draw (matplotlib's grey levels "0" black ... "1" white)
+PAPER_COLOUR = "white"  # the page: gaps between pieces (Fig 2b), a hollow marker's face
+ON_DARK_COLOUR = "white"  # text and guides on a dark or saturated ground: heat maps, I_i pieces
+MARK_COLOUR = "black"  # marks that must stand out: chosen outlines and rings, medians, points
+INK_COLOUR = "#333333"  # arrows and arcs of the method figures (Figs 3, 6)
+LABEL_COLOUR = "0.25"  # small labels inside a plot: Fig 1's f_rnd(l), a claims-map cell not run
+REFERENCE_COLOUR = "0.3"  # reference marks: thresholds, panel frames, a heat map's direction names
+NOTE_COLOUR = "0.35"  # the footnote under a figure
+OTHER_GROUP_COLOUR = "0.3"  # a group that is not A, A' or Random where no other hue is free
+# Fig 1: alternate f_rnd fragments on alternate grounds, dashed where one ends
+BAND_COLOURS = ("0.93", PAPER_COLOUR)
+FRAGMENT_BOUNDARY_COLOUR = "0.45"
+EXTRACTED_LABEL_COLOUR = "#1F5F8B"  # Fig 2a: the name of each I_i over its window
+PIECE_BOUNDARY_COLOUR = "0.8"  # Fig 2b: where a piece begins, faint behind the traces
+# Fig 3's boxes by kind (fill), their edges and its arrows
+FLOWCHART_COLOURS = MappingProxyType({
+    "process": "#EAF2FB", "terminal": "#E3F1E3", "extract": "#E8F0FF", "judge": "#FBEAEA",
+    "decision": "#FFF4D6", "decision_edge": "#8A6D00", "edge": "#2F4F6F", "arrow": INK_COLOUR,
+})
+TRAJECTORY_COLOUR = "0.55"  # Fig 6: the sampled trajectory
+PATH_COLOUR = "0.6"  # Fig 6: the path around the three points of the zoom
+# the claims map and the calibration (plots/claims.py)
+VERDICT_TEXT_COLOURS = MappingProxyType({"holds": ON_DARK_COLOUR, "fails": ON_DARK_COLOUR,
+                                         "undecided": INK_COLOUR})  # the symbol on its cell
+MISSING_COLOUR = PAPER_COLOUR  # a cell not run, with a hatch and the words "not run"
+MISSING_HATCH_COLOUR = "0.6"
+ORIGINAL_COLOUR = "0.35"  # the square around the "original" world (calibration)
+POINT_NUMBER_COLOUR = "#222222"  # the number beside each calibration point
+# the panels (widgets/)
+GRID_PANEL_COLOURS = MappingProxyType({  # the grid panel's curves (widgets/grid.py)
+    "cell": ALGORITHM_COLOURS["A"], "pinned": "#7b3294", "paper": "#1a1a1a",
+    "Random": ALGORITHM_COLOURS["Random"], "live": "#d7301f"})
+# the live panel's "U_I is empty" warning, on its figure and in its status line
+WARNING_COLOURS = MappingProxyType({"text": "#8a4b00", "fill": "#fff4e0", "edge": "#e0a040"})
+NO_VERDICT_TINT = "#fff"  # the claims panel's table: a cell with no verdict
+SNAPSHOT_NOTE_COLOUR = "#666"  # the line under a panel's static picture
+INTERVAL_COLOUR = "C0"  # the seed lesson: the 95 % interval of each seed count
+ZERO_LINE_COLOUR = "0.5"  # the seed lesson: no effect
 
 # --------------------------------------------------------------------------- scales
 

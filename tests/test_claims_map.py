@@ -11,8 +11,8 @@ import pytest  # noqa: E402
 from matplotlib.colors import to_rgba  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from sandbox.plots.claims import (MISSING_COLOUR, R3_COLOURS, VERDICT_COLOURS,  # noqa: E402
-                                  calibration_figure, claims_map_figure)
+from sandbox.plots.claims import R3_COLOURS, calibration_figure, claims_map_figure  # noqa: E402
+from sandbox.style import MISSING_COLOUR, VERDICT_COLOURS  # noqa: E402
 
 IDS = [f"C{i}" for i in range(1, 8)]
 SETTINGS = ["original", "periods-symmetric-speed", "periods-positive-speed"]

@@ -676,20 +676,107 @@ def test_the_physics_finder(tmp_path):
 
 # --------------------------------------------------------------------------- one colour each
 
-HEX = re.compile(r"#[0-9A-Fa-f]{6}")
+# The palette: every colour a figure, panel or GIF draws is defined here once, by its role.
+PALETTE_FILES = ("style.py", "render/palette.py")
+HEX = re.compile(r"#(?:[0-9A-Fa-f]{8}|[0-9A-Fa-f]{6}|[0-9A-Fa-f]{3,4})\b")
+# keywords that take a colour: matplotlib's, and the house's own (``colour=``)
+COLOUR_KEYWORDS = {"color", "colour", "colors", "colours", "c", "facecolor", "edgecolor", "fc",
+                   "ec", "mfc", "mec", "markerfacecolor", "markeredgecolor", "labelcolor",
+                   "hatchcolor", "background"}
+NOT_A_COLOUR = {"none"}  # no fill, no edge
+# "room::literal" -> reason. Empty: no module outside the palette writes a colour.
+COLOURS_ALLOWED: dict[str, str] = {}
 
 
-def test_palette_colours_are_written_only_in_the_palette():
-    """A colour the palette names (style.py, render/palette.py) is read from it, never written
-    again as a literal: one definition per colour."""
-    palette_files = (PACKAGE / "style.py", PACKAGE / "render" / "palette.py")
-    palette = {m.upper() for f in palette_files for m in HEX.findall(f.read_text())}
-    found = []
+def _strings(node):
+    """The string constants a colour argument can take: the value itself, either branch of
+    ``x if c else y``, the items of a tuple or list, a ``.get(key, default)``'s default."""
+    if isinstance(node, ast.Constant) and isinstance(node.value, str):
+        yield node
+    elif isinstance(node, ast.IfExp):
+        yield from _strings(node.body)
+        yield from _strings(node.orelse)
+    elif isinstance(node, (ast.Tuple, ast.List)):
+        for item in node.elts:
+            yield from _strings(item)
+    elif isinstance(node, ast.BoolOp):
+        for item in node.values:
+            yield from _strings(item)
+    elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \
+            and node.func.attr == "get":
+        for item in node.args[1:]:
+            yield from _strings(item)
+
+
+def literal_colours(path: Path) -> list[tuple[int, str]]:
+    """(line, colour) of every colour written as a literal in ``path``: a hex colour in any
+    string ('#abc', '#aabbcc', '#aabbccdd'; an HTML style too), and a colour matplotlib reads
+    ("white", "0.3", "k", "C0", "tab:blue") given to a colour keyword (``color=``,
+    ``facecolor=``, ``mec=``, ... also in ``dict(...)`` and ``{"color": ...}``), to a
+    ``set_*color`` call, or assigned to a name that says COLOUR."""
+    from matplotlib.colors import is_color_like
+
+    found = set()
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            found.update((node.lineno, m) for m in HEX.findall(node.value))
+        values = []
+        if isinstance(node, ast.keyword) and node.arg in COLOUR_KEYWORDS:
+            values = [node.value]
+        elif isinstance(node, ast.Dict):
+            values = [v for k, v in zip(node.keys, node.values) if isinstance(k, ast.Constant)
+                      and k.value in COLOUR_KEYWORDS]
+        elif isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
+            if re.fullmatch(r"set_\w*colou?r", name):
+                values = list(node.args)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)) and node.value is not None:
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(t, ast.Name) and re.search("COLOU?R", t.id, re.I) for t in targets):
+                values = [n for n in ast.walk(node.value) if isinstance(n, ast.Constant)]
+        for value in values:
+            for const in _strings(value):
+                text = const.value
+                if text.lower() not in NOT_A_COLOUR and not HEX.search(text) and is_color_like(text):
+                    found.add((const.lineno, text))
+    return sorted(found)
+
+
+def test_colours_are_written_only_in_the_palette():
+    """No module outside ``style.py`` and ``render/palette.py`` writes a colour: it reads the
+    palette's name for it (one definition per colour, named by what it shows)."""
+    palette = {PACKAGE / f for f in PALETTE_FILES}
+    seen, found = set(), []
     for path in modules():
-        if path in palette_files:
+        if path in palette:
             continue
-        for node in ast.walk(_tree(path)):
-            if isinstance(node, ast.Constant) and isinstance(node.value, str) \
-                    and HEX.fullmatch(node.value) and node.value.upper() in palette:
-                found.append(f"{rel(path)}:{node.lineno} {node.value}")
-    assert not found, "palette colours written again (read them from sandbox.style):\n" + "\n".join(found)
+        for line, colour in literal_colours(path):
+            key = f"{room(path)}::{colour}"
+            seen.add(key)
+            if key not in COLOURS_ALLOWED:
+                found.append(f"{rel(path)}:{line} {colour!r}")
+    assert not found, ("colours written outside the palette (name each in sandbox/style.py, or "
+                       "render/palette.py for render/, and read it from there):\n" + "\n".join(found))
+    gone = sorted(set(COLOURS_ALLOWED) - seen)
+    assert not gone, f"no longer written, delete from COLOURS_ALLOWED: {gone}"
+
+
+def test_the_colour_finder(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text(textwrap.dedent('''\
+        A = "#abc"
+        def f(ax, x, C):
+            ax.plot(x, color="0.3", label="g")
+            ax.text(0, 0, "t", bbox=dict(facecolor="white", edgecolor="none"))
+            ax.set_facecolor("k")
+            html = f"<b style='color:#8a4b00'>{x}</b> #1 and #12 are no colours"
+            ax.plot(x, "o", mfc="none", color=C, c=C.get("a", "C0"))
+            fmt = "g"  # a format, not a colour
+            ax.plot(x, color="white" if x else "black", **{"edgecolor": "tab:blue"})
+        LINE_COLOUR = "#AABBCC"
+        SCALE = "viridis"
+        '''))
+    assert literal_colours(path) == [(1, "#abc"), (3, "0.3"), (4, "white"), (5, "k"),
+                                     (6, "#8a4b00"), (7, "C0"), (9, "black"), (9, "tab:blue"),
+                                     (9, "white"), (10, "#AABBCC")]

@@ -29,15 +29,16 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.transforms import offset_copy
 
-from ..style import ALGORITHM_COLOURS, OKABE_ITO, VERDICT_COLOURS, VERDICT_SYMBOLS
+from ..style import (ALGORITHM_COLOURS, LABEL_COLOUR, MARK_COLOUR, MISSING_COLOUR,
+                     MISSING_HATCH_COLOUR, OKABE_ITO, ORIGINAL_COLOUR, OTHER_GROUP_COLOUR,
+                     PAPER_COLOUR, POINT_NUMBER_COLOUR, REFERENCE_COLOUR, VERDICT_COLOURS,
+                     VERDICT_SYMBOLS, VERDICT_TEXT_COLOURS)
 from .common import _figure, _footnote, wrap_parts
 
-__all__ = ["VERDICT_COLOURS", "VERDICT_SYMBOLS", "MISSING_COLOUR", "R3_COLOURS",
-           "claims_map_figure", "calibration_figure", "lock_in_figure"]
+__all__ = ["R3_COLOURS", "claims_map_figure", "calibration_figure", "lock_in_figure"]
 
-# VERDICT_COLOURS, VERDICT_SYMBOLS (style): Okabe-Ito green / vermillion, a light grey for "undecided".
-_VERDICT_TEXT = MappingProxyType({"holds": "white", "fails": "white", "undecided": "#333333"})
-MISSING_COLOUR = "white"  # plus a grey hatch and the words "not run"
+# VERDICT_COLOURS, VERDICT_SYMBOLS (style): Okabe-Ito green / vermillion, a light grey for
+# "undecided"; a cell not run is MISSING_COLOUR, with a grey hatch and the words "not run".
 # Calibration markers: R3 (richness) met = filled blue circle, not met = open vermillion triangle.
 R3_COLOURS = MappingProxyType({True: ALGORITHM_COLOURS["A"], False: OKABE_ITO["vermillion"]})
 _R3_MARKERS = MappingProxyType({True: "o", False: "^"})
@@ -87,17 +88,17 @@ def _draw_cell(ax, x: int, y: int, verdict: str | None, gid: str, symbol_size: f
     absent (None): white, hatched, "not run"."""
     if verdict is None:
         rect = Rectangle((x + 0.05, y + 0.05), 0.9, 0.9, facecolor=MISSING_COLOUR,
-                         edgecolor="0.6", hatch="////", lw=0.6, gid=gid)
+                         edgecolor=MISSING_HATCH_COLOUR, hatch="////", lw=0.6, gid=gid)
         ax.add_patch(rect)
         ax.text(x + 0.5, y + 0.5, "not\nrun", ha="center", va="center", fontsize=note_size,
-                color="0.25", linespacing=0.95, gid=gid + ":label",
-                bbox=dict(boxstyle="round,pad=0.12", facecolor="white", edgecolor="none"))
+                color=LABEL_COLOUR, linespacing=0.95, gid=gid + ":label",
+                bbox=dict(boxstyle="round,pad=0.12", facecolor=MISSING_COLOUR, edgecolor="none"))
         return rect
     rect = Rectangle((x + 0.05, y + 0.05), 0.9, 0.9, facecolor=VERDICT_COLOURS[verdict],
                      edgecolor="none", gid=gid)
     ax.add_patch(rect)
     ax.text(x + 0.5, y + 0.52, VERDICT_SYMBOLS[verdict], ha="center", va="center",
-            fontsize=symbol_size, fontweight="bold", color=_VERDICT_TEXT[verdict],
+            fontsize=symbol_size, fontweight="bold", color=VERDICT_TEXT_COLOURS[verdict],
             gid=gid + ":label")
     return rect
 
@@ -162,7 +163,7 @@ def _decisive_panel(fig: Figure, ax, grid: _MapGrid, symbol_size: float,
     ax.set_yticks(np.arange(n_claims) + 0.5, labels, fontsize=8.5)
     for label in ax.get_yticklabels():
         label.set_multialignment("left")
-    ax.add_patch(Rectangle((0, 0), 1, n_claims, fill=False, edgecolor="0.3", lw=1.0,
+    ax.add_patch(Rectangle((0, 0), 1, n_claims, fill=False, edgecolor=REFERENCE_COLOUR, lw=1.0,
                            ls=(0, (2, 2)), clip_on=False, gid="decisive_frame"))
 
 
@@ -185,7 +186,7 @@ def _setting_panel(fig: Figure, ax, s: str, grid: _MapGrid, symbol_size: float,
                  fontweight="bold" if is_chosen else "normal")
     if is_chosen and grid.chosen.get("column") in columns:
         x = columns.index(grid.chosen["column"])
-        fig.chosen_outline = Rectangle((x, 0), 1, n_claims, fill=False, edgecolor="black",
+        fig.chosen_outline = Rectangle((x, 0), 1, n_claims, fill=False, edgecolor=MARK_COLOUR,
                                        lw=2.6, clip_on=False, zorder=5, gid="chosen")
         ax.add_patch(fig.chosen_outline)
         ax.get_xticklabels()[x].set_fontweight("bold")
@@ -197,9 +198,9 @@ def _map_legend_and_caption(fig: Figure, claims: dict, grid: _MapGrid, width: fl
     legend (one or two lines)."""
     handles = [Patch(facecolor=VERDICT_COLOURS[v], label=f"{VERDICT_SYMBOLS[v]} {v}")
                for v in ("holds", "fails", "undecided")]
-    handles += [Patch(facecolor=MISSING_COLOUR, edgecolor="0.6", hatch="////", lw=0.6,
+    handles += [Patch(facecolor=MISSING_COLOUR, edgecolor=MISSING_HATCH_COLOUR, hatch="////", lw=0.6,
                       label="not run"),
-                Patch(fill=False, edgecolor="black", lw=2.4, label="chosen setting & reading")]
+                Patch(fill=False, edgecolor=MARK_COLOUR, lw=2.4, label="chosen setting & reading")]
     title = ("Claims map — the seven claims' verdicts across the open choices "
              "(docs/protocol.md §4)")
     fig.suptitle("\n".join(textwrap.wrap(title, int(width * 11.5))), fontsize=11)
@@ -326,7 +327,7 @@ def _place_numbers(fig: Figure, ax, xy: list, labels: list[str], radii: list[flo
         _, dx, dy, ux, uy, box = best
         obstacles.append(box)
         out.append(ax.annotate(text, point, xytext=(dx, dy), textcoords="offset points",
-                               fontsize=fontsize, color="#222222", gid=f"number:{text}",
+                               fontsize=fontsize, color=POINT_NUMBER_COLOUR, gid=f"number:{text}",
                                ha="left" if ux > 0 else "right" if ux < 0 else "center",
                                va="bottom" if uy > 0 else "top" if uy < 0 else "center"))
     return out
@@ -352,17 +353,17 @@ def _calibration_marker(fig: Figure, ax, panel: str, row: dict, x: float, y: flo
     setting's ring and "original"'s square; returns the radius (pt) its number keeps clear of."""
     ok = bool(row.get("R3"))
     (mark,) = ax.plot([x], [y], linestyle="none", marker=_R3_MARKERS[ok], ms=7.5,
-                      mfc=R3_COLOURS[ok] if ok else "white", mec=R3_COLOURS[ok], mew=1.6,
+                      mfc=R3_COLOURS[ok] if ok else PAPER_COLOUR, mec=R3_COLOURS[ok], mew=1.6,
                       zorder=4, gid=f"point:{panel}:{row['setting']}")
     fig.points[(panel, row["setting"])] = mark
     if row["setting"] == chosen:
         (ring,) = ax.plot([x], [y], linestyle="none", marker="o", ms=17, mfc="none",
-                          mec="black", mew=2.0, zorder=5, gid=f"chosen:{panel}")
+                          mec=MARK_COLOUR, mew=2.0, zorder=5, gid=f"chosen:{panel}")
         if panel == "R1R2":
             fig.chosen_ring = ring
     if row["setting"] == "original":
         (sq,) = ax.plot([x], [y], linestyle="none", marker="s", ms=14, mfc="none",
-                        mec="0.35", mew=1.2, zorder=5, gid=f"original:{panel}")
+                        mec=ORIGINAL_COLOUR, mew=1.2, zorder=5, gid=f"original:{panel}")
         if panel == "R1R2":
             fig.original_mark = sq
     # the ring, the square or the marker alone
@@ -382,8 +383,8 @@ def _calibration_panel(fig: Figure, ax, panel: str, keys: tuple, thresholds: tup
     y0, y1 = ax.get_ylim()
     ax.add_patch(Rectangle((tx, ty), max(x1 - tx, 0), max(y1 - ty, 0), facecolor=_PASS_SHADE,
                            alpha=0.10, lw=0, zorder=0, gid=f"pass_region:{panel}"))
-    ax.axvline(tx, color="0.3", ls="--", lw=1.0, zorder=1, gid=f"threshold:{panel}:x")
-    ax.axhline(ty, color="0.3", ls="--", lw=1.0, zorder=1, gid=f"threshold:{panel}:y")
+    ax.axvline(tx, color=REFERENCE_COLOUR, ls="--", lw=1.0, zorder=1, gid=f"threshold:{panel}:x")
+    ax.axhline(ty, color=REFERENCE_COLOUR, ls="--", lw=1.0, zorder=1, gid=f"threshold:{panel}:y")
     drawn, drawn_numbers, radii = [], [], []
     for row, number, x, y in zip(rows, numbers, xs, ys):
         if x is None or y is None:
@@ -410,11 +411,11 @@ def _calibration_legend(ax_k) -> None:
     """The markers' legend, on the first line of the key's axes."""
     handles = [Line2D([], [], ls="none", marker="o", ms=7, mfc=R3_COLOURS[True],
                       mec=R3_COLOURS[True], label="R3 met"),
-               Line2D([], [], ls="none", marker="^", ms=7, mfc="white", mec=R3_COLOURS[False],
+               Line2D([], [], ls="none", marker="^", ms=7, mfc=PAPER_COLOUR, mec=R3_COLOURS[False],
                       mew=1.6, label="R3 not met"),
-               Line2D([], [], ls="none", marker="o", ms=12, mfc="none", mec="black", mew=2.0,
+               Line2D([], [], ls="none", marker="o", ms=12, mfc="none", mec=MARK_COLOUR, mew=2.0,
                       label="chosen"),
-               Line2D([], [], ls="none", marker="s", ms=10, mfc="none", mec="0.35", mew=1.2,
+               Line2D([], [], ls="none", marker="s", ms=10, mfc="none", mec=ORIGINAL_COLOUR, mew=1.2,
                       label="original"),
                Patch(facecolor=_PASS_SHADE, alpha=0.15, label="meets the criteria")]
     ax_k.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 1.0), ncol=5, fontsize=8,
@@ -497,13 +498,13 @@ def lock_in_figure(claims: dict) -> Figure:
     for k, (name, g) in enumerate(groups.items()):
         share = np.array([np.nan if x is None else x for x in g["top_lineage_share"]], dtype=float)
         sizes = np.asarray(g["final_n_fragments"], dtype=float)
-        colour = ALGORITHM_COLOURS.get(name.split()[0], "0.3")
+        colour = ALGORITHM_COLOURS.get(name.split()[0], OTHER_GROUP_COLOUR)
         for ax, values in ((left, share), (right, sizes)):
             x = k + rng.uniform(-0.18, 0.18, len(values))
             ax.scatter(x, values, s=14, color=colour, alpha=0.75, lw=0, gid=f"lock:{name}")
             finite = values[np.isfinite(values)]
             if finite.size:
-                ax.hlines(np.median(finite), k - 0.3, k + 0.3, color="black", lw=1.5)
+                ax.hlines(np.median(finite), k - 0.3, k + 0.3, color=MARK_COLOUR, lw=1.5)
     for ax, label in ((left, "most played lineage's share of plays"), (right, "n(U_I) at the end")):
         ax.set_xticks(range(len(groups)), list(groups), fontsize=9)
         ax.set_ylabel(label)

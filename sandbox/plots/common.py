@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..analysis import TrialSummary
-from ..style import ALGORITHM_COLOURS, OTHER_COLOURS, PAPER_SCALE, RR_CMAP
+from ..style import ALGORITHM_COLOURS, NOTE_COLOUR, OTHER_COLOURS, PAPER_SCALE, RR_CMAP
 
 __all__ = ["colour_for", "rr_colour", "band_times"]
 
@@ -67,7 +67,7 @@ def _footnote(fig: Figure, text: str) -> None:
     lines = wrap_parts(text.replace("   (", "; (").split("; "), "; ", limit)
     h = min(0.3, (0.1 + 0.15 * len(lines)) / height)
     fig.get_layout_engine().set(rect=(0, h, 1, 1 - h))
-    fig.text(0.01, h / 2, "\n".join(lines), fontsize=7.5, color="0.35", va="center", ha="left",
+    fig.text(0.01, h / 2, "\n".join(lines), fontsize=7.5, color=NOTE_COLOUR, va="center", ha="left",
              gid="footnote")
 
 

@@ -21,7 +21,8 @@ from matplotlib.figure import Figure
 
 from .. import analysis
 from ..analysis import TrialSummary
-from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
+from ..style import (ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, ON_DARK_COLOUR, PI_TICKS,
+                     REFERENCE_COLOUR)
 from .common import _as_groups, _as_rr_groups, _figure, _footnote, _scale_note
 
 __all__ = ["PER_PANEL_QUANTILE", "PER_PANEL_NOTE", "heat_map_guides", "fig08_heatmaps",
@@ -74,10 +75,10 @@ def _draw_heatmap(ax, counts: np.ndarray, mag_max: float, norm, title: str,
     total = int(np.asarray(counts).sum())
     if total == 0:
         ax.text(0.5, 0.5, "no motion vectors\n(episodes shorter than 3 t')", transform=ax.transAxes,
-                ha="center", va="center", color="white", fontsize=8)
+                ha="center", va="center", color=ON_DARK_COLOUR, fontsize=8)
     else:
         ax.text(0.02, 0.97, f"n = {total:,}", transform=ax.transAxes, ha="left", va="top",
-                color="white", fontsize=7)
+                color=ON_DARK_COLOUR, fontsize=7)
     if guides:
         heat_map_guides(ax)
     return im
@@ -88,9 +89,9 @@ def heat_map_guides(ax) -> None:
     top = ax.secondary_xaxis("top")
     top.set_xticks([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi],
                    ["back", "turn right", "forward", "turn left", "back"])
-    top.tick_params(labelsize=7, length=2, colors="0.3")
+    top.tick_params(labelsize=7, length=2, colors=REFERENCE_COLOUR)
     for x in (-np.pi / 2, 0.0, np.pi / 2):
-        ax.axvline(x, color="white", lw=0.5, alpha=0.35, ls=":")
+        ax.axvline(x, color=ON_DARK_COLOUR, lw=0.5, alpha=0.35, ls=":")
 
 
 def _heat_colourbar(fig: Figure, im, axes) -> None:

@@ -17,7 +17,7 @@ from types import MappingProxyType
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..style import ALGORITHM_COLOURS, OKABE_ITO
+from ..style import ALGORITHM_COLOURS, NOTE_COLOUR, OKABE_ITO
 from .common import colour_for
 
 __all__ = ["SET_COLOURS", "learning_figure"]
@@ -91,6 +91,6 @@ def learning_figure(comparisons, block: int = 20) -> Figure:
              f"sample std over seeds; α = {lr['alpha']:g}, γ = {lr['gamma']:g} per s, ε = "
              f"{lr['epsilon']:g}, Q = 0 at the start; greedy: {lr['eval_episodes']} episodes every "
              f"{lr['eval_every']}; the robot's pose is never part of the state", fontsize=7.5,
-             color="0.35", va="bottom")
+             color=NOTE_COLOUR, va="bottom")
     fig.get_layout_engine().set(rect=(0, 0.025, 1, 0.975))
     return fig

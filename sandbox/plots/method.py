@@ -29,8 +29,11 @@ from ..analysis import TrialSummary
 from ..episodes import first_pieces
 from ..experiment import DEFAULT_SETTING, TrialResult, setting
 from ..limits import check_int
-from ..style import (ACTUATOR_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR, OKABE_ITO,
-                     RANDOM_PIECE_COLOUR, piece_colour)
+from ..style import (ACTUATOR_COLOURS, BAND_COLOURS, BOX_TRACE_COLOURS, DISCOVERY_COLOUR,
+                     EXTRACTED_LABEL_COLOUR, FLOWCHART_COLOURS, FRAGMENT_BOUNDARY_COLOUR,
+                     INK_COLOUR, LABEL_COLOUR, MARK_COLOUR, OKABE_ITO, ON_DARK_COLOUR,
+                     PAPER_COLOUR, PATH_COLOUR, PIECE_BOUNDARY_COLOUR, RANDOM_PIECE_COLOUR,
+                     TRAJECTORY_COLOUR, piece_colour)
 from ..world import WorldParams
 from .common import _figure, _footnote
 
@@ -60,17 +63,17 @@ def fig01_random_motion(seed: int = 0, n_fragments: int = 5, *,
     axes = fig.subplots(2, 1, sharex=True)
     for j, ax in enumerate(axes):
         for i in range(n_fragments):
-            ax.axvspan(bounds[i] * dt, bounds[i + 1] * dt, color="0.93" if i % 2 == 0 else "white",
+            ax.axvspan(bounds[i] * dt, bounds[i + 1] * dt, color=BAND_COLOURS[i % 2],
                        lw=0, zorder=0)
         for b in bounds[1:-1]:
-            ax.axvline(b * dt, color="0.45", lw=0.9, ls="--", gid="boundary")
+            ax.axvline(b * dt, color=FRAGMENT_BOUNDARY_COLOUR, lw=0.9, ls="--", gid="boundary")
         ax.plot(t, signal[:, j], color=ACTUATOR_COLOURS[j], lw=1.6, gid=f"a{j + 1}")
         ax.set_ylim(-1.12, 1.12)
         ax.set_ylabel(f"$a_{j + 1}$ ({'left' if j == 0 else 'right'} wheel)")
         ax.grid(alpha=0.25, lw=0.5)
     for i in range(n_fragments):
         axes[0].text((bounds[i] + bounds[i + 1]) / 2 * dt, 1.14, f"$f_{{rnd}}({bounds[i + 1] - bounds[i]})$",
-                     ha="center", va="bottom", fontsize=8, color="0.25", clip_on=False)
+                     ha="center", va="bottom", fontsize=8, color=LABEL_COLOUR, clip_on=False)
     axes[-1].set_xlabel("time (s)")
     axes[-1].set_xlim(0, len(signal) * dt)
     fig.suptitle("Fig. 1 — Random motion generation: $f_{rnd}(l_g)$ fragments one after another "
@@ -136,7 +139,7 @@ def fig02a_extraction(record, start: int | None = None, steps: int | None = None
     for w in windows:
         mid = (max(w["start"], start) + min(w["end"] + 1, end)) / 2 * dt
         axes[0].text(mid, 1.14, f"$I_{{{w['id']}}}$", ha="center", va="bottom", fontsize=9,
-                     color="#1F5F8B", clip_on=False)
+                     color=EXTRACTED_LABEL_COLOUR, clip_on=False)
     sensors = np.asarray(record.sensors)
     for b in range(sensors.shape[1]):
         axes[2].plot(t, sensors[start:end, b] + 0.08 * (b - 1), color=BOX_TRACE_COLOURS[b % 3],
@@ -190,15 +193,15 @@ def fig02b_generation(record, first_piece: int | None = None, n_pieces: int = 10
         s0, s1, src = int(starts[i]), int(ends[i]), int(sources[i])
         colour = piece_colour(src)
         strip.add_patch(Rectangle((s0 * dt, 0.1), (s1 - s0) * dt, 0.8, facecolor=colour,
-                                  edgecolor="white", lw=1.2, alpha=0.9, gid=f"piece:{src}"))
+                                  edgecolor=PAPER_COLOUR, lw=1.2, alpha=0.9, gid=f"piece:{src}"))
         label = f"$I_{{{src}}}$" if src >= 0 else f"$f_{{rnd}}({s1 - s0})$"
         strip.text((s0 + s1) / 2 * dt, 0.5, label, ha="center", va="center", fontsize=8,
-                   color="white" if src >= 0 else "black", clip_on=True)
+                   color=ON_DARK_COLOUR if src >= 0 else MARK_COLOUR, clip_on=True)
         x = np.arange(s0, s1) * dt
         for j in range(2):
             axes[j + 1].plot(x, record.actions[s0:s1, j], color=colour, lw=1.6,
                              gid=f"piece:{src}")
-            axes[j + 1].axvline(s0 * dt, color="0.8", lw=0.6, zorder=0, gid="boundary")
+            axes[j + 1].axvline(s0 * dt, color=PIECE_BOUNDARY_COLOUR, lw=0.6, zorder=0, gid="boundary")
     strip.set_ylim(0, 1)
     strip.set_yticks([])
     strip.set_ylabel("g(j)", rotation=0, ha="right", va="center")
@@ -272,15 +275,17 @@ def fig03_flowchart(discard: str | None = None, grace_plays: int | None = None) 
 _CX, _EX = 4.0, 8.05  # centres of the flowchart's main column and of its extraction box
 
 
-def _flow_box(ax, x, y, w, h, text, kind="process", colour="#EAF2FB", gid=None) -> None:
+def _flow_box(ax, x, y, w, h, text, kind="process", colour=FLOWCHART_COLOURS["process"],
+              gid=None) -> None:
     """A flowchart box centred at (x, y): a process box, a rounder terminal or a decision diamond."""
     if kind == "decision":
         patch = Polygon([(x - w / 2, y), (x, y + h / 2), (x + w / 2, y), (x, y - h / 2)],
-                        closed=True, facecolor="#FFF4D6", edgecolor="#8A6D00", lw=1.3, gid=gid)
+                        closed=True, facecolor=FLOWCHART_COLOURS["decision"],
+                        edgecolor=FLOWCHART_COLOURS["decision_edge"], lw=1.3, gid=gid)
     else:
         style = "round,pad=0.02,rounding_size=0.38" if kind == "terminal" else "round,pad=0.02,rounding_size=0.15"
         patch = FancyBboxPatch((x - w / 2, y - h / 2), w, h, boxstyle=style, facecolor=colour,
-                               edgecolor="#2F4F6F", lw=1.3, gid=gid)
+                               edgecolor=FLOWCHART_COLOURS["edge"], lw=1.3, gid=gid)
     ax.add_patch(patch)
     ax.text(x, y, text, ha="center", va="center", fontsize=8.6, wrap=False)
 
@@ -290,13 +295,13 @@ def _flow_arrow(ax, points, label=None, label_at=0, offset=(0.15, 0.12)) -> None
     ``points[label_at]``."""
     pts = np.asarray(points, dtype=float)
     if len(pts) > 2:
-        ax.plot(pts[:-1, 0], pts[:-1, 1], color="#333333", lw=1.2)
+        ax.plot(pts[:-1, 0], pts[:-1, 1], color=FLOWCHART_COLOURS["arrow"], lw=1.2)
     ax.add_patch(FancyArrowPatch(tuple(pts[-2]), tuple(pts[-1]), arrowstyle="-|>",
-                                 mutation_scale=12, color="#333333", lw=1.2,
+                                 mutation_scale=12, color=FLOWCHART_COLOURS["arrow"], lw=1.2,
                                  shrinkA=0, shrinkB=0))
     if label:
         x, y = pts[label_at]
-        ax.text(x + offset[0], y + offset[1], label, fontsize=8.5, color="#333333",
+        ax.text(x + offset[0], y + offset[1], label, fontsize=8.5, color=FLOWCHART_COLOURS["arrow"],
                 fontweight="bold")
 
 
@@ -304,7 +309,7 @@ def _flowchart_boxes(ax, discard: str, grace_plays: int) -> None:
     """The boxes of Fig 3, top to bottom; the judge box shows the ``discard`` reading."""
     cx, ex = _CX, _EX
     _flow_box(ax, cx, 16.1, 5.6, 0.9, "Start: $D_m$ empty, $U_I = \\emptyset$; boxes and robot at their start",
-              kind="terminal", colour="#E3F1E3", gid="start")
+              kind="terminal", colour=FLOWCHART_COLOURS["terminal"], gid="start")
     _flow_box(ax, cx, 14.2, 6.4, 1.8,
               "Generate the next piece $g(j)$ (eqs 15–17)\n"
               "probability $r_r$: $f_{rnd}(l_g)$, $l_g \\in [l_{min}, l_{max}]$ (eq 14)\n"
@@ -315,15 +320,17 @@ def _flowchart_boxes(ax, discard: str, grace_plays: int) -> None:
               kind="decision", gid="undiscovered")
     _flow_box(ax, ex, 10.4, 3.2, 1.9,
               "Extract $I_i = F[t - l_u : t]$\ninto $U_I$; credit $v_k$ to\nthe $I_k$ steps played in\n"
-              "$[t - l_u, t]$ (each once)", colour="#E8F0FF", gid="extract")
+              "$[t - l_u, t]$ (each once)", colour=FLOWCHART_COLOURS["extract"], gid="extract")
     _flow_box(ax, cx, 8.4, 6.0, 0.95, "Add $s(t)$ to $D_m$; $u_k$ += steps of $I_k$ played", gid="update")
     rule = _DISCARD_TEXT[discard].format(g=grace_plays)
     _flow_box(ax, cx, 6.55, 7.2, 1.5,
               f"Judge: $w_k = v_k / u_k$ (eqs 18–19)\n{rule}\n"
-              f"(reading '{discard}'; paper: $w_i < w$, $w = 0$)", colour="#FBEAEA", gid="judge")
+              f"(reading '{discard}'; paper: $w_i < w$, $w = 0$)", colour=FLOWCHART_COLOURS["judge"],
+              gid="judge")
     _flow_box(ax, cx, 4.55, 4.0, 1.7, "50,000 steps\nsince the reset?", kind="decision", gid="reset?")
     _flow_box(ax, cx, 2.55, 5.4, 0.95, "Reset boxes and robot ($D_m$, $U_I$ are kept)", gid="reset")
-    _flow_box(ax, cx, 0.8, 3.6, 0.8, "End after 200 resets", kind="terminal", colour="#E3F1E3", gid="end")
+    _flow_box(ax, cx, 0.8, 3.6, 0.8, "End after 200 resets", kind="terminal",
+              colour=FLOWCHART_COLOURS["terminal"], gid="end")
 
 
 def _flowchart_arrows(ax) -> None:
@@ -438,7 +445,7 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
 
     j0, j1 = (i - 2 + 1) * stride - 1, (i + 1) * stride  # samples from p(t - 2t') to p(t)
     ax.plot(xy[max(0, j0 - stride):j1 + stride, 0], xy[max(0, j0 - stride):j1 + stride, 1],
-            color="0.6", lw=1.0, alpha=0.7, gid="path")
+            color=PATH_COLOUR, lw=1.0, alpha=0.7, gid="path")
     theta = _draw_motion_vectors(ax, *pts)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(lo[0], hi[0])
@@ -454,7 +461,7 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
 def _trajectory_panel(ax, xy: np.ndarray, sample_every: int, dt: float) -> None:
     """Fig 6, left: the whole sampled trajectory (m) and its start."""
     if len(xy):
-        ax.plot(xy[:, 0], xy[:, 1], color="0.55", lw=0.7, alpha=0.6, gid="trajectory")
+        ax.plot(xy[:, 0], xy[:, 1], color=TRAJECTORY_COLOUR, lw=0.7, alpha=0.6, gid="trajectory")
         ax.plot(*xy[0], "o", color=OKABE_ITO["bluish_green"], ms=5, label="start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
@@ -475,7 +482,7 @@ def _draw_motion_vectors(ax, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> flo
     q_prev, q = b - a, c - b
     theta = _signed_angle(q_prev, q)
     pts = np.array([a, b, c])
-    ax.plot(pts[:, 0], pts[:, 1], "o", color="black", ms=6, zorder=5, gid="points")
+    ax.plot(pts[:, 0], pts[:, 1], "o", color=MARK_COLOUR, ms=6, zorder=5, gid="points")
     for point, label in zip(pts, ["$p(t - 2t')$", "$p(t - t')$", "$p(t)$"]):
         ax.annotate(label, point, xytext=(6, 6), textcoords="offset points", fontsize=10)
     for start, vec, colour, gid, name in ((a, q_prev, _Q_PREV_COLOUR, "q_prev", "$q(t - t')$"),
@@ -495,7 +502,7 @@ def _draw_motion_vectors(ax, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> flo
     a0 = math.degrees(math.atan2(q_prev[1], q_prev[0]))
     a1 = a0 + math.degrees(theta)
     ax.add_patch(Arc(tuple(b), 2 * r, 2 * r, theta1=min(a0, a1), theta2=max(a0, a1),
-                     color="#333333", lw=1.3, gid="theta"))
+                     color=INK_COLOUR, lw=1.3, gid="theta"))
     mid_angle = math.radians((a0 + a1) / 2)
     ax.text(b[0] + 1.35 * r * math.cos(mid_angle), b[1] + 1.35 * r * math.sin(mid_angle),
             f"θ = {math.degrees(theta):+.0f}°", fontsize=10, ha="center", va="center",

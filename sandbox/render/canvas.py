@@ -11,6 +11,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .palette import BACKGROUND_COLOUR
+
 __all__ = ["new_figure", "Blitter"]
 
 
@@ -21,7 +23,7 @@ def new_figure(width_in: float, height_in: float, dpi: float = 100, agg: bool = 
     calls ``canvas.draw_idle()`` after every frame, and with an Agg canvas that would render
     each frame twice when saving (once for nothing). ``savefig`` works with either canvas.
     """
-    fig = Figure(figsize=(width_in, height_in), dpi=dpi, facecolor="white")
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi, facecolor=BACKGROUND_COLOUR)
     if agg:
         FigureCanvasAgg(fig)
     return fig

@@ -1,4 +1,5 @@
-"""The colours (RGB 0..1) and drawn sizes of the world's pictures (Figs 4a, 4b, 5, GIFs).
+"""The colours (RGB 0..1; the white ground and text are matplotlib names) and drawn sizes of
+the world's pictures (Figs 4a, 4b, 5, GIFs).
 
 One definition each: ``view.py`` draws with them, ``movie.py`` builds its GIF palette from
 them, and ``sandbox.style`` (a floor above) re-exports the piece colours, so Fig 2b colours
@@ -7,7 +8,7 @@ f_rnd and the extracted fragments I_i as the GIFs do (``piece_colour``). British
 
 __all__ = ["FIELD_COLOUR", "LIT_COLOUR", "GRID_COLOUR", "NUMBER_COLOUR", "LIT_NUMBER_COLOUR",
            "WALL_COLOUR", "ROBOT_COLOUR", "ROBOT_EDGE", "WHEEL_COLOUR", "HEADING_COLOUR",
-           "TRAIL_COLOUR", "BOX_COLOURS", "TEXT_COLOUR", "RANDOM_PIECE_COLOUR", "FRAGMENT_COLOURS",
+           "TRAIL_COLOUR", "BOX_COLOURS", "TEXT_COLOUR", "BACKGROUND_COLOUR", "ON_PATCH_COLOUR", "RANDOM_PIECE_COLOUR", "FRAGMENT_COLOURS",
            "piece_colour", "MARGIN_M", "WALL_M", "WHEEL_WIDTH_M"]
 
 # ----------------------------------------------------------------------------- palette (RGB 0..1)
@@ -26,6 +27,8 @@ BOX_COLOURS = ((0.122, 0.467, 0.706),  # box 1 blue
                (0.929, 0.604, 0.067),  # box 2 amber
                (0.173, 0.627, 0.173))  # box 3 green
 TEXT_COLOUR = (0.15, 0.15, 0.18)
+BACKGROUND_COLOUR = "white"  # the figure and the axes behind the field
+ON_PATCH_COLOUR = "white"  # text on a coloured patch: the box numbers, the piece badge
 # The pieces of eqs 15-17, in every picture (Fig 2b, the GIFs' badge): f_rnd grey, I_i by id.
 # The six fragment hues stay clear of the robot's red and the boxes' blue, amber and green.
 RANDOM_PIECE_COLOUR = (0.50, 0.50, 0.52)  # f_rnd pieces: grey

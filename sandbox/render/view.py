@@ -27,10 +27,10 @@ from matplotlib.transforms import offset_copy
 from ..episodes import EpisodeRecord, StartState, start_state
 from ..world import WorldParams, region_of
 from .canvas import Blitter, new_figure
-from .palette import (BOX_COLOURS, FIELD_COLOUR, GRID_COLOUR, HEADING_COLOUR, LIT_COLOUR,
-                      LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR,
-                      ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOUR, WALL_M, WHEEL_COLOUR,
-                      WHEEL_WIDTH_M, piece_colour)
+from .palette import (BACKGROUND_COLOUR, BOX_COLOURS, FIELD_COLOUR, GRID_COLOUR, HEADING_COLOUR,
+                      LIT_COLOUR, LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, ON_PATCH_COLOUR,
+                      RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR,
+                      WALL_COLOUR, WALL_M, WHEEL_COLOUR, WHEEL_WIDTH_M, piece_colour)
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
            "frame_figure", "render_rgb", "piece_label", "piece_colour"]
@@ -109,7 +109,7 @@ class WorldView:
         ax.set_xlim(-margin, L + margin)
         ax.set_ylim(-margin, L + margin)
         ax.set_aspect("equal", adjustable="box")
-        ax.set_facecolor("white")
+        ax.set_facecolor(BACKGROUND_COLOUR)
         if show_axes:
             ticks = np.arange(0.0, L + 1e-9, 2.0 if L >= 6 else 1.0)
             ax.set_xticks(ticks)
@@ -170,7 +170,7 @@ class WorldView:
                             zorder=3, gid=f"box{i + 1}", visible=show_boxes)
             self.boxes.append(ax.add_patch(patch))
             self.box_labels.append(ax.text(0, 0, str(i + 1), ha="center", va="center",
-                                           fontsize=8, fontweight="bold", color="white",
+                                           fontsize=8, fontweight="bold", color=ON_PATCH_COLOUR,
                                            zorder=3.5, gid=f"box_label{i + 1}",
                                            visible=show_boxes))
 
@@ -203,7 +203,7 @@ class WorldView:
         self.sensor_caption = ax.text(0.0, 1.015, "", transform=ax.transAxes, ha="left",
                                       gid="sensor_caption", **caption)
         self.piece_caption = ax.text(1.0, 1.015, "", transform=ax.transAxes, ha="right",
-                                     va="bottom", fontsize=8.5, color="white",
+                                     va="bottom", fontsize=8.5, color=ON_PATCH_COLOUR,
                                      fontweight="bold", gid="piece_caption", visible=show_caption,
                                      bbox=dict(boxstyle="round,pad=0.3", facecolor=RANDOM_PIECE_COLOUR,
                                                edgecolor="none"))

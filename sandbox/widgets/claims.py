@@ -8,7 +8,7 @@ from typing import Mapping
 import ipywidgets
 
 from ..notebook import _SYMBOL
-from ..style import VERDICT_TINTS
+from ..style import NO_VERDICT_TINT, VERDICT_TINTS
 from .snapshot import show_panel
 
 __all__ = ["ClaimsMapPanel"]
@@ -47,8 +47,8 @@ class ClaimsMapPanel:
             here = cell.get(cid, "not run")
             best = decisive.get(cid, {}).get("verdict", {}).get("verdict", "not run")
             rows.append(f"<tr><td><b>{cid}</b></td><td>{text}</td>"
-                        f"<td style='background:{colour.get(here, '#fff')}'>{_SYMBOL.get(here, here)}</td>"
-                        f"<td style='background:{colour.get(best, '#fff')}'>{_SYMBOL.get(best, best)}</td></tr>")
+                        f"<td style='background:{colour.get(here, NO_VERDICT_TINT)}'>{_SYMBOL.get(here, here)}</td>"
+                        f"<td style='background:{colour.get(best, NO_VERDICT_TINT)}'>{_SYMBOL.get(best, best)}</td></tr>")
         m = self.claims["map"]
         self.table.value = (
             "<table><tr><th>claim</th><th>the paper says</th>"

@@ -33,7 +33,7 @@ from ..experiment import (DEFAULT_SETTING, PRESET_LABELS, SAMPLE_EVERY, Config, 
                           run_trial, setting, validate_run_size)
 from ..notebook import PANEL_EPISODES
 from ..plots import heat_map_guides
-from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
+from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, ON_DARK_COLOUR, PI_TICKS, WARNING_COLOURS
 from .snapshot import figure_png, show_panel, snapshot_bundle
 
 __all__ = ["ExperimentPanel", "CONTROLS", "UI_EMPTY"]
@@ -227,13 +227,15 @@ class ExperimentPanel:
         cb.set_label("share of motion vectors per bin (√ scale)", fontsize=8)
         texts = {
             "n": ax_h.text(0.02, 0.97, "", transform=ax_h.transAxes, ha="left", va="top",
-                           color="white", fontsize=8, gid="heat_n"),
+                           color=ON_DARK_COLOUR, fontsize=8, gid="heat_n"),
             "title_r": ax_r.set_title("", fontsize=9.5),
             "title_h": ax_h.set_title("", fontsize=9.5),
             "suptitle": fig.suptitle("", fontsize=10.5),
             "ui_empty": ax_r.text(0.5, 0.55, UI_EMPTY, transform=ax_r.transAxes, ha="center",
-                                  va="center", fontsize=9, color="#8a4b00", visible=False,
-                                  bbox=dict(boxstyle="round", fc="#fff4e0", ec="#e0a040"),
+                                  va="center", fontsize=9, color=WARNING_COLOURS["text"],
+                                  visible=False, bbox=dict(boxstyle="round",
+                                                           fc=WARNING_COLOURS["fill"],
+                                                           ec=WARNING_COLOURS["edge"]),
                                   gid="ui_empty"),
         }
         return fig, line, baseline_line, heat, texts
@@ -310,7 +312,7 @@ class ExperimentPanel:
         parts.append(f"answered in {self.last_response_s:.1f} s")
         line = " · ".join(parts)
         if self.ui_stayed_empty():
-            line += ("<br><b style='color:#8a4b00'>U<sub>I</sub> is empty: r<sub>r</sub> has "
+            line += (f"<br><b style='color:{WARNING_COLOURS['text']}'>U<sub>I</sub> is empty: r<sub>r</sub> has "
                      "no effect yet</b>: no fragment I<sub>i</sub> was extracted in this run, so "
                      "every piece was f<sub>rnd</sub> (eq 14) whatever r<sub>r</sub> is; more "
                      "episodes or another seed let the explorer extract one.")

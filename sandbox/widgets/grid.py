@@ -27,7 +27,6 @@ from __future__ import annotations
 import io
 import time
 from pathlib import Path
-from types import MappingProxyType
 
 import ipywidgets
 import numpy as np
@@ -44,7 +43,7 @@ from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
 from ..notebook import find_repo_root
 from ..slider_grid import Cell, SliderGrid
-from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, PI_TICKS
+from ..style import GRID_PANEL_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, MARK_COLOUR, PI_TICKS
 from .experiment import ExperimentPanel, _shares
 from .snapshot import show_panel
 
@@ -52,8 +51,6 @@ __all__ = ["GridPanel", "slider_panel", "LIVE_TAIL_S", "NO_GRID"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
 NO_GRID = "no slider grid in {folder} (make it: python -m sandbox slider-grid): each move runs one small live trial instead"
-_COLOURS = MappingProxyType({"cell": ALGORITHM_COLOURS["A"], "pinned": "#7b3294", "paper": "#1a1a1a",
-                             "Random": ALGORITHM_COLOURS["Random"], "live": "#d7301f"})
 
 
 class GridPanel:
@@ -176,16 +173,16 @@ class GridPanel:
         t = self.grid.times_s / 1000.0
         zeros = np.zeros_like(t)
         for key, label in (("Random", "Random"), ("pinned", "pinned"), ("cell", "this cell")):
-            colour = _COLOURS[key]
+            colour = GRID_PANEL_COLOURS[key]
             a[f"{key}_trials"] = ax.fill_between(t, zeros, zeros, color=colour, alpha=0.13, lw=0,
                                                  label=f"{label}: single trials, 2.5-97.5 %")
             a[f"{key}_ci"] = ax.fill_between(t, zeros, zeros, color=colour, alpha=0.35, lw=0,
                                              label=f"{label}: 95 % interval of the mean")
             a[f"{key}_mean"], = ax.plot(t, zeros, color=colour, lw=2.0 if key == "cell" else 1.4,
                                         label=f"{label}: mean")
-        a["paper_mean"], = ax.plot(t, zeros, color=_COLOURS["paper"], lw=1.2, ls="--",
+        a["paper_mean"], = ax.plot(t, zeros, color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--",
                                    label="paper's setting r_r = 0.3, l_u = 50: mean")
-        a["live"], = ax.plot([], [], color=_COLOURS["live"], lw=1.0, drawstyle="steps-post",
+        a["live"], = ax.plot([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, drawstyle="steps-post",
                              label="live run", visible=False)
         ax.set_xlim(t[0], t[-1])
         ax.set_xlabel("time (10³ s)")
@@ -198,11 +195,11 @@ class GridPanel:
         t = self.grid.times_s / 1000.0
         zeros = np.zeros_like(t)
         for key in ("pinned", "cell"):
-            colour = _COLOURS[key]
+            colour = GRID_PANEL_COLOURS[key]
             a[f"ui_{key}_trials"] = ax.fill_between(t, zeros, zeros, color=colour, alpha=0.18, lw=0)
             a[f"ui_{key}_mean"], = ax.plot(t, zeros, color=colour, lw=1.8 if key == "cell" else 1.3)
-        a["ui_paper"], = ax.plot(t, zeros, color=_COLOURS["paper"], lw=1.1, ls="--")
-        a["ui_live"], = ax.plot([], [], color=_COLOURS["live"], lw=1.0, drawstyle="steps-post",
+        a["ui_paper"], = ax.plot(t, zeros, color=GRID_PANEL_COLOURS["paper"], lw=1.1, ls="--")
+        a["ui_live"], = ax.plot([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, drawstyle="steps-post",
                                 visible=False)
         ax.set_xlim(t[0], t[-1])
         ax.set_xlabel("time (10³ s)")
@@ -234,11 +231,11 @@ class GridPanel:
         """Bottom right: final r_s, mean and 95 % interval, one row per cell drawn."""
         rows = ("this cell", "pinned", "paper's setting", "Random")
         for k, key in enumerate(("cell", "pinned", "paper", "Random")):
-            a[f"final_{key}_ci"], = ax.plot([0, 0], [k, k], color=_COLOURS[key], lw=4,
+            a[f"final_{key}_ci"], = ax.plot([0, 0], [k, k], color=GRID_PANEL_COLOURS[key], lw=4,
                                              solid_capstyle="butt")
-            a[f"final_{key}_mean"], = ax.plot([0], [k], "o", color="k", ms=5)
+            a[f"final_{key}_mean"], = ax.plot([0], [k], "o", color=MARK_COLOUR, ms=5)
             a[f"final_{key}_text"] = ax.text(0, k - 0.32, "", fontsize=7.5, ha="center", va="bottom")
-        a["final_live"], = ax.plot([], [], "D", color=_COLOURS["live"], ms=6, visible=False,
+        a["final_live"], = ax.plot([], [], "D", color=GRID_PANEL_COLOURS["live"], ms=6, visible=False,
                                    label="live run")
         ax.set_yticks(range(len(rows)), rows)
         ax.set_ylim(len(rows) - 0.4, -0.6)
@@ -442,13 +439,13 @@ class GridPanel:
 def _legend(fig) -> None:
     """The figure's legend, from samples of its own: the artists themselves may be hidden."""
     proxies = [
-        Line2D([], [], color=_COLOURS["cell"], lw=2.0, label="this cell: mean"),
-        Patch(color=_COLOURS["cell"], alpha=0.35, lw=0, label="95 % interval of the mean"),
-        Patch(color=_COLOURS["cell"], alpha=0.13, lw=0, label="single trials, 2.5-97.5 %"),
-        Line2D([], [], color=_COLOURS["paper"], lw=1.2, ls="--", label="paper's setting r_r = 0.3, l_u = 50"),
-        Line2D([], [], color=_COLOURS["Random"], lw=1.4, label="Random"),
-        Line2D([], [], color=_COLOURS["pinned"], lw=1.4, label="pinned cell"),
-        Line2D([], [], color=_COLOURS["live"], lw=1.0, label="live run"),
+        Line2D([], [], color=GRID_PANEL_COLOURS["cell"], lw=2.0, label="this cell: mean"),
+        Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.35, lw=0, label="95 % interval of the mean"),
+        Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.13, lw=0, label="single trials, 2.5-97.5 %"),
+        Line2D([], [], color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--", label="paper's setting r_r = 0.3, l_u = 50"),
+        Line2D([], [], color=GRID_PANEL_COLOURS["Random"], lw=1.4, label="Random"),
+        Line2D([], [], color=GRID_PANEL_COLOURS["pinned"], lw=1.4, label="pinned cell"),
+        Line2D([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, label="live run"),
     ]
     fig.legend(handles=proxies, loc="outside lower center", ncols=4, fontsize=7.5, frameon=False)
 

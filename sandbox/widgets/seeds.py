@@ -13,6 +13,7 @@ from typing import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..style import INTERVAL_COLOUR, MARK_COLOUR, ZERO_LINE_COLOUR
 from ..verdicts import bootstrap_diff, percentile_ci
 
 __all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "seeds_figure", "seeds_markdown"]
@@ -52,14 +53,14 @@ def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0
     ax = fig.add_subplot()
     for k, row in enumerate(rows):
         if np.isfinite(row["lo"]):
-            ax.plot([row["lo"], row["hi"]], [k, k], color="C0", lw=3, solid_capstyle="butt")
-        ax.plot(row["diff"], k, "o", color="k")
+            ax.plot([row["lo"], row["hi"]], [k, k], color=INTERVAL_COLOUR, lw=3, solid_capstyle="butt")
+        ax.plot(row["diff"], k, "o", color=MARK_COLOUR)
         shows = np.isfinite(row["lo"]) and (row["lo"] > 0 or row["hi"] < 0)
         ax.annotate("interval excludes 0" if shows else ("one number, no interval" if row["n"] == 1
                                                           else "interval includes 0"),
                     (1.0, k), xycoords=("axes fraction", "data"), xytext=(6, 0),
                     textcoords="offset points", va="center", fontsize=8)
-    ax.axvline(0, color="0.5", lw=1, ls="--")
+    ax.axvline(0, color=ZERO_LINE_COLOUR, lw=1, ls="--")
     ax.set_yticks(range(len(rows)), [f"{r['n']} seed{'s' if r['n'] > 1 else ''}" for r in rows])
     ax.invert_yaxis()
     ax.set_xlabel(f"final r_s: {x_label} minus {y_label} (mean, 95 % interval)")

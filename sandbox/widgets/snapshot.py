@@ -18,6 +18,8 @@ import ipywidgets
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..style import SNAPSHOT_NOTE_COLOUR
+
 __all__ = ["snapshot_bundle", "show_panel", "figure_png"]
 
 _SNAPSHOT = "sandbox-panel-snapshot"
@@ -37,7 +39,7 @@ def snapshot_bundle(png: bytes = b"", html: str = "", *, key: str = "") -> dict:
                      'style="display:block;max-width:100%">')
     if html:
         parts.append(f"<div>{html}</div>")
-    parts.append("<div style='font-size:85%;color:#666'>A picture of the live panel as it was "
+    parts.append(f"<div style='font-size:85%;color:{SNAPSHOT_NOTE_COLOUR}'>A picture of the live panel as it was "
                  "run: its controls need a running kernel.</div></div>")
     bundle["text/html"] = "".join(parts)
     return bundle
