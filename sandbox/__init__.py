@@ -3,7 +3,8 @@
 Reproduces "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor
 Values", Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
-Floors, bottom up (../shared/DESIGN.md; nothing imports upward, tests/test_house_rules.py):
+Floors, bottom up (docs/decisions.md, "The code's layout"; nothing imports upward, no import
+cycle, tests/test_house_rules.py):
     world, algorithm, files, limits, manifest, workers   physics (sec 3.1), the algorithm
                         (sec 2), atomic writes, bounds and DT, MANIFEST.json, worker pools
     experiment, episodes                    trials and their results; the one play loop

@@ -1,4 +1,5 @@
-"""The one loop that plays an explorer's pieces through the world (DESIGN.md, "Data flow").
+"""The one loop that plays an explorer's pieces through the world (docs/decisions.md, "The
+algorithm's open points": eqs 15-16).
 
 Paper: section 2.4, eq 16: each piece g(j), a random fragment f_rnd (eq 14) or an extracted
 fragment I_i, is played whole; the explorer looks at its sensor values s(t) at once and

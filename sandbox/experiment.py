@@ -4,10 +4,10 @@ One trial = ``resets`` episodes of ``steps_per_reset`` physics steps (the paper:
 steps of 0.02 s, so 200 x 1000 s). The world and the boxes go back to the start at every
 reset; the histogram D_m and the extracted set U_I are kept for the whole trial.
 
-Data flow (DESIGN.md): the explorer hands out a whole piece (one f_rnd fragment or one I_k),
-the world plays it and returns the sensor value after every step, and the explorer looks at
-the whole piece at once. This is exact, since the paper chooses the next piece only when the
-last one ends.
+Data flow: the explorer hands out a whole piece (one f_rnd fragment or one I_k), the world
+plays it and returns the sensor value after every step, and the explorer looks at the whole
+piece at once. This is exact, since the paper chooses the next piece only when the last one
+ends (docs/decisions.md, "The algorithm's open points": eqs 15-16).
 
 Trials run in worker processes, or on any ``concurrent.futures.Executor``; a trial depends
 only on its config and seed, so results are bit-identical whatever the number of workers.

@@ -1,7 +1,11 @@
-"""The rules of the house (DESIGN.md, "Rules of the house"), checked on the source with ``ast``.
+"""The rules of the house (the floors of ``sandbox/__init__.py``; docs/decisions.md, "The
+code's layout"), checked on the source with ``ast``.
 
-- Floors: no module of ``sandbox/`` imports a module of a higher floor (imports inside
-  functions count too); ``world`` and ``algorithm`` never import each other.
+- Floors: no module of ``sandbox/`` imports a module of a higher floor; ``world`` and
+  ``algorithm`` never import each other. Every import counts: at the top, inside a function
+  (deferred) and under ``if TYPE_CHECKING:``.
+- No import cycle, between modules (a package's ``__init__`` runs before its modules) or
+  between rooms; a deferred import goes down a floor, never along its own.
 - ``algorithm.py`` never imports pymunk, matplotlib or ``world.py``: it is imported, and
   ``tests/test_algorithm.py`` is run, in a fresh process where both libraries cannot be imported.
 - Sizes: no module over 550 lines (``algorithm.py``: 400, the paper's section 2 to read), no function over 70 lines (argument
@@ -9,10 +13,12 @@
 - The time step 0.02 s is written only in ``limits.py`` (``DT``, read by world and algorithm).
 
 - Only ``episodes`` and ``experiment`` build both a World and an Explorer; plots and render
-  never step a world; a colour of the palette is written only in the palette.
+  never step a world; no colour is written outside the palette (``style.py``,
+  ``render/palette.py``): no hex string, no colour name or grey level given to a colour argument.
 
-An exception goes into the allowlist of its rule, with its reason (the allowlists are empty
-today). Each test fails on a breach not listed, and also on a listed breach that is gone.
+An exception goes into the allowlist of its rule, with its reason (one today: a deferred import
+that keeps matplotlib out). Each test fails on a breach not listed, and also on a listed breach
+that is gone.
 """
 
 from __future__ import annotations
@@ -32,7 +38,7 @@ PACKAGE = ROOT / "sandbox"
 
 # --------------------------------------------------------------------------- floors
 
-# DESIGN.md, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/downstream/)
+# sandbox/__init__.py, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/downstream/)
 # is on the floor of its name; its modules may import each other.
 FLOORS = (
     ("world", "algorithm", "files"),
@@ -43,7 +49,7 @@ FLOORS = (
     ("bench",),
     ("cli",),
 )
-# Modules the floors of DESIGN.md do not name, placed by what they are and what they import.
+# Modules the floors above do not name, placed by what they are and what they import.
 PLACED = {
     "__init__": 0,        # the package itself: importing any module runs it first (imports nothing)
     "limits": 0,          # input bounds, their checks and the time step DT; standard library only
@@ -63,7 +69,7 @@ PLACED = {
 }
 FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names} | PLACED
 
-# Same-floor imports that are forbidden anyway (DESIGN: "world.py never imports algorithm.py;
+# Same-floor imports that are forbidden anyway (the house: "world.py never imports algorithm.py;
 # algorithm.py never imports ... world.py").
 FORBIDDEN = {("world", "algorithm"), ("algorithm", "world")}
 
@@ -162,7 +168,7 @@ def sandbox_imports(path: Path, package: Path = PACKAGE) -> list[tuple[int, str]
 def test_every_module_is_on_a_floor():
     unplaced = sorted({rel(p) for p in modules() if room(p) not in FLOOR_OF})
     assert not unplaced, (f"{unplaced}: on no floor. Place each module in FLOORS (a room of "
-                          f"DESIGN.md) or in PLACED in tests/test_house_rules.py, with a comment "
+                          f"sandbox/__init__.py) or in PLACED in tests/test_house_rules.py, with a comment "
                           f"saying why it belongs on that floor")
 
 
@@ -205,7 +211,7 @@ def test_nothing_imports_upward():
                     breaches.append(f"{rel(path)}:{line}: {here} (floor {FLOOR_OF[here]}) imports "
                                     f"{there} (floor {FLOOR_OF[there]})")
     assert not unknown, "\n".join(unknown)
-    assert not breaches, "imports upward (DESIGN.md, Rules of the house):\n" + "\n".join(breaches)
+    assert not breaches, "imports upward (the floors of sandbox/__init__.py):\n" + "\n".join(breaches)
     gone = sorted(set(UPWARD_ALLOWED) - seen)
     assert not gone, f"no longer imported upward, delete from UPWARD_ALLOWED: {gone}"
 
@@ -613,7 +619,7 @@ def test_the_time_step_finder(tmp_path):
 
 
 def test_no_module_holds_mutable_state():
-    """DESIGN.md: no module-level mutable state. A module-level dict, list or set literal (or
+    """The house: no module-level mutable state. A module-level dict, list or set literal (or
     comprehension, or dict()/list()/set() call) other than ``__all__`` is refused: tables of
     constants are tuples or ``types.MappingProxyType``."""
     mutable = (ast.Dict, ast.List, ast.Set, ast.DictComp, ast.ListComp, ast.SetComp)
