@@ -1,9 +1,10 @@
 """The rules of the house (the floors of ``sandbox/__init__.py``; docs/decisions.md, "The
 code's layout"), checked on the source with ``ast``.
 
-- Floors: no module of ``sandbox/`` imports a module of a higher floor; ``world`` and
-  ``algorithm`` never import each other. Every import counts: at the top, inside a function
-  (deferred) and under ``if TYPE_CHECKING:``.
+- Floors: no module of ``sandbox/`` imports a module of a higher floor; ``world`` and the
+  algorithm's rooms (``algorithm``, ``params``, ``readings``, ``fragments``) never import each
+  other. Every import counts: at the top, inside a function (deferred) and under ``if
+  TYPE_CHECKING:``.
 - No import cycle, between modules (a package's ``__init__`` runs before its modules) or
   between rooms; a deferred import goes down a floor, never along its own.
 - ``algorithm.py`` never imports pymunk, matplotlib or ``world.py``: it is imported, and
@@ -71,7 +72,9 @@ FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names}
 
 # Same-floor imports that are forbidden anyway (the house: "world.py never imports algorithm.py;
 # algorithm.py never imports ... world.py").
-FORBIDDEN = {("world", "algorithm"), ("algorithm", "world")}
+# The algorithm's own rooms (params, readings, fragments) keep to the same rule.
+ALGORITHM_ROOMS = ("algorithm", "params", "readings", "fragments")
+FORBIDDEN = {pair for name in ALGORITHM_ROOMS for pair in (("world", name), (name, "world"))}
 
 # (importer, imported) -> reason. Imports that go up a floor today.
 UPWARD_ALLOWED: dict[tuple[str, str], str] = {}
@@ -348,12 +351,17 @@ def test_no_cycles_between_rooms():
 
 
 def test_deferred_imports_go_down_a_floor():
+    """A deferred import of a room on the module's own floor (or above) is refused, unless the
+    module imports that room at the top as well (then it hides nothing)."""
     seen, found = set(), []
     for path in modules():
         here = room(path)
-        for site in import_sites(path):
+        sites = import_sites(path)
+        at_top = {room_of(s.target) for s in sites if not s.deferred}
+        for site in sites:
             there = room_of(site.target)
-            if not site.deferred or here == there or there not in FLOOR_OF or here not in FLOOR_OF:
+            if not site.deferred or here == there or there not in FLOOR_OF or here not in FLOOR_OF \
+                    or there in at_top:
                 continue
             if FLOOR_OF[there] >= FLOOR_OF[here]:
                 seen.add((here, there))
@@ -464,8 +472,8 @@ def test_the_algorithm_tests_import_only_numpy_pytest_and_the_algorithm():
         elif isinstance(node, ast.ImportFrom):
             imported.add("." * node.level + (node.module or ""))
     # the algorithm and the bottom-floor rooms it reads: Table 1, the readings, the fragment types
-    allowed = set(sys.stdlib_module_names) | {"numpy", "pytest", "sandbox.algorithm", "sandbox.params",
-                                              "sandbox.readings", "sandbox.fragments"}
+    allowed = set(sys.stdlib_module_names) | {"numpy", "pytest"} | {f"sandbox.{name}" for name
+                                                                    in ALGORITHM_ROOMS}
     assert imported <= allowed, f"tests/test_algorithm.py imports {sorted(imported - allowed)}"
 
 
