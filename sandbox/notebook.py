@@ -279,7 +279,7 @@ def compare_discard(summary: Mapping) -> str:
                     f"{', '.join(str(n) for n in d['final_n_fragments'])} |")
     default = ", ".join(f"{k} = {v}" for k, v in A_READING.items())
     return "\n".join([f"Algorithm A's reading in this project is `{default}` "
-                      f"(``algorithm.A_READING``, chosen by the protocol's selection stage).", "",
+                      f"(``params.A_READING``, chosen by protocol 2's selection stage).", "",
                       *rows, "",
                       f"Study: {study['trials']} trials × {study['resets']} episodes × "
                       f"{summary['steps_per_reset'] * summary['dt_s']:g} s per reading "

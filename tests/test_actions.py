@@ -343,12 +343,12 @@ def test_cli_no_traceback_from_a_real_process(tmp_path):
 
 def test_a_store_of_summaries_rebuilds_the_same_set_as_the_trials(tmp_path):
     """The compact summaries keep the final U_I, so `actions --from figures/data/trials`
-    gives the set the full results give; only config "A" is pooled from a store."""
+    gives the set the full results give; only config "A" of A's reading is pooled from a store."""
     from sandbox.analysis import summarize
     from sandbox.experiment import run_trial, setting
     from sandbox.store import Job, TrialStore
     store = TrialStore(tmp_path / "trials")
-    configs = [setting("original").config("A'", name="A"), setting("original").config("random")]
+    configs = [setting("original").config("A", name="A"), setting("original").config("random")]
     results = {}
     for config in configs:
         result = run_trial(config, 3, resets=1, steps_per_reset=3000)
@@ -362,6 +362,24 @@ def test_a_store_of_summaries_rebuilds_the_same_set_as_the_trials(tmp_path):
     assert [b.name for b in from_store] == [b.name for b in direct]
     for a, b in zip(from_store, direct):
         np.testing.assert_array_equal(a.actions, b.actions)
+
+
+def test_a_store_never_pools_a_trials_of_two_readings(tmp_path):
+    """A store holds A under its reading and under protocol 1's (both named "A"): `actions`
+    takes A's reading unless ``--discard`` names another, and names a reading it lacks."""
+    from sandbox.analysis import summarize
+    from sandbox.experiment import run_trial, setting
+    from sandbox.store import Job, TrialStore
+    store = TrialStore(tmp_path / "trials")
+    for discard in ("lifetime_rate", "base_rate"):
+        config = setting("original").config("A", name="A", discard=discard)
+        store.save(Job(config, 3, 1, 3000), summarize(run_trial(config, 3, resets=1, steps_per_reset=3000)))
+    readings = {d: [json.loads(f.with_name(f.name + ".json").read_text())["explorer"]["discard"]
+                    for f in trial_files(store.folder, discard=d)] for d in (None, "base_rate")}
+    assert readings == {None: ["lifetime_rate"], "base_rate": ["base_rate"]}
+    with pytest.raises(ValueError, match=r"--discard noise_rate: .* holds no A trial of that reading "
+                                         r"\(it holds: base_rate, lifetime_rate\)"):
+        trial_files(store.folder, discard="noise_rate")
 
 
 # ------------------------------------------------------------------ damaged or mixed trials
@@ -404,7 +422,7 @@ def test_cli_an_edited_stored_summary_is_caught_by_its_checksum(tmp_path, capsys
     from sandbox.experiment import run_trial, setting
     from sandbox.store import Job, TrialStore
     store = TrialStore(tmp_path / "trials")
-    config = setting("original").config("A'", name="A")
+    config = setting("original").config("A", name="A")
     job = Job(config, 3, 1, 3000)
     store.save(job, summarize(run_trial(config, 3, resets=1, steps_per_reset=3000)))
     npz = store.folder / f"{job.key}.npz"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sandbox import analysis
-from sandbox.params import preset
+from sandbox.params import A_READING, preset
 from sandbox.experiment import DEFAULT_SETTING, run_trial, setting
 from sandbox.notebook import (compare_cover_rate, compare_discard, compare_heatmaps,
                               compare_random_rate, compare_time_interval, find_repo_root,
@@ -236,7 +236,7 @@ def test_random_rate_verdict():
 
 def test_discard_table_and_time_interval():
     text = compare_discard(_summary(0.3, 0.25, 0.2, True))
-    assert "| discard=never | 0.0500 ± 0.0100 | 1, 2 |" in text and "`discard = base_rate" in text
+    assert "| discard=never | 0.0500 ± 0.0100 | 1, 2 |" in text and f"`discard = {A_READING['discard']}" in text
     runs = [analysis.summarize(run_trial("A", 7, resets=1, steps_per_reset=6000))]
     text = compare_time_interval(runs)
     assert ("Agrees" in text or "Differs" in text) and "| t' = 150 (3 s) |" in text

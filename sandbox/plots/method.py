@@ -253,7 +253,7 @@ def fig03_flowchart(discard: str | None = None, grace_plays: int | None = None) 
     """Fig 3: the flowchart of the proposed algorithm (sections 2.4-2.5), boxes and arrows.
 
     discard: the reading of the discard rule shown in the judge box (ExplorerParams.discard;
-    default: A's reading, algorithm.A_READING); the paper's words "w_i < w, w = 0" are shown
+    default: A's reading, params.A_READING); the paper's words "w_i < w, w = 0" are shown
     beside it.
     """
     discard = A_READING["discard"] if discard is None else discard
