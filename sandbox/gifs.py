@@ -31,7 +31,7 @@ from .params import preset
 from .episodes import play_from_rest
 from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
-from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
+from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
 from .manifest import Producer, guard
 from .manifest import record as manifest_record
@@ -86,6 +86,13 @@ class GifRequest:
         if self.learned_episodes * self.steps_per_reset > MAX_TRIAL_STEPS:
             raise ValueError(f"learned_episodes x steps_per_reset must be <= {MAX_TRIAL_STEPS:,} steps, "
                              f"got {self.learned_episodes:,} x {self.steps_per_reset:,}")
+        frames = -(-self.steps // self.every)  # a base-actions GIF has fewer (its fragments are short)
+        width, height = (round(side * self.dpi) for side in render.FRAME_SIZE_IN)
+        if frames * width * height > MAX_GIF_PIXELS:
+            raise ValueError(f"frames x pixels must be <= {MAX_GIF_PIXELS:,} (each frame is kept in "
+                             f"memory), got {frames:,} frames (--seconds / 0.02 s / --every) x "
+                             f"{width} x {height} px (--dpi {self.dpi:g}): raise --every or lower "
+                             f"--seconds or --dpi")
         if self.base_actions and not preset(self.algorithm).extract:
             raise ValueError(f"base_actions needs an algorithm that extracts fragments (A or A'), "
                              f"got {self.algorithm!r}")

@@ -33,7 +33,7 @@ from gymnasium.utils import RecordConstructorArgs
 
 from .actions import FragmentSet
 from .episodes import cut_at_limit
-from .limits import check_choice, check_int, check_real
+from .limits import MAX_RENDER_PX, check_choice, check_int, check_real
 from .render import RgbRenderer
 from .tasks import Novelty, box_to_region
 from .world import World, WorldParams
@@ -115,7 +115,7 @@ class BoxPushEnv(gymnasium.Env):
                                     region_name="target_region")
                       if task == "box_to_region" else None)
         self.target_box, self.target_region = int(target_box), int(target_region)
-        self.render_size = check_int("render_size", render_size, 16)  # px
+        self.render_size = check_int("render_size", render_size, 16, MAX_RENDER_PX)  # px
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / (p.dt * self.frame_skip)}
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)

@@ -22,7 +22,8 @@ import numbers
 
 __all__ = ["DT", "MAX_SEED", "MAX_RESETS", "MAX_STEPS_PER_RESET", "MAX_TRIAL_STEPS", "MAX_TRIALS",
            "MAX_FRAGMENT_STEPS", "MAX_GIF_SECONDS", "MAX_GIF_FRAGMENTS", "MAX_EPISODES",
-           "MAX_LEARNING_SEEDS", "MAX_WORKERS", "is_int", "is_real", "check_int", "check_real", "check_choice",
+           "MAX_LEARNING_SEEDS", "MAX_WORKERS", "MAX_FOURIER_TERMS", "MAX_GRACE_PLAYS",
+           "MAX_SWEEP_CELLS", "MAX_GIF_PIXELS", "MAX_RENDER_PX", "is_int", "is_real", "check_int", "check_real", "check_choice",
            "check_bool", "check_seed", "check_workers"]
 
 DT = 0.02                        # s, one physics step of the paper's simulation (section 3.1)
@@ -38,6 +39,11 @@ MAX_GIF_FRAGMENTS = 100          # fragments played one after another in a GIF (
 MAX_EPISODES = 100_000           # Q-learning episodes per run (downstream: 400)
 MAX_LEARNING_SEEDS = 1_000       # Q-learning runs per action set (downstream: 10)
 MAX_WORKERS = 256                # local worker processes (a 2-core machine: 2)
+MAX_FOURIER_TERMS = 100          # n_k of eq 14 (paper: 3)
+MAX_GRACE_PLAYS = 10_000         # judged plays before "after_plays" may discard (default 3)
+MAX_SWEEP_CELLS = 10_000         # grid cells of one sweep (the slider grid: 46)
+MAX_GIF_PIXELS = 1_000_000_000   # frames x pixels of one GIF, ~1 GB of palette frames (default 54 M)
+MAX_RENDER_PX = 4_096            # side of the Gymnasium env's rendered picture (default 400)
 
 
 def is_int(value) -> bool:

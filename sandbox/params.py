@@ -13,7 +13,8 @@ import dataclasses
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from .limits import DT, MAX_FRAGMENT_STEPS, check_bool, check_choice, check_int, check_real
+from .limits import (DT, MAX_FOURIER_TERMS, MAX_FRAGMENT_STEPS, MAX_GRACE_PLAYS, check_bool,
+                     check_choice, check_int, check_real)
 from .readings import COEFFICIENTS, DISCARD_READINGS, TIME_BASES
 
 __all__ = ["ExplorerParams", "LEGACY", "A_READING", "PRESETS", "preset"]
@@ -66,10 +67,10 @@ class ExplorerParams:
         store("w", check_real("w", self.w, 0.0, 1.0))
         if self.l_min > self.l_max:
             raise ValueError(f"l_min must be <= l_max (got l_min={self.l_min}, l_max={self.l_max})")
-        store("n_k", check_int("n_k", self.n_k, 0))
+        store("n_k", check_int("n_k", self.n_k, 0, MAX_FOURIER_TERMS))
         store("extract", check_bool("extract", self.extract))
         check_choice("discard", self.discard, DISCARD_READINGS)
-        store("grace_plays", check_int("grace_plays", self.grace_plays, 1))
+        store("grace_plays", check_int("grace_plays", self.grace_plays, 1, MAX_GRACE_PLAYS))
         store("base_rate_k", check_real("base_rate_k", self.base_rate_k, 0, 1000.0, open_low=True))
         store("rate_window", check_int("rate_window", self.rate_window, 1, 10_000))
         check_choice("time_base", self.time_base, TIME_BASES)

@@ -57,7 +57,7 @@ from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
 from .files import check_writable_folder, remove_stale_tmp
-from .limits import MAX_SEED, MAX_TRIALS, check_int, check_seed, check_workers, is_int, is_real
+from .limits import MAX_SEED, MAX_SWEEP_CELLS, MAX_TRIALS, check_int, check_seed, check_workers, is_int, is_real
 from .store import Job, TrialStore
 from .workers import WORKER_TIMEOUT_S, ClusterError
 
@@ -136,6 +136,14 @@ def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm:
         if not given:
             raise ValueError(f"grid[{name!r}] must hold at least one value, got an empty list")
         values[name] = given
+    seeds = _check_seeds(seeds)
+    n_cells = math.prod(len(v) for v in values.values())  # bounded before anything is built
+    if n_cells > MAX_SWEEP_CELLS:
+        raise ValueError(f"grid must have at most {MAX_SWEEP_CELLS:,} cells (the product of the "
+                         f"numbers of values), got {n_cells:,}")
+    if n_cells * len(seeds) > MAX_TRIALS:
+        raise ValueError(f"cells x seeds must be at most {MAX_TRIALS:,} trials, got "
+                         f"{n_cells:,} x {len(seeds):,}")
     cells, seen = [], {}
     for index in itertools.product(*(range(len(v)) for v in values.values())):
         overrides = {k: values[k][i] for k, i in zip(values, index)}
@@ -155,7 +163,6 @@ def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm:
         name = " ".join([label, *(f"{k}={v}" for k, v in key)])
         cells.append(Config(explorer=params, world=world, name=name))
     normalized = {k: tuple(dict.fromkeys(getattr(c.explorer, k) for c in cells)) for k in values}
-    seeds = _check_seeds(seeds)
     validate_run_size(resets, steps_per_reset)
     check_workers(workers)
     out = Path(out)

@@ -545,11 +545,11 @@ def test_table_1_defaults():
     ("l_min", 0, r"l_min must be an integer in \[1, 1,000\], got 0"),
     ("l_min", 60, r"l_min must be <= l_max \(got l_min=60, l_max=50\)"),
     ("l_max", 0, r"l_max must be an integer in \[1, 1,000\], got 0"),
-    ("n_k", -1, "n_k must be an integer >= 0, got -1"),
+    ("n_k", -1, r"n_k must be an integer in \[0, 100\], got -1"),
     ("extract", 1, "extract must be True or False, got 1"),
     ("discard", "foo", "discard must be one of never, literal, after_window, after_plays, "
                        "birth_credit, base_rate, lifetime_rate, window_rate, noise_rate, got 'foo'"),
-    ("grace_plays", 0, "grace_plays must be an integer >= 1, got 0"),
+    ("grace_plays", 0, r"grace_plays must be an integer in \[1, 10,000\], got 0"),
 ])
 def test_validation_names_the_parameter_and_its_range(field, value, message):
     with pytest.raises(ValueError, match=f"^{message}$"):

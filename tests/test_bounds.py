@@ -38,6 +38,17 @@ SLIPS = [
     (["claims", "--out", "{o}", "--store", "/dev/null/s"], "--store must be a writable folder"),
     (["run", "--algorithm", "A", "--workers", "99999", "--out", "{o}"], "workers must be an integer in [1, 256]"),
     (["demo", "--workers", "0"], "workers must be an integer in [1, 256]"),
+    # issue 19: sizes a sweep, a GIF or a swept field could still reach
+    (["sweep", "--grid", "n_k=100000000", "--out", "{o}"], "n_k must be an integer in [0, 100]"),
+    (["sweep", "--grid", "grace_plays=1000000000", "--out", "{o}"],
+     "grace_plays must be an integer in [1, 10,000]"),
+    (["sweep", "--grid", "r_r=" + ",".join(f"{i / 1000:g}" for i in range(1001)),
+      "--grid", "l_u=" + ",".join(map(str, range(1, 1001))), "--out", "{o}"],
+     "grid must have at most 10,000 cells (the product of the numbers of values), got 1,001,000"),
+    (["sweep", "--grid", "l_u=" + ",".join(map(str, range(1, 101))), "--trials", "1000", "--out", "{o}"],
+     "cells x seeds must be at most 10,000 trials, got 100 x 1,000"),
+    (["gif", "--learned-episodes", "0", "--seconds", "600", "--every", "1", "--dpi", "300",
+      "--out", "{o}/x.gif"], "frames x pixels must be <= 1,000,000,000"),
 ]
 
 
@@ -87,3 +98,10 @@ def test_help_shows_the_bounds_and_defaults(command, shown):
                           text=True, env={**os.environ, "COLUMNS": "400"}).stdout
     for piece in shown:
         assert piece in text, (piece, text)
+
+
+def test_the_gym_env_bounds_its_picture():
+    from sandbox.gym import BoxPushEnv
+    with pytest.raises(ValueError, match=r"render_size must be an integer in \[16, 4,096\], got 20000"):
+        BoxPushEnv(render_mode="rgb_array", render_size=20_000)
+

@@ -22,9 +22,9 @@ from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, 
                       LIT_COLOUR, LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR,
                       ROBOT_COLOUR, ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOUR, WALL_M,
                       WHEEL_COLOUR, WHEEL_WIDTH_M, piece_colour)
-from .view import (RgbRenderer, WheelBars, WorldView, environment_figure, frame_figure,
-                   piece_label, regions_figure, render_rgb)
+from .view import (FRAME_SIZE_IN, RgbRenderer, WheelBars, WorldView, environment_figure,
+                   frame_figure, piece_label, regions_figure, render_rgb)
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
            "frame_figure", "animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif", "render_rgb",
-           "piece_label", "piece_colour", "MARGIN_M"]
+           "piece_label", "piece_colour", "MARGIN_M", "FRAME_SIZE_IN"]

@@ -380,9 +380,12 @@ class WheelBars:
 
 
 # ----------------------------------------------------------------------------- frames of an episode
+FRAME_SIZE_IN = (6.6, 5.6)  # in, an animation frame: width x height (x dpi = pixels)
+
+
 def _frame_layout(params: WorldParams, dpi: float = 100, agg: bool = True, **view_kwargs):
     """The animation layout: the field on the left, the wheel bars on the right."""
-    fig = new_figure(6.6, 5.6, dpi, agg)
+    fig = new_figure(*FRAME_SIZE_IN, dpi, agg)
     view = WorldView(fig.add_axes((0.10, 0.09, 0.70, 0.80)), params, **view_kwargs)
     bars = WheelBars(fig.add_axes((0.855, 0.34, 0.12, 0.40)))
     return fig, view, bars
