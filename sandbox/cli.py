@@ -208,6 +208,11 @@ class _Stopped(Exception):
     """A run that cannot go on (U_I empty, a choice not frozen yet): one line, exit code 1."""
 
 
+def _setting(args) -> str:
+    """--setting as given (an empty name is refused by ``setting``), else the frozen one."""
+    return DEFAULT_SETTING if args.setting is None else args.setting
+
+
 def _demo(args):
     from .reproduce import demo
     check_workers(args.workers)
@@ -218,7 +223,7 @@ def _run(args):
     from .reproduce import execute_run, plan_run
     plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
                     steps_per_reset=args.steps_per_reset, trials=args.trials, seed=args.seed,
-                    workers=args.workers, out=args.out, setting_name=args.setting or DEFAULT_SETTING)
+                    workers=args.workers, out=args.out, setting_name=_setting(args))
     executor = _executor(args)
     return lambda: execute_run(plan, executor=executor)
 
@@ -226,17 +231,17 @@ def _run(args):
 def _reproduce(args):
     from .reproduce import check_reproduce, reproduce
     check_reproduce(args.scale, args.out, args.workers)
-    setting(args.setting or DEFAULT_SETTING)
+    setting(_setting(args))
     executor = _executor(args)
     return lambda: reproduce(args.scale, args.out, workers=args.workers, executor=executor,
-                             setting_name=args.setting or DEFAULT_SETTING)
+                             setting_name=_setting(args))
 
 
 def _sweep(args):
     from .sweep import format_cells, parse_grid, plan_sweep, run_sweep, trial_seeds
     plan = plan_sweep(parse_grid(args.grid), trial_seeds(args.trials, args.seed),
                       algorithm=args.algorithm, resets=args.resets, steps_per_reset=args.steps_per_reset,
-                      workers=args.workers, out=args.out, setting_name=args.setting or DEFAULT_SETTING)
+                      workers=args.workers, out=args.out, setting_name=_setting(args))
     executor = _executor(args)
 
     def work():

@@ -49,6 +49,7 @@ SLIPS = [
      "cells x seeds must be at most 10,000 trials, got 100 x 1,000"),
     (["gif", "--learned-episodes", "0", "--seconds", "600", "--every", "1", "--dpi", "300",
       "--out", "{o}/x.gif"], "frames x pixels must be <= 1,000,000,000"),
+    (["run", "--algorithm", "A", "--setting", "", "--out", "{o}"], "setting must be one of original,"),
 ]
 
 
