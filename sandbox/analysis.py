@@ -17,7 +17,7 @@ eq 20      ``TrialSummary.cover_rate_curve`` / ``cover_rate_at`` / ``final_cover
 Fig 7, 11  ``cover_rate_band``: mean and standard deviation over trials.
 Table 2    ``final_std``: standard deviation over trials of the final r_s.
 eq 21      ``motion_vectors`` and the heat-map grid (``heatmap_counts``, ``peak_mass``,
-           ``share_within``): they live in ``motion.py`` and are importable from here.
+           ``share_within``): in ``motion.py``, imported from there.
 Figs 8-13  ``summarize`` stores a trial's heat maps; ``total_heatmap`` sums them over trials.
 
 Choices the paper leaves open (the sampling of p(t), the angle theta, the heat-map grid, the
@@ -37,18 +37,14 @@ import numpy as np
 
 from .experiment import Config, CoverRate, TrialResult
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
-# eq 21 and the heat-map grid live in motion.py; importable from here as before
-from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, check_stride, _counts,
-                     _episode_vectors, heatmap_counts, mag_edges, mag_max_for, motion_vectors,
-                     peak_mass, share_within, theta_edges)
+from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, _counts, _episode_vectors,
+                     check_stride, mag_max_for)
 from .world import WorldParams
 
 __all__ = [
-    "T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "SAMPLE_TRAJECTORY_S",
-    "motion_vectors", "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for",
-    "TrialSummary", "summarize", "as_summary", "cover_rate_band", "final_std", "final_mean",
-    "mean_band", "ui_size_band", "peak_mass", "group", "total_heatmap", "share_within",
-    "lineage_share", "summaries_of", "check_stride",
+    "SAMPLE_TRAJECTORY_S", "TrialSummary", "summarize", "as_summary", "cover_rate_band",
+    "final_std", "final_mean", "mean_band", "ui_size_band", "group", "total_heatmap",
+    "lineage_share", "summaries_of",
 ]
 
 SAMPLE_TRAJECTORY_S = 200.0  # s, length of the trajectory stretch kept for Fig 6

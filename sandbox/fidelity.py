@@ -8,8 +8,8 @@ select      A with each candidate discard reading on selection seeds; the readin
 claims      Random, A', A, A r_r=0.1, A r_r=0.7 on fresh seeds; the seven verdicts.
 map         the seven verdicts over settings x discard readings (10 trials per cell).
 
-The claims themselves (texts, per-trial statistics, tests): ``claims.py``; their names are
-importable from here too. The figures of the stages: ``plots/claims.py``.
+The claims themselves (texts, per-trial statistics, tests): ``claims.py``, imported from there.
+The figures of the stages: ``plots/claims.py``.
 
 Sizes are a ``FidelityScale``: ``medium`` is the protocol's, ``quick`` a smoke test.
 """
@@ -27,26 +27,22 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .analysis import TrialSummary, share_within
-# the seven claims live in claims.py; importable from here as before
-from .claims import (CENTRES, CLAIM_GROUPS, CLAIM_TEXT, DELTA_KAPPA, DELTA_RS, DELTA_SD,
-                     THETA_SHARE, claim_descriptions, contrast, cover_rates, evaluate_claims,
+from .analysis import TrialSummary
+from .claims import (CLAIM_TEXT, THETA_SHARE, claim_descriptions, cover_rates, evaluate_claims,
                      lock_in, sensitivity_descriptions)
 from .experiment import SETTINGS, Config, setting
 from .files import atomic_write_text, provenance, read_json, remove_stale_tmp, save_png
 from .limits import check_choice, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
+from .motion import share_within
 from .store import Job, TrialStore
 from .world import WorldParams
 
 __all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
            "READINGS_2", "calibration_jobs", "calibrate", "choose_setting", "select", "choose_reading",
-           "claims_stage", "map_stage", "claim_descriptions", "evaluate_claims", "contrast",
-           "ClaimsPlan", "plan_claims", "run_claims", "FrozenChoiceError",
-           # from claims.py
-           "CENTRES", "CLAIM_GROUPS", "CLAIM_TEXT", "DELTA_KAPPA", "DELTA_RS", "DELTA_SD",
-           "THETA_SHARE", "cover_rates", "lock_in", "sensitivity_descriptions"]
+           "claims_stage", "map_stage", "ClaimsPlan", "plan_claims", "run_claims",
+           "FrozenChoiceError"]
 
 
 @dataclass(frozen=True)

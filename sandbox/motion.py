@@ -11,8 +11,8 @@ Figs 8-13  ``heatmap_counts``: counts of (theta, |q|) on a fixed grid of THETA_B
 readings   ``peak_mass``: how much of a heat map lies near go forward / turn left / turn
            right / go backward; ``share_within``: how much lies within |theta| < pi/2.
 
-numpy only: ``analysis.py`` (which re-exports every name here) builds the per-trial heat maps
-of a ``TrialSummary`` from these functions. The choices the paper leaves open (the sampling of
+numpy only: ``analysis.py`` builds the per-trial heat maps of a ``TrialSummary`` from these
+functions; every name here is imported from ``sandbox.motion``. The choices the paper leaves open (the sampling of
 p(t), the angle theta, the grid): docs/decisions.md, "Motion vectors and spread".
 """
 

@@ -25,7 +25,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from . import analysis
+from . import analysis, motion
 from .params import A_READING
 from .limits import check_choice
 from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
@@ -185,11 +185,11 @@ def _peaks(summary: Mapping, name: str) -> dict:
 def peak_table(heatmaps: Mapping[str, np.ndarray]) -> str:
     """Markdown: for each heat map (name -> counts), the share of its vectors within ±15° of
     go forward (θ = 0), turn left (π/2), turn right (−π/2) and go backward (π)
-    (``analysis.peak_mass``); a uniform θ would put 8.3 % in each."""
+    (``motion.peak_mass``); a uniform θ would put 8.3 % in each."""
     rows = ["| | forward | turn left | turn right | backward | all four |",
             "|---|---:|---:|---:|---:|---:|"]
     for name, counts in heatmaps.items():
-        m = list(analysis.peak_mass(counts).values())
+        m = list(motion.peak_mass(counts).values())
         cells = " | ".join("n/a" if not np.isfinite(x) else f"{100 * x:.1f} %" for x in m)
         total = sum(m)
         rows.append(f"| {name} | {cells} | {'n/a' if not np.isfinite(total) else f'{100 * total:.1f} %'} |")
@@ -250,13 +250,13 @@ def compare_random_rate(summary: Mapping) -> str:
     return "\n".join([verdict, "", *rows, "", _scale_line(summary)])
 
 
-def compare_time_interval(summaries, t_primes: Sequence[int] = analysis.T_PRIMES) -> str:
+def compare_time_interval(summaries, t_primes: Sequence[int] = motion.T_PRIMES) -> str:
     """Markdown: the paper's Fig 13 (strong responses only when t' = l_u = 50) beside the
     share of our vectors near the four directions at each t' (``peak_table``)."""
     runs = analysis.summaries_of(summaries)
     l_u = int(runs[0].explorer["l_u"])
     heat = {int(t): analysis.total_heatmap(runs, t) for t in t_primes}
-    share = {t: sum(analysis.peak_mass(c).values()) for t, c in heat.items()}
+    share = {t: sum(motion.peak_mass(c).values()) for t, c in heat.items()}
     best = max(share, key=lambda t: share[t] if np.isfinite(share[t]) else -1.0)
     if best == l_u:
         verdict = (f"**Agrees with the paper**: the motion is most concentrated on the four "

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import plots
 from .params import A_READING, preset
-from .analysis import TrialSummary, cover_rate_band, group, peak_mass
+from .analysis import TrialSummary, cover_rate_band, group
 from .claims import claim_descriptions, evaluate_claims
 from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, record_episode,
                          run_trials, setting, validate_run_size)
@@ -29,6 +29,7 @@ from .files import (DamagedFile, atomic_write_text, check_writable_folder, prove
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
+from .motion import peak_mass
 from .store import Job, TrialStore
 from .world import WorldParams
 

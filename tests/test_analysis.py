@@ -1,4 +1,5 @@
-"""analysis.py: eq 21 on hand-made trajectories, heat-map binning, eq 20 on summaries, storage."""
+"""motion.py and analysis.py: eq 21 on hand-made trajectories, heat-map binning, eq 20 on
+summaries, storage."""
 
 import math
 
@@ -6,10 +7,10 @@ import numpy as np
 import pytest
 
 from sandbox import analysis as an
-from sandbox.analysis import (MAG_BINS, THETA_BINS, TrialSummary, cover_rate_band, final_std,
-                              group, heatmap_counts, mag_max_for, motion_vectors, peak_mass,
-                              summarize)
+from sandbox import motion
+from sandbox.analysis import TrialSummary, cover_rate_band, final_std, group, summarize
 from sandbox.experiment import TrialResult, run_trial
+from sandbox.motion import MAG_BINS, THETA_BINS, heatmap_counts, mag_max_for, motion_vectors, peak_mass
 from sandbox.world import WorldParams
 
 SE = 10  # sample_every
@@ -222,8 +223,8 @@ def test_summary_keeps_the_cover_rate_of_the_trial(trial, summary):
 
 
 def test_summary_heat_maps_are_those_of_the_poses(trial, summary):
-    assert sorted(summary.heatmaps) == list(an.T_PRIMES)
-    for t_prime in an.T_PRIMES:
+    assert sorted(summary.heatmaps) == list(motion.T_PRIMES)
+    for t_prime in motion.T_PRIMES:
         want = heatmap_counts(trial.poses, t_prime, SE, mag_max_for(trial.config.world, t_prime))
         np.testing.assert_array_equal(summary.heatmaps[t_prime], want)
     # 2 episodes of 300 samples at t' = 50: 60 positions -> 58 angles each (no standstills)
@@ -276,7 +277,7 @@ def test_summary_equality_sees_a_changed_count(summary):
 def test_summary_is_compact_and_its_size_does_not_grow_with_episode_length(tmp_path):
     short = summarize(run_trial("random", seed=0, resets=2, steps_per_reset=1500))
     long = summarize(run_trial("random", seed=0, resets=2, steps_per_reset=12_000))
-    grid = (len(an.T_PRIMES) + 4) * MAG_BINS * THETA_BINS * 4
+    grid = (len(motion.T_PRIMES) + 4) * MAG_BINS * THETA_BINS * 4
     for s in (short, long):
         heat = sum(h.nbytes for h in s.heatmaps.values()) + s.quarter_heatmaps.nbytes
         assert heat == grid  # 8 fixed grids of 40 x 72 int32

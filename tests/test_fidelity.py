@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from sandbox import fidelity
-from sandbox.analysis import THETA_BINS, MAG_BINS, share_within
-from sandbox.fidelity import (CRITERIA, choose_reading, choose_setting, contrast, evaluate_claims,
-                              plan_claims, run_claims)
+from sandbox.claims import contrast, evaluate_claims
+from sandbox.fidelity import CRITERIA, choose_reading, choose_setting, plan_claims, run_claims
+from sandbox.motion import MAG_BINS, THETA_BINS, share_within
 
 
 def row(name, theta, wall, travel=4.0, disc=2.0):

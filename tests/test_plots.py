@@ -14,6 +14,7 @@ import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from sandbox import analysis as an  # noqa: E402
+from sandbox import motion  # noqa: E402
 from sandbox import plots  # noqa: E402
 from sandbox.algorithm import Explorer  # noqa: E402
 from sandbox.params import A_READING, preset
@@ -217,7 +218,7 @@ def test_fig06_draws_the_vectors_and_angle_of_eq_21(groups):
     (points,) = by_gid(zoom.lines, "points")
     p = xy[4::5].astype(float)
     np.testing.assert_allclose(np.column_stack(points.get_data()), p[4:7])
-    theta, _ = an.motion_vectors(xy, 50, 10)
+    theta, _ = motion.motion_vectors(xy, 50, 10)
     (label,) = by_gid(zoom.texts, "theta_label")
     assert label.get_text() == f"θ = {math.degrees(theta[4]):+.0f}°"  # the angle at p index 6
     (q_prev,), (q_now,) = by_gid(zoom.patches, "q_prev"), by_gid(zoom.patches, "q_now")
@@ -328,7 +329,7 @@ def test_fig13_one_panel_per_t_prime_with_its_own_magnitude_axis(groups):
     assert "Fig. 13" in suptitle(fig)
     axes = heat_axes(fig)
     assert len(axes) == 4
-    for ax, t_prime in zip(axes, an.T_PRIMES):
+    for ax, t_prime in zip(axes, motion.T_PRIMES):
         h = sum(s.heatmaps[t_prime] for s in runs)
         np.testing.assert_allclose(ax.images[0].get_array(), h / h.sum())
         assert ax.images[0].get_extent()[3] == pytest.approx(2.0 * t_prime * 0.02)

@@ -10,7 +10,7 @@ import ipywidgets
 import numpy as np
 import pytest
 
-from sandbox import analysis
+from sandbox import analysis, motion
 from sandbox.params import A_READING, preset
 from sandbox.experiment import DEFAULT_SETTING, run_trial, setting
 from sandbox.notebook import (compare_cover_rate, compare_discard, compare_heatmaps,
@@ -33,8 +33,8 @@ def expected(params, seed, episodes, steps, t_prime):
     result = run_trial(setting(DEFAULT_SETTING).config(params), seed, resets=episodes,
                        steps_per_reset=steps)
     t, r = result.cover_rate_curve()
-    counts = analysis.heatmap_counts(result.poses, t_prime, result.sample_every,
-                                     analysis.mag_max_for(result.config.world, t_prime))
+    counts = motion.heatmap_counts(result.poses, t_prime, result.sample_every,
+                                     motion.mag_max_for(result.config.world, t_prime))
     return t / 1000.0, r, counts / counts.sum()
 
 
@@ -98,7 +98,7 @@ def test_t_prime_redraws_the_heat_map_without_rerunning(panel):
     assert not np.array_equal(nimage, image)
     assert_shows(panel, preset("A"))
     assert panel.heatmap.get_extent()[3] == pytest.approx(
-        analysis.mag_max_for(result.config.world, 100))
+        motion.mag_max_for(result.config.world, 100))
 
 
 def test_sliders_wait_for_release_and_cover_the_paper_symbols():
@@ -221,7 +221,7 @@ def test_cover_rate_verdict_follows_the_numbers():
 def test_heatmap_verdict_and_peak_table():
     text = compare_heatmaps(_summary(0.3, 0.25, 0.2, True))
     assert "**Agrees with the paper in direction**" in text and "| A | 20.0 % |" in text
-    uniform = np.ones((analysis.MAG_BINS, analysis.THETA_BINS))
+    uniform = np.ones((motion.MAG_BINS, motion.THETA_BINS))
     table = peak_table({"uniform": uniform, "empty": np.zeros_like(uniform)})
     assert "| uniform | 8.3 % | 8.3 % | 8.3 % | 8.3 % | 33.3 % |" in table
     assert "| empty | n/a" in table

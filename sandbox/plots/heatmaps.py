@@ -6,7 +6,7 @@ that weaker structure stays visible beside strong peaks. Figs 8, 9, 12 and 13, w
 are compared by shape, give each panel its own scale, saturating at its 99.5th percentile bin
 (said in the caption, ``PER_PANEL_NOTE``); Fig 10's quarters share one scale and one colour
 bar. x = theta (rad) over (-pi, pi], y = |q| (m) over [0, v_max t' dt]; the grid is
-analysis.THETA_BINS x analysis.MAG_BINS. theta > 0 is a left (counter-clockwise) turn
+motion.THETA_BINS x motion.MAG_BINS. theta > 0 is a left (counter-clockwise) turn
 (``heat_map_guides`` names the directions on the top axis).
 """
 
@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
-from .. import analysis
+from .. import analysis, motion
 from ..analysis import TrialSummary
 from ..style import (ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, ON_DARK_COLOUR, PI_TICKS,
                      REFERENCE_COLOUR)
@@ -184,7 +184,7 @@ def fig10_quarters(summaries) -> Figure:
     """Fig 10: Algorithm A's heat maps (t' = 50, all trials) in the four quarters of the run,
     [0, t_max/4], [t_max/4, t_max/2], [t_max/2, 3 t_max/4], [3 t_max/4, t_max]."""
     runs = analysis.summaries_of(summaries)
-    t_prime = analysis.QUARTER_T_PRIME
+    t_prime = motion.QUARTER_T_PRIME
     mag_max = _mag_max(runs, t_prime)
     quarters = np.sum([s.quarter_heatmaps for s in runs], axis=0, dtype=np.int64)
     t_max = max(s.t_max_s for s in runs) / 1000.0
@@ -217,7 +217,7 @@ def fig12_heatmaps_rr(groups_by_rr, t_prime: int = 50) -> Figure:
     return fig
 
 
-def fig13_heatmaps_tprime(summaries, t_primes: Sequence[int] = analysis.T_PRIMES) -> Figure:
+def fig13_heatmaps_tprime(summaries, t_primes: Sequence[int] = motion.T_PRIMES) -> Figure:
     """Fig 13: Algorithm A's heat maps (all trials) for the intervals t' = 20, 50, 100, 150.
     Each panel's magnitude axis runs to v_max t' dt."""
     runs = analysis.summaries_of(summaries)

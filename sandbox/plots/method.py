@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
-from .. import analysis
+from .. import analysis, motion
 from ..params import A_READING, ExplorerParams
 from ..analysis import TrialSummary
 from ..episodes import first_pieces
@@ -416,7 +416,7 @@ def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
         s = analysis.as_summary(xy)
         xy, sample_every, dt = s.sample_trajectory, s.sample_every, s.dt
     xy = np.asarray(xy, dtype=float)
-    stride = analysis.check_stride(t_prime, sample_every)
+    stride = motion.check_stride(t_prime, sample_every)
     if xy.ndim != 2 or xy.shape[1] < 2:
         raise ValueError(f"xy must have shape (J, 2), got {xy.shape}")
     xy = xy[:, :2]

@@ -27,7 +27,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
-from .. import analysis
+from .. import motion
 from ..params import ExplorerParams, preset
 from ..experiment import (DEFAULT_SETTING, PRESET_LABELS, SAMPLE_EVERY, Config, TrialResult,
                           run_trial, setting, validate_run_size)
@@ -85,7 +85,7 @@ class ExperimentPanel:
         if unknown:
             raise ValueError(f"controls must be a subset of {CONTROLS}, got {unknown}")
         validate_run_size(episodes, steps_per_reset)
-        analysis.check_stride(t_prime, SAMPLE_EVERY)
+        motion.check_stride(t_prime, SAMPLE_EVERY)
         extra = {} if discard is None else {"discard": discard}
         preset(algorithm, r_r=r_r, l_u=l_u, w=w, **extra)  # a ValueError names a bad parameter
         self.steps_per_reset = int(steps_per_reset)
@@ -215,7 +215,7 @@ class ExperimentPanel:
         right.tick_params(labelsize=7)
         self._bins_axis = right
 
-        shape = (analysis.MAG_BINS, analysis.THETA_BINS)
+        shape = (motion.MAG_BINS, motion.THETA_BINS)
         heat = ax_h.imshow(np.zeros(shape), origin="lower", extent=(-np.pi, np.pi, 0.0, 1.0),
                            aspect="auto", cmap=HEATMAP_CMAP, interpolation="nearest",
                            norm=PowerNorm(gamma=HEAT_GAMMA, vmin=0.0, vmax=1.0))
@@ -243,8 +243,8 @@ class ExperimentPanel:
     def heatmap_counts(self, result: TrialResult | None = None) -> np.ndarray:
         """(MAG_BINS, THETA_BINS) counts of the drawn run's motion vectors at the current t'."""
         r = self.result if result is None else result
-        return analysis.heatmap_counts(r.poses, self.t_prime, r.sample_every,
-                                       analysis.mag_max_for(r.config.world, self.t_prime))
+        return motion.heatmap_counts(r.poses, self.t_prime, r.sample_every,
+                                       motion.mag_max_for(r.config.world, self.t_prime))
 
     def redraw(self) -> None:
         """Move the artists to the current result (no clearing) and refresh the PNG."""
@@ -275,7 +275,7 @@ class ExperimentPanel:
                                         f"$r_s$ = {rs[-1]:.4f}")
 
         counts = self.heatmap_counts()
-        mag_max = analysis.mag_max_for(r.config.world, self.t_prime)
+        mag_max = motion.mag_max_for(r.config.world, self.t_prime)
         shares = _shares(counts)
         self.heatmap.set_data(shares)
         self.heatmap.set_extent((-np.pi, np.pi, 0.0, mag_max))
