@@ -5,11 +5,11 @@ set, and the command line at a tiny scale."""
 import numpy as np
 import pytest
 
-from sandbox.actions import measure_effect
+from sandbox.actions import FragmentSet, measure_effect
 from sandbox.cli import main
-from sandbox.downstream import (BoxTask, Comparison, FragmentSet, LearnerParams, Outcome,
-                                TaskParams, compare, greedy_action, greedy_record,
-                                hand_designed_set, kept_set, q_learning, random_set, smdp_update)
+from sandbox.downstream import (BoxTask, Comparison, LearnerParams, Outcome, TaskParams, compare,
+                                greedy_action, greedy_record, hand_designed_set, kept_set,
+                                q_learning, random_set, smdp_update)
 from sandbox.episodes import cut_at_limit, play_fragments, play_until
 from sandbox.tasks import BoxToRegion, Novelty, box_to_region, start_region
 from sandbox.world import World, WorldParams

@@ -377,9 +377,9 @@ def test_fragment_actions_accept_fragment_objects_and_action_sets():
 
 def test_fragment_actions_take_the_fragment_set_downstream_learns_with():
     from sandbox.actions import FragmentSet
-    from sandbox.downstream import FragmentSet as LearnersSet
+    from sandbox.downstream import random_set
 
-    assert LearnersSet is FragmentSet  # one type for gym and downstream
+    assert type(random_set(2, np.random.default_rng(0))) is FragmentSet  # one type for gym and downstream
     fs = FragmentSet("two", ("short", "long"), fragments((7, 12)))
     env = sgym.FragmentActions(sgym.BoxPushEnv(), fs)
     assert env.fragment_set is fs and env.fragments is fs.fragments

@@ -9,7 +9,7 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
 
     task.py        TaskParams, Outcome, SmdpTask, BoxTask: box 1 into region 2 within 60 s
     learner.py     LearnerParams, smdp_update, greedy_action, q_learning, LearningRun
-    sets.py        EmptyActionSet and the four sets (``actions.FragmentSet``, re-exported);
+    sets.py        EmptyActionSet and the four sets (each an ``actions.FragmentSet``);
                    build_sets, turn_command
     comparison.py  compare, Comparison (save / load), comparison_key, results_table (its figure,
                    ``plots.learning_figure``, is drawn in plots/learning.py)
@@ -21,21 +21,22 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
 ``run_downstream`` (``python -m sandbox downstream --out figures``) runs the source trials
 (cached under ``runs/downstream/``), the comparison over seeds, and writes
 ``downstream_learning.png``, ``gif_downstream_policy.gif`` and ``gif_base_action_<k>.gif``.
-Every name is re-exported here: ``from sandbox.downstream import ...`` is the import path.
+Every name of these rooms is re-exported here: ``from sandbox.downstream import ...`` is the
+import path (``FragmentSet``, the sets' type, is imported from ``sandbox.actions``).
 Floor: with ``plots`` and ``gym`` (it uses experiment, episodes, actions, tasks, render, plots);
 the task rule is ``tasks.BoxToRegion`` and the greedy episode ``episodes.record_fragments``.
 """
 
 from .task import BoxTask, Outcome, SmdpTask, TaskParams
 from .learner import LearnerParams, LearningRun, greedy_action, q_learning, smdp_update
-from .sets import (EmptyActionSet, FragmentSet, build_sets, discovered_set, hand_designed_set,
-                   kept_set, random_set, turn_command)
+from .sets import (EmptyActionSet, build_sets, discovered_set, hand_designed_set, kept_set,
+                   random_set, turn_command)
 from .comparison import Comparison, compare, comparison_key, results_table
 from .run import (DOWNSTREAM_SCALES, DownstreamPlan, DownstreamScale, _producer, best_seed,
                   greedy_record, plan_downstream, run_downstream, source_trial)
 from .notebook import notebook_sets, sets_markdown, stored_tables
 
-__all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "FragmentSet", "Outcome", "SmdpTask", "BoxTask",
+__all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "Outcome", "SmdpTask", "BoxTask",
            "smdp_update", "greedy_action", "q_learning", "LearningRun", "turn_command",
            "hand_designed_set", "random_set", "discovered_set", "kept_set", "Comparison",
            "compare", "comparison_key", "results_table", "greedy_record", "DownstreamScale",

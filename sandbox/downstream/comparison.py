@@ -19,10 +19,10 @@ from typing import Sequence
 
 import numpy as np
 
+from ..actions import FragmentSet
 from ..files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from ..workers import local_pool
 from .learner import LearnerParams, LearningRun, q_learning
-from .sets import FragmentSet
 from .task import BoxTask, TaskParams, state_label
 
 

@@ -7,11 +7,11 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-from ..actions import BaseActionSet
+from ..actions import BaseActionSet, FragmentSet
 from ..world import WorldParams
 from .comparison import Comparison, results_table
 from .run import DOWNSTREAM_SCALES, source_trial
-from .sets import FragmentSet, build_sets
+from .sets import build_sets
 
 
 def notebook_sets(quick: bool, root: "str | os.PathLike") -> tuple[list[FragmentSet], BaseActionSet]:

@@ -18,7 +18,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..actions import empty_field
+from ..actions import FragmentSet, empty_field
 from ..params import preset
 from ..episodes import EpisodeRecord, play_from_rest, record_fragments
 from ..experiment import Config, TrialResult, as_config, run_trial
@@ -32,7 +32,7 @@ from ..plots.learning import learning_figure
 from ..workers import local_pool
 from .comparison import Comparison, compare, comparison_key, results_table
 from .learner import LearnerParams, greedy_action
-from .sets import FragmentSet, build_sets
+from .sets import build_sets
 from .task import BoxTask, TaskParams
 
 

@@ -1,4 +1,4 @@
-"""The four action sets of the comparison, all of one type, ``actions.FragmentSet`` (re-exported).
+"""The four action sets of the comparison, all of one type, ``actions.FragmentSet``.
 
 ``discovered_set`` (A's base action set), ``kept_set`` (A', the most played fragments),
 ``hand_designed_set`` (forward, backward, turn left / right 90°, ``turn_command``),
@@ -19,7 +19,7 @@ from ..experiment import TrialResult
 from ..limits import check_int, check_real
 from ..world import WorldParams
 
-__all__ = ["EmptyActionSet", "FragmentSet", "turn_command", "hand_designed_set", "random_set",
+__all__ = ["EmptyActionSet", "turn_command", "hand_designed_set", "random_set",
            "discovered_set", "kept_set", "build_sets"]
 
 

@@ -9,6 +9,7 @@ from typing import Sequence
 import ipywidgets
 
 from .. import downstream, plots
+from ..actions import FragmentSet
 from .snapshot import show_panel
 
 __all__ = ["DownstreamPanel"]
@@ -19,7 +20,7 @@ class DownstreamPanel:
     the state reading, the episodes and the seeds, press "run"; ``downstream.compare`` reruns
     and its learning curves and table are redrawn (ipywidgets, PNG)."""
 
-    def __init__(self, sets: Sequence[downstream.FragmentSet], *, episodes: int = 100,
+    def __init__(self, sets: Sequence[FragmentSet], *, episodes: int = 100,
                  seeds: int = 2, last_action: bool = True, workers: int | None = None,
                  autorun: bool = True):
         self.sets, self.workers = list(sets), workers
