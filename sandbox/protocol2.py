@@ -24,8 +24,8 @@ import numpy as np
 
 from .analysis import TrialSummary
 from .claims import claim_descriptions, evaluate_claims
-from .fidelity import (CLAIM_SEED0, READINGS_2, checkpoints_s, claim_configs, claim_jobs,
-                       claims_stage, trial_config)
+from .fidelity import (CLAIM_SEED0, READINGS_2, FrozenChoiceError, checkpoints_s, claim_configs,
+                       claim_jobs, claims_stage, draw_claims_figures, trial_config)
 from .files import atomic_write_text, provenance, read_json, remove_stale_tmp
 from .limits import check_choice, check_workers
 from .manifest import Destinations, Producer
@@ -186,7 +186,6 @@ def run_protocol2(plan: Protocol2Plan, executor: Executor | None = None) -> dict
     """Run (or resume) protocol 2's stages up to ``plan.until``; after each, claims.json is
     written again with protocol 1's content as it was and ``protocol_2`` beside it."""
     from .experiment import DEFAULT_SETTING
-    from .fidelity import FrozenChoiceError, draw_claims_figures
     started = time.perf_counter()
     remove_stale_tmp(plan.out)
     path = plan.out / "claims.json"
