@@ -35,7 +35,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .experiment import Config, CoverRate, TrialResult
+from .experiment import Config, CoverRate, TrialResult, kept_records
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, _counts, _episode_vectors,
                      check_stride, mag_max_for)
@@ -136,10 +136,7 @@ class TrialSummary(CoverRate):
 
     def kept_fragments(self) -> list[dict]:
         """The final U_I as TrialResult.fragments: {"id", "actions", "u", "v", "plays", "born_step"}."""
-        starts = np.concatenate([[0], np.cumsum(self.fragment_meta[:, 5])]).astype(int)
-        return [{"id": int(m[0]), "u": int(m[1]), "v": int(m[2]), "plays": int(m[3]),
-                 "born_step": int(m[4]), "actions": self.fragment_actions[starts[i]:starts[i + 1]]}
-                for i, m in enumerate(self.fragment_meta)]
+        return kept_records(self.fragment_meta, self.fragment_actions, self.fragment_meta[:, 5])
 
     @property
     def fragments(self) -> list[dict]:

@@ -36,12 +36,13 @@ from .params import ExplorerParams, preset
 from .readings import COEFFICIENTS, TIME_BASES
 from .episodes import EpisodeRecord, learn, play
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
+from .fragments import ExtractedFragment, kept_record
 from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed, check_workers
 from .workers import pool_for
 from .world import MOTORS, World, WorldParams
 
 __all__ = ["LINEAGE_COLUMNS", "lineage_array", "Setting", "SETTINGS", "setting", "Config", "CoverRate", "TrialResult", "run_trial", "run_trials", "record_episode",
-           "as_config", "validate_run_size", "SAMPLE_EVERY", "PRESET_LABELS", "preset_label"]
+           "kept_records", "as_config", "validate_run_size", "SAMPLE_EVERY", "PRESET_LABELS", "preset_label"]
 
 SAMPLE_EVERY = 10  # steps between recorded poses: divides every t' in {20, 50, 100, 150}
 # Columns of TrialResult.lineage: every I_i extracted, kept or discarded (parent -1: cut from
@@ -315,18 +316,23 @@ class TrialResult(CoverRate):
                            wall_time_s=meta["wall_time_s"])
         a = read_npz(npz)
         with reading(npz):
-            starts = np.concatenate([[0], np.cumsum(a["fragment_lengths"])])
-            fragments = [
-                {"id": int(m[0]), "u": int(m[1]), "v": int(m[2]), "plays": int(m[3]),
-                 "born_step": int(m[4]), "actions": a["fragment_actions"][starts[i]:starts[i + 1]]}
-                for i, m in enumerate(a["fragment_meta"])
-            ]
+            fragments = kept_records(a["fragment_meta"], a["fragment_actions"], a["fragment_lengths"])
             return cls(
                 **scalars, discoveries=a["discoveries"], initial_bins=a["initial_bins"],
                 poses=a["poses"], box_travel=a["box_travel"], box_wall_distance=a["box_wall_distance"],
                 ui_size=a["ui_size"], fragments=fragments,
                 lineage=a.get("lineage", np.zeros((0, len(LINEAGE_COLUMNS)), np.int64)),
             )
+
+
+def kept_records(meta: np.ndarray, actions: np.ndarray, lengths: np.ndarray) -> list[dict]:
+    """The final U_I (``fragments.kept_record`` each) from its stored arrays, as TrialResult and
+    TrialSummary files hold it: ``meta`` rows begin id, u, v, plays, born_step; ``actions`` are
+    the fragments' actuator arrays one after another, ``lengths`` rows each."""
+    starts = np.concatenate([[0], np.cumsum(lengths)]).astype(int)
+    return [kept_record(ExtractedFragment(id=int(m[0]), actions=actions[starts[i]:starts[i + 1]],
+                                          born_step=int(m[4]), u=int(m[1]), v=int(m[2]), plays=int(m[3])))
+            for i, m in enumerate(meta)]
 
 
 def _with(path: Path, suffix: str) -> Path:
@@ -383,8 +389,7 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
         if on_episode is not None:
             on_episode(episode)
 
-    fragments = [{"id": f.id, "actions": np.array(f.actions), "u": int(f.u), "v": int(f.v),
-                  "plays": int(f.plays), "born_step": int(f.born_step)} for f in explorer.fragments]
+    fragments = [kept_record(f) for f in explorer.fragments]
     return TrialResult(
         config=config, seed=int(seed), resets=resets, steps_per_reset=steps_per_reset,
         sample_every=sample_every,
@@ -448,8 +453,7 @@ def record_episode(config: "Config | ExplorerParams | str", seed: int, steps: in
         piece_start=np.concatenate(starts), sensors=np.concatenate(sensors),
         robot=world.pose_samples(), boxes=world.box_samples(),
         discoveries=np.array(found, dtype=np.int64), extracted=extracted,
-        fragments=[{"id": f.id, "actions": np.array(f.actions), "u": int(f.u), "v": int(f.v),
-                    "plays": int(f.plays), "born_step": int(f.born_step)} for f in explorer.fragments],
+        fragments=[kept_record(f) for f in explorer.fragments],
         start_robot=start_robot, start_boxes=start_boxes,
     )
 

@@ -3,7 +3,8 @@
 ``ActionFragment``: the paper's full notation F = [s | a], F_A + F_B (eqs 10-12) and F[ts:te]
 (eq 13), for reading beside section 2.2, for the notebooks and for tests. The algorithm
 (``algorithm.py``) keeps only the actuator part: a ``Piece`` g(j) of eq 17 handed to the world,
-and an ``ExtractedFragment`` I_i of U_I with its credit (sec 2.4-2.5).
+and an ``ExtractedFragment`` I_i of U_I with its credit (sec 2.4-2.5); ``kept_record`` is
+I_i as a trial's results keep the final U_I.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ActionFragment", "Piece", "ExtractedFragment"]
+__all__ = ["ActionFragment", "Piece", "ExtractedFragment", "kept_record"]
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -140,3 +141,11 @@ class ExtractedFragment:
     def w(self) -> float:
         """w_i = v_i / u_i (eqs 18-19), an estimate of P(discovery | I_i); nan if u_i = 0."""
         return self.v / self.u if self.u else math.nan
+
+
+def kept_record(fragment: ExtractedFragment) -> dict:
+    """I_i as the results keep the final U_I (``TrialResult.fragments``, ``EpisodeRecord.fragments``,
+    ``TrialSummary.fragments``): {"id", "actions", "u", "v", "plays", "born_step"}, Python ints
+    and a copy of the actuator part."""
+    return {"id": int(fragment.id), "actions": np.array(fragment.actions), "u": int(fragment.u),
+            "v": int(fragment.v), "plays": int(fragment.plays), "born_step": int(fragment.born_step)}

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sandbox.algorithm import Explorer, bin_index, f_rnd
-from sandbox.fragments import ActionFragment
+from sandbox.fragments import ActionFragment, ExtractedFragment, kept_record
 from sandbox.params import A_READING, PRESETS, ExplorerParams, preset
 from sandbox.readings import DISCARD_READINGS
 
@@ -130,6 +130,18 @@ def test_fragment_is_immutable_and_owns_its_data():
         f.actions[0, 0] = 1.0
     with pytest.raises(AttributeError):
         f.sensors = np.zeros((2, 1))
+
+
+def test_kept_record_is_i_i_as_the_results_keep_it():
+    actions = np.ones((4, 2))
+    actions.setflags(write=False)
+    f = ExtractedFragment(id=np.int64(3), actions=actions, born_step=np.int64(9), u=8, v=2, plays=5)
+    r = kept_record(f)
+    assert list(r) == ["id", "actions", "u", "v", "plays", "born_step"]
+    assert [r[k] for k in ("id", "u", "v", "plays", "born_step")] == [3, 8, 2, 5, 9]
+    assert all(type(r[k]) is int for k in ("id", "u", "v", "plays", "born_step"))
+    np.testing.assert_array_equal(r["actions"], actions)
+    assert not np.shares_memory(r["actions"], actions) and r["actions"].flags.writeable
 
 
 def test_fragment_rejects_mismatched_lengths():

@@ -222,6 +222,18 @@ def test_summary_keeps_the_cover_rate_of_the_trial(trial, summary):
     assert summary.config == trial.config and summary.world_params == trial.config.world
 
 
+def test_summary_keeps_the_final_u_i_of_the_trial(trial, summary, tmp_path):
+    trial.save(tmp_path / "trial")
+    summary.save(tmp_path / "summary")
+    assert len(trial.fragments) > 0
+    for kept in (summary.fragments, TrialResult.load(tmp_path / "trial").fragments,
+                 TrialSummary.load(tmp_path / "summary").fragments):
+        assert [list(f) for f in kept] == [list(f) for f in trial.fragments]
+        for got, want in zip(kept, trial.fragments, strict=True):
+            assert {k: got[k] for k in want if k != "actions"} == {k: want[k] for k in want if k != "actions"}
+            np.testing.assert_array_equal(got["actions"], want["actions"])
+
+
 def test_summary_heat_maps_are_those_of_the_poses(trial, summary):
     assert sorted(summary.heatmaps) == list(motion.T_PRIMES)
     for t_prime in motion.T_PRIMES:
