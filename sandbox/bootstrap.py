@@ -20,7 +20,8 @@ import numpy as np
 
 from .limits import check_real
 
-__all__ = ["bootstrap_stat", "bootstrap_diff", "bootstrap_pvalues", "percentile_ci", "holm"]
+__all__ = ["Stat", "as_trials", "check_paired", "bootstrap_stat", "bootstrap_diff", "bootstrap_pvalues",
+           "percentile_ci", "holm"]
 
 _BLOCK = 1 << 22  # at most this many resampled values in memory at once (about 32 MB)
 
@@ -30,7 +31,7 @@ _BLOCK = 1 << 22  # at most this many resampled values in memory at once (about 
 Stat = Callable[..., np.ndarray]  # numpy-style reduction: stat(array, axis=...) like np.mean
 
 
-def _trials(name: str, values, ndim: int = 1) -> np.ndarray:
+def as_trials(name: str, values, ndim: int = 1) -> np.ndarray:
     """``values`` as a C-contiguous float64 array of per-trial rows; ValueError naming ``name``
     if it is not ``ndim``-D, empty, has fewer than 2 trials or non-finite values."""
     try:
@@ -51,7 +52,7 @@ def _trials(name: str, values, ndim: int = 1) -> np.ndarray:
     return array
 
 
-def _check_paired(x: np.ndarray, y: np.ndarray, names: str = "x and y") -> None:
+def check_paired(x: np.ndarray, y: np.ndarray, names: str = "x and y") -> None:
     if len(x) != len(y):
         raise ValueError(f"paired {names} must have the same number of trials, "
                          f"got {len(x)} and {len(y)}")
@@ -72,7 +73,7 @@ def bootstrap_stat(x, stat: Stat = np.mean, *, n_boot: int, rng: np.random.Gener
     ``stat`` is a numpy-style reduction called as stat(array, axis=...) (np.mean, np.median,
     ...). Returns shape (n_boot,) for 1-D x, (n_boot, K) for x of shape (n, K).
     """
-    x = _trials("x", x, np.ndim(x))
+    x = as_trials("x", x, np.ndim(x))
     index = rng.integers(0, len(x), size=(n_boot, len(x)))
     return _stat_of_rows(x, index, stat)
 
@@ -85,11 +86,11 @@ def bootstrap_diff(x, y, stat: Stat = np.mean, *, paired: bool, n_boot: int,
     Unpaired: x's and y's trials are resampled independently, each to its own size (x first).
     Paired: trial i of x belongs with trial i of y; one index draw per replicate serves both.
     """
-    x, y = _trials("x", x, np.ndim(x)), _trials("y", y, np.ndim(y))
+    x, y = as_trials("x", x, np.ndim(x)), as_trials("y", y, np.ndim(y))
     if not paired:
         return (bootstrap_stat(x, stat, n_boot=n_boot, rng=rng)
                 - bootstrap_stat(y, stat, n_boot=n_boot, rng=rng))
-    _check_paired(x, y)
+    check_paired(x, y)
     index = rng.integers(0, len(x), size=(n_boot, len(x)))
     return _stat_of_rows(x, index, stat) - _stat_of_rows(y, index, stat)
 

@@ -37,7 +37,7 @@ from .limits import check_choice
 from .manifest import Destinations
 from .manifest import record as manifest_record
 from .sweep import SweepPlan, plan_sweep, run_sweep
-from .verdicts import bootstrap_diff, bootstrap_stat, percentile_ci
+from .bootstrap import bootstrap_diff, bootstrap_stat, percentile_ci
 from .world import WorldParams
 
 __all__ = ["GridScale", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",

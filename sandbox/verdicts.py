@@ -1,7 +1,7 @@
 """Pre-registered decision rules: per-trial numbers in, "holds" / "fails" / "undecided" out.
 
 Each claim is decided by one of the rules below, fixed before the data were looked at: the
-bootstrap over trials (``bootstrap.py``, re-exported here), a family-wise error rate ``alpha``
+bootstrap over trials (``bootstrap.py``), a family-wise error rate ``alpha``
 per claim (``TestSpec``, default 0.05, B = 10,000, fixed seed); the p-values: docs/decisions.md.
 
 Kinds of claim (a = alpha; "CI" = percentile bootstrap confidence interval):
@@ -39,13 +39,11 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-# the bootstrap primitives live in bootstrap.py; importable from here as before
-from .bootstrap import (Stat, _check_paired, _trials, bootstrap_diff,
-                        bootstrap_pvalues, bootstrap_stat, holm, percentile_ci)
+from .bootstrap import (Stat, as_trials, bootstrap_diff, bootstrap_pvalues, bootstrap_stat,
+                        check_paired, holm, percentile_ci)
 from .limits import check_int, is_int, is_real
 
-__all__ = ["TestSpec", "Verdict", "VERDICTS", "KINDS", "bootstrap_stat", "bootstrap_diff",
-           "bootstrap_pvalues", "percentile_ci", "holm", "greater", "greater_throughout",
+__all__ = ["TestSpec", "Verdict", "VERDICTS", "KINDS", "greater", "greater_throughout",
            "greater_family", "sd_greater", "equivalent", "at_least", "combine", "describe",
            "evaluate"]
 
@@ -284,10 +282,10 @@ def greater(claim: str, x, y, *, margin: float | None, statistic: str,
     margin (units of x; None: off): the claim fails if the (1 - 2a) CI of the difference lies
     inside (-margin, margin). labels: optional name of the comparison (a string or [string]).
     """
-    x, y = _trials("x", x), _trials("y", y)
+    x, y = as_trials("x", x), as_trials("y", y)
     paired = _paired_flag("paired", paired)
     if paired:
-        _check_paired(x, y)
+        check_paired(x, y)
     labels = _labels(labels, 1, lambda i: "difference")
     return _greater_verdict(claim, statistic, [(labels, x, y, paired)], margin=margin,
                             spec=spec, stat=np.mean, measured="difference of means", how="")
@@ -299,13 +297,13 @@ def greater_throughout(claim: str, x, y, *, margin: float | None, statistic: str
     """Claim "mean(x) > mean(y) at every checkpoint": x (n_x, K), y (n_y, K), column k is
     checkpoint k. K one-sided comparisons of means, Holm over K; a trial's K columns are
     resampled together. labels: names of the K checkpoints (default "column 0", ...)."""
-    x, y = _trials("x", x, ndim=2), _trials("y", y, ndim=2)
+    x, y = as_trials("x", x, ndim=2), as_trials("y", y, ndim=2)
     if x.shape[1] != y.shape[1]:
         raise ValueError(f"x and y must have the same number of checkpoints (columns), "
                          f"got {x.shape[1]} and {y.shape[1]}")
     paired = _paired_flag("paired", paired)
     if paired:
-        _check_paired(x, y)
+        check_paired(x, y)
     k = x.shape[1]
     labels = _labels(labels, k, lambda i: f"column {i}")
     return _greater_verdict(claim, statistic, [(labels, x, y, paired)], margin=margin,
@@ -323,11 +321,11 @@ def _pairs(pairs, width: int) -> list:
         if isinstance(item, (str, bytes)) or not isinstance(item, Sequence) or len(item) != width:
             raise ValueError(f"pairs[{i}] must be a tuple {shape}, got {item!r}")
         label = _text(f"pairs[{i}] label", item[0])
-        x = _trials(f"pairs[{i}] ({label}) x", item[1])
-        y = _trials(f"pairs[{i}] ({label}) y", item[2])
+        x = as_trials(f"pairs[{i}] ({label}) x", item[1])
+        y = as_trials(f"pairs[{i}] ({label}) y", item[2])
         paired = _paired_flag(f"pairs[{i}] ({label}) paired", item[3]) if width == 4 else False
         if paired:
-            _check_paired(x, y, f"pairs[{i}] ({label}) x and y")
+            check_paired(x, y, f"pairs[{i}] ({label}) x and y")
         checked.append(([label], x, y, paired))
     return checked
 
@@ -366,11 +364,11 @@ def equivalent(claim: str, x, y, *, margin: float, statistic: str,
     the (1 - 2a) CI; parts[0] also holds the (1 - a) one.
     """
     claim, statistic = _text("claim", claim), _text("statistic", statistic)
-    x, y = _trials("x", x), _trials("y", y)
+    x, y = as_trials("x", x), as_trials("y", y)
     margin = _margin(margin, required=True)
     paired = _paired_flag("paired", paired)
     if paired:
-        _check_paired(x, y)
+        check_paired(x, y)
     rng = _setup(spec)
     a = spec.alpha
     replicates = bootstrap_diff(x, y, np.mean, paired=paired, n_boot=spec.n_boot, rng=rng)
@@ -404,7 +402,7 @@ def at_least(claim: str, x, threshold: float, *, statistic: str,
     else undecided. ci_low / ci_high are these two bounds, so level = 1 - 2a.
     """
     claim, statistic = _text("claim", claim), _text("statistic", statistic)
-    x = _trials("x", x)
+    x = as_trials("x", x)
     if not is_real(threshold):
         raise ValueError(f"threshold must be a finite number, got {threshold!r}")
     threshold = float(threshold)

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from sandbox import bootstrap as bs
 from sandbox import verdicts as vd
 
 SPEC = vd.TestSpec(n_boot=2000)  # B = 2000 keeps the file fast
@@ -26,30 +27,30 @@ def made(verdict, claim="C"):
 def test_holm_hand_computed_and_in_input_order():
     # sorted 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1 = 0.02, 0.03, 0.06, 0.04; running max
     # 0.02, 0.03, 0.06, 0.06; back in input order:
-    np.testing.assert_allclose(vd.holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02],
+    np.testing.assert_allclose(bs.holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02],
                                rtol=1e-12)
-    np.testing.assert_allclose(vd.holm([0.2, 0.9, 0.6]), [0.6, 1.0, 1.0])  # capped at 1
-    assert vd.holm([0.037]).tolist() == [0.037]
+    np.testing.assert_allclose(bs.holm([0.2, 0.9, 0.6]), [0.6, 1.0, 1.0])  # capped at 1
+    assert bs.holm([0.037]).tolist() == [0.037]
 
 
 def test_pvalues_on_hand_made_replicates():
     # d = 1, d* = [0, 1, 2, 3]: d* - d = [-1, 0, 1, 2]; two are >= 1, three are <= 1
-    p_greater, p_less = vd.bootstrap_pvalues(1.0, [0.0, 1.0, 2.0, 3.0])
+    p_greater, p_less = bs.bootstrap_pvalues(1.0, [0.0, 1.0, 2.0, 3.0])
     assert p_greater == pytest.approx(3 / 5) and p_less == pytest.approx(4 / 5)
     # d = -1, d* = [-2, -1, 0]: d* - d = [-1, 0, 1]; all three >= -1, one <= -1
-    p_greater, p_less = vd.bootstrap_pvalues(-1.0, [-2.0, -1.0, 0.0])
+    p_greater, p_less = bs.bootstrap_pvalues(-1.0, [-2.0, -1.0, 0.0])
     assert p_greater == pytest.approx(4 / 4) and p_less == pytest.approx(2 / 4)
     # column-wise for (B, K) replicates
-    p_greater, p_less = vd.bootstrap_pvalues([1.0, -1.0], [[0.0, -2.0], [1.0, -1.0],
+    p_greater, p_less = bs.bootstrap_pvalues([1.0, -1.0], [[0.0, -2.0], [1.0, -1.0],
                                                            [2.0, 0.0], [3.0, 5.0]])
     np.testing.assert_allclose(p_greater, [3 / 5, 5 / 5])
     np.testing.assert_allclose(p_less, [4 / 5, 2 / 5])
 
 
 def test_percentile_ci_is_the_linear_quantile_interval():
-    low, high = vd.percentile_ci(np.arange(101.0), 0.9)
+    low, high = bs.percentile_ci(np.arange(101.0), 0.9)
     assert (low, high) == pytest.approx((5.0, 95.0))
-    low, high = vd.percentile_ci(np.arange(11.0), 0.95)
+    low, high = bs.percentile_ci(np.arange(11.0), 0.95)
     assert (low, high) == pytest.approx((0.25, 9.75))
 
 
@@ -57,22 +58,22 @@ def test_bootstrap_diff_shapes_and_pairing():
     rng = np.random.default_rng(0)
     x = normal(1, 0.0, 1.0, 20)
     # paired with y = x - 0.25: every resample has the same difference of means
-    paired = vd.bootstrap_diff(x, x - 0.25, paired=True, n_boot=500, rng=rng)
+    paired = bs.bootstrap_diff(x, x - 0.25, paired=True, n_boot=500, rng=rng)
     assert paired.shape == (500,)
     np.testing.assert_allclose(paired, 0.25, atol=1e-12)
-    unpaired = vd.bootstrap_diff(x, x - 0.25, paired=False, n_boot=500, rng=rng)
+    unpaired = bs.bootstrap_diff(x, x - 0.25, paired=False, n_boot=500, rng=rng)
     assert unpaired.std() > 0.1  # independent resamples do not cancel
-    two_d = vd.bootstrap_diff(normal(2, 0, 1, (20, 3)), normal(3, 0, 1, (15, 3)), paired=False,
+    two_d = bs.bootstrap_diff(normal(2, 0, 1, (20, 3)), normal(3, 0, 1, (15, 3)), paired=False,
                               n_boot=400, rng=rng)
     assert two_d.shape == (400, 3)
-    medians = vd.bootstrap_diff(x, x, np.median, paired=True, n_boot=100, rng=rng)
+    medians = bs.bootstrap_diff(x, x, np.median, paired=True, n_boot=100, rng=rng)
     np.testing.assert_array_equal(medians, 0.0)
 
 
 def test_bootstrap_diff_unpaired_has_the_right_spread():
     """sd of the bootstrap mean difference ~ sqrt(s_x^2 / n_x + s_y^2 / n_y)."""
     x, y = normal(4, 0, 1.0, 40), normal(5, 0, 2.0, 60)
-    reps = vd.bootstrap_diff(x, y, paired=False, n_boot=4000, rng=np.random.default_rng(1))
+    reps = bs.bootstrap_diff(x, y, paired=False, n_boot=4000, rng=np.random.default_rng(1))
     expected = math.sqrt(x.var() / 40 + y.var() / 60)
     assert reps.std() == pytest.approx(expected, rel=0.06)
     assert reps.mean() == pytest.approx(x.mean() - y.mean(), abs=0.05)
@@ -155,7 +156,7 @@ def test_greater_family_holm_over_all_pairs():
     assert "Holm over 10 comparisons" in v.test and "paired where stated" in v.test
     assert "all 10 Holm-adjusted" in v.rule and "+-0.03" in v.rule
     raw = [p["p_greater"] for p in v.parts]
-    np.testing.assert_allclose([p["p_greater_holm"] for p in v.parts], vd.holm(raw))
+    np.testing.assert_allclose([p["p_greater_holm"] for p in v.parts], bs.holm(raw))
     # one pair going the other way makes the claim fail
     flipped = pairs[:9] + [("A'>R 4", y[:, 4] - 0.1, y[:, 4], True)]
     assert vd.greater_family("C3", flipped, margin=None, statistic="r_s",
@@ -312,9 +313,9 @@ OK = normal(61, 0, 1, 10)
      r"^margin must be a number > 0"),
     (lambda: vd.at_least("C", OK, math.nan, statistic="s"), r"^threshold must be"),
     (lambda: vd.combine("C", "s", []), r"^verdicts must be"),
-    (lambda: vd.holm([0.5, 1.5]), r"^pvalues must lie in"),
-    (lambda: vd.holm([]), r"^pvalues must be a non-empty"),
-    (lambda: vd.percentile_ci(OK, 1.0), r"^level must be in"),
+    (lambda: bs.holm([0.5, 1.5]), r"^pvalues must lie in"),
+    (lambda: bs.holm([]), r"^pvalues must be a non-empty"),
+    (lambda: bs.percentile_ci(OK, 1.0), r"^level must be in"),
     (lambda: vd.evaluate("bigger", {}), r"^kind must be one of"),
     (lambda: vd.evaluate("at_least", {"claim": "C", "x": OK}), r"^arguments of 'at_least'"),
     (lambda: vd.TestSpec(alpha=0.5), r"^alpha must be a number in \(0, 0.5\)"),

@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..style import INTERVAL_COLOUR, MARK_COLOUR, ZERO_LINE_COLOUR
-from ..verdicts import bootstrap_diff, percentile_ci
+from ..bootstrap import bootstrap_diff, percentile_ci
 
 __all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "seeds_figure", "seeds_markdown"]
 
