@@ -37,7 +37,7 @@ import numpy as np
 
 from .experiment import Config, CoverRate, TrialResult, kept_records
 from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
-from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, _counts, _episode_vectors,
+from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, episode_vectors, grid_counts,
                      check_stride, mag_max_for)
 from .world import WorldParams
 
@@ -267,13 +267,13 @@ def summarize(result: TrialResult, t_primes: Sequence[int] = T_PRIMES) -> TrialS
     q_max = mag_max_for(world, QUARTER_T_PRIME)
     for e in range(len(poses)):
         for t_prime in heatmaps:
-            theta, mag, _ = _episode_vectors(poses[e], t_prime, se)
-            heatmaps[t_prime] += _counts(theta, mag, mag_max_for(world, t_prime))
-        theta, mag, t = _episode_vectors(poses[e], QUARTER_T_PRIME, se)
+            theta, mag, _ = episode_vectors(poses[e], t_prime, se)
+            heatmaps[t_prime] += grid_counts(theta, mag, mag_max_for(world, t_prime))
+        theta, mag, t = episode_vectors(poses[e], QUARTER_T_PRIME, se)
         quarter = (4 * (e * S + t - 1)) // (R * S)  # end time t falls in ((k) T/4, (k+1) T/4]
         for k in range(4):
             sel = quarter == k
-            quarters[k] += _counts(theta[sel], mag[sel], q_max)
+            quarters[k] += grid_counts(theta[sel], mag[sel], q_max)
     n_keep = int(round(SAMPLE_TRAJECTORY_S / (se * world.dt)))
     last = len(poses) - 1
     trajectory = np.array(poses[last, :n_keep, :2], dtype=np.float32) if len(poses) else \

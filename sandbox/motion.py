@@ -27,7 +27,7 @@ from .limits import check_int, is_int, is_real
 
 __all__ = ["T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "motion_vectors",
            "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for", "peak_mass",
-           "share_within", "check_stride"]
+           "share_within", "check_stride", "episode_vectors", "grid_counts"]
 
 T_PRIMES = (20, 50, 100, 150)  # steps, the intervals t' of Fig 13; Table 1's t' = 50
 QUARTER_T_PRIME = 50  # steps, t' of the quarter heat maps (Fig 10)
@@ -46,7 +46,7 @@ def check_stride(t_prime, sample_every) -> int:
     return int(t_prime) // int(sample_every)
 
 
-def _episode_vectors(xy: np.ndarray, t_prime: int, sample_every: int,
+def episode_vectors(xy: np.ndarray, t_prime: int, sample_every: int,
                      min_length: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """theta, |q(t)| and t (steps since the reset) of every angle of one episode (eq 21)."""
     stride = check_stride(t_prime, sample_every)
@@ -83,7 +83,7 @@ def motion_vectors(xy: np.ndarray, t_prime: int, sample_every: int = 10, *,
         theta is the signed angle from q(t - t') to q(t) in (-pi, pi] (counter-clockwise
         positive) and magnitude is |q(t)| in m, where q(t) = p(t) - p(t - t').
     """
-    theta, mag, _ = _episode_vectors(xy, t_prime, sample_every, min_length)
+    theta, mag, _ = episode_vectors(xy, t_prime, sample_every, min_length)
     return theta, mag
 
 
@@ -106,7 +106,7 @@ def _bin_vectors(theta: np.ndarray, mag: np.ndarray, mag_max: float) -> tuple[np
     return row, col
 
 
-def _counts(theta, mag, mag_max) -> np.ndarray:
+def grid_counts(theta, mag, mag_max) -> np.ndarray:
     row, col = _bin_vectors(theta, mag, mag_max)
     flat = np.bincount(row * THETA_BINS + col, minlength=MAG_BINS * THETA_BINS)
     return flat.reshape(MAG_BINS, THETA_BINS).astype(np.int64)
@@ -153,8 +153,8 @@ def heatmap_counts(poses: np.ndarray, t_prime: int, sample_every: int, mag_max: 
         raise ValueError(f"poses must have shape (resets, J, 2 or 3), got {poses.shape}")
     counts = np.zeros((MAG_BINS, THETA_BINS), dtype=np.int64)
     for e in _episode_indices(len(poses), episodes):
-        theta, mag, _ = _episode_vectors(poses[e], t_prime, sample_every)
-        counts += _counts(theta, mag, mag_max)
+        theta, mag, _ = episode_vectors(poses[e], t_prime, sample_every)
+        counts += grid_counts(theta, mag, mag_max)
     return counts
 
 
