@@ -217,3 +217,22 @@ def test_calibration_saves_to_png(calibration):
     buffer = io.BytesIO()
     calibration_figure(calibration).savefig(buffer, format="png", dpi=60)
     assert buffer.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_protocol_2_adds_a_decisive_column_and_a_column_per_panel(claims):
+    second = {"C1": "fails", "C2": "holds", "C3": "holds", "C4": "undecided", "C5": "fails",
+              "C6": "undecided", "C7": "holds"}
+    doc = dict(claims, protocol_2={
+        "claims": {"setting": "periods-positive-speed", "reading": "lifetime_rate", "trials": 30,
+                   "verdicts": {k: {"text": "t", "verdict": {"verdict": v}} for k, v in second.items()}},
+        "map": {"cells": [{"setting": s, "column": "lifetime_rate", "verdicts": {k: "holds" for k in IDS}}
+                          for s in SETTINGS]}})
+    fig = claims_map_figure(doc)
+    assert set(fig.decisive2) == set(IDS)
+    for cid, rect in fig.decisive2.items():  # the second decisive column: protocol 2's verdicts
+        assert rect.get_facecolor() == to_rgba(VERDICT_COLOURS[second[cid]])
+        assert rect.axes is fig.decisive[cid].axes and 1 < rect.get_x() < 1.1  # x = 1 plus the gap
+    for s in SETTINGS:  # one column more in every panel, drawn from protocol 2's map cells
+        rect = fig.cells[("C1", s, "lifetime_rate (protocol 2)")]
+        assert rect.get_facecolor() == to_rgba(VERDICT_COLOURS["holds"])
+    assert not getattr(claims_map_figure(claims), "decisive2")  # protocol 1 alone: one column

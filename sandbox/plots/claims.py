@@ -123,6 +123,7 @@ class _MapGrid(NamedTuple):
     texts: dict  # claim id -> its text
     ids: list  # the rows, C1 on top
     chosen: dict  # {"setting", "column"} of the chosen cell (or {})
+    decisive2: dict  # claim id -> verdict word of protocol 2's claims stage (or {})
 
 
 def _map_grid(claims: dict) -> _MapGrid:
@@ -143,27 +144,34 @@ def _map_grid(claims: dict) -> _MapGrid:
                               *(k for c in cells.values() for k in c.get("verdicts", {}))]))
     if not ids:
         raise ValueError("no claims to draw: claims_text, claims.verdicts and map.cells are empty")
+    stage2 = (claims.get("protocol_2") or {}).get("claims") or {}
+    decisive2 = {cid: _verdict_word(v) for cid, v in (stage2.get("verdicts") or {}).items()}
     return _MapGrid(m, decisive_stage, decisive, cells, settings, columns, texts, ids,
-                    m.get("chosen") or {})
+                    m.get("chosen") or {}, decisive2)
 
 
 def _decisive_panel(fig: Figure, ax, grid: _MapGrid, symbol_size: float,
                     note_size: float) -> None:
-    """The decisive column (stage "claims"), with the row labels on its left."""
-    n_claims = len(grid.ids)
-    _panel_axes(ax, 1, n_claims)
+    """The decisive column (stage "claims"), with the row labels on its left; with protocol 2
+    run, its decisive verdicts in a second column (``fig.decisive2``)."""
+    n_claims, n_columns = len(grid.ids), 2 if grid.decisive2 else 1
+    _panel_axes(ax, n_columns, n_claims)
+    fig.decisive2 = {}
     for y, cid in enumerate(grid.ids):
         fig.decisive[cid] = _draw_cell(ax, 0, y, grid.decisive.get(cid), f"decisive:{cid}",
                                        symbol_size, note_size)
+        if grid.decisive2:
+            fig.decisive2[cid] = _draw_cell(ax, 1, y, grid.decisive2.get(cid), f"decisive2:{cid}",
+                                            symbol_size, note_size)
     n_trials = grid.decisive_stage.get("trials")
     ax.set_title(f"{n_trials} trials" if n_trials else "decisive", fontsize=9, fontweight="bold",
                  gid="decisive_header")
-    ax.set_xticks([0.5], ["decisive"], rotation=90)
+    ax.set_xticks(np.arange(n_columns) + 0.5, ["decisive", "protocol 2"][:n_columns], rotation=90)
     labels = [_short_claim(cid, grid.texts.get(cid, ""), 42) for cid in grid.ids]
     ax.set_yticks(np.arange(n_claims) + 0.5, labels, fontsize=8.5)
     for label in ax.get_yticklabels():
         label.set_multialignment("left")
-    ax.add_patch(Rectangle((0, 0), 1, n_claims, fill=False, edgecolor=REFERENCE_COLOUR, lw=1.0,
+    ax.add_patch(Rectangle((0, 0), n_columns, n_claims, fill=False, edgecolor=REFERENCE_COLOUR, lw=1.0,
                            ls=(0, (2, 2)), clip_on=False, gid="decisive_frame"))
 
 
@@ -225,7 +233,8 @@ def claims_map_figure(claims: dict) -> Figure:
     column has a thick black outline. Nothing is computed: the verdicts are read.
     """
     grid = _map_grid(claims)
-    n_claims, n_cells = len(grid.ids), len(grid.settings) * len(grid.columns) + 1
+    n_decisive = 2 if grid.decisive2 else 1
+    n_claims, n_cells = len(grid.ids), len(grid.settings) * len(grid.columns) + n_decisive
 
     # Sizes (in): about 2.9 for the row labels, cells up to 0.46 wide, shrinking so that the
     # figure stays about 9 wide (legible at a notebook's 900 px); 0.44 per claim row, 3.0 for
@@ -237,7 +246,7 @@ def claims_map_figure(claims: dict) -> Figure:
     fig = _figure(width, height + 0.2 * (legend_rows - 1))
     fig.get_layout_engine().set(wspace=0.03, w_pad=0.06)
     axes = fig.subplots(1, 1 + len(grid.settings), sharey=True, squeeze=False,
-                        width_ratios=[1] + [max(len(grid.columns), 1)] * len(grid.settings))[0]
+                        width_ratios=[n_decisive] + [max(len(grid.columns), 1)] * len(grid.settings))[0]
     symbol_size = 12 if cell_w >= 0.34 else 10
     note_size = 7.5 if cell_w >= 0.34 else 6.5
     fig.cells, fig.decisive, fig.chosen_outline = {}, {}, None
@@ -264,6 +273,10 @@ def _map_caption(claims: dict, m: dict, decisive_stage: dict) -> str:
                            if decisive_stage.get(k))
         parts.append(f"first column: {decisive_stage.get('trials', '?')} trials on fresh seeds"
                      + (f" ({where})" if where else "") + ", the decisive verdicts")
+        second = (claims.get("protocol_2") or {}).get("claims") or {}
+        if second:
+            parts.append(f"'protocol 2' column: protocol 2's decisive verdicts, {second.get('trials', '?')} "
+                         f"trials on fresh seeds ({second.get('setting')} / {second.get('reading')})")
     else:
         parts.append("first column (decisive claims stage): not run yet")
     parts.append("A' column = A without discard")
