@@ -9,6 +9,7 @@ its allowed range, never a traceback.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 from types import MappingProxyType
@@ -25,7 +26,14 @@ from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GI
 
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line: ``sandbox run: error: ...``."""
+    """An ArgumentParser whose errors are one line: ``sandbox run: error: ...``. A value such
+    as ``-inf``, ``-nan`` or ``-1e3`` is read as a value (then refused by its range check),
+    not as an unknown option."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -199,8 +207,18 @@ def _build_parser() -> _Parser:
     return parser
 
 
+# options a preset ignores: Random never extracts (r_r = 1, no U_I, nothing judged); A' never
+# discards (its discard rule is "never"; another one would make it A)
+_IGNORED = MappingProxyType({"random": ("rr", "lu", "w", "discard"), "A'": ("w", "discard")})
+
+
 def _explorer_overrides(args) -> dict:
     names = {"rr": "r_r", "lu": "l_u", "w": "w", "lmin": "l_min", "lmax": "l_max", "discard": "discard"}
+    ignored = [f"--{opt}" for opt in _IGNORED.get(args.algorithm, ()) if getattr(args, opt) is not None]
+    if ignored:
+        raise ValueError(f"{', '.join(ignored)} would do nothing for --algorithm {args.algorithm} "
+                         f"({'it never extracts' if args.algorithm == 'random' else 'it never discards'}): "
+                         f"leave {'them' if len(ignored) > 1 else 'it'} out")
     return {field: getattr(args, opt) for opt, field in names.items() if getattr(args, opt) is not None}
 
 

@@ -50,6 +50,11 @@ SLIPS = [
     (["gif", "--learned-episodes", "0", "--seconds", "600", "--every", "1", "--dpi", "300",
       "--out", "{o}/x.gif"], "frames x pixels must be <= 1,000,000,000"),
     (["run", "--algorithm", "A", "--setting", "", "--out", "{o}"], "setting must be one of original,"),
+    (["run", "--algorithm", "random", "--rr", "0.5", "--out", "{o}"],
+     "--rr would do nothing for --algorithm random (it never extracts): leave it out"),
+    (["run", "--algorithm", "A'", "--discard", "base_rate", "--out", "{o}"],
+     "--discard would do nothing for --algorithm A' (it never discards): leave it out"),
+    (["run", "--algorithm", "A", "--w", "-inf", "--out", "{o}"], "w must be in [0, 1], got -inf"),
 ]
 
 
