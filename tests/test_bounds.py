@@ -55,6 +55,8 @@ SLIPS = [
     (["run", "--algorithm", "A'", "--discard", "base_rate", "--out", "{o}"],
      "--discard would do nothing for --algorithm A' (it never discards): leave it out"),
     (["run", "--algorithm", "A", "--w", "-inf", "--out", "{o}"], "w must be in [0, 1], got -inf"),
+    # issue 19, item 10: a bad --from leaves no folder of --out behind
+    (["actions", "--from", "{o}/none", "--out", "{o}/deep/new/a.json"], "--from must be a folder of trial results"),
 ]
 
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Sequence
 
@@ -15,7 +14,7 @@ import numpy as np
 from ..analysis import TrialSummary
 from ..episodes import play_from_rest
 from ..experiment import TrialResult
-from ..files import DamagedFile, read_json, sha256_of
+from ..files import DamagedFile, check_writable_folder, read_json, sha256_of
 from ..params import A_READING
 from ..world import WorldParams
 from .effects import empty_field
@@ -122,17 +121,16 @@ def _check_store_record(stem: Path) -> None:
 
 
 def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
-    """Make sure a file can be written at ``path`` (creating its folder); ValueError otherwise."""
+    """Make sure a file can be written at ``path`` (its folder exists and is writable, or could
+    be created: the write creates it); ValueError otherwise. Creates nothing."""
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{option} must be a file path, got the folder {str(path)!r}")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=path.parent):
-            pass
-    except OSError as error:
+        check_writable_folder(path.parent, option)
+    except ValueError as error:
         raise ValueError(f"{option} must be a writable file path, got {str(path)!r} "
-                         f"({error.strerror})") from None
+                         f"({str(error).rsplit('(', 1)[-1].rstrip(')')})") from None
     return path
 
 
