@@ -32,7 +32,7 @@ from typing import BinaryIO, Callable, Iterable, Iterator
 import numpy as np
 
 __all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "provenance",
-           "WriteError", "DamagedFile", "reading", "read_json", "read_npz", "sha256_of", "move_aside",
+           "WriteError", "DamagedFile", "reading", "read_json", "read_json_or_aside", "read_npz", "sha256_of", "move_aside",
            "remove_stale_tmp", "STALE_TMP_AGE_S"]
 
 STALE_TMP_AGE_S = 600.0  # s: a temporary file this old belongs to no live writer
@@ -148,6 +148,19 @@ def read_json(path: "str | os.PathLike"):
     text = path.read_bytes()
     with reading(path):
         return json.loads(text)
+
+
+def read_json_or_aside(path: "str | os.PathLike", then: str):
+    """The JSON at ``path``, or None if there is none; a damaged one is moved aside into
+    ``damaged/`` (named in one line on stderr, ending with ``then``) and None returned, as the
+    store treats a damaged entry, so one bad file never stops every later run."""
+    try:
+        return read_json(path)
+    except FileNotFoundError:
+        return None
+    except DamagedFile as damage:
+        move_aside([path], str(damage), then=then)
+        return None
 
 
 def read_npz(path: "str | os.PathLike") -> dict:

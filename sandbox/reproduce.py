@@ -25,7 +25,7 @@ from .claims import claim_descriptions, evaluate_claims
 from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, record_episode,
                          run_trials, setting, validate_run_size)
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
-                    remove_stale_tmp, save_png)
+                    read_json_or_aside, remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
 from .manifest import Destinations
 from .manifest import record as manifest_record
@@ -448,9 +448,9 @@ def _summary(results: StoredResults) -> dict:
 def _keep_compute_time(summary: dict, old_path: Path, computed: list) -> None:
     """A call that computed no trial only redrew: keep the stored computing time (s) and
     record the redraw's beside it."""
-    if computed or not old_path.exists():
+    old = read_json_or_aside(old_path, then="summary.json is written again") if not computed else None
+    if not isinstance(old, dict):
         return
-    old = json.loads(old_path.read_text())
     if old.get("scale") == summary["scale"] and "wall_time_s" in old:
         summary["redraw_wall_time_s"] = summary["wall_time_s"]
         summary["wall_time_s"] = old["wall_time_s"]
@@ -473,9 +473,9 @@ def _claims_description(results: StoredResults) -> dict:
 
 def _world_calibration(claims_path: Path) -> dict:
     """Every world tried on Random and the one frozen (``python -m sandbox claims``), if run."""
-    if not claims_path.exists():
-        return {}
-    calibration = json.loads(claims_path.read_text()).get("calibration")
+    claims = read_json_or_aside(claims_path, then="the summary goes on without the world calibration; "
+                                                  "`python -m sandbox claims` makes claims.json again")
+    calibration = claims.get("calibration") if isinstance(claims, dict) else None
     if not calibration:
         return {}
     keep = ("setting", "time_base", "coefficients", "motor", "solver_iterations",

@@ -117,3 +117,24 @@ def test_a_redraw_keeps_the_computing_time(tmp_path, uninterrupted):
     assert again.computed == []
     after = json.loads((out / "summary.json").read_text())
     assert after["wall_time_s"] == before["wall_time_s"] and "redraw_wall_time_s" in after
+
+
+def test_a_damaged_summary_or_claims_json_is_moved_aside_and_the_run_goes_on(quick_reproduction, tmp_path):
+    """Issue 19, item 9: a damaged OUT/summary.json or OUT/claims.json used to stop every later
+    reproduce with a JSONDecodeError; now each is named in one line, moved into damaged/, and
+    summary.json is written again."""
+    import shutil
+    import subprocess
+    import sys
+    out = tmp_path / "figs"
+    shutil.copytree(quick_reproduction.out, out)
+    for name in ("summary.json", "claims.json"):
+        (out / name).write_text('{"broken')
+    done = subprocess.run([sys.executable, "-m", "sandbox", "reproduce", "--scale", "quick", "--out", str(out),
+                           "--workers", "1"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    damaged = [line for line in done.stderr.splitlines() if line.startswith("damaged file:")]
+    assert len(damaged) == 2 and all("moved" in line for line in damaged), done.stderr[-2000:]
+    assert sorted(p.name.split("_", 1)[1] for p in (out / "damaged").iterdir()) == ["claims.json", "summary.json"]
+    assert json.loads((out / "summary.json").read_text())["scale"] == "quick"
+    assert "Traceback" not in done.stderr
