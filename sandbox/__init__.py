@@ -5,15 +5,18 @@ Values", Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
 Floors, bottom up (docs/decisions.md, "The code's layout"; nothing imports upward, no import
 cycle, tests/test_house_rules.py):
-    world, algorithm, files, limits, manifest, workers   physics (sec 3.1), the algorithm
-                        (sec 2), atomic writes, bounds and DT, MANIFEST.json, worker pools
+    world, algorithm, params, readings, fragments, files, limits, manifest, workers
+                        physics (sec 3.1), the algorithm (sec 2) with Table 1, its
+                        alternative readings and the fragment types, atomic writes, bounds
+                        and DT, MANIFEST.json, worker pools
     experiment, episodes                    trials and their results; the one play loop
     analysis, motion, verdicts, bootstrap, claims, store, render/, actions/, tasks
                         eqs 20-21 and summaries, statistics and the seven claims, the trial
                         store, drawing the world and GIFs, the base action set, the tasks
     style, plots/, gym, downstream/         palette and labels, paper figures, Gymnasium,
                                             the base action set reused by Q-learning
-    reproduce, fidelity, sweep, slider_grid, gifs, widgets/, notebook   protocols, panels
+    reproduce, fidelity, protocol2, sweep, slider_grid, gifs, widgets/, notebook
+                                            protocols, panels
     bench; cli                              the benchmark; python -m sandbox (parsing only)
 """
 
