@@ -142,6 +142,8 @@ def _build_parser() -> _Parser:
     gif.add_argument("--all", action="store_true",
                      help="write gif_A_learned, gif_A_base_actions and gif_random into the folder --out")
     gif.add_argument("--out", required=True, type=_path, help="the GIF file, *.gif (with --all: a folder)")
+    gif.add_argument("--replace", action="store_true",
+                     help="replace a GIF that a gif command with other options made (MANIFEST.json)")
 
     act = _command(sub, "actions", help="the base action set discovered by finished trials")
     act.add_argument("--from", dest="source", metavar="DIR", required=True, type=_path,
@@ -274,7 +276,7 @@ def _gif(args):
                          learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
                          every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
                          max_fragments=args.max_fragments)
-    check_out(args.out, folder=args.all, request=request)
+    check_out(args.out, folder=args.all, request=request, replace=args.replace)
 
     def work():
         try:

@@ -33,7 +33,7 @@ from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
-from .manifest import Producer, guard
+from .manifest import Producer, guard, guard_maker
 from .manifest import record as manifest_record
 from .world import WorldParams
 
@@ -107,9 +107,12 @@ class GifRequest:
         return PRESET_LABELS.get(self.algorithm, self.algorithm)
 
 
-def check_out(out, folder: bool = False, request: "GifRequest | None" = None) -> Path:
+def check_out(out, folder: bool = False, request: "GifRequest | None" = None,
+              replace: bool = False) -> Path:
     """The output path; ValueError naming --out if it cannot be written, or (given the
-    ``request``) if it would replace a GIF made with more learning. Creates nothing.
+    ``request``) if it would replace a GIF made with more learning, or one in the folder's
+    MANIFEST made by another command (other options, or another kind such as downstream)
+    unless ``replace`` (for a gif command). Creates nothing.
 
     folder: ``out`` is a folder (``make_gifs``), else a GIF file.
     """
@@ -120,7 +123,11 @@ def check_out(out, folder: bool = False, request: "GifRequest | None" = None) ->
         raise ValueError(f"--out must be a file ending in .gif, got {str(out)!r}")
     target = check_writable_folder(out if folder else out.parent)
     if request is not None:
-        guard(target, _producer(request, folder), FIGURE_GIFS if folder else [out.name])
+        producer = _producer(request, folder)
+        names = FIGURE_GIFS if folder else [out.name]
+        guard(target, producer, names)
+        for name in names:
+            guard_maker(target / name, producer, replace=replace)
     return out
 
 
@@ -128,7 +135,10 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
     """Sized by the learning before the recorded episode (episodes x steps per episode)."""
     options = (" --all" if every_gif else f" --algorithm {request.algorithm}") + \
         f" --seed {request.seed} --learned-episodes {request.learned_episodes}" \
-        f" --steps-per-reset {request.steps_per_reset}"
+        f" --steps-per-reset {request.steps_per_reset} --seconds {request.seconds:g}" \
+        f" --every {request.every} --fps {request.fps} --dpi {request.dpi:g}"
+    if request.base_actions and not every_gif:
+        options += f" --base-actions --max-fragments {request.max_fragments}"
     return Producer("gif", f"python -m sandbox gif{options}",
                     f"{request.learned_episodes} episodes x {request.steps_per_reset:,} steps of learning",
                     float(request.learned_episodes * request.steps_per_reset))

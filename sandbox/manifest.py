@@ -21,7 +21,7 @@ from typing import Iterable
 
 from .files import atomic_write_text, check_writable_folder
 
-__all__ = ["MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "guard", "record", "read"]
+__all__ = ["guard_maker", "MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "guard", "record", "read"]
 
 MANIFEST = "MANIFEST.json"
 SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
@@ -108,6 +108,23 @@ def guard(folder: "str | os.PathLike", producer: Producer, names: Iterable[str] 
             raise ValueError(f"{option} {str(folder)!r} holds {name}, made by `{made.command}` "
                              f"({made.scale}); this run ({producer.scale}) would replace it: "
                              f"choose another {option}")
+
+
+def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: str = "--out",
+                replace: bool = False) -> None:
+    """ValueError naming ``option`` if the file at ``path`` is in its folder's MANIFEST and was
+    made by another command: another kind, or the same kind with other options (``producer``
+    None: a command that never writes MANIFEST files, such as ``actions``). ``replace`` lets a
+    producer of the same kind replace it on purpose; another kind never does."""
+    path = Path(path)
+    made = read(path.parent).get(path.name)
+    if made is None or not path.exists():
+        return
+    if producer is not None and made.kind == producer.kind and (replace or made.command == producer.command):
+        return
+    hint = " or add --replace" if producer is not None and made.kind == producer.kind else ""
+    raise ValueError(f"{option} {str(path)!r} was made by `{made.command}` ({made.scale}); this "
+                     f"command would replace it: choose another {option}{hint}")
 
 
 def record(folder: "str | os.PathLike", producer: Producer, paths: Iterable["str | os.PathLike"]) -> Path:

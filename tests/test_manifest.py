@@ -123,3 +123,32 @@ def test_destinations_send_each_scale_to_its_folders(tmp_path, monkeypatch):
     with pytest.raises(ValueError, match="--cache must be a writable folder"):
         manifest.Destinations("downstream", "paper", "figures", "runs/q", store="x",
                               store_option="--cache").resolve("paper", store="blocked/cache")
+
+
+def test_a_file_in_the_manifest_is_replaced_only_by_its_maker(tmp_path):
+    """Issue 19, items 1-2: `actions --out <a MANIFEST file>` and a `gif` with other options used
+    to replace committed files with exit code 0. Each refuses in one line naming the file and
+    its maker, and leaves it as it was; the same gif command, or --replace, may replace it."""
+    import hashlib
+    import subprocess
+    import sys
+    root = Path(__file__).resolve().parents[1]
+    gif = tmp_path / "a.gif"
+
+    def sandbox(*args):
+        return subprocess.run([sys.executable, "-m", "sandbox", *args], capture_output=True, text=True,
+                              cwd=root, timeout=300)
+
+    small = ["gif", "--learned-episodes", "0", "--seconds", "0.2", "--every", "2", "--dpi", "20"]
+    assert sandbox(*small, "--out", str(gif)).returncode == 0
+    digest = hashlib.sha256(gif.read_bytes()).hexdigest()
+    other = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--dpi", "20", "--out", str(gif))
+    actions = sandbox("actions", "--from", str(root / "figures" / "data" / "trials"), "--out", str(gif))
+    for done, hint in ((other, "or add --replace"), (actions, "choose another --out")):
+        assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
+        assert "a.gif" in done.stderr and "was made by `python -m sandbox gif" in done.stderr and hint in done.stderr
+    assert hashlib.sha256(gif.read_bytes()).hexdigest() == digest
+    assert sandbox(*small, "--out", str(gif)).returncode == 0  # its maker again: allowed
+    again = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--dpi", "20", "--out", str(gif),
+                    "--replace")
+    assert again.returncode == 0 and hashlib.sha256(gif.read_bytes()).hexdigest() != digest

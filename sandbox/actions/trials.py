@@ -15,6 +15,7 @@ from ..analysis import TrialSummary
 from ..episodes import play_from_rest
 from ..experiment import TrialResult
 from ..files import DamagedFile, check_writable_folder, read_json, sha256_of
+from ..manifest import guard_maker
 from ..params import A_READING
 from ..world import WorldParams
 from .effects import empty_field
@@ -131,6 +132,7 @@ def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
     except ValueError as error:
         raise ValueError(f"{option} must be a writable file path, got {str(path)!r} "
                          f"({str(error).rsplit('(', 1)[-1].rstrip(')')})") from None
+    guard_maker(path, None, option)  # a file another command made (figures/summary.json) stays
     return path
 
 
