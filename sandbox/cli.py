@@ -250,10 +250,9 @@ def _run(args):
 
 def _reproduce(args):
     from .reproduce import check_reproduce, reproduce
-    check_reproduce(args.scale, args.out, args.workers)
-    setting(_setting(args))
+    out = check_reproduce(args.scale, args.out, args.workers, _setting(args))
     executor = _executor(args)
-    return lambda: reproduce(args.scale, args.out, workers=args.workers, executor=executor,
+    return lambda: reproduce(args.scale, out, workers=args.workers, executor=executor,
                              setting_name=_setting(args))
 
 

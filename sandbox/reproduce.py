@@ -11,7 +11,7 @@ import json
 import sys
 import time
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Callable
@@ -27,7 +27,8 @@ from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, re
 from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
                     read_json_or_aside, remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
-from .manifest import Destinations
+from .manifest import Destinations, Producer
+from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
 from .store import Job, TrialStore
@@ -276,11 +277,40 @@ class Reproduction:
     out: Path
 
 
-def check_reproduce(scale: str, out: "str | Path | None", workers: int | None) -> Path:
-    """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad)."""
+def producer(scale: str, setting_name: str = DEFAULT_SETTING) -> Producer:
+    """The maker of a reproduction: its scale, and its setting when it is not the frozen one."""
+    base = FOLDERS.producer(scale)
+    if setting_name == DEFAULT_SETTING:
+        return base
+    return replace(base, command=f"{base.command} --setting {setting_name}")
+
+
+def check_reproduce(scale: str, out: "str | Path | None", workers: int | None,
+                    setting_name: str = DEFAULT_SETTING) -> Path:
+    """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad).
+
+    A setting other than the frozen one writes, by default, to a folder of its own
+    (runs/figures-<setting>, runs/quick-figures-<setting>), and never over files that a
+    reproduction of another setting made (MANIFEST.json)."""
     check_choice("--scale", scale, tuple(REPRODUCE_SCALES))
     check_workers(workers)
-    return FOLDERS.resolve(scale, out)[0]
+    setting(setting_name)  # ValueError naming the settings
+    maker = producer(scale, setting_name)
+    if out is None and setting_name != DEFAULT_SETTING:
+        out = Path(f"{FOLDERS.quick_out if scale != FOLDERS.full else 'runs/figures'}-{setting_name}")
+    out = FOLDERS.resolve(scale, out, producer=maker)[0]
+    for name, made in sorted(manifest_read(out).items()):
+        if made.kind == maker.kind and _setting_of(made.command) != setting_name and (out / name).exists():
+            raise ValueError(f"--out {str(out)!r} holds {name}, made by `{made.command}` (setting "
+                             f"{_setting_of(made.command)}); this run (setting {setting_name}) would "
+                             f"replace it: choose another --out")
+    return out
+
+
+def _setting_of(command: str) -> str:
+    """The setting a recorded reproduce command ran on (the frozen one unless it names another)."""
+    words = command.split()
+    return words[words.index("--setting") + 1] if "--setting" in words[:-1] else DEFAULT_SETTING
 
 
 def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers: int | None = None,
@@ -292,8 +322,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     Trials already in ``out/data/trials`` for exactly the same job are reused; every new
     trial is stored the moment it finishes. ``on_trial`` is called after each store.
     """
-    out = check_reproduce(scale, out, workers)
-    setting(setting_name)  # ValueError naming the settings
+    out = check_reproduce(scale, out, workers, setting_name)
     choices = Choices(setting_name)
     sc = REPRODUCE_SCALES[scale]
     started = time.perf_counter()
@@ -312,7 +341,7 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     summary.update(provenance(started))
     _keep_compute_time(summary, out / "summary.json", computed)
     written.append(atomic_write_text(out / "summary.json", json.dumps(summary, indent=1)))
-    manifest_record(out, FOLDERS.producer(scale), written)
+    manifest_record(out, producer(scale, setting_name), written)
     print(f"figures, Table 2 and summary.json written to {out}/")
     return Reproduction(summary, computed, out)
 

@@ -152,3 +152,24 @@ def test_a_file_in_the_manifest_is_replaced_only_by_its_maker(tmp_path):
     again = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--dpi", "20", "--out", str(gif),
                     "--replace")
     assert again.returncode == 0 and hashlib.sha256(gif.read_bytes()).hexdigest() != digest
+
+
+def test_another_setting_never_writes_over_a_reproduction_and_has_its_own_folder(quick_reproduction, tmp_path):
+    """Issue 19, item 3: the guard ignored --setting, so a reproduction of another world replaced
+    the figures. Now it refuses in one line, changing nothing; by default it writes elsewhere."""
+    import hashlib
+    import shutil
+    import subprocess
+    import sys
+    from sandbox.reproduce import check_reproduce
+    out = tmp_path / "figs"
+    shutil.copytree(quick_reproduction.out, out)
+    before = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir() if p.is_file()}
+    done = subprocess.run([sys.executable, "-m", "sandbox", "reproduce", "--scale", "quick", "--setting",
+                           "original", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert "made by `python -m sandbox reproduce --scale quick` (setting seconds-symmetric-speed)" in done.stderr
+    assert {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir() if p.is_file()} == before
+    assert check_reproduce("quick", None, 1, "original") == Path("runs/quick-figures-original")
+    assert check_reproduce("paper", None, 1, "original") == Path("runs/figures-original")
+    assert check_reproduce("paper", None, 1) == Path("figures")  # the frozen setting: the committed folder
