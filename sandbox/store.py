@@ -13,8 +13,8 @@ An entry is ``<key>.npz`` + ``<key>.json`` (one TrialSummary), then the job reco
      "sample_every": 10,                               <- the job: what the key hashes
      "sha256": {"npz": "<hex>", "json": "<hex>"}}      <- content checksums of the two files
 
-The key hashes the job alone. A record without "sha256" (written before checksums existed)
-is trusted if its summary loads, and ``run_missing`` adds the checksums in place.
+The key hashes the job alone. A record without "sha256" (written before checksums existed) is
+trusted if its summary loads; reading never rewrites it, ``add_checksums`` does on request.
 
 Damage policy: nothing lost, nothing silently wrong
 ---------------------------------------------------
@@ -41,7 +41,7 @@ import time
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterable
 
 try:
     import fcntl
@@ -95,11 +95,11 @@ class TrialStore:
         return (path.with_name(path.name + ".job.json"), path.with_name(path.name + ".npz"),
                 path.with_name(path.name + ".json"))
 
-    def load(self, job: Job, *, upgrade: bool = False) -> TrialSummary | None:
+    def load(self, job: Job) -> TrialSummary | None:
         """The stored summary of this job, or None if it is not stored.
 
         A damaged entry is moved aside with one line on stderr and is None too (module
-        docstring). ``upgrade``: add the checksums to a record written before them.
+        docstring).
         """
         record_path, npz, js = self._files(job)
         if not record_path.exists():
@@ -110,8 +110,6 @@ class TrialStore:
         except ValueError as damage:  # files.DamagedFile, or a summary of an unknown format
             move_aside([record_path, npz, js], damage, what="damaged stored trial")
             return None
-        if upgrade and "sha256" not in record:
-            self._write_record(job)
         return summary
 
     def _verified(self, job: Job, record) -> TrialSummary:
@@ -130,6 +128,17 @@ class TrialStore:
                 if not isinstance(checksums, dict) or sha256_of(path) != checksums.get(kind):
                     raise DamagedFile(path, "its sha256 differs from the one in the job record")
         return TrialSummary.load(npz)
+
+    def add_checksums(self, jobs: Iterable[Job]) -> list[str]:
+        """Add the sha256 of the stored files to each of ``jobs``' records written before
+        checksums existed (an explicit upgrade: nothing else rewrites a record); their keys."""
+        upgraded = []
+        for job in jobs:
+            record_path = self._files(job)[0]
+            if record_path.exists() and "sha256" not in read_json(record_path) and self.load(job) is not None:
+                self._write_record(job)
+                upgraded.append(job.key)
+        return upgraded
 
     def _write_record(self, job: Job) -> None:
         """The job record: the job and the sha256 of the stored .npz and .json (atomic)."""
@@ -172,7 +181,7 @@ class TrialStore:
         this process's own jobs (module docstring).
         """
         remove_stale_tmp(self.folder)
-        jobs = [j for j in {j.key: j for j in jobs}.values() if self.load(j, upgrade=True) is None]
+        jobs = [j for j in {j.key: j for j in jobs}.values() if self.load(j) is None]
         with _EntryLocks(self.folder) as locks:
             mine, theirs = self._claim(jobs, locks)
             computed = self._compute(mine, workers, executor, on_trial)

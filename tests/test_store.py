@@ -114,7 +114,9 @@ def job_of(record: dict) -> Job:
                record["steps_per_reset"], record["sample_every"])
 
 
-def test_records_written_before_checksums_are_upgraded_in_place_and_nothing_is_recomputed(tmp_path):
+def test_records_written_before_checksums_stay_as_they_are_until_upgraded_on_purpose(tmp_path):
+    """Issue 19, item 3: resuming a committed store rewrote its records; now only
+    ``add_checksums`` does, and nothing is recomputed."""
     folder = tmp_path / "trials"
     folder.mkdir()
     jobs, summaries = [], {}
@@ -135,7 +137,9 @@ def test_records_written_before_checksums_are_upgraded_in_place_and_nothing_is_r
     assert all(store.load(j) is not None for j in jobs)  # reading alone changes nothing
     assert {p.name: p.read_bytes() for p in folder.glob("*.job.json")} == old
 
-    assert store.run_missing(jobs, workers=1) == []
+    assert store.run_missing(jobs, workers=1) == []  # resuming: nothing computed, nothing rewritten
+    assert {p.name: p.read_bytes() for p in folder.glob("*.job.json")} == old
+    assert sorted(store.add_checksums(jobs)) == sorted(j.key for j in jobs)
     for job in jobs:
         record = json.loads((folder / f"{job.key}.job.json").read_text())
         npz, js = folder / f"{job.key}.npz", folder / f"{job.key}.json"
