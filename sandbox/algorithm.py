@@ -6,8 +6,8 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, eqs 14-19 and Table 1.
 This module speaks only sensor integers and actuator arrays: it knows no physics and imports
 nothing but numpy, the standard library and four rooms of the bottom floor that import numpy
 alone: ``limits`` (input checks, DT), ``params`` (Table 1), ``fragments`` (what it hands out)
-and ``readings`` (the alternatives to the readings chosen here). Time is counted in steps. ``episodes.py`` joins
-it to the world like this::
+and ``readings`` (the alternatives to the readings chosen here). Time is counted in steps.
+``episodes.py`` joins it to the world like this::
 
     explorer.start_episode(world.reset())          # after every reset
     while explorer.episode_step < 50_000:
@@ -18,9 +18,9 @@ it to the world like this::
 The code follows the paper: eq 14 ``f_rnd`` (sec 2.3); the bins of D_m; then the explorer's
 turn, eqs 15-17 ``next_piece``, sec 2.4's undiscovered values and the extraction of I_i into
 U_I (``observe``, ``_discover``, ``_extract``), and sec 2.5's eqs 18-19: credit v_i, use u_i,
-w_i and the discard rule against P(A) (``_credit``, ``_judge``, ``p_a``). The readings of what the text leaves open
-(docs/decisions.md, "The algorithm's open points") are the defaults of ``ExplorerParams``;
-the alternatives are named in ``readings.py``. Eqs 1-13 (the fragment algebra) and the two
+w_i and the discard rule against P(A) (``_credit``, ``_judge``, ``p_a``). The readings of
+what the text leaves open (docs/decisions.md, "The algorithm's open points") are the
+defaults of ``ExplorerParams``; the alternatives are named in ``readings.py``. Eqs 1-13 (the fragment algebra) and the two
 things the explorer hands out, a Piece g(j) and an ExtractedFragment I_i: ``fragments.py``.
 """
 
@@ -367,8 +367,3 @@ class Explorer:
             now, since = now[first:first + 2], fragment.mark[first:first + 2]
         steps = now[0] - since[0]
         return (now[1] - since[1]) / steps if steps else 0.0
-
-    @property
-    def base_rate(self) -> float:
-        """P(A) of eq 19 over the whole trial so far (0 before the first step)."""
-        return self.p_a("trial")

@@ -179,8 +179,8 @@ class CoverRate:
     """The sensor cover rate r_s = n_d / n_bin (eq 20) and n(U_I) of a finished trial over time.
 
     For any record with ``discoveries`` ((N, 2): global step, bin), ``initial_bins``,
-    ``ui_size`` ((K, 2): global step, n(U_I) after it), ``total_steps``, ``dt`` (s) and
-    ``n_bins``: TrialResult and analysis.TrialSummary.
+    ``ui_size`` ((K, 2): global step, n(U_I) after it), ``total_steps``, ``resets``,
+    ``steps_per_reset``, ``dt`` (s) and ``n_bins``: TrialResult and analysis.TrialSummary.
     """
 
     def cover_rate_curve(self) -> tuple[np.ndarray, np.ndarray]:
@@ -214,6 +214,11 @@ class CoverRate:
         t[:1] = 0.0  # the first row, (0, 0), is the start of the trial, not a change
         idx = np.searchsorted(t, np.asarray(times_s, dtype=float), side="right") - 1
         return sizes[np.clip(idx, 0, None)].astype(float)
+
+    def ui_size_at_episode_ends(self) -> np.ndarray:
+        """n(U_I) at the end of episodes 1 .. resets (the record's ``resets`` and
+        ``steps_per_reset``), float array (resets,)."""
+        return self.ui_size_at(np.arange(1, self.resets + 1) * (self.steps_per_reset * self.dt))
 
 
 @dataclass

@@ -31,9 +31,9 @@ from typing import BinaryIO, Callable, Iterable, Iterator
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "provenance",
-           "WriteError", "DamagedFile", "reading", "read_json", "read_json_or_aside", "read_npz", "sha256_of", "move_aside",
-           "remove_stale_tmp", "STALE_TMP_AGE_S"]
+__all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "why_unwritable",
+           "provenance", "WriteError", "DamagedFile", "reading", "read_json", "read_json_or_aside",
+           "read_npz", "sha256_of", "move_aside", "remove_stale_tmp", "STALE_TMP_AGE_S"]
 
 STALE_TMP_AGE_S = 600.0  # s: a temporary file this old belongs to no live writer
 _TMP_NAME = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")  # mkstemp(prefix=".<name>.", suffix=".tmp")
@@ -99,16 +99,23 @@ def check_writable_folder(folder: "str | os.PathLike", option: str = "--out") ->
     ``option`` if not. Creates nothing (a command checks all its inputs before it writes)."""
     if not str(folder).strip():  # Path("") would be the current folder
         raise ValueError(f"{option} must be a folder, got an empty path")
-    folder = existing = Path(folder)
+    why = why_unwritable(folder)
+    if why is None:
+        return Path(folder)
+    raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} ({why})")
+
+
+def why_unwritable(folder: "str | os.PathLike") -> str | None:
+    """Why ``folder`` could neither be written nor created (a file in the way, a folder that
+    is not writable), or None if it can. Creates nothing."""
+    existing = Path(folder)
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
     if not existing.is_dir():
-        why = f"the file {str(existing)!r} is in the way"
-    elif not os.access(existing, os.W_OK | os.X_OK):
-        why = f"{str(existing)!r} is not writable"
-    else:
-        return folder
-    raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} ({why})")
+        return f"the file {str(existing)!r} is in the way"
+    if not os.access(existing, os.W_OK | os.X_OK):
+        return f"{str(existing)!r} is not writable"
+    return None
 
 
 def save_png(fig, path: "str | os.PathLike", dpi: float = 120) -> Path:

@@ -24,6 +24,7 @@ import numpy as np
 
 from .analysis import TrialSummary
 from .claims import claim_descriptions, evaluate_claims
+from .experiment import DEFAULT_SETTING, LINEAGE_COLUMNS
 from .fidelity import (CLAIM_SEED0, READINGS_2, FrozenChoiceError, checkpoints_s, claim_configs,
                        claim_jobs, claims_stage, draw_claims_figures, trial_config)
 from .files import atomic_write_text, provenance, read_json, remove_stale_tmp
@@ -59,6 +60,7 @@ SELECTION_SEED0, CLAIM2_SEED0 = 5000, 6000
 KEEP_FROM_EPISODE = 10  # a seed keeps a set if n(U_I) >= 1 at the end of every episode from here
 TIE_MARGIN = 0.005  # final r_s
 REPORT_EPISODES = (10, 50, 100, 200)
+_DISCARDED = LINEAGE_COLUMNS.index("discarded_step")  # -1 while in U_I
 
 
 # --------------------------------------------------------------------------- select
@@ -69,14 +71,9 @@ def selection_jobs(scale: Protocol2Scale, setting_name: str) -> dict[str, list[J
             for reading in READINGS_2}
 
 
-def sizes_at_episode_ends(s: TrialSummary) -> np.ndarray:
-    """n(U_I) at the end of episodes 1 .. R, int array (R,)."""
-    return s.ui_size_at(np.arange(1, s.resets + 1) * s.episode_s).astype(int)
-
-
 def reading_row(reading: str, summaries: list[TrialSummary]) -> dict:
     """Every figure the addendum reports for one candidate, per seed and pooled."""
-    sizes = np.array([sizes_at_episode_ends(s) for s in summaries])  # (trials, R)
+    sizes = np.array([s.ui_size_at_episode_ends() for s in summaries]).astype(int)  # (trials, R)
     first = min(KEEP_FROM_EPISODE, sizes.shape[1]) - 1
     keeps = (sizes[:, first:] >= 1).all(axis=1)
     half = [s.resets // 2 * s.steps_per_reset for s in summaries]
@@ -88,7 +85,8 @@ def reading_row(reading: str, summaries: list[TrialSummary]) -> dict:
             "keeps_a_set": keeps.tolist(), "seeds_keeping": int(keeps.sum()),
             "n_fragments_at_episode_end": at,
             "max_held": [int(s.ui_size[:, 1].max()) if len(s.ui_size) else 0 for s in summaries],
-            "discards_in_second_half": [int((s.lineage[:, 6] >= h).sum()) for s, h in zip(summaries, half)],
+            "discards_in_second_half": [int((s.lineage[:, _DISCARDED] >= h).sum())
+                                        for s, h in zip(summaries, half)],
             "final_cover_rate": rates, "final_cover_rate_mean": float(np.mean(rates)),
             "final_cover_rate_std": float(np.std(rates, ddof=1)) if len(rates) > 1 else 0.0,
             "final_n_fragments": [s.n_fragments for s in summaries],
@@ -185,7 +183,6 @@ def plan_protocol2(scale: str, out, store, until: str = "map", workers: int | No
 def run_protocol2(plan: Protocol2Plan, executor: Executor | None = None) -> dict:
     """Run (or resume) protocol 2's stages up to ``plan.until``; after each, claims.json is
     written again with protocol 1's content as it was and ``protocol_2`` beside it."""
-    from .experiment import DEFAULT_SETTING
     started = time.perf_counter()
     remove_stale_tmp(plan.out)
     path = plan.out / "claims.json"

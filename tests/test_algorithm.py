@@ -449,7 +449,7 @@ def test_base_rate_discards_a_fragment_below_p_a_only_after_enough_plays():
     judged once its window closes, and I_0 goes only when u_0 P(A) >= 1.5: judged after
     plays 2..5 with u P = 4*2/7, 6*2/9, 8*2/11 (< 1.5, kept), then 10*2/13 = 1.54 (gone)."""
     ex = discard_scenario("base_rate", base_rate_k=1.5)
-    assert ex.base_rate == pytest.approx(2 / 3)
+    assert ex.p_a("trial") == pytest.approx(2 / 3)
     for plays in range(1, 5):
         p, _ = play(ex, [2, 2])
         assert p.source == 0 and ex.n_fragments == 1 and ex.fragments[0].judged == plays - 1
@@ -457,7 +457,7 @@ def test_base_rate_discards_a_fragment_below_p_a_only_after_enough_plays():
     assert ex.n_fragments == 0
     gone = ex.discarded[0]
     assert (gone.u, gone.v, gone.judged, gone.discarded_step) == (10, 0, 4, 13)
-    assert ex.base_rate == pytest.approx(2 / 13)
+    assert ex.p_a("trial") == pytest.approx(2 / 13)
 
 
 def test_base_rate_keeps_a_fragment_above_p_a_and_drops_one_below():
@@ -469,14 +469,14 @@ def test_base_rate_keeps_a_fragment_above_p_a_and_drops_one_below():
     ex.start_episode(np.array([1]))
     for _ in range(5):
         play(ex, [1, 1, 1])
-    assert play(ex, [1, 1, 2])[1] == [2] and ex.base_rate == pytest.approx(2 / 18)
+    assert play(ex, [1, 1, 2])[1] == [2] and ex.p_a("trial") == pytest.approx(2 / 18)
     assert play(ex, [3, 3])[0].source == 0
     assert play(ex, [4, 4])[0].source == 1
     for _ in range(14):
         play(ex, [4, 4])
-    assert ex.total_steps == 50 and ex.base_rate == pytest.approx(0.1)
+    assert ex.total_steps == 50 and ex.p_a("trial") == pytest.approx(0.1)
     (kept,) = ex.fragments
-    assert (kept.id, kept.u, kept.v) == (0, 16, 2) and kept.w >= ex.base_rate
+    assert (kept.id, kept.u, kept.v) == (0, 16, 2) and kept.w >= ex.p_a("trial")
     assert [f.id for f in ex.discarded] == [1, 2]
     assert ex.discarded[0].w < 0.139
     assert [f.parent for f in ex.all_fragments] == [-1, 0, 1]  # I_1 cut from I_0's copy ...

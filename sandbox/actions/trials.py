@@ -14,7 +14,7 @@ import numpy as np
 from ..analysis import TrialSummary
 from ..episodes import play_from_rest
 from ..experiment import TrialResult
-from ..files import DamagedFile, check_writable_folder, read_json, sha256_of
+from ..files import DamagedFile, read_json, sha256_of, why_unwritable
 from ..manifest import guard_maker
 from ..params import A_READING
 from ..world import WorldParams
@@ -127,11 +127,9 @@ def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{option} must be a file path, got the folder {str(path)!r}")
-    try:
-        check_writable_folder(path.parent, option)
-    except ValueError as error:
-        raise ValueError(f"{option} must be a writable file path, got {str(path)!r} "
-                         f"({str(error).rsplit('(', 1)[-1].rstrip(')')})") from None
+    why = why_unwritable(path.parent)
+    if why is not None:
+        raise ValueError(f"{option} must be a writable file path, got {str(path)!r} ({why})")
     guard_maker(path, None, option)  # a file another command made (figures/summary.json) stays
     return path
 

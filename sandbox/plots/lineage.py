@@ -11,21 +11,21 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..analysis import TrialSummary, lineage_share
+from ..experiment import LINEAGE_COLUMNS
 from ..style import ALGORITHM_COLOURS, OTHER_COLOURS
 from .common import _as_groups, _figure, _footnote, _scale_note
 
 __all__ = ["fig_ui_life", "ui_life"]
 
-_BORN, _DISCARDED = 5, 6  # LINEAGE_COLUMNS: born_step, discarded_step
+_BORN, _DISCARDED = LINEAGE_COLUMNS.index("born_step"), LINEAGE_COLUMNS.index("discarded_step")
 
 
 def ui_life(s: TrialSummary) -> dict[str, np.ndarray]:
     """Per episode 1 .. R of one trial: n(U_I) at its end, fragments born and discarded in it."""
-    ends = np.arange(1, s.resets + 1) * s.episode_s
     born = s.lineage[:, _BORN] // s.steps_per_reset
     gone = s.lineage[:, _DISCARDED]
     gone = gone[gone >= 0] // s.steps_per_reset
-    return {"size": s.ui_size_at(ends), "born": np.bincount(born, minlength=s.resets)[:s.resets],
+    return {"size": s.ui_size_at_episode_ends(), "born": np.bincount(born, minlength=s.resets)[:s.resets],
             "discarded": np.bincount(gone, minlength=s.resets)[:s.resets]}
 
 
