@@ -5,14 +5,15 @@ Values", Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
 Floors, bottom up (docs/decisions.md, "The code's layout"; nothing imports upward, no import
 cycle, tests/test_house_rules.py):
-    world, algorithm, params, readings, fragments, files, limits, manifest, workers
+    world, algorithm, params, readings, fragments, files, limits, manifest, workers, locks
                         physics (sec 3.1), the algorithm (sec 2) with Table 1, its
                         alternative readings and the fragment types, atomic writes, bounds
-                        and DT, MANIFEST.json, worker pools
+                        and DT, MANIFEST.json, worker pools, lock files
     experiment, episodes                    trials and their results; the one play loop
-    analysis, motion, verdicts, bootstrap, claims, store, render/, actions/, tasks
+    analysis, motion, verdicts, bootstrap, claims, store, run_folder, render/, actions/, tasks
                         eqs 20-21 and summaries, statistics and the seven claims, the trial
-                        store, drawing the world and GIFs, the base action set, the tasks
+                        store and run --out, drawing the world and GIFs, the base action
+                        set, the tasks
     style, plots/, gym, downstream/         palette and labels, paper figures, Gymnasium,
                                             the base action set reused by Q-learning
     reproduce, fidelity, protocol2, sweep, slider_grid, gifs, widgets/, notebook

@@ -36,7 +36,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .experiment import Config, CoverRate, TrialResult, kept_records
-from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
+from .files import atomic_write, atomic_write_text, make_folder, read_json, read_npz, reading
 from .motion import (MAG_BINS, QUARTER_T_PRIME, T_PRIMES, THETA_BINS, episode_vectors, grid_counts,
                      check_stride, mag_max_for)
 from .world import WorldParams
@@ -172,7 +172,7 @@ class TrialSummary(CoverRate):
         Returns the .json path.
         """
         npz, js = _paths(path)
-        npz.parent.mkdir(parents=True, exist_ok=True)
+        make_folder(npz.parent)
         meta = {
             "format": _FORMAT, "name": self.name, "seed": int(self.seed),
             "explorer": self.explorer, "world": self.world, "resets": int(self.resets),

@@ -19,7 +19,7 @@ from .params import PRESETS
 from .readings import DISCARD_READINGS
 from .experiment import DEFAULT_SETTING, SETTINGS, setting
 from .files import DamagedFile, WriteError
-from .workers import WORKER_TIMEOUT_S, ClusterError, interrupt_safely
+from .workers import WORKER_TIMEOUT_S, ClusterError, Terminated, interrupt_safely
 from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
                      MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS,
                      check_workers)
@@ -241,11 +241,18 @@ def _demo(args):
 
 def _run(args):
     from .reproduce import execute_run, plan_run
+    from .run_folder import FolderBusy
     plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
                     steps_per_reset=args.steps_per_reset, trials=args.trials, seed=args.seed,
                     workers=args.workers, out=args.out, setting_name=_setting(args))
     executor = _executor(args)
-    return lambda: execute_run(plan, executor=executor)
+
+    def work():
+        try:
+            execute_run(plan, executor=executor)
+        except FolderBusy as error:
+            raise _Stopped(error) from None
+    return work
 
 
 def _reproduce(args):
@@ -352,6 +359,16 @@ def _bench(args):
     return lambda: bench_main(as_json=args.json, quick=args.quick)
 
 
+# subcommand -> what an interrupted run leaves (true for each: tests/test_bounds.py)
+_RESUMES = "finished trials are saved (run the same command again to resume)"
+_ON_INTERRUPT = MappingProxyType({
+    "demo": "nothing was saved (the demo stores no results)", "run": _RESUMES,
+    "reproduce": _RESUMES, "sweep": _RESUMES, "claims": _RESUMES, "slider-grid": _RESUMES,
+    "gif": "no GIF was written", "actions": "nothing was written",
+    "downstream": "finished source trials are cached (run the same command again to resume)",
+    "bench": "nothing was written",
+})
+
 # subcommand -> a function that checks every option (ValueError / ImportError: exit code 2,
 # nothing created) and returns the work to do
 _COMMANDS = MappingProxyType({
@@ -376,10 +393,10 @@ def main(argv: list[str] | None = None) -> int:
     except ClusterError as error:  # the scheduler went away, or no worker for --worker-timeout s
         print(f"sandbox {args.command}: {error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"sandbox {args.command}: interrupted; finished trials are saved "
-              f"(run the same command again to resume)", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM (Terminated)
+        how, code = ("terminated", 143) if isinstance(stop, Terminated) else ("interrupted", 130)
+        print(f"sandbox {args.command}: {how}; {_ON_INTERRUPT.get(args.command, 'stopped')}", file=sys.stderr)
+        return code
     except (WriteError, DamagedFile) as error:  # a full disk, a file damaged outside a store
         print(f"sandbox {args.command}: error: {error}", file=sys.stderr)
         return 1

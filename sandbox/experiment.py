@@ -35,7 +35,7 @@ from .params import ExplorerParams, preset
 
 from .readings import COEFFICIENTS, TIME_BASES
 from .episodes import EpisodeRecord, learn, play
-from .files import atomic_write, atomic_write_text, read_json, read_npz, reading
+from .files import atomic_write, atomic_write_text, make_folder, read_json, read_npz, reading
 from .fragments import ExtractedFragment, kept_record
 from .limits import MAX_RESETS, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_seed, check_workers
 from .workers import pool_for
@@ -285,7 +285,7 @@ class TrialResult(CoverRate):
     def save(self, path: "str | os.PathLike") -> Path:
         """Write ``path`` + ``.npz`` and ``path`` + ``.json`` atomically; return the .json path."""
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
+        make_folder(path.parent)
         frag_actions = [np.asarray(f["actions"], dtype=float).reshape(-1, 2) for f in self.fragments]
         arrays = {
             "discoveries": self.discoveries, "initial_bins": self.initial_bins, "poses": self.poses,

@@ -31,7 +31,7 @@ from typing import BinaryIO, Callable, Iterable, Iterator
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "save_png", "check_writable_folder", "why_unwritable",
+__all__ = ["atomic_write", "atomic_write_text", "make_folder", "save_png", "check_writable_folder", "why_unwritable",
            "provenance", "WriteError", "DamagedFile", "reading", "read_json", "read_json_or_aside",
            "read_npz", "sha256_of", "move_aside", "remove_stale_tmp", "STALE_TMP_AGE_S"]
 
@@ -87,6 +87,17 @@ def atomic_write(path: "str | os.PathLike", write: Callable[[BinaryIO], object])
             raise WriteError(error.errno or errno.EIO, error.strerror or str(error), str(path)) from error
         raise
     return path
+
+
+def make_folder(folder: "str | os.PathLike") -> Path:
+    """``mkdir -p folder``; an OSError (no inodes left, ``/proc``, a read-only disk) becomes a
+    ``WriteError`` naming the folder."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise WriteError(error.errno or errno.EIO, error.strerror or str(error), str(folder)) from None
+    return folder
 
 
 def atomic_write_text(path: "str | os.PathLike", text: str) -> Path:

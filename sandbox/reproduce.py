@@ -24,13 +24,14 @@ from .analysis import TrialSummary, cover_rate_band, group
 from .claims import claim_descriptions, evaluate_claims
 from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, record_episode,
                          run_trials, setting, validate_run_size)
-from .files import (DamagedFile, atomic_write_text, check_writable_folder, provenance, read_json,
+from .files import (atomic_write_text, check_writable_folder, provenance,
                     read_json_or_aside, remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
 from .manifest import Destinations, Producer
 from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
+from .run_folder import RunFolder
 from .store import Job, TrialStore
 from .world import WorldParams
 
@@ -49,6 +50,10 @@ class RunPlan:
     steps_per_reset: int
     workers: int | None
     out: Path
+
+    @property
+    def folder(self) -> RunFolder:
+        return RunFolder(self.out, self.config, self.resets, self.steps_per_reset)
 
 
 def _label(algorithm: str, overrides: dict) -> str:
@@ -71,38 +76,8 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     world = chosen.world()
     plan = RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))
-    _check_same_size(plan)
+    plan.folder.check(plan.seeds)
     return plan
-
-
-def _file_stem(result: TrialResult) -> str:
-    return _trial_stem(result.config.name, result.seed)
-
-
-def _trial_stem(name: str, seed: int) -> str:
-    """``<name>_seed<k>``: the file name (without suffix) of a trial in ``run --out``."""
-    safe = "".join(ch if ch.isalnum() or ch in "=._-" else "_" for ch in name)
-    return f"{safe}_seed{seed}"
-
-
-def _check_same_size(plan: RunPlan) -> None:
-    """``run`` replaces a trial of the same name and seed in ``--out`` only if it has the same
-    size (resets x steps_per_reset): else ``actions --from`` would pool mixed sizes. A
-    ValueError naming the file, before anything is computed."""
-    for seed in plan.seeds:
-        path = plan.out / f"{_trial_stem(plan.config.name, seed)}.json"
-        if not path.exists():
-            continue
-        try:
-            meta = read_json(path)
-            size = (int(meta["resets"]), int(meta["steps_per_reset"]))
-        except (DamagedFile, KeyError, TypeError, ValueError) as error:
-            raise ValueError(f"--out holds a trial that cannot be read, {str(path)!r} ({error}): "
-                             f"move it away or choose another --out") from None
-        if size != (plan.resets, plan.steps_per_reset):
-            raise ValueError(f"--out already holds {str(path)!r} of {size[0]} x {size[1]} steps "
-                             f"(resets x steps_per_reset); this run is {plan.resets} x "
-                             f"{plan.steps_per_reset}: choose another --out or move that trial away")
 
 
 class _Progress:
@@ -122,20 +97,31 @@ class _Progress:
 
 
 def execute_run(plan: RunPlan, executor: Executor | None = None) -> list[TrialResult]:
-    """Run the plan; store every trial the moment it finishes; print the summary.
+    """Run the plan's trials not yet in ``plan.out``; store each the moment it finishes; print
+    the summary of all of them. ``FolderBusy`` if another run is writing into ``plan.out``.
 
     ``executor`` (e.g. ``sandbox.sweep.connect(address)`` for a Dask cluster) wins over
     ``plan.workers``."""
-    remove_stale_tmp(plan.out)  # left by a run killed mid-write
-    progress = _Progress(len(plan.seeds), plan.resets * plan.steps_per_reset)
+    folder = plan.folder
+    with folder.lock():
+        folder.check(plan.seeds)  # again: another run may have written since the plan
+        remove_stale_tmp(plan.out)  # left by a run killed mid-write
+        stored = {s: r for s in plan.seeds if (r := folder.finished(s)) is not None}
+        missing = [s for s in plan.seeds if s not in stored]
+        if stored:
+            print(f"  {len(stored)} of {len(plan.seeds)} trials already in {plan.out}/, "
+                  f"{len(missing)} to run", file=sys.stderr, flush=True)
+        progress = _Progress(len(missing), plan.resets * plan.steps_per_reset)
 
-    def store(result: TrialResult) -> None:
-        result.save(plan.out / _file_stem(result))
-        progress(result)
+        def store(result: TrialResult) -> None:
+            folder.save(result)
+            stored[result.seed] = result
+            progress(result)
 
-    results = run_trials([plan.config], plan.seeds, resets=plan.resets,
-                         steps_per_reset=plan.steps_per_reset, workers=plan.workers, executor=executor,
-                         on_result=store)
+        if missing:
+            run_trials([plan.config], missing, resets=plan.resets, steps_per_reset=plan.steps_per_reset,
+                       workers=plan.workers, executor=executor, on_result=store)
+    results = [stored[s] for s in plan.seeds]
     print(format_summary(results))
     print(f"results written to {plan.out}/")
     return results

@@ -31,8 +31,6 @@ Several processes may share one store (a lock per entry): docs/decisions.md, "Th
 
 from __future__ import annotations
 
-import contextlib
-import errno
 import hashlib
 import json
 import os
@@ -43,14 +41,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
-try:
-    import fcntl
-except ImportError:  # not a POSIX system: no locks (one process per store)
-    fcntl = None
-
 from .analysis import TrialSummary, summarize
 from .experiment import SAMPLE_EVERY, Config, run_trial
-from .files import DamagedFile, atomic_write_text, move_aside, read_json, remove_stale_tmp, sha256_of
+from .files import (DamagedFile, atomic_write_text, make_folder, move_aside, read_json, remove_stale_tmp,
+                    sha256_of)
+from .locks import EntryLocks
 from .workers import pool_for
 
 __all__ = ["Job", "TrialStore"]
@@ -148,7 +143,7 @@ class TrialStore:
 
     def save(self, job: Job, summary: TrialSummary) -> None:
         """Store the summary first, then the job record that makes it count as finished."""
-        self.folder.mkdir(parents=True, exist_ok=True)
+        make_folder(self.folder)
         summary.save(self._path(job))
         self._write_record(job)
 
@@ -182,7 +177,8 @@ class TrialStore:
         """
         remove_stale_tmp(self.folder)
         jobs = [j for j in {j.key: j for j in jobs}.values() if self.load(j) is None]
-        with _EntryLocks(self.folder) as locks:
+        with EntryLocks(self.folder) as locks:
+            locks.clear_stale()  # left by a run killed with kill -9
             mine, theirs = self._claim(jobs, locks)
             computed = self._compute(mine, workers, executor, on_trial)
             if theirs:
@@ -195,7 +191,7 @@ class TrialStore:
                 computed += self._compute(mine, workers, executor, on_trial) if mine else []
         return computed
 
-    def _claim(self, jobs: list[Job], locks: "_EntryLocks") -> tuple[list[Job], list[Job]]:
+    def _claim(self, jobs: list[Job], locks: "EntryLocks") -> tuple[list[Job], list[Job]]:
         """Lock what no other process holds: (the jobs locked and still missing, the jobs
         another process holds)."""
         mine, theirs = [], []
@@ -232,74 +228,6 @@ class TrialStore:
                 if on_trial is not None:
                     on_trial(job, summary)
         return computed
-
-
-class _EntryLocks:
-    """The ``<key>.lock`` files (in the store folder) this process holds, all released on exit.
-
-    POSIX locks (``fcntl.lockf``) belong to the process: the system releases them when it
-    dies, so a killed run never leaves a store locked, and worker processes forked while a
-    lock is held do not inherit it (a ``flock`` would stay held by them). A lock file lives
-    only while it is held: the holder removes it before letting go, and a process that was
-    waiting on a removed file takes the new one instead (``_still_there``), so one entry is
-    never locked by two processes at once.
-    """
-
-    def __init__(self, folder: Path):
-        self.folder, self.held = folder, {}
-
-    def _file(self, key: str) -> Path:
-        return self.folder / f"{key}.lock"
-
-    def take(self, key: str, wait: bool) -> bool:
-        """Lock entry ``key``; with ``wait`` False give up at once (False) if another holds it."""
-        if fcntl is None:
-            return True
-        self.folder.mkdir(parents=True, exist_ok=True)
-        while True:
-            fd = os.open(self._file(key), os.O_RDWR | os.O_CREAT, 0o644)
-            try:
-                fcntl.lockf(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
-            except OSError as error:
-                os.close(fd)
-                if error.errno in (errno.EACCES, errno.EAGAIN):  # held by another process
-                    return False
-                raise
-            if _still_there(fd, self._file(key)):
-                self.held[key] = fd
-                return True
-            os.close(fd)  # its holder removed it while we waited: lock the current one
-
-    def wait(self, key: str) -> None:
-        """Wait until no other process holds entry ``key`` (and do not keep it)."""
-        self.take(key, wait=True)
-        self.release(key)
-
-    def release(self, key: str) -> None:
-        fd = self.held.pop(key, None)
-        if fd is not None:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(self._file(key))  # while still holding it
-            os.close(fd)  # closing the file releases its lock
-
-    def release_all(self) -> None:
-        for key in list(self.held):
-            self.release(key)
-
-    def __enter__(self) -> "_EntryLocks":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.release_all()
-
-
-def _still_there(fd: int, path: Path) -> bool:
-    """Is the file open as ``fd`` still the one at ``path``?"""
-    try:
-        here, there = os.fstat(fd), os.stat(path)
-    except FileNotFoundError:
-        return False
-    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
 
 
 def _run_job(job: Job) -> TrialSummary:

@@ -9,8 +9,9 @@ reaches the whole process group, and the parent alone decides. Left by an except
 ``with`` block, or ``stop_pool`` in an ``except``), the pool kills its workers at once
 instead of waiting for the trials they run.
 
-``interrupt_safely`` makes Ctrl-C raise KeyboardInterrupt only outside pymunk's cffi
-callbacks and finalizers, where it would be printed as "Exception ignored ..." and lost.
+``interrupt_safely`` makes Ctrl-C (and SIGTERM, as ``Terminated``) raise KeyboardInterrupt
+only outside pymunk's cffi callbacks and finalizers, where it would be printed as "Exception
+ignored ..." and lost. ``map_in_order`` is ``pool.map`` without its race on interruption.
 ``ClusterError`` is what a Dask executor (``sandbox.sweep.connect``) raises when its
 scheduler goes away, or no worker is connected for too long; the CLI prints it as one line.
 Floor: the bottom one (standard library only).
@@ -28,7 +29,8 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["local_pool", "pool_for", "stop_pool", "interrupt_safely", "ClusterError", "WORKER_TIMEOUT_S"]
+__all__ = ["local_pool", "pool_for", "stop_pool", "map_in_order", "interrupt_safely", "Terminated",
+           "ClusterError", "WORKER_TIMEOUT_S"]
 
 WORKER_TIMEOUT_S = 120.0  # s without a Dask worker before a run stops (--worker-timeout)
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -42,6 +44,10 @@ class ClusterError(RuntimeError):
     The message is one line saying which and how many trials were unfinished; the trials
     stored so far stay stored, so running the same command again resumes.
     """
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would be and handled the same way (``interrupt_safely``)."""
 
 
 class _LocalPool(ProcessPoolExecutor):
@@ -108,9 +114,24 @@ def stop_pool(pool: ProcessPoolExecutor) -> None:
             results._writer.close()
 
 
+def map_in_order(pool, fn, *iterables) -> list:
+    """The results of ``fn`` over ``zip(*iterables)`` in order, as ``Executor.map`` gives
+    them, but safe to interrupt.
+
+    ``Executor.map``, interrupted, cancels its pending futures from this thread while the
+    pool's manager thread still holds them; once ``stop_pool`` kills the workers, that thread
+    sets an exception on a cancelled future and dies printing ``InvalidStateError:
+    CANCELLED`` (CPython 3.11). Here nothing is cancelled from this thread:
+    ``stop_pool``'s ``shutdown(cancel_futures=True)`` does it inside the manager thread."""
+    futures = [pool.submit(fn, *args) for args in zip(*iterables)]
+    return [future.result() for future in futures]
+
+
 def _init_worker(parent: int | None, fork_thread: int | None) -> None:
-    """Worker side, before the first task: ignore Ctrl-C, die with the parent."""
+    """Worker side, before the first task: ignore Ctrl-C and SIGTERM (the parent decides and
+    kills its workers), die with the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if fork_thread is not None and threading.get_ident() == fork_thread and sys.platform.startswith("linux"):
         with contextlib.suppress(OSError, AttributeError):
             ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
@@ -131,36 +152,44 @@ def _watch_parent(ppid: int) -> None:
 
 @contextlib.contextmanager
 def interrupt_safely():
-    """For the duration: Ctrl-C raises KeyboardInterrupt, but never inside a pymunk callback.
+    """For the duration: Ctrl-C raises KeyboardInterrupt and SIGTERM raises ``Terminated`` (a
+    KeyboardInterrupt: the same clean-up, locks released), never inside a pymunk callback.
 
     A KeyboardInterrupt raised inside a cffi callback (a collision handler, a finalizer) is
     printed as "Exception ignored from cffi callback" and swallowed. The handler looks at the
     interrupted stack; inside a callback it retries 1 ms later (SIGALRM), until the
     interrupted frame is safe. Costs nothing until a signal arrives. Usable as a decorator.
-    A no-op off the main thread, without setitimer, or when SIGINT is not Python's default.
+    A no-op off the main thread or without setitimer; a signal whose handler is not Python's
+    default (SIGINT ignored in a background job, say) is left as it is.
     """
-    if (threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer")
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
         yield
         return
-    pending = [False]
+    pending = [None]  # the signal waiting for a safe frame
 
     def on_signal(signum, frame):
-        if signum == signal.SIGALRM and not pending[0]:
-            return
+        if signum == signal.SIGALRM:
+            if pending[0] is None:
+                return
+            signum = pending[0]
         if _in_callback(frame):
-            pending[0] = True
+            pending[0] = signum
             signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
             return
-        pending[0] = False
-        raise KeyboardInterrupt
+        pending[0] = None
+        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
+    taken = {sig: signal.getsignal(sig) for sig, default in
+             ((signal.SIGINT, signal.default_int_handler), (signal.SIGTERM, signal.SIG_DFL))
+             if signal.getsignal(sig) is default}
     previous_alarm = signal.signal(signal.SIGALRM, on_signal)
-    previous_int = signal.signal(signal.SIGINT, on_signal)
+    for sig in taken:
+        signal.signal(sig, on_signal)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous_int)
+        for sig, previous in taken.items():
+            signal.signal(sig, previous)
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous_alarm)
 

@@ -59,10 +59,12 @@ PLACED = {
     "fragments": 0,       # eqs 1-13 and the fragment types the explorer hands out: numpy only
     "manifest": 0,        # MANIFEST.json guard, default folders by scale; imports files only
     "workers": 0,         # local worker processes; standard library only
+    "locks": 0,           # lock files of a results folder: files only
     "verdicts": 2,        # the claims' decision rules (tests, verdicts): numpy only, with analysis
     "bootstrap": 2,       # bootstrap intervals, p-values and Holm under verdicts: numpy only
     "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
+    "run_folder": 2,      # ``run --out``: full trials with the store's records and locks
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce

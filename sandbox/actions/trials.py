@@ -118,7 +118,7 @@ def _check_store_record(stem: Path) -> None:
     for kind, expected in checksums.items():
         path = stem.with_name(f"{stem.name}.{kind}")
         if sha256_of(path) != expected:
-            raise DamagedFile(path, "its sha256 differs from the one in the store's job record")
+            raise DamagedFile(path, "its sha256 differs from the one in its job record")
 
 
 def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..actions import FragmentSet
 from ..files import atomic_write, atomic_write_text, read_json, read_npz, reading
-from ..workers import local_pool
+from ..workers import local_pool, map_in_order
 from .learner import LearnerParams, LearningRun, q_learning
 from .task import BoxTask, TaskParams, state_label
 
@@ -126,7 +126,7 @@ def compare(sets: Sequence[FragmentSet], task: TaskParams, learner: LearnerParam
         runs = [_learn_job(*job) for job in jobs]
     else:
         with local_pool(min(workers, len(jobs))) as pool:
-            runs = list(pool.map(_learn_job, *zip(*jobs)))
+            runs = map_in_order(pool, _learn_job, *zip(*jobs))
     shape = (len(sets), len(seeds))
 
     def stack(attr):
