@@ -51,6 +51,12 @@ _SIZE = (f"episodes per trial, 1-{MAX_RESETS:,} (default 200, the paper's)",
 _SEED = f"seed of the first trial, 0-{MAX_SEED:,}; trial k uses seed + k (default 0)"
 
 
+def _replace_option(parser) -> None:
+    parser.add_argument("--replace", action="store_true",
+                        help="write over files in --out that this command made with another "
+                             "configuration (setting, A's reading, sizes: MANIFEST.json), on purpose")
+
+
 def _cluster_options(parser: _Parser) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
@@ -102,6 +108,7 @@ def _build_parser() -> _Parser:
                      help="the world and eq 14 reading (default: the frozen one; see docs/protocol.md): "
                           + ", ".join(SETTINGS))
     rep.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    _replace_option(rep)
     _cluster_options(rep)
 
     swp = _command(sub, "sweep", help="one algorithm over a grid of its parameters, many seeds (resumable)")
@@ -170,6 +177,7 @@ def _build_parser() -> _Parser:
     down.add_argument("--out", type=_path, default=None,
                       help="folder for downstream_learning.png and the GIFs "
                            "(default: figures/ for paper, runs/quick-downstream/ for quick)")
+    _replace_option(down)
 
     clm = _command(sub, "claims", help="the pre-registered protocol (docs/protocol.md): world "
                                         "calibrated on Random, discard reading, seven verdicts, "
@@ -188,6 +196,7 @@ def _build_parser() -> _Parser:
                      help="folder of the stages' trials (default: runs/fidelity/ for medium, "
                           "OUT/store for quick)")
     clm.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    _replace_option(clm)
     _cluster_options(clm)
 
     grid = _command(sub, "slider-grid", help="the stored r_r x l_u grid behind the notebooks' slider "
@@ -201,6 +210,7 @@ def _build_parser() -> _Parser:
     grid.add_argument("--store", type=_path, default=None,
                       help="folder of the grid's trials (default: runs/slider-grid/ for paper, OUT/store for quick)")
     grid.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    _replace_option(grid)
     _cluster_options(grid)
 
     bench = _command(sub, "bench", help="speed benchmark")
@@ -257,10 +267,10 @@ def _run(args):
 
 def _reproduce(args):
     from .reproduce import check_reproduce, reproduce
-    out = check_reproduce(args.scale, args.out, args.workers, _setting(args))
+    out = check_reproduce(args.scale, args.out, args.workers, _setting(args), args.replace)
     executor = _executor(args)
     return lambda: reproduce(args.scale, out, workers=args.workers, executor=executor,
-                             setting_name=_setting(args))
+                             setting_name=_setting(args), replace=args.replace)
 
 
 def _sweep(args):
@@ -309,7 +319,7 @@ def _actions(args):
 
 def _downstream(args):
     from .downstream import EmptyActionSet, plan_downstream, run_downstream
-    plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds,
+    plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds, replace=args.replace,
                            episodes=args.episodes, workers=args.workers)
 
     def work():
@@ -325,7 +335,8 @@ def _claims(args):
     from .claims import CLAIM_TEXT
     from .protocol2 import plan_protocol2, run_protocol2
     plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
-                                                                  args.until, args.workers)
+                                                                  args.until, args.workers,
+                                                                  args.replace)
     executor = _executor(args)
 
     def work():
@@ -345,11 +356,12 @@ def _claims(args):
 
 def _slider_grid(args):
     from .slider_grid import check_grid, make_grid
-    check_grid(args.scale, args.out, args.store)
+    check_grid(args.scale, args.out, args.store, args.replace)
     executor = _executor(args)
 
     def work():
-        grid = make_grid(args.scale, args.out, args.store, workers=args.workers, executor=executor)
+        grid = make_grid(args.scale, args.out, args.store, workers=args.workers, executor=executor,
+                         replace=args.replace)
         print(grid.provenance_line())
     return work
 

@@ -33,7 +33,7 @@ from .claims import (CLAIM_TEXT, THETA_SHARE, claim_descriptions, cover_rates, e
 from .experiment import SETTINGS, Config, setting
 from .files import atomic_write_text, provenance, read_json, remove_stale_tmp, save_png
 from .limits import check_choice, check_workers
-from .manifest import Destinations
+from .manifest import Destinations, Producer, configuration
 from .manifest import record as manifest_record
 from .motion import share_within
 from .store import Job, TrialStore
@@ -366,13 +366,18 @@ class ClaimsPlan:
 
 
 def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None",
-                until: str = "map", workers: int | None = None) -> ClaimsPlan:
+                until: str = "map", workers: int | None = None, replace: bool = False) -> ClaimsPlan:
     """Validate; default folders: figures/ and runs/fidelity/ (medium), runs/quick-claims/ (quick)."""
     check_choice("--scale", scale, tuple(FIDELITY_SCALES))
     check_choice("--until", until, STAGES)
     check_workers(workers)
-    out, store = FOLDERS.resolve(scale, out, store)
+    out, store = FOLDERS.resolve(scale, out, store, maker(FIDELITY_SCALES[scale]), replace)
     return ClaimsPlan(FIDELITY_SCALES[scale], out, store, until, workers)
+
+
+def maker(scale: FidelityScale) -> Producer:
+    """The maker MANIFEST records for protocol 1's files at ``scale``."""
+    return FOLDERS.producer(scale.name, configuration("chosen by protocol 1", scale.name, scale))
 
 
 def _frozen_check(plan: ClaimsPlan, what: str, chosen: str, frozen: str, where: str) -> None:
@@ -406,7 +411,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
         doc["stages_done"] = list(STAGES[:STAGES.index(stage) + 1])
         doc.update(provenance(started))
         written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
-        manifest_record(plan.out, FOLDERS.producer(plan.scale.name), written + draw_claims_figures(plan.out, doc))
+        manifest_record(plan.out, maker(plan.scale), written + draw_claims_figures(plan.out, doc))
         print(f"{stage}: written to {path}", file=sys.stderr, flush=True)
 
     doc["calibration"] = calibrate(plan.scale, store, **kw)

@@ -14,14 +14,16 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, is_dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable
 
 from .files import atomic_write_text, check_writable_folder
+from .params import A_READING
 
-__all__ = ["guard_maker", "MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "guard", "record", "read"]
+__all__ = ["guard_maker", "MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "configuration", "guard",
+           "record", "read"]
 
 MANIFEST = "MANIFEST.json"
 SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
@@ -31,16 +33,59 @@ SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the siz
 class Producer:
     """What made a file. kind: the subcommand (reproduce, claims, downstream, gif);
     command: the command line to make it again; scale: its size in words; size: comparable
-    between producers of one kind, larger = more computation."""
+    between producers of one kind, larger = more computation; config: the effective
+    configuration (``configuration``: setting, A's reading, scale, sizes; None in entries
+    written before it was recorded)."""
 
     kind: str
     command: str
     scale: str
     size: float
+    config: dict | None = None
 
     @classmethod
-    def of_scale(cls, kind: str, command: str, scale: str) -> "Producer":
-        return cls(kind, command, f"{scale} scale", SCALE_SIZES[scale])
+    def of_scale(cls, kind: str, command: str, scale: str, config: dict | None = None) -> "Producer":
+        return cls(kind, command, f"{scale} scale", SCALE_SIZES[scale], config)
+
+    def differs_from(self, made: "Producer") -> str:
+        """What of the configuration differs from ``made``'s, in words ('' if nothing, or if
+        either recorded none): ``sizes.seeds (1; this run: 2)``."""
+        if made.config is None or self.config is None:
+            return ""
+        return ", ".join(f"{key} ({_short(old)}; this run: {_short(new)})"
+                         for key, old, new in _differences(made.config, self.config))
+
+
+def _differences(old: dict, new: dict, prefix: str = "") -> list[tuple[str, object, object]]:
+    """(dotted key, old value, new value) of every leaf that differs; a mapping that differs
+    as a whole is named as one leaf when its keys differ."""
+    out = []
+    for key in sorted({*old, *new}):
+        a, b = old.get(key), new.get(key)
+        if a == b:
+            continue
+        if isinstance(a, dict) and isinstance(b, dict) and set(a) == set(b):
+            out += _differences(a, b, f"{prefix}{key}.")
+        else:
+            out.append((f"{prefix}{key}", a, b))
+    return out
+
+
+def _short(value) -> str:
+    """A configuration value in a few words: a mapping as ``key=value, ...`` sorted by key."""
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={_short(value[k])}" for k in sorted(value))
+    return str(value)
+
+
+def configuration(setting: str, scale: str, sizes) -> dict:
+    """The effective configuration MANIFEST records for a file: the setting (world and eq 14
+    reading), A's reading (``params.A_READING``), the scale's name and its sizes (a frozen
+    dataclass such as ``ReproduceScale``, or a mapping: trials, episodes, steps, ...), as
+    JSON reads it back (tuples become lists), so that a recorded one compares equal."""
+    sizes = asdict(sizes) if is_dataclass(sizes) else dict(sizes)
+    return json.loads(json.dumps({"setting": setting, "a_reading": dict(A_READING), "scale": scale,
+                                  "sizes": sizes}, sort_keys=True))
 
 
 @dataclass(frozen=True)
@@ -62,23 +107,24 @@ class Destinations:
     quick_store: str = "store"
     store_option: str = "--store"
 
-    def producer(self, scale: str) -> Producer:
+    def producer(self, scale: str, config: dict | None = None) -> Producer:
         """The maker of a run at the named ``scale`` (sized by the scale's rank)."""
-        return Producer.of_scale(self.kind, f"python -m sandbox {self.kind} --scale {scale}", scale)
+        return Producer.of_scale(self.kind, f"python -m sandbox {self.kind} --scale {scale}", scale, config)
 
     def resolve(self, scale: str, out: "str | os.PathLike | None" = None,
                 store: "str | os.PathLike | None" = None,
-                producer: Producer | None = None) -> tuple[Path, Path | None]:
+                producer: Producer | None = None, replace: bool = False) -> tuple[Path, Path | None]:
         """(out, store) of a run at ``scale``; given folders win over the defaults. ValueError
         naming the option if a folder cannot be written, or if ``out`` holds files a larger run
-        made (``guard``; ``producer`` defaults to ``self.producer(scale)``). Creates nothing."""
+        or another configuration made (``guard``; ``producer`` defaults to
+        ``self.producer(scale)``). Creates nothing."""
         full = scale == self.full
         out = Path(out if out is not None else (self.out if full else self.quick_out))
         check_writable_folder(out)
         if self.store is not None:
             store = Path(store if store is not None else (self.store if full else out / self.quick_store))
             check_writable_folder(store, self.store_option)
-        guard(out, producer or self.producer(scale))
+        guard(out, producer or self.producer(scale), replace=replace)
         return out, store
 
 
@@ -97,17 +143,25 @@ def read(folder: "str | os.PathLike") -> dict[str, Producer]:
 
 
 def guard(folder: "str | os.PathLike", producer: Producer, names: Iterable[str] | None = None,
-          option: str = "--out") -> None:
+          option: str = "--out", replace: bool = False) -> None:
     """ValueError naming ``option`` if ``folder`` holds a file (of ``names``, default any) that
-    a larger run of the same kind made: the new run would replace or delete it."""
+    a larger run of the same kind made, or one of another configuration (unless ``replace``):
+    the new run would replace or delete it."""
     wanted = None if names is None else set(names)
     for name, made in sorted(read(folder).items()):
         if wanted is not None and name not in wanted:
             continue
-        if made.kind == producer.kind and made.size > producer.size and (Path(folder) / name).exists():
+        if made.kind != producer.kind or not (Path(folder) / name).exists():
+            continue
+        if made.size > producer.size:
             raise ValueError(f"{option} {str(folder)!r} holds {name}, made by `{made.command}` "
                              f"({made.scale}); this run ({producer.scale}) would replace it: "
                              f"choose another {option}")
+        differs = producer.differs_from(made)
+        if differs and not replace:
+            raise ValueError(f"{option} {str(folder)!r} holds {name}, made by `{made.command}` "
+                             f"with another {differs}; this run would replace it: choose another "
+                             f"{option}, or add --replace to regenerate it on purpose")
 
 
 def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: str = "--out",
@@ -120,7 +174,8 @@ def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: st
     made = read(path.parent).get(path.name)
     if made is None or not path.exists():
         return
-    if producer is not None and made.kind == producer.kind and (replace or made.command == producer.command):
+    if producer is not None and made.kind == producer.kind and (
+            replace or (made.command == producer.command and not producer.differs_from(made))):
         return
     hint = " or add --replace" if producer is not None and made.kind == producer.kind else ""
     raise ValueError(f"{option} {str(path)!r} was made by `{made.command}` ({made.scale}); this "
@@ -134,6 +189,7 @@ def record(folder: "str | os.PathLike", producer: Producer, paths: Iterable["str
     entries = {name: made for name, made in read(folder).items() if (folder / name).exists()}
     for path in paths:
         entries[Path(path).resolve().relative_to(folder.resolve()).as_posix()] = producer
-    doc = {"about": "the command and scale that made each file here (sandbox/manifest.py)",
+    doc = {"about": "the command, scale and effective configuration that made each file here "
+                    "(sandbox/manifest.py)",
            "files": {name: asdict(made) for name, made in sorted(entries.items())}}
     return atomic_write_text(folder / MANIFEST, json.dumps(doc, indent=1) + "\n")

@@ -25,8 +25,9 @@ import numpy as np
 from .analysis import TrialSummary
 from .claims import claim_descriptions, evaluate_claims
 from .experiment import DEFAULT_SETTING, LINEAGE_COLUMNS
-from .fidelity import (CLAIM_SEED0, READINGS_2, FrozenChoiceError, checkpoints_s, claim_configs,
-                       claim_jobs, claims_stage, draw_claims_figures, trial_config)
+from .fidelity import (CLAIM_SEED0, FIDELITY_SCALES, READINGS_2, FrozenChoiceError, checkpoints_s,
+                       claim_configs, claim_jobs, claims_stage, draw_claims_figures, trial_config)
+from .fidelity import maker as claims_maker
 from .files import atomic_write_text, provenance, read_json, remove_stale_tmp
 from .limits import check_choice, check_workers
 from .manifest import Destinations, Producer
@@ -167,12 +168,21 @@ class Protocol2Plan:
     workers: int | None
 
 
-def plan_protocol2(scale: str, out, store, until: str = "map", workers: int | None = None) -> Protocol2Plan:
+def maker(scale: "Protocol2Scale") -> Producer:
+    """The maker MANIFEST records for protocol 2's files at ``scale``: protocol 1's
+    configuration at the same scale (protocol 2 adds to its claims.json), its own command."""
+    first = claims_maker(FIDELITY_SCALES[scale.name])
+    return Producer.of_scale("claims", f"python -m sandbox claims --protocol 2 --scale {scale.name}",
+                             scale.name, first.config)
+
+
+def plan_protocol2(scale: str, out, store, until: str = "map", workers: int | None = None,
+                   replace: bool = False) -> Protocol2Plan:
     """Validate; protocol 1's claims.json must be in ``out`` (its verdicts stay on record)."""
     check_choice("--scale", scale, tuple(PROTOCOL2_SCALES))
     check_choice("--until", until, STAGES + ("calibrate",))  # calibrate: protocol 1's, done
     check_workers(workers)
-    out, store = FOLDERS.resolve(scale, out, store)
+    out, store = FOLDERS.resolve(scale, out, store, maker(PROTOCOL2_SCALES[scale]), replace)
     if not (out / "claims.json").exists():
         raise ValueError(f"--out {str(out)!r} holds no claims.json: protocol 2 adds to protocol 1's "
                          f"(run `python -m sandbox claims --scale {scale}` there first)")
@@ -196,9 +206,7 @@ def run_protocol2(plan: Protocol2Plan, executor: Executor | None = None) -> dict
         p2.update(provenance(started))
         doc["protocol_2"] = p2
         written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
-        maker = Producer.of_scale("claims", f"python -m sandbox claims --protocol 2 --scale {plan.scale.name}",
-                                  plan.scale.name)
-        manifest_record(plan.out, maker, written + draw_claims_figures(plan.out, doc))
+        manifest_record(plan.out, maker(plan.scale), written + draw_claims_figures(plan.out, doc))
         print(f"protocol 2 {stage}: written to {path}", file=sys.stderr, flush=True)
 
     setting_name = doc.get("setting", DEFAULT_SETTING)

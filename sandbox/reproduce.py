@@ -27,7 +27,7 @@ from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, re
 from .files import (atomic_write_text, check_writable_folder, provenance,
                     read_json_or_aside, remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
-from .manifest import Destinations, Producer
+from .manifest import Destinations, Producer, configuration
 from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
@@ -265,14 +265,14 @@ class Reproduction:
 
 def producer(scale: str, setting_name: str = DEFAULT_SETTING) -> Producer:
     """The maker of a reproduction: its scale, and its setting when it is not the frozen one."""
-    base = FOLDERS.producer(scale)
+    base = FOLDERS.producer(scale, configuration(setting_name, scale, REPRODUCE_SCALES[scale]))
     if setting_name == DEFAULT_SETTING:
         return base
     return replace(base, command=f"{base.command} --setting {setting_name}")
 
 
 def check_reproduce(scale: str, out: "str | Path | None", workers: int | None,
-                    setting_name: str = DEFAULT_SETTING) -> Path:
+                    setting_name: str = DEFAULT_SETTING, replace: bool = False) -> Path:
     """Validate the arguments of ``reproduce``; return the output folder (ValueError if bad).
 
     A setting other than the frozen one writes, by default, to a folder of its own
@@ -284,13 +284,16 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None,
     maker = producer(scale, setting_name)
     if out is None and setting_name != DEFAULT_SETTING:
         out = Path(f"{FOLDERS.quick_out if scale != FOLDERS.full else 'runs/figures'}-{setting_name}")
-    out = FOLDERS.resolve(scale, out, producer=maker)[0]
-    for name, made in sorted(manifest_read(out).items()):
-        if made.kind == maker.kind and _setting_of(made.command) != setting_name and (out / name).exists():
-            raise ValueError(f"--out {str(out)!r} holds {name}, made by `{made.command}` (setting "
-                             f"{_setting_of(made.command)}); this run (setting {setting_name}) would "
-                             f"replace it: choose another --out")
-    return out
+    if out is None and scale == FOLDERS.full:
+        out = FOLDERS.out
+    out = Path(out if out is not None else FOLDERS.quick_out)
+    if out.is_dir():  # another setting's reproduction: never replaced, not even with --replace
+        for name, made in sorted(manifest_read(out).items()):
+            if made.kind == maker.kind and _setting_of(made.command) != setting_name and (out / name).exists():
+                raise ValueError(f"--out {str(out)!r} holds {name}, made by `{made.command}` (setting "
+                                 f"{_setting_of(made.command)}); this run (setting {setting_name}) would "
+                                 f"replace it: choose another --out")
+    return FOLDERS.resolve(scale, out, producer=maker, replace=replace)[0]
 
 
 def _setting_of(command: str) -> str:
@@ -302,13 +305,14 @@ def _setting_of(command: str) -> str:
 def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers: int | None = None,
               executor: Executor | None = None,
               on_trial: Callable[[Job, TrialSummary], None] | None = None,
-              setting_name: str = DEFAULT_SETTING) -> Reproduction:
+              setting_name: str = DEFAULT_SETTING, replace: bool = False) -> Reproduction:
     """Run (or resume) the paper's protocol and write every figure, Table 2 and summary.json.
 
     Trials already in ``out/data/trials`` for exactly the same job are reused; every new
     trial is stored the moment it finishes. ``on_trial`` is called after each store.
+    ``replace``: write over files of ``out`` that another configuration made (MANIFEST.json).
     """
-    out = check_reproduce(scale, out, workers, setting_name)
+    out = check_reproduce(scale, out, workers, setting_name, replace)
     choices = Choices(setting_name)
     sc = REPRODUCE_SCALES[scale]
     started = time.perf_counter()

@@ -34,7 +34,7 @@ from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING
 from .files import atomic_write, atomic_write_text, provenance, remove_stale_tmp
 from .limits import check_choice
-from .manifest import Destinations
+from .manifest import Destinations, Producer, configuration
 from .manifest import record as manifest_record
 from .sweep import SweepPlan, plan_sweep, run_sweep
 from .bootstrap import bootstrap_diff, bootstrap_stat, percentile_ci
@@ -216,23 +216,29 @@ def build_grid(spec: GridScale, a_runs: dict, random_runs: list[TrialSummary], m
                       criterion, dict(meta or {}))
 
 
-def check_grid(scale: str, out=None, store=None) -> tuple[GridScale, Path, Path]:
+def check_grid(scale: str, out=None, store=None, replace: bool = False) -> tuple[GridScale, Path, Path]:
     """The spec and the folders of ``make_grid``; ValueError naming the option if one is bad
-    or if ``out`` holds a grid of a larger scale. Creates nothing."""
+    or if ``out`` holds a grid of a larger scale or (unless ``replace``) of another
+    configuration. Creates nothing."""
     check_choice("--scale", scale, tuple(GRID_SCALES))
-    out, store = FOLDERS.resolve(scale, out, store)
+    out, store = FOLDERS.resolve(scale, out, store, _maker(GRID_SCALES[scale]), replace)
     return GRID_SCALES[scale], out, store
 
 
+def _maker(spec: GridScale) -> Producer:
+    return FOLDERS.producer(spec.name, configuration(spec.setting, spec.name, spec))
+
+
 def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str | Path | None" = None, *,
-              workers: int | None = None, executor: Executor | None = None) -> SliderGrid:
+              workers: int | None = None, executor: Executor | None = None,
+              replace: bool = False) -> SliderGrid:
     """Run (or resume) the grid's trials and write the aggregate into ``out``.
 
     Defaults: paper scale into figures/data with its trials in runs/slider-grid; quick scale
     into runs/quick-slider-grid (never figures/). ValueError before anything runs if an
     argument is bad, or if ``out`` holds a grid made at a larger scale."""
     from .params import A_READING
-    spec, out, store = check_grid(scale, out, store)
+    spec, out, store = check_grid(scale, out, store, replace)
     plans = grid_plans(spec, store, workers)
     started = time.perf_counter()
     results = [run_sweep(plan, executor=executor) for plan in plans]
@@ -246,7 +252,7 @@ def make_grid(scale: str = "paper", out: "str | Path | None" = None, store: "str
                        "store": str(store), **provenance(started)})
     remove_stale_tmp(out)
     written = grid.save(out)
-    manifest_record(out, FOLDERS.producer(scale), written)
+    manifest_record(out, _maker(spec), written)
     print(f"slider grid written to {out}/{GRID_FILE}.npz/.json", file=sys.stderr)
     return grid
 

@@ -357,13 +357,13 @@ def test_a_second_run_reads_the_learning_runs_back_and_draws_the_same_bytes(tmp_
     assert {p.name: p.read_bytes() for p in (tmp_path / "out").glob("*.*") if p.suffix != ".json"} == first
     said.clear()
     run_downstream(plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3,
-                                   workers=1), log=said.append)
+                                   workers=1, replace=True), log=said.append)
     assert not any(line.startswith("learning runs of state") for line in said)  # two seeds: another key
     stem = tmp_path / "cache" / "comparison_quick_sensor"
     assert Comparison.load(stem).key and len(Comparison.load(stem).seeds) == 2
     stem.with_name(stem.name + ".npz").write_bytes(b"not a zip")
     said.clear()
     run_downstream(plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3,
-                                   workers=1), log=said.append)
+                                   workers=1, replace=True), log=said.append)
     assert sum(line.startswith("learning runs of state") for line in said) == 1  # the damaged one learned again
     assert list((tmp_path / "cache" / "damaged").glob("*comparison_quick_sensor.npz"))

@@ -96,8 +96,9 @@ def test_a_quick_reproduction_records_what_it_wrote(quick_reproduction):
     entries = manifest.read(out)
     assert {"summary.json", "table2_std.md", "fig07_cover_rate.png"} <= set(entries)
     assert {"claims.json", "claims_map.png"} <= set(entries)
-    assert entries["summary.json"] == Producer.of_scale(
-        "reproduce", "python -m sandbox reproduce --scale quick", "quick")
+    from sandbox.reproduce import producer
+    assert entries["summary.json"] == producer("quick")
+    assert entries["summary.json"].command == "python -m sandbox reproduce --scale quick"
     assert json.loads((out / "MANIFEST.json").read_text())["files"]["claims.json"]["kind"] == "claims"
 
 
@@ -173,3 +174,39 @@ def test_another_setting_never_writes_over_a_reproduction_and_has_its_own_folder
     assert check_reproduce("quick", None, 1, "original") == Path("runs/quick-figures-original")
     assert check_reproduce("paper", None, 1, "original") == Path("runs/figures-original")
     assert check_reproduce("paper", None, 1) == Path("figures")  # the frozen setting: the committed folder
+
+
+def test_manifest_records_the_effective_configuration_and_guards_it(quick_reproduction, tmp_path):
+    """Issue 19: MANIFEST holds each file's configuration (setting, A's reading, scale, sizes).
+    A file made under another configuration (here: another A reading, as before a change of
+    default) is replaced only with --replace; without it the command refuses in one line."""
+    import hashlib
+    import json
+    import shutil
+    import subprocess
+    import sys
+    from sandbox.params import A_READING
+    from sandbox.reproduce import REPRODUCE_SCALES
+    out = tmp_path / "figs"
+    shutil.copytree(quick_reproduction.out, out)
+    doc = json.loads((out / "MANIFEST.json").read_text())
+    made = doc["files"]["fig07_cover_rate.png"]
+    assert made["config"] == {"setting": "seconds-symmetric-speed", "a_reading": dict(A_READING),
+                              "scale": "quick", "sizes": dict(vars(REPRODUCE_SCALES["quick"]))}
+    assert doc["files"]["claims.json"]["config"]["setting"] == "chosen by protocol 1"
+    made["config"]["a_reading"] = {"discard": "base_rate", "base_rate_k": 3.0}
+    (out / "MANIFEST.json").write_text(json.dumps(doc))
+    before = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir() if p.is_file()}
+
+    def reproduce(*extra):
+        return subprocess.run([sys.executable, "-m", "sandbox", "reproduce", "--scale", "quick", "--out",
+                               str(out), *extra], capture_output=True, text=True, timeout=300)
+
+    refused = reproduce()
+    assert refused.returncode == 2 and len(refused.stderr.strip().splitlines()) == 1, refused.stderr
+    assert ("holds fig07_cover_rate.png, made by `python -m sandbox reproduce --scale quick` with "
+            "another a_reading.discard (base_rate; this run: lifetime_rate); this run would replace it") in refused.stderr
+    assert {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir() if p.is_file()} == before
+    assert reproduce("--replace").returncode == 0
+    assert json.loads((out / "MANIFEST.json").read_text())["files"]["fig07_cover_rate.png"]["config"][
+        "a_reading"] == dict(A_READING)

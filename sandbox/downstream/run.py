@@ -8,6 +8,7 @@ experiment: figure, GIFs, stored comparisons, summary, manifest).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -21,12 +22,12 @@ import numpy as np
 from ..actions import FragmentSet, empty_field
 from ..params import preset
 from ..episodes import EpisodeRecord, play_from_rest, record_fragments
-from ..experiment import Config, TrialResult, as_config, run_trial
+from ..experiment import DEFAULT_SETTING, Config, TrialResult, as_config, run_trial
 from ..files import (DamagedFile, atomic_write, atomic_write_text, move_aside,
                      remove_stale_tmp)
 from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
                       check_choice, check_int, check_real, check_workers)
-from ..manifest import Destinations, Producer
+from ..manifest import Destinations, Producer, configuration
 from ..manifest import record as manifest_record
 from ..plots.learning import learning_figure
 from ..workers import local_pool
@@ -156,7 +157,7 @@ class DownstreamPlan:
 
 def plan_downstream(scale: str = "paper", out=None, cache=None, *,
                     seeds: int | None = None, episodes: int | None = None,
-                    workers: int | None = None) -> DownstreamPlan:
+                    workers: int | None = None, replace: bool = False) -> DownstreamPlan:
     """Validate everything before anything runs or is created; a ValueError names the option
     and its range. ``out``/``cache`` default to figures/ and runs/downstream/ at paper scale,
     and to runs/quick-downstream/ (figures and cache) at any smaller scale: a quick run never
@@ -164,12 +165,12 @@ def plan_downstream(scale: str = "paper", out=None, cache=None, *,
     check_choice("--scale", scale, tuple(DOWNSTREAM_SCALES))
     sc = DOWNSTREAM_SCALES[scale]
     if seeds is not None:
-        sc = replace(sc, seeds=check_int("--seeds", seeds, 1, MAX_LEARNING_SEEDS))
+        sc = dataclasses.replace(sc, seeds=check_int("--seeds", seeds, 1, MAX_LEARNING_SEEDS))
     if episodes is not None:
-        sc = replace(sc, learner=replace(sc.learner, episodes=check_int("--episodes", episodes, 1,
+        sc = dataclasses.replace(sc, learner=dataclasses.replace(sc.learner, episodes=check_int("--episodes", episodes, 1,
                                                                           MAX_EPISODES)))
     check_workers(workers, "--workers")
-    out, cache = FOLDERS.resolve(scale, out, cache, _producer(sc))
+    out, cache = FOLDERS.resolve(scale, out, cache, _producer(sc), replace)
     return DownstreamPlan(sc, out, cache, workers)
 
 
@@ -181,7 +182,8 @@ def _producer(sc: DownstreamScale) -> Producer:
                       if mine != theirs)
     return Producer("downstream", f"python -m sandbox downstream --scale {sc.name}{options}",
                     f"{sc.name} scale: {sc.seeds} seeds x {sc.learner.episodes} episodes",
-                    float(sc.seeds * sc.learner.episodes * sc.source_resets * sc.source_steps))
+                    float(sc.seeds * sc.learner.episodes * sc.source_resets * sc.source_steps),
+                    configuration(DEFAULT_SETTING, sc.name, sc))
 
 
 def best_seed(c: Comparison, i: int = 0) -> tuple[int, float, float]:
