@@ -203,6 +203,15 @@ def _build_parser() -> _Parser:
     grid.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     _cluster_options(grid)
 
+    exp = _command(sub, "export", help="every notebook run top to bottom, as HTML pages that "
+                                       "open offline, with an index: a course pack (docs/course_pack.md)")
+    exp.add_argument("--scale", choices=("paper", "quick"), default="paper",
+                     help="paper: as in class, figures from the committed figures/ (default); "
+                          "quick: every heavy cell small")
+    exp.add_argument("--out", type=_path, default=None,
+                     help="folder for the pages and index.html (default: runs/course-pack/ of the "
+                          "repository; never inside figures/)")
+
     bench = _command(sub, "bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="a shorter, noisier run")
@@ -347,6 +356,20 @@ def _slider_grid(args):
     return work
 
 
+def _export(args):
+    from .export import plan_export, run_export
+    plan = plan_export(args.scale, args.out)
+
+    def work():
+        failed = [r for r in run_export(plan) if r.failure]
+        for r in failed:
+            print(f"sandbox export: {r.failure}", file=sys.stderr)
+        if failed:
+            raise _Stopped(f"{len(failed)} of {len(plan.notebooks)} notebooks failed; the other "
+                           f"pages and index.html are in {plan.out}")
+    return work
+
+
 def _bench(args):
     from .bench import main as bench_main
     return lambda: bench_main(as_json=args.json, quick=args.quick)
@@ -358,6 +381,7 @@ _COMMANDS = MappingProxyType({
     "demo": _demo, "run": _run, "reproduce": _reproduce, "sweep": _sweep, "gif": _gif,
     "actions": _actions, "downstream": _downstream, "claims": _claims, "slider-grid": _slider_grid,
     "bench": _bench,
+    "export": _export,
 })
 
 

@@ -1,0 +1,338 @@
+"""The course pack: every notebook executed top to bottom and written as an HTML page that loads
+nothing from outside, with an index page (``python -m sandbox export``; docs/course_pack.md).
+
+Pages come from nbconvert's HTMLExporter (the ``lab`` template) with four changes:
+- maths is converted to MathML when the page is written (latex2mathml), so a browser typesets it
+  with no MathJax: ``$…$``, ``\\(…\\)`` inline, ``$$…$$``, ``\\[…\\]`` and ``\\begin{…}`` displayed,
+  in Markdown cells and in the Markdown the cells print (verdict tables: ``final $r_s$``);
+- no require.js, MathJax, Mermaid or widget-embed script (each loads from a CDN);
+- the saved widget state and the widget views are left out: a live panel needs a kernel, and
+  each panel sends a static picture of itself first (``sandbox.widgets``);
+- pictures are in the notebook's outputs already (PNG, GIF, jshtml frames as data: URIs).
+
+The scale: ``paper`` runs the notebooks as a class does (``SANDBOX_SCALE=full``, figures read
+from the committed ``figures/``); ``quick`` makes every heavy cell small (the tests).
+"""
+
+from __future__ import annotations
+
+import copy
+import html
+import os
+import re
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Callable, Sequence
+
+import nbformat
+from jinja2 import DictLoader, pass_context
+from latex2mathml.converter import convert as _latex_to_mathml
+from mistune import InlineParser
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+from nbconvert import HTMLExporter
+from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath, MathInlineParser
+
+from .files import atomic_write_text, check_writable_folder, provenance
+from .limits import check_choice
+from .notebook import find_repo_root
+
+__all__ = ["EXPORT_SCALES", "CELL_TIMEOUT_S", "ExportPlan", "PageResult", "plan_export",
+           "run_export", "tex_to_mathml", "markdown_to_html", "CoursePageExporter",
+           "describe_notebook", "UnconvertedMath"]
+
+# export --scale -> the notebooks' SANDBOX_SCALE (sandbox.notebook.NOTEBOOK_SCALES)
+EXPORT_SCALES = MappingProxyType({"paper": "full", "quick": "quick"})
+CELL_TIMEOUT_S = 3600  # s a single cell may run before the notebook counts as failed
+INDEX = "index.html"
+
+
+class UnconvertedMath(ValueError):
+    """A formula latex2mathml could not turn into MathML (an unknown command stays as text)."""
+
+
+# --------------------------------------------------------------------------- maths
+
+def tex_to_mathml(tex: str, display: bool = False) -> str:
+    """MathML for one LaTeX formula (``display``: a block, else inline). UnconvertedMath if the
+    converter raised, or left a command it does not know (``\\foo`` as text)."""
+    try:
+        mathml = _latex_to_mathml(tex.strip(), display="block" if display else "inline")
+    except Exception as error:  # latex2mathml raises several types on malformed input
+        raise UnconvertedMath(f"cannot convert ${tex}$ to MathML ({error})") from None
+    if "\\" in re.sub(r"<[^>]*>", "", mathml):
+        raise UnconvertedMath(f"cannot convert ${tex}$ to MathML (an unknown command)")
+    return mathml
+
+
+def _dotall(pattern: str) -> str:
+    return f"(?s:{pattern})"
+
+
+class _InlineParser(MathInlineParser):
+    """nbconvert's maths parser, plus ``\\(…\\)`` and ``\\[…\\]`` with one backslash, as
+    JupyterLab reads them (nbconvert's own rules want ``\\\\(`` and read ``\\(`` as an escaped
+    parenthesis)."""
+
+    SPECIFICATION = {
+        **MathInlineParser.SPECIFICATION,
+        "block_math_bracket": _dotall(r"(?<!\\)\\\[(?P<math_block_bracket>.+?)(?<!\\)\\\]"),
+        "inline_math_paren": _dotall(r"(?<!\\)\\\((?P<math_inline_paren>.+?)(?<!\\)\\\)"),
+    }
+    DEFAULT_RULES = ("block_math_tex", "block_math_latex", "block_math_bracket", "inline_math_tex",
+                     "inline_math_latex", "inline_math_paren", "latex_environment",
+                     *InlineParser.DEFAULT_RULES)
+
+    def parse_block_math_bracket(self, m, state) -> int:
+        state.append_token({"type": "block_math", "raw": m.group("math_block_bracket")})
+        return m.end()
+
+    def parse_inline_math_paren(self, m, state) -> int:
+        state.append_token({"type": "inline_math", "raw": m.group("math_inline_paren")})
+        return m.end()
+
+
+class _MathMLRenderer(IPythonRenderer):
+    """nbconvert's Markdown renderer with every formula written as MathML; a formula that
+    cannot be converted stays as its TeX in ``<code>`` and is noted in ``unconverted``."""
+
+    def __init__(self, *args, unconverted: list, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.unconverted = unconverted
+
+    def _math(self, tex: str, display: bool) -> str:
+        try:
+            return tex_to_mathml(tex, display)
+        except UnconvertedMath as error:
+            self.unconverted.append(str(error))
+            return f'<code class="sandbox-raw-math">{html.escape(tex)}</code>'
+
+    def block_math(self, body: str) -> str:
+        return self._math(body, True)
+
+    def inline_math(self, body: str) -> str:
+        return self._math(body, False)
+
+    def latex_environment(self, name: str, body: str) -> str:
+        return self._math(f"\\begin{{{name}}}{body}\\end{{{name}}}", True)
+
+
+def markdown_to_html(source: str, unconverted: list | None = None, **renderer) -> str:
+    """HTML of a Markdown text with its maths as MathML (nbconvert's parser, ``_InlineParser``'s
+    rules). ``unconverted`` collects one line per formula left as TeX."""
+    renderer = _MathMLRenderer(escape=False, unconverted=[] if unconverted is None else unconverted,
+                               **renderer)
+    return MarkdownWithMath(renderer=renderer, inline=_InlineParser(hard_wrap=False)).render(source)
+
+
+# --------------------------------------------------------------------------- one page
+
+# The lab template without the scripts it loads from CDNs and without widget views.
+_TEMPLATE = "sandbox_course_page.html.j2"
+_TEMPLATE_TEXT = """{%- extends 'lab/index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{% block jupyter_widgets %}{% endblock jupyter_widgets %}
+{%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+{%- block data_widget_view -%}{%- endblock data_widget_view -%}
+{%- block html_head_css -%}<style>math[display="block"] { margin: 0.6em 0; }</style>{%- endblock html_head_css -%}
+"""
+
+
+class CoursePageExporter(HTMLExporter):
+    """HTMLExporter whose pages load nothing from outside (module docstring). ``unconverted``
+    lists the formulas of the last page that stayed TeX."""
+
+    def __init__(self, **kwargs):
+        super().__init__(extra_loaders=[DictLoader({_TEMPLATE: _TEMPLATE_TEXT})],
+                         template_file=_TEMPLATE, **kwargs)
+        self.unconverted: list[str] = []
+
+    @pass_context  # a Jinja filter that reads the cell (its attachments) and the path
+    def markdown2html(self, context, source):
+        cell = context.get("cell", {})
+        path = context.get("resources", {}).get("metadata", {}).get("path", "")
+        return markdown_to_html(source, self.unconverted, attachments=cell.get("attachments", {}),
+                                embed_images=self.embed_images, path=path,
+                                anchor_link_text=self.anchor_link_text,
+                                exclude_anchor_links=self.exclude_anchor_links, **self.lexer_options)
+
+
+    def page(self, nb, name: str) -> str:
+        """The HTML page of an executed notebook ``nb`` (not modified), titled ``name``."""
+        nb = copy.deepcopy(nb)
+        nb.metadata.pop("widgets", None)
+        self.unconverted = []
+        text, _ = self.from_notebook_node(nb, resources={"metadata": {"name": name}})
+        return text
+
+
+# --------------------------------------------------------------------------- the pack
+
+@dataclass(frozen=True)
+class ExportPlan:
+    """What ``run_export`` does, every input checked.
+
+    root: the repository; notebooks: the .ipynb files, in order; out: the pack's folder;
+    scale: "paper" or "quick" (EXPORT_SCALES); figures: the folder the notebooks read
+    (SANDBOX_FIGURES); cell_timeout_s: s one cell may run.
+    """
+
+    root: Path
+    notebooks: tuple[Path, ...]
+    out: Path
+    scale: str
+    figures: Path
+    cell_timeout_s: float = CELL_TIMEOUT_S
+
+
+@dataclass(frozen=True)
+class PageResult:
+    """One notebook of the pack: its page (None if it failed), seconds to execute and write,
+    the failure's one line, the formulas left as TeX, its title and description."""
+
+    notebook: Path
+    page: Path | None
+    seconds: float
+    failure: str | None = None
+    unconverted: tuple[str, ...] = ()
+    title: str = ""
+    description: str = ""
+
+
+def plan_export(scale: str = "paper", out: "str | Path | None" = None,
+                root: "str | Path | None" = None, names: Sequence[str] | None = None,
+                figures: "str | Path | None" = None) -> ExportPlan:
+    """Check the options (ValueError naming the option; nothing is created). ``out`` defaults to
+    ``<repo>/runs/course-pack`` and may not lie inside ``figures/``; ``names`` picks notebooks."""
+    check_choice("--scale", scale, tuple(EXPORT_SCALES))
+    root = find_repo_root(root)
+    found = sorted((root / "notebooks").glob("*.ipynb"))
+    if names is not None:
+        missing = sorted(set(names) - {p.name for p in found})
+        if missing:
+            raise ValueError(f"no notebook named {', '.join(missing)} in {root / 'notebooks'}")
+        found = [p for p in found if p.name in set(names)]
+    if not found:
+        raise ValueError(f"no notebook (*.ipynb) in {root / 'notebooks'}")
+    out = (root / "runs" / "course-pack") if out is None else Path(out).expanduser()
+    out = (Path.cwd() / out) if not out.is_absolute() else out
+    committed = (root / "figures").resolve()
+    if out.resolve() == committed or committed in out.resolve().parents:
+        raise ValueError(f"--out must not lie inside {committed} (figures/ holds only what its "
+                         f"documented commands make), got {str(out)!r}")
+    check_writable_folder(out)
+    figures = root / "figures" if figures is None else Path(figures)
+    return ExportPlan(root=root, notebooks=tuple(found), out=out.resolve(), scale=scale,
+                      figures=figures.resolve())
+
+
+def describe_notebook(nb) -> tuple[str, str]:
+    """(title, one-line description): the first heading of the first Markdown cell and the
+    first sentence after it (Markdown, as written)."""
+    cells = [c for c in nb.cells if c.cell_type == "markdown"]
+    lines = cells[0].source.splitlines() if cells else []
+    title = next((ln.lstrip("#").strip() for ln in lines if ln.startswith("#")), "")
+    body = " ".join(ln.strip() for ln in lines if ln.strip() and not ln.startswith("#"))
+    sentence = re.split(r"(?<=[.?!:])\s+(?=[A-Z*$])", body, maxsplit=1)[0] if body else ""
+    return title, sentence
+
+
+def _failure(name: str, nb, index: int | None, error: Exception, timeout_s: float) -> str:
+    """One line: the notebook, its failing cell (1-based, of all cells), its first line, why."""
+    if index is None:
+        return f"{name}: the kernel did not start ({type(error).__name__}: {error})"
+    cell = nb.cells[index]
+    first = next((ln for ln in cell.source.splitlines() if ln.strip()), "")
+    why = next((f"{o.ename}: {o.evalue}" for o in cell.get("outputs", [])
+                if o.get("output_type") == "error"), None)
+    if why is None:
+        why = (f"still running after {timeout_s:g} s" if isinstance(error, CellTimeoutError)
+               else f"{type(error).__name__}: {str(error).strip().splitlines()[-1] if str(error).strip() else ''}")
+    why = " ".join(why.split())
+    return f"{name}: cell {index + 1} of {len(nb.cells)} failed ({why}) [{first.strip()[:80]}]"
+
+
+def execute(path: Path, plan: ExportPlan) -> tuple[object, str | None]:
+    """Run ``path`` top to bottom on a fresh kernel in notebooks/, at the plan's scale: (the
+    notebook with its outputs, None) or (what ran, the failure's one line)."""
+    import os
+
+    nb = nbformat.read(path, as_version=4)
+    started: list[int] = []
+    env = {**os.environ, "SANDBOX_SCALE": EXPORT_SCALES[plan.scale],
+           "SANDBOX_FIGURES": str(plan.figures)}
+    client = NotebookClient(nb, timeout=plan.cell_timeout_s, kernel_name="python3",
+                            resources={"metadata": {"path": str(path.parent)}},
+                            on_cell_execute=lambda cell, cell_index: started.append(cell_index))
+    try:
+        # the kernel's own stderr only warns that it talks over TCP on this machine; every
+        # cell's output and error comes through the client
+        client.execute(env=env, cwd=str(path.parent), stderr=subprocess.DEVNULL)
+    except (CellExecutionError, DeadKernelError, TimeoutError, RuntimeError) as error:
+        return nb, _failure(path.name, nb, started[-1] if started else None, error,
+                        plan.cell_timeout_s)
+    return nb, None
+
+
+def _index(results: Sequence[PageResult], plan: ExportPlan, stamp: dict) -> str:
+    """The index page: one line per notebook (its title linked, its first sentence, its time)."""
+    rows = []
+    for r in results:
+        desc = re.sub(r"^<p>|</p>\s*$", "", markdown_to_html(r.description).strip())
+        if r.page is None:
+            rows.append(f"<li><strong>{html.escape(r.notebook.name)}</strong>: not exported, "
+                        f"<em>{html.escape(r.failure or '')}</em></li>")
+        else:
+            rows.append(f'<li><a href="{html.escape(r.page.name)}">{html.escape(r.title or r.notebook.stem)}'
+                        f'</a><br>{desc} <small>({r.notebook.name}, {r.seconds:.1f} s)</small></li>')
+    how = ("at the paper's scale: every figure from the stored trials" if plan.scale == "paper"
+           else "at quick scale: every heavy cell small")
+    return "\n".join([
+        "<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1.0">',
+        "<title>Base-action sandbox: course pack</title>",
+        "<style>body { font-family: system-ui, sans-serif; max-width: 52em; margin: 2em auto; "
+        "padding: 0 1em; line-height: 1.45; } li { margin: 0.7em 0; }</style>", "</head>", "<body>",
+        "<h1>Base-action sandbox: course pack</h1>",
+        "<p>The notebooks of the sandbox reproducing <em>Algorithm for Base Action Set Generation "
+        "Focusing on Undiscovered Sensor Values</em> (Applied Sciences 2019, 9(1), 161), each run "
+        f"top to bottom {how} (<code>{html.escape(str(plan.figures))}</code>). Every page opens "
+        "in a browser with no network and no Jupyter: its sliders are pictures, its animations "
+        "play.</p>", "<ol>", *rows, "</ol>",
+        f"<p><small>Made by <code>python -m sandbox export --scale {plan.scale}</code> on "
+        f"{stamp['date']}, commit {stamp['commit'][:12]}, in {stamp['wall_time_s']:g} s.</small></p>",
+        "</body>", "</html>", ""])
+
+
+def run_export(plan: ExportPlan, report: Callable[[str], None] = print) -> list[PageResult]:
+    """Execute and write every notebook of ``plan`` (one ``report`` line each, with its time),
+    then the index. A notebook that fails gets no page (an older one is removed) and a line
+    naming its cell; the others are written all the same."""
+    begun = time.perf_counter()
+    plan.out.mkdir(parents=True, exist_ok=True)
+    exporter, results = CoursePageExporter(), []
+    report(f"exporting {len(plan.notebooks)} notebooks at scale {plan.scale} into {plan.out}")
+    for path in plan.notebooks:
+        t0 = time.perf_counter()
+        nb, failure = execute(path, plan)
+        title, description = describe_notebook(nb)
+        target = plan.out / f"{path.stem}.html"
+        if failure is None:
+            atomic_write_text(target, exporter.page(nb, title or path.stem))
+        else:
+            target.unlink(missing_ok=True)  # no page of an older run beside the index
+        result = PageResult(path, None if failure else target, time.perf_counter() - t0, failure,
+                            tuple(exporter.unconverted) if failure is None else (), title,
+                            description)
+        results.append(result)
+        report(f"  {path.name:45s} {result.seconds:7.1f} s" + ("  FAILED" if failure else ""))
+        for line in result.unconverted:
+            report(f"  {path.name}: {line} (left as TeX)")
+    atomic_write_text(plan.out / INDEX, _index(results, plan, provenance(begun)))
+    report(f"wrote {sum(r.page is not None for r in results)} pages and {INDEX} to {plan.out} "
+           f"in {time.perf_counter() - begun:.1f} s")
+    return results
