@@ -138,7 +138,7 @@ _TEMPLATE_TEXT = """{%- extends 'lab/index.html.j2' -%}
 {%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
 {%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
 {%- block data_widget_view -%}{%- endblock data_widget_view -%}
-{%- block html_head_css -%}<style>math[display="block"] { margin: 0.6em 0; }</style>{%- endblock html_head_css -%}
+{%- block html_head_css -%}<style>math { font-size: 1.1em; } math[display="block"] { margin: 0.6em 0; }</style>{%- endblock html_head_css -%}
 """
 
 
@@ -237,7 +237,7 @@ def describe_notebook(nb) -> tuple[str, str]:
     lines = cells[0].source.splitlines() if cells else []
     title = next((ln.lstrip("#").strip() for ln in lines if ln.startswith("#")), "")
     body = " ".join(ln.strip() for ln in lines if ln.strip() and not ln.startswith("#"))
-    sentence = re.split(r"(?<=[.?!:])\s+(?=[A-Z*$])", body, maxsplit=1)[0] if body else ""
+    sentence = re.split(r"(?<=[.?!])\s+(?=[A-Za-z*$_(])", body, maxsplit=1)[0] if body else ""
     return title, sentence
 
 

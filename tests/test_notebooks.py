@@ -2,8 +2,14 @@
 
 The run: ``SANDBOX_SCALE=quick`` (every heavy cell small) and ``SANDBOX_FIGURES`` pointing at a
 quick reproduction made once per session, executed with nbclient like a reader's "Run all".
+
+"Committed clean" is checked on the notebook as committed (``git show HEAD:notebooks/X``), not
+on the working file: JupyterLab's autosave writes outputs into the working file of whoever ran
+it, a teacher included (docs/notebooks.md says what to do with them). Outside a git checkout
+the check is skipped; a notebook not committed yet is checked as it is on disk.
 """
 
+import subprocess
 from pathlib import Path
 
 import nbformat
@@ -49,9 +55,29 @@ def test_the_notebooks_are_there():
                      "08_downstream_learning.ipynb", "09_which_choices_carry_the_claims.ipynb"]
 
 
+def committed(path: Path):
+    """The notebook at ``path`` as committed at HEAD of its git checkout; the file on disk if
+    it is not committed yet; None outside a git checkout (or without git)."""
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=path.parent, capture_output=True, text=True)
+    try:
+        top = git("rev-parse", "--show-toplevel")
+    except OSError:  # no git on this machine
+        return None
+    if top.returncode != 0:
+        return None
+    relative = path.resolve().relative_to(Path(top.stdout.strip()).resolve()).as_posix()
+    shown = git("show", f"HEAD:{relative}")
+    if shown.returncode != 0:  # a new notebook: what will be committed is the file
+        return nbformat.read(path, as_version=4)
+    return nbformat.reads(shown.stdout, as_version=4)
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_committed_without_outputs(name):
-    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
+    nb = committed(NOTEBOOKS / name)
+    if nb is None:
+        pytest.skip("not a git checkout: nothing committed to check")
     nbformat.validate(nb)
     for cell in nb.cells:
         if cell.cell_type == "code":
@@ -59,6 +85,33 @@ def test_committed_without_outputs(name):
             assert cell.execution_count is None, f"{name}: a code cell has an execution count"
     assert "widgets" not in nb.metadata, f"{name}: saved widget state"
     assert nb.metadata["kernelspec"]["name"] == "python3"
+
+
+def _clean_notebook(text: str = "x = 1"):
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(text)])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    return nb
+
+
+def test_the_committed_notebook_is_read_not_the_autosaved_file(tmp_path):
+    """A notebook committed clean, then run and autosaved with outputs: the check reads the
+    commit; a new notebook not committed is read from disk; outside git there is none."""
+    def git(*args):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path,
+                       check=True, capture_output=True)
+    assert committed(tmp_path / "a.ipynb") is None  # a temporary folder is no git checkout
+    git("init", "-q")
+    (tmp_path / "nb").mkdir()
+    nbformat.write(_clean_notebook(), tmp_path / "nb" / "a.ipynb")
+    git("add", "nb/a.ipynb")
+    git("commit", "-qm", "clean")
+    ran = _clean_notebook()
+    ran.cells[0].outputs = [nbformat.v4.new_output("stream", text="1\n")]
+    ran.cells[0].execution_count = 1
+    nbformat.write(ran, tmp_path / "nb" / "a.ipynb")  # what autosave leaves
+    assert committed(tmp_path / "nb" / "a.ipynb").cells[0].outputs == []
+    nbformat.write(ran, tmp_path / "nb" / "new.ipynb")
+    assert committed(tmp_path / "nb" / "new.ipynb").cells[0].execution_count == 1
 
 
 def test_overview_names_every_notebook():

@@ -13,7 +13,9 @@ ROOT = Path(__file__).resolve().parent.parent
 # import name -> distribution name, for the third-party packages the package may use
 DISTRIBUTIONS = {"pymunk": "pymunk", "numpy": "numpy", "matplotlib": "matplotlib", "PIL": "pillow",
                  "IPython": "ipython", "ipywidgets": "ipywidgets", "gymnasium": "gymnasium",
-                 "dask": "dask", "distributed": "dask"}
+                 "dask": "dask", "distributed": "dask", "nbconvert": "nbconvert",
+                 "nbclient": "nbclient", "nbformat": "nbformat", "mistune": "mistune",
+                 "jinja2": "jinja2", "latex2mathml": "latex2mathml"}
 
 
 def _imported(folder: Path) -> set[str]:
