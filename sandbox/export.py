@@ -32,7 +32,7 @@ from jinja2 import DictLoader, pass_context
 from latex2mathml.converter import convert as _latex_to_mathml
 from mistune import InlineParser
 from nbclient import NotebookClient
-from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+from nbclient.exceptions import CellTimeoutError
 from nbconvert import HTMLExporter
 from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath, MathInlineParser
 
@@ -160,7 +160,6 @@ class CoursePageExporter(HTMLExporter):
                                 anchor_link_text=self.anchor_link_text,
                                 exclude_anchor_links=self.exclude_anchor_links, **self.lexer_options)
 
-
     def page(self, nb, name: str) -> str:
         """The HTML page of an executed notebook ``nb`` (not modified), titled ``name``."""
         nb = copy.deepcopy(nb)
@@ -259,8 +258,6 @@ def _failure(name: str, nb, index: int | None, error: Exception, timeout_s: floa
 def execute(path: Path, plan: ExportPlan) -> tuple[object, str | None]:
     """Run ``path`` top to bottom on a fresh kernel in notebooks/, at the plan's scale: (the
     notebook with its outputs, None) or (what ran, the failure's one line)."""
-    import os
-
     nb = nbformat.read(path, as_version=4)
     started: list[int] = []
     env = {**os.environ, "SANDBOX_SCALE": EXPORT_SCALES[plan.scale],
@@ -272,9 +269,9 @@ def execute(path: Path, plan: ExportPlan) -> tuple[object, str | None]:
         # the kernel's own stderr only warns that it talks over TCP on this machine; every
         # cell's output and error comes through the client
         client.execute(env=env, cwd=str(path.parent), stderr=subprocess.DEVNULL)
-    except (CellExecutionError, DeadKernelError, TimeoutError, RuntimeError) as error:
+    except Exception as error:  # noqa: BLE001  a cell's error, a timeout, a dead or missing kernel
         return nb, _failure(path.name, nb, started[-1] if started else None, error,
-                        plan.cell_timeout_s)
+                            plan.cell_timeout_s)
     return nb, None
 
 
