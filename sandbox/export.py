@@ -48,6 +48,7 @@ __all__ = ["EXPORT_SCALES", "CELL_TIMEOUT_S", "ExportPlan", "PageResult", "plan_
 EXPORT_SCALES = MappingProxyType({"paper": "full", "quick": "quick"})
 CELL_TIMEOUT_S = 3600  # s a single cell may run before the notebook counts as failed
 INDEX = "index.html"
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 
 class UnconvertedMath(ValueError):
@@ -130,14 +131,13 @@ def markdown_to_html(source: str, unconverted: list | None = None, **renderer) -
 
 # --------------------------------------------------------------------------- one page
 
-# The lab template without the scripts it loads from CDNs and without widget views.
+# The lab template without the scripts it loads from CDNs.
 _TEMPLATE = "sandbox_course_page.html.j2"
 _TEMPLATE_TEXT = """{%- extends 'lab/index.html.j2' -%}
 {%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
 {% block jupyter_widgets %}{% endblock jupyter_widgets %}
 {%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
 {%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
-{%- block data_widget_view -%}{%- endblock data_widget_view -%}
 {%- block html_head_css -%}<style>math { font-size: 1.1em; } math[display="block"] { margin: 0.6em 0; }</style>{%- endblock html_head_css -%}
 """
 
@@ -164,6 +164,9 @@ class CoursePageExporter(HTMLExporter):
         """The HTML page of an executed notebook ``nb`` (not modified), titled ``name``."""
         nb = copy.deepcopy(nb)
         nb.metadata.pop("widgets", None)
+        for cell in nb.cells:  # a widget view, dead offline, would show as "VBox(children=…)"
+            if cell.cell_type == "code":
+                cell.outputs = [o for o in cell.outputs if WIDGET_VIEW not in o.get("data", {})]
         self.unconverted = []
         text, _ = self.from_notebook_node(nb, resources={"metadata": {"name": name}})
         return text

@@ -200,7 +200,7 @@ def pack(quick_reproduction, tmp_path_factory):
     plan = plan_export("quick", out, names=PACKED, figures=quick_reproduction.out)
     lines = []
     results = run_export(plan, report=lines.append)
-    pages = {p.name: BeautifulSoup(p.read_text(), "html.parser") for p in sorted(out.glob("*.html"))}
+    pages = {p.name: BeautifulSoup(p.read_text(encoding="utf-8"), "html.parser") for p in sorted(out.glob("*.html"))}
     return plan, results, pages, lines
 
 
@@ -226,7 +226,10 @@ def test_the_pages_load_nothing_from_outside(pack):
     for name, soup in pages.items():
         assert external_loads(soup) == [], name
     assert pages["02_random_motion.html"].find("div", class_="animation") is not None
-    assert not pages["04_cover_rate.html"].find_all("script", type=re.compile("widget"))
+    for name, soup in pages.items():  # no dead widget: neither its script nor its "VBox(children=…)"
+        assert not soup.find_all("script", type=re.compile("widget")), name
+        assert "Box(children=" not in soup.get_text(), name
+    assert pages["04_cover_rate.html"].find("div", class_="sandbox-panel-snapshot") is not None
 
 
 def test_the_checker_finds_what_a_plain_nbconvert_page_loads(executed):
@@ -335,9 +338,9 @@ def test_a_notebook_that_fails_is_named_with_its_cell_and_the_others_are_kept(tm
                       "division by zero) [1 / 0  # breaks]")
     assert err[1] == f"sandbox export: 1 of 2 notebooks failed; the other pages and index.html are in {out}"
     assert sorted(p.name for p in out.iterdir()) == ["a_fine.html", "index.html"]
-    page = BeautifulSoup((out / "a_fine.html").read_text(), "html.parser")
+    page = BeautifulSoup((out / "a_fine.html").read_text(encoding="utf-8"), "html.parser")
     assert "quick" in [" ".join(pre.get_text().split()) for pre in page.find_all("pre")]  # the kernel's scale
-    assert "b_broken.ipynb: cell 3 of 4 failed" in (out / "index.html").read_text()
+    assert "b_broken.ipynb: cell 3 of 4 failed" in (out / "index.html").read_text(encoding="utf-8")
     assert f"into {out}" in captured.out
 
 
@@ -398,10 +401,11 @@ def test_a_browser_with_no_network_typesets_the_maths(pack, tmp_path):
     plan, _, pages, _ = pack
     for name in ("02_random_motion.html", "04_cover_rate.html"):
         probed = tmp_path / name
-        probed.write_text((plan.out / name).read_text().replace("</body>", PROBE + "</body>"))
+        probed.write_text((plan.out / name).read_text(encoding="utf-8").replace("</body>", PROBE + "</body>"),
+                          encoding="utf-8")
         dom = subprocess.run([browser, *OFFLINE_FLAGS, f"--user-data-dir={tmp_path / 'profile'}",
                               "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
-                             capture_output=True, text=True, timeout=120).stdout
+                             capture_output=True, encoding="utf-8", timeout=120).stdout
         [found] = re.findall(r'<pre id="probe">(.*?)</pre>', dom)
         result = json.loads(found.replace("&quot;", '"'))
         assert result["maths"] == len(pages[name].find_all("math")) > 0

@@ -59,7 +59,7 @@ def committed(path: Path):
     """The notebook at ``path`` as committed at HEAD of its git checkout; the file on disk if
     it is not committed yet; None outside a git checkout (or without git)."""
     def git(*args):
-        return subprocess.run(["git", *args], cwd=path.parent, capture_output=True, text=True)
+        return subprocess.run(["git", *args], cwd=path.parent, capture_output=True, encoding="utf-8")
     try:
         top = git("rev-parse", "--show-toplevel")
     except OSError:  # no git on this machine
