@@ -402,6 +402,7 @@ _ON_INTERRUPT = MappingProxyType({
     "gif": "no GIF was written", "actions": "nothing was written",
     "downstream": "finished source trials are cached (run the same command again to resume)",
     "bench": "nothing was written",
+    "export": "the pages written so far are kept (the same command writes them all again)",
 })
 
 # subcommand -> a function that checks every option (ValueError / ImportError: exit code 2,
