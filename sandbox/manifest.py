@@ -23,9 +23,10 @@ from .files import atomic_write_text, check_writable_folder
 from .params import A_READING
 
 __all__ = ["guard_maker", "MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "configuration", "guard",
-           "record", "read"]
+           "refuse_guarded", "record", "read"]
 
 MANIFEST = "MANIFEST.json"
+COMMITTED = Path(__file__).resolve().parent.parent / "figures"  # the repository's committed results
 SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
 
 
@@ -180,6 +181,22 @@ def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: st
     hint = " or add --replace" if producer is not None and made.kind == producer.kind else ""
     raise ValueError(f"{option} {str(path)!r} was made by `{made.command}` ({made.scale}); this "
                      f"command would replace it: choose another {option}{hint}")
+
+
+def refuse_guarded(folder: "str | os.PathLike", option: str = "--out") -> None:
+    """ValueError naming ``option`` if ``folder`` holds a MANIFEST.json or lies in the
+    repository's committed ``figures/`` (``figures/data/trials`` included): their files come
+    only from the commands MANIFEST names, so a command that records nothing there (run,
+    sweep, actions) writes elsewhere. Creates nothing."""
+    target = Path(folder).absolute()
+    if (target / MANIFEST).is_file():
+        where = target
+    elif target == COMMITTED or COMMITTED in target.parents:
+        where = COMMITTED
+    else:
+        return
+    raise ValueError(f"{option} {str(folder)!r} is in {str(where)!r}, whose files come only from the "
+                     f"commands its {MANIFEST} names: choose another {option}")
 
 
 def record(folder: "str | os.PathLike", producer: Producer, paths: Iterable["str | os.PathLike"]) -> Path:

@@ -27,7 +27,7 @@ from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, re
 from .files import (atomic_write_text, check_writable_folder, provenance,
                     read_json_or_aside, remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
-from .manifest import Destinations, Producer, configuration
+from .manifest import Destinations, Producer, configuration, refuse_guarded
 from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
@@ -73,6 +73,7 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     check_seed(seed, trials)
     check_workers(workers)
     check_writable_folder(out)
+    refuse_guarded(out)
     world = chosen.world()
     plan = RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))

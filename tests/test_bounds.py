@@ -113,3 +113,21 @@ def test_the_gym_env_bounds_its_picture():
     with pytest.raises(ValueError, match=r"render_size must be an integer in \[16, 4,096\], got 20000"):
         BoxPushEnv(render_mode="rgb_array", render_size=20_000)
 
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "--algorithm", "A", "--resets", "1", "--steps-per-reset", "10", "--out", "figures/data/trials"],
+    ["run", "--algorithm", "A", "--resets", "1", "--steps-per-reset", "10", "--out", "figures"],
+    ["sweep", "--grid", "r_r=0.5", "--resets", "1", "--steps-per-reset", "10", "--out", "figures/data"],
+    ["actions", "--from", "figures/data/trials", "--out", "figures/new_set.json"],
+], ids=lambda a: f"{a[0]} {a[-1]}")
+def test_commands_that_record_nothing_never_write_into_a_manifest_folder(args):
+    """Issue 19: run, sweep and actions wrote new files into figures/ (its committed trial
+    store among them). A folder with a MANIFEST.json takes files only from its makers."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    before = sorted(p for d, _, files in os.walk(os.path.join(root, "figures")) for p in files)
+    done = subprocess.run([sys.executable, "-m", "sandbox", *args], capture_output=True, text=True,
+                          timeout=120, cwd=root)
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert "whose files come only from the commands its MANIFEST.json names" in done.stderr
+    assert sorted(p for d, _, files in os.walk(os.path.join(root, "figures")) for p in files) == before

@@ -15,7 +15,7 @@ from ..analysis import TrialSummary
 from ..episodes import play_from_rest
 from ..experiment import TrialResult
 from ..files import DamagedFile, read_json, sha256_of, why_unwritable
-from ..manifest import guard_maker
+from ..manifest import guard_maker, refuse_guarded
 from ..params import A_READING
 from ..world import WorldParams
 from .effects import empty_field
@@ -131,6 +131,7 @@ def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
     if why is not None:
         raise ValueError(f"{option} must be a writable file path, got {str(path)!r} ({why})")
     guard_maker(path, None, option)  # a file another command made (figures/summary.json) stays
+    refuse_guarded(path, option)  # and no new file beside them
     return path
 
 
