@@ -25,7 +25,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from . import analysis, motion
+from . import analysis, motion, voice
 from .params import A_READING
 from .limits import check_choice
 from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
@@ -86,6 +86,11 @@ class NotebookScale:
             raise FileNotFoundError(f"{path} not found: run `python -m sandbox reproduce --scale "
                                     f"paper` (or set SANDBOX_FIGURES to a reproduction folder)")
         return json.loads(path.read_text())
+
+    def claims(self) -> dict | None:
+        """The protocol's claims.json beside the figures (None if it is not there)."""
+        path = self.figures / "claims.json"
+        return json.loads(path.read_text()) if path.exists() else None
 
     def _repr_markdown_(self) -> str:
         dt = WorldParams.dt  # s, the world the notebooks' trials run in
@@ -148,10 +153,42 @@ def _final(summary: Mapping, name: str) -> tuple[float, float]:
     return float(s["mean"]), float(s["std"])
 
 
-def compare_cover_rate(summary: Mapping) -> str:
-    """Markdown: the paper's eq 22 (A > A' > Random at every time), its final gap and
-    Table 2, beside ours from summary.json."""
-    order = summary["order_A_gt_Aprime_gt_Random"]
+def _finals(runs) -> np.ndarray:
+    return np.array([s.final_cover_rate for s in runs])
+
+
+def _described(lines: Sequence[voice.Statement], size: str) -> list[str]:
+    """Markdown: descriptions in the one voice, under a line saying they decide nothing."""
+    return [f"Description at this scale ({size}; decides nothing under the protocol): a "
+            "difference is stated only where its 95 % bootstrap interval excludes 0.", "",
+            *[f"- {s.subject}: **{s.verdict}** — {s.reason}" for s in lines]]
+
+
+def claim_lines(claims: Mapping | None, ids: Sequence[str], protocol: int | None = None) -> str:
+    """Markdown: the registered verdict of each claim in ``ids`` with its one-sentence reason
+    (``voice.say``), from the current protocol (2 if it ran); where protocol 1 decided
+    otherwise, its verdict too. ``claims``: claims.json (None: not there)."""
+    if not claims:
+        return ("The registered verdicts are in `claims.json`, which is not there yet: "
+                "`python -m sandbox claims --scale medium`.")
+    _, source = voice.stage_of(claims, protocol)
+    lines = [f"Registered verdicts ({source}, `docs/protocol.md`; notebook 09):", ""]
+    for cid in ids:
+        said = voice.say(claims=claims, claim=cid, protocol=protocol)
+        line = f"- **{cid}** ({voice.PLAIN_CLAIMS[cid]}): {said.markdown(with_subject=False)}"
+        if "protocol 2" in source and claims.get("claims"):
+            first = voice.say(claims=claims, claim=cid, protocol=1)
+            if first.verdict != said.verdict:
+                line += f". Under protocol 1 (A's reading `{claims['claims']['reading']}`): {first.verdict}."
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def compare_cover_rate(summary: Mapping, runs: Mapping | None = None,
+                       claims: Mapping | None = None) -> str:
+    """Markdown: the paper's eq 22 (A > A' > Random at every time), its final gap and Table 2
+    beside ours (summary.json); the final r_s of A, A' and Random compared in the one voice
+    (``runs``: name -> the stored trials); the registered verdicts C1-C3 (``claims``)."""
     gap, bins = summary["gap_A_minus_Random_final"], summary["gap_A_minus_Random_bins"]
     rows = ["| | paper | ours |", "|---|---:|---:|"]
     for name in ("A", "A'", "Random"):
@@ -160,21 +197,13 @@ def compare_cover_rate(summary: Mapping) -> str:
                     f"| {mean:.4f} ± {std:.4f} |")
     rows.append(f"| A − Random at the end | {PAPER['gap_A_minus_Random_final']:.3f} "
                 f"({PAPER['gap_A_minus_Random_bins']} bins) | {gap:.4f} ({bins:.1f} bins) |")
-    rows.append(f"| A > A' > Random (eq 22) | at every time | at {100 * order['share_of_times']:.0f} % "
-                f"of the {order['times_checked']} episode ends |")
-    holds = order["holds_at_every_time"]
-    a, ap, rnd = (_final(summary, k)[0] for k in ("A", "A'", "Random"))
-    ranking = " > ".join(k for k, _ in sorted({"A": a, "A'": ap, "Random": rnd}.items(),
-                                               key=lambda kv: -kv[1]))
-    verdict = ("**Agrees with the paper**: the order of eq 22 holds at every episode end."
-               if holds else
-               f"**Differs from the paper**: eq 22 does not hold at every time; at the end our "
-               f"order is {ranking}.")
-    stds = [_final(summary, k)[1] for k in ("A", "A'", "Random")]
-    table2 = ("Table 2's pattern (A' the largest spread, Random the smallest) "
-              + ("holds here." if stds[1] == max(stds) and stds[2] == min(stds) else
-                 "does not hold here."))
-    return "\n".join([verdict + " " + table2, "", *rows, "", _scale_line(summary)])
+    out = [*rows, "", _scale_line(summary)]
+    if runs:
+        f = {k: _finals(runs[k]) for k in ("A", "A'", "Random")}
+        said = [voice.say(x=f[x], y=f[y], names=(x.replace("'", "′"), y.replace("'", "′")),
+                          what="final r_s") for x, y in (("A", "A'"), ("A'", "Random"), ("A", "Random"))]
+        out += ["", *_described(said, f"{summary['trials']} trials each")]
+    return "\n".join(out + ["", claim_lines(claims, ("C1", "C2", "C3"))])
 
 
 def _peaks(summary: Mapping, name: str) -> dict:
@@ -199,73 +228,75 @@ def peak_table(heatmaps: Mapping[str, np.ndarray]) -> str:
     return "\n".join(rows)
 
 
-def compare_heatmaps(summary: Mapping) -> str:
+def _shares(runs, t_prime: int = 50) -> dict[str, np.ndarray]:
+    """Per trial: the share of its motion vectors (eq 21, t' steps) within ±15° of each of the
+    four directions, and of all four ("all four")."""
+    per = [list(motion.peak_mass(s.heatmaps[t_prime]).values()) for s in runs]
+    per = np.array(per, dtype=float).reshape(len(runs), 4)
+    out = {label: per[:, k] for k, (_, label) in enumerate(_PEAK_NAMES)}
+    out["turns"] = per[:, 1] + per[:, 2]
+    out["all four"] = per.sum(axis=1)
+    return out
+
+
+def compare_heatmaps(summary: Mapping, runs: Mapping | None = None,
+                     claims: Mapping | None = None) -> str:
     """Markdown: the paper's Fig 8 (A: four strong responses; Random: spread evenly over
-    −π/2 .. π/2) beside our peak shares at t' = 50 from summary.json."""
+    −π/2 .. π/2) beside our peak shares at t' = 50 (summary.json); A's shares against
+    Random's per trial in the one voice (``runs``); the registered verdict C4 (``claims``)."""
     peaks = {name: _peaks(summary, name) for name in ("A", "A'", "Random")}
     rows = ["| t' = 50 | forward | turn left | turn right | backward | all four |",
             "|---|---:|---:|---:|---:|---:|"]
     for name, p in peaks.items():
         rows.append(f"| {name} | " + " | ".join(f"{100 * v:.1f} %" for v in p.values())
                     + f" | {100 * sum(p.values()):.1f} % |")
-    a, rnd = sum(peaks["A"].values()), sum(peaks["Random"].values())
-    turn_a = peaks["A"].get("turn left", 0) + peaks["A"].get("turn right", 0)
-    turn_r = peaks["Random"].get("turn left", 0) + peaks["Random"].get("turn right", 0)
-    if a > 1.2 * rnd and turn_a > turn_r:
-        verdict = ("**Agrees with the paper in direction**: A puts more of its motion into the "
-                   "four base actions than Random does, turns included.")
-    elif a > 1.2 * rnd:
-        verdict = ("**Partly agrees**: A concentrates more of its motion on the four directions "
-                   "than Random, but not on the 90° turns the paper reports.")
-    else:
-        verdict = ("**Differs from the paper**: A's heat map is not more concentrated on go "
-                   "forward / backward / turn 90° than Random's.")
-    return "\n".join([verdict + " The paper: A shows four strong responses (forward, "
-                      "backward, 90° right, 90° left); Random spreads evenly from −π/2 to π/2.",
-                      "", *rows, "", "Share of vectors within ±15° of each direction; a "
-                      "uniform θ gives 8.3 % each.", "", _scale_line(summary)])
+    out = ["The paper: A shows four strong responses (forward, backward, 90° right, 90° left); "
+           "Random spreads evenly from −π/2 to π/2.", "", *rows, "", "Share of vectors within "
+           "±15° of each direction; a uniform θ gives 8.3 % each.", "", _scale_line(summary)]
+    if runs:
+        a, r = _shares(runs["A"]), _shares(runs["Random"])
+        said = [voice.say(x=a[k], y=r[k], names=("A", "Random"), what=f"share {k}")
+                for k in ("forward", "backward", "turns", "all four")]
+        out += ["", *_described(said, f"{len(runs['A'])} trials each, t′ = 50")]
+    return "\n".join(out + ["", claim_lines(claims, ("C4",))])
 
 
-def compare_random_rate(summary: Mapping) -> str:
+def compare_random_rate(summary: Mapping, by_rr: Mapping | None = None,
+                        claims: Mapping | None = None) -> str:
     """Markdown: the paper's Fig 11 (r_s rises as r_r falls from 0.7 to 0.3, about the same
-    from 0.3 to 0.1) beside our final r_s per r_r (Random = r_r 1.0)."""
+    from 0.3 to 0.1) beside our final r_s per r_r (Random = r_r 1.0); neighbouring r_r
+    compared in the one voice (``by_rr``: r_r -> trials); the registered verdict C6."""
     names = {0.1: "A r_r=0.1", 0.3: "A", 0.5: "A r_r=0.5", 0.7: "A r_r=0.7", 1.0: "Random"}
     finals = {rr: _final(summary, n) for rr, n in names.items() if n in summary["configs"]}
     rows = ["| r_r | final $r_s$ (mean ± std) |", "|---:|---:|"]
     rows += [f"| {rr:g}{' (Random)' if rr == 1.0 else ''} | {m:.4f} ± {s:.4f} |"
              for rr, (m, s) in finals.items()]
-    m = {rr: v[0] for rr, v in finals.items()}
-    falling = all(k in m for k in (0.3, 0.5, 0.7)) and m[0.3] > m[0.5] > m[0.7]
-    spread = max((s for _, s in finals.values()), default=0.0)
-    flat = 0.1 in m and 0.3 in m and abs(m[0.1] - m[0.3]) <= spread
-    if falling and flat:
-        verdict = ("**Agrees with the paper**: r_s rises as r_r falls from 0.7 to 0.3 and is "
-                   "about the same at 0.1 (within one standard deviation).")
-    elif falling:
-        verdict = ("**Partly agrees**: r_s rises as r_r falls from 0.7 to 0.3, but 0.1 and 0.3 "
-                   "differ by more than a standard deviation.")
-    else:
-        verdict = ("**Differs from the paper**: r_s does not rise steadily as r_r falls from "
-                   "0.7 to 0.3.")
-    return "\n".join([verdict, "", *rows, "", _scale_line(summary)])
+    out = [*rows, "", _scale_line(summary)]
+    if by_rr:
+        pairs = [(x, y) for x, y in ((0.3, 0.7), (0.3, 0.5), (0.5, 0.7), (0.1, 0.3)) if x in by_rr and y in by_rr]
+        said = [voice.say(x=_finals(by_rr[x]), y=_finals(by_rr[y]), names=(f"r_r = {x:g}", f"r_r = {y:g}"),
+                          what="final r_s") for x, y in pairs]
+        out += ["", *_described(said, f"{summary['trials']} trials each")]
+    return "\n".join(out + ["", claim_lines(claims, ("C6",))])
 
 
-def compare_time_interval(summaries, t_primes: Sequence[int] = motion.T_PRIMES) -> str:
+def compare_time_interval(summaries, t_primes: Sequence[int] = motion.T_PRIMES,
+                          claims: Mapping | None = None) -> str:
     """Markdown: the paper's Fig 13 (strong responses only when t' = l_u = 50) beside the
-    share of our vectors near the four directions at each t' (``peak_table``)."""
+    share of our vectors near the four directions at each t' (``peak_table``); t' = l_u
+    against each other t' per trial (paired) in the one voice; the registered verdict C7."""
     runs = analysis.summaries_of(summaries)
     l_u = int(runs[0].explorer["l_u"])
     heat = {int(t): analysis.total_heatmap(runs, t) for t in t_primes}
-    share = {t: sum(motion.peak_mass(c).values()) for t, c in heat.items()}
-    best = max(share, key=lambda t: share[t] if np.isfinite(share[t]) else -1.0)
-    if best == l_u:
-        verdict = (f"**Agrees with the paper**: the motion is most concentrated on the four "
-                   f"directions at t' = l_u = {l_u} steps.")
-    else:
-        verdict = (f"**Differs from the paper**: the four directions hold the largest share at "
-                   f"t' = {best}, not at t' = l_u = {l_u} steps.")
     table = peak_table({f"t' = {t} ({t * runs[0].dt:g} s)": c for t, c in heat.items()})
-    return "\n".join([verdict, "", table])
+    out = [table]
+    if l_u in heat:
+        base = _shares(runs, l_u)["all four"]
+        said = [voice.say(x=base, y=_shares(runs, t)["all four"], paired=True,
+                          names=(f"t′ = {l_u}", f"t′ = {t}"), what="share in the four directions")
+                for t in heat if t != l_u]
+        out += ["", *_described(said, f"{len(runs)} trials of A")]
+    return "\n".join(out + ["", claim_lines(claims, ("C7",))])
 
 
 def compare_discard(summary: Mapping) -> str:
@@ -354,24 +385,27 @@ def selection_table(claims: Mapping) -> str:
     return "\n".join(lines)
 
 
-def claims_table(claims: Mapping, sensitivity: bool = True) -> str:
-    """Markdown: the seven verdicts of the 30-trial stage with effect, 95 % CI and rule."""
-    stage = claims["claims"]
-    lines = ["| claim | the paper says | verdict | effect [95 % CI] | statistic |", "|---|---|---|---|---|"]
+def claims_table(claims: Mapping, sensitivity: bool = True, protocol: int = 1) -> str:
+    """Markdown: the seven verdicts of a protocol's 30-trial stage (default protocol 1), each
+    with its reason in plain words (``voice.say``), effect and 95 % CI."""
+    stage, _ = voice.stage_of(claims, protocol)
+    lines = ["| claim | the paper says | verdict, and why | effect [95 % CI] |", "|---|---|---|---|"]
     for cid, item in stage["verdicts"].items():
-        v = item["verdict"]
-        lines.append(f"| {cid} | {item['text']} | {_SYMBOL[v['verdict']]} | {_num(v['effect'])} "
-                     f"[{_num(v['ci_low'])}, {_num(v['ci_high'])}] | {v['statistic']} |")
+        v, said = item["verdict"], voice.say(claims=claims, claim=cid, protocol=protocol)
+        lines.append(f"| {cid} | {item['text']} | {said.markdown(with_subject=False)} | {_num(v['effect'])} "
+                     f"[{_num(v['ci_low'])}, {_num(v['ci_high'])}] |")
     lines.append("")
     lines.append(f"{stage['trials']} fresh trials per configuration (seeds {stage['seeds'][0]}–"
                  f"{stage['seeds'][-1]}) × {stage['resets']} episodes of "
                  f"{stage['steps_per_reset'] * WorldParams.dt:g} s, on `{stage['setting']}` with A's "
                  f"reading `{stage['reading']}`; bootstrap B = {claims['bootstrap']['B']:,}, seed "
                  f"{claims['bootstrap']['seed']}, α = {claims['bootstrap']['alpha']} per claim (Holm). "
-                 f"For a claim in parts the effect is its first part's.")
+                 f"For a claim in parts the effect is its first part's. A \"greater\" claim also "
+                 f"fails when its difference is shown to lie within the margin (±0.03 for r_s): "
+                 f"the equivalence rule, which counts a lead that small as none.")
     if sensitivity and "sensitivity" in stage:
-        extra = ", ".join(f"{cid} {_SYMBOL[x['verdict']['verdict']]}"
-                          for cid, x in stage["sensitivity"]["verdicts"].items())
+        extra = "; ".join(f"{cid} {voice.say(claims=claims, claim=cid, protocol=protocol, sensitivity=True).text}"
+                          for cid in stage["sensitivity"]["verdicts"])
         lines.append(f"Sensitivity ({stage['sensitivity']['note']}): {extra}.")
     return "\n".join(lines)
 
@@ -402,7 +436,7 @@ def selection_table_2(claims: Mapping) -> str:
 
 def claims_side_by_side(claims: Mapping) -> str:
     """Markdown: each claim's verdict under protocol 1 and under protocol 2 (fresh seeds, A's
-    reading chosen again), with each protocol's effect and 95 % CI. Protocol 1's stand as made."""
+    reading chosen again), each with its reason in plain words. Protocol 1's stand as made."""
     one = claims["claims"]
     two = claims.get("protocol_2", {}).get("claims")
     head = f"| claim | the paper says | protocol 1 (`{one['reading']}`, seeds {one['seeds'][0]}–{one['seeds'][-1]}) |"
@@ -410,12 +444,11 @@ def claims_side_by_side(claims: Mapping) -> str:
         head += f" protocol 2 (`{two['reading']}`, seeds {two['seeds'][0]}–{two['seeds'][-1]}) |"
     lines = [head, "|---|---|---|" + ("---|" if two else "")]
     for cid, item in one["verdicts"].items():
-        cells = [item["verdict"]] + ([two["verdicts"][cid]["verdict"]] if two else [])
-        shown = [f"{_SYMBOL[v['verdict']]}: {_num(v['effect'])} [{_num(v['ci_low'])}, {_num(v['ci_high'])}]"
-                 for v in cells]
+        shown = [voice.say(claims=claims, claim=cid, protocol=p).markdown(with_subject=False)
+                 for p in ((1, 2) if two else (1,))]
         lines.append(f"| {cid} | {item['text']} | " + " | ".join(shown) + " |")
     sizes = [f"{p['trials']} trials per configuration × {p['resets']} episodes" for p in (one, two) if p]
     lines += ["", " (protocol 1); ".join(sizes) + (" (protocol 2)" if two else "") +
-              ". The statistics, margins and rules are the same (docs/protocol.md). For a claim in "
-              "parts the effect is its first part's."]
+              ". The statistics, margins and rules are the same (docs/protocol.md). Each reason "
+              "quotes the interval and the branch of the rule that decided."]
     return "\n".join(lines)
