@@ -28,7 +28,7 @@ import numpy as np
 from . import analysis, motion, voice
 from .params import A_READING
 from .limits import check_choice
-from .style import PAPER, PAPER_SCALE, VERDICT_SYMBOLS
+from .style import PAPER, PAPER_SCALE
 from .world import WorldParams
 
 __all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root",
@@ -336,7 +336,6 @@ def fragment_table(fragments: Sequence[Mapping], limit: int = 12) -> str:
 
 # --------------------------------------------------------------------------- the claims (notebook 09)
 
-_SYMBOL = MappingProxyType({v: f"{mark} {v}" for v, mark in VERDICT_SYMBOLS.items()})
 
 
 def _num(x, digits: int = 3) -> str:

@@ -38,6 +38,7 @@ from .manifest import Destinations
 from .manifest import record as manifest_record
 from .sweep import SweepPlan, plan_sweep, run_sweep
 from .bootstrap import bootstrap_diff, bootstrap_stat, percentile_ci
+from . import voice
 from .world import WorldParams
 
 __all__ = ["GridScale", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
@@ -60,7 +61,7 @@ class GridScale:
     resets: int = 20
     steps_per_reset: int = 50_000
     n_times: int = 201  # points of the common time grid, 0 .. resets x steps x dt
-    reference: tuple[float, int] = (0.3, 50)  # the paper's setting, drawn beside every cell
+    reference: tuple[float, int] = (0.3, 50)  # our run at the paper's values, drawn beside every cell
     setting: str = DEFAULT_SETTING
 
 
@@ -142,14 +143,18 @@ class SliderGrid:
         return self.cell(*self.spec.reference)
 
     def provenance_line(self) -> str:
-        """Which world, reading, sizes and seeds the panel shows, and the registered test."""
+        """Which world, reading, sizes and seeds the panel shows, and the registered test in the
+        one voice (``voice.say``). No line break can fall inside "A (r_r = 0.3, l_u = 50) −
+        Random" (no-break spaces), so no wrapped line starts with "− " like a bullet."""
         s, c = self.spec, self.criterion
-        verdict = ("the 95 % interval excludes 0: the effect shows" if c["excludes_zero"]
-                   else "the 95 % interval includes 0: at this size the effect does not show")
+        keep = lambda text: text.replace(" ", "\u00a0")  # noqa: E731 - one-line helper
+        names = (keep(f"A (r_r = {s.reference[0]}, l_u = {s.reference[1]})"), "Random")
+        said = voice.say(diff=(c["diff"], c["lo"], c["hi"]), names=names, what="final r_s",
+                         n=f"{len(s.seeds)} seeds each")
         return (f"grid: setting {s.setting}, A's discard reading {self.meta.get('a_reading', '?')}, "
                 f"{s.resets} episodes x {s.steps_per_reset * WorldParams.dt:,.0f} s, {len(s.seeds)} seeds per cell "
-                f"(seeds {s.seeds[0]}-{s.seeds[-1]}). r_s(r_r = {s.reference[0]}, l_u = {s.reference[1]})"
-                f" - r_s(Random) = {c['diff']:+.3f} [{c['lo']:+.3f}, {c['hi']:+.3f}]: {verdict}")
+                f"(seeds {s.seeds[0]}-{s.seeds[-1]}). Registered test, our run at the paper's values "
+                f"against Random: {said.text.replace(' − ', chr(0xa0) + '−' + chr(0xa0))}")
 
     # --------------------------------------------------------------- storage
     def save(self, folder: "str | os.PathLike") -> list[Path]:

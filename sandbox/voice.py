@@ -29,12 +29,12 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .bootstrap import bootstrap_diff, percentile_ci
+from .style import VERDICT_SYMBOLS as _SYMBOLS
 from .verdicts import TestSpec
 
-__all__ = ["Statement", "say", "NO_DIFFERENCE", "PLAIN_CLAIMS", "stage_of", "num", "interval"]
+__all__ = ["Statement", "say", "label", "NO_DIFFERENCE", "PLAIN_CLAIMS", "stage_of", "num", "interval"]
 
 NO_DIFFERENCE = "no difference at this size"
-_SYMBOLS = MappingProxyType({"holds": "✓", "fails": "✗", "undecided": "?"})
 # What each claim (and part) asks, in plain words; the x and y of a part labelled without them.
 PLAIN_CLAIMS = MappingProxyType({
     "C1": "A ahead of A′ and A′ ahead of Random at every checkpoint (eq 22)",
@@ -92,13 +92,22 @@ class Statement:
         """A description that states a difference (its interval excludes 0)."""
         return not self.registered and self.verdict != NO_DIFFERENCE and "no interval" not in self.reason
 
+    @property
+    def label(self) -> str:
+        """The verdict with its symbol: "✓ holds", "✗ fails", "? undecided" (others as they are)."""
+        return f"{_SYMBOLS[self.verdict]} {self.verdict}" if self.verdict in _SYMBOLS else self.verdict
+
     def markdown(self, with_subject: bool = True) -> str:
-        mark = f"{_SYMBOLS[self.verdict]} " if self.verdict in _SYMBOLS else ""
         head = f"{self.subject} " if with_subject else ""
-        return f"{head}**{mark}{self.verdict}**: {self.reason}"
+        return f"{head}**{self.label}**: {self.reason}"
 
     def _repr_markdown_(self) -> str:
         return self.markdown()
+
+
+def label(verdict: str) -> str:
+    """A bare verdict word with its symbol ("fails" -> "✗ fails"), as every table shows it."""
+    return Statement("", verdict, "").label
 
 
 # --------------------------------------------------------------------------- numbers in words

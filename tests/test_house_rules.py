@@ -63,6 +63,8 @@ PLACED = {
     "bootstrap": 2,       # bootstrap intervals, p-values and Holm under verdicts: numpy only
     "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
+    "voice": 3,           # the one voice of every verdict in words: verdicts, bootstrap and style's symbols
+    "lessons": 4,         # the answers of the notebooks' student tasks: with notebook, reads voice
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce

@@ -13,19 +13,21 @@ from typing import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from .. import voice
 from ..style import INTERVAL_COLOUR, MARK_COLOUR, ZERO_LINE_COLOUR
 from ..bootstrap import bootstrap_diff, percentile_ci
 
-__all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "seeds_figure", "seeds_markdown"]
+__all__ = ["SEED_COUNTS", "final_rates", "compare_by_seeds", "row_statement", "seeds_figure", "seeds_markdown"]
 
 SEED_COUNTS = (1, 3, 10, 30)
 _BOOT_B, _BOOT_SEED = 10_000, 20261216
 
 
-def final_rates(claims: dict) -> dict[str, np.ndarray]:
-    """Final r_s (eq 20) per trial, in seed order, of each configuration of the claims stage
-    ("A" is r_r = 0.3; "A r_r=0.1", "A r_r=0.7", "A'", "Random")."""
-    stage = claims["claims"]
+def final_rates(claims: dict, protocol: int | None = None) -> dict[str, np.ndarray]:
+    """Final r_s (eq 20) per trial, in seed order, of each configuration of a claims stage
+    ("A" is r_r = 0.3; "A r_r=0.1", "A r_r=0.7", "A'", "Random"); ``protocol`` 1 or 2, None:
+    the current one (``voice.stage_of``)."""
+    stage, _ = voice.stage_of(claims, protocol)
     rates = {name: np.asarray(v["final_cover_rate"], dtype=float) for name, v in stage["lock_in"].items()}
     rates["Random"] = np.asarray(stage["verdicts"]["C2"]["description"]["arguments"]["y"], dtype=float)
     return rates
@@ -55,9 +57,9 @@ def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0
         if np.isfinite(row["lo"]):
             ax.plot([row["lo"], row["hi"]], [k, k], color=INTERVAL_COLOUR, lw=3, solid_capstyle="butt")
         ax.plot(row["diff"], k, "o", color=MARK_COLOUR)
-        shows = np.isfinite(row["lo"]) and (row["lo"] > 0 or row["hi"] < 0)
-        ax.annotate("interval excludes 0" if shows else ("one number, no interval" if row["n"] == 1
-                                                          else "interval includes 0"),
+        said = row_statement(row, x_label, y_label)
+        ax.annotate("interval excludes 0" if said.differs else ("one number, no interval" if row["n"] == 1
+                                                                 else "interval includes 0"),
                     (1.0, k), xycoords=("axes fraction", "data"), xytext=(6, 0),
                     textcoords="offset points", va="center", fontsize=8)
     ax.axvline(0, color=ZERO_LINE_COLOUR, lw=1, ls="--")
@@ -67,16 +69,20 @@ def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0
     return fig
 
 
+def row_statement(row: dict, x_label: str, y_label: str) -> voice.Statement:
+    """One row of ``compare_by_seeds`` in the one voice (a difference only if its 95 %
+    interval excludes 0)."""
+    return voice.say(diff=(row["diff"], row["lo"], row["hi"]), names=(x_label, y_label),
+                     what="final r_s", n=f"first {row['n']} seed{'s' if row['n'] > 1 else ''} each")
+
+
 def seeds_markdown(rows: list[dict], x_label: str, y_label: str) -> str:
-    """The rows of ``compare_by_seeds`` as a Markdown table, with what each says."""
+    """The rows of ``compare_by_seeds`` as a Markdown table, with what each says (``voice``)."""
     lines = [f"| seeds | {x_label} | {y_label} | difference | 95 % interval | what it says |",
              "|---|---|---|---|---|---|"]
     for r in rows:
-        if r["n"] == 1:
-            says, interval = "one number: no way to tell an effect from luck", "—"
-        else:
-            interval = f"[{r['lo']:+.3f}, {r['hi']:+.3f}]"
-            says = ("the effect shows" if r["lo"] > 0 else "the opposite shows" if r["hi"] < 0
-                    else "cannot tell")
-        lines.append(f"| {r['n']} | {r['x']:.3f} | {r['y']:.3f} | {r['diff']:+.3f} | {interval} | {says} |")
+        said = row_statement(r, x_label, y_label)
+        interval = "—" if r["n"] == 1 else voice.interval(r["lo"], r["hi"])
+        lines.append(f"| {r['n']} | {r['x']:.3f} | {r['y']:.3f} | {voice.num(r['diff'])} | {interval} "
+                     f"| **{said.verdict}** |")
     return "\n".join(lines)
