@@ -35,7 +35,7 @@ __all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root
            "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
            "compare_discard", "compare_time_interval", "fragment_table", "peak_table",
            "calibration_table", "selection_table", "claims_table", "selection_table_2",
-           "claims_side_by_side"]
+           "claims_side_by_side", "claim_lines", "map_settings"]
 
 PANEL_EPISODES = 4  # of 50,000 steps: a live panel's move answers in 1-2 s (bench: slider_response_s)
 
@@ -364,6 +364,30 @@ def calibration_table(claims: Mapping) -> str:
                  f"setting (seeds {cal['seeds'][0]}–{cal['seeds'][-1]}). Frozen: "
                  f"**{cal['choice']['setting']}** — {cal['choice']['reason']}.")
     return "\n".join(lines)
+
+
+def map_settings(claims: Mapping) -> str:
+    """Markdown: the settings of the claims map in order, each with what it changes from the
+    one before (claims.json "calibration" rows: eq 14's time base and coefficients, the motor,
+    the solver iterations)."""
+    keys = ("time_base", "coefficients", "motor", "solver_iterations")
+    rows = {r["setting"]: r for r in claims["calibration"]["rows"]}
+    lines, before = [], None
+    for name in claims["map"]["settings"]:
+        row = rows.get(name)
+        if row is None:
+            lines.append(f"- `{name}`")
+            continue
+        what = ", ".join(f"{k.replace('_', ' ')} {row[k]}" for k in keys)
+        if before is None:
+            lines.append(f"- `{name}`: {what}")
+        else:
+            changed = [f"{k.replace('_', ' ')} {before[k]} → {row[k]}" for k in keys if row[k] != before[k]]
+            lines.append(f"- `{name}`: as the one above but {', '.join(changed) or 'nothing'}")
+        before = row
+    chosen = claims["map"]["chosen"]["setting"]
+    return "\n".join([f"The claims map's {len(claims['map']['settings'])} settings, in its order "
+                      f"(the frozen one: `{chosen}`):", "", *lines])
 
 
 def selection_table(claims: Mapping) -> str:
