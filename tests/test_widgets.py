@@ -5,6 +5,7 @@ import base64
 import json
 import math
 import re
+from types import SimpleNamespace
 
 import ipywidgets
 import numpy as np
@@ -209,29 +210,54 @@ def _summary(a, ap, rnd, holds, rr=None):
     }))
 
 
-def test_cover_rate_verdict_follows_the_numbers():
-    agree = compare_cover_rate(_summary(0.3, 0.25, 0.2, True))
-    assert "**Agrees with the paper**" in agree and "0.092 (67 bins)" in agree
-    assert "Table 2's pattern (A' the largest spread, Random the smallest) holds" in agree
-    differ = compare_cover_rate(_summary(0.03, 0.05, 0.02, False))
-    assert "**Differs from the paper**" in differ and "A' > A > Random" in differ
-    assert "at 40 % of the 200 episode ends" in differ
+CLAIMS = json.loads((find_repo_root() / "figures" / "claims.json").read_text())
+FORBIDDEN = ("Agrees", "Differs", "agrees", "beats")  # no verdict decided on point estimates
 
 
-def test_heatmap_verdict_and_peak_table():
-    text = compare_heatmaps(_summary(0.3, 0.25, 0.2, True))
-    assert "**Agrees with the paper in direction**" in text and "| A | 20.0 % |" in text
+def trials(*finals, heat=None):
+    """Stand-ins for stored trials: final r_s (and heat maps at t' = 50) per trial."""
+    return [SimpleNamespace(final_cover_rate=f, heatmaps={50: heat[k]} if heat is not None else {})
+            for k, f in enumerate(finals)]
+
+
+def test_cover_rate_compares_only_through_intervals():
+    summary = _summary(0.3, 0.25, 0.2, True)
+    runs = {"A": trials(0.30, 0.31, 0.29, 0.30), "A'": trials(0.30, 0.29, 0.31, 0.30),
+            "Random": trials(0.20, 0.21, 0.19, 0.20)}
+    text = compare_cover_rate(summary, runs, CLAIMS)
+    assert "0.092 (67 bins)" in text and not any(w in text for w in FORBIDDEN)
+    assert "final r_s: A − A′: **no difference at this size**" in text  # equal means
+    assert "final r_s: A − Random: **A higher**" in text
+    assert "- **C1** (A ahead of A′ and A′ ahead of Random at every checkpoint (eq 22)): **✓ holds**:" in text
+    assert "Under protocol 1 (A's reading `base_rate k=3`): fails." in text
+    bare = compare_cover_rate(summary)
+    assert "Description" not in bare and "`claims.json`, which is not there yet" in bare
+
+
+def test_heatmap_shares_compared_per_trial_and_peak_table():
+    summary = _summary(0.3, 0.25, 0.2, True)
+    text = compare_heatmaps(summary)
+    assert "| A | 20.0 % |" in text and not any(w in text for w in FORBIDDEN)
     uniform = np.ones((motion.MAG_BINS, motion.THETA_BINS))
+    ahead = uniform.copy()
+    ahead[:, motion.THETA_BINS // 2] += 50  # the straight-ahead column
+    runs = {"A": trials(0, 0, 0, heat=[ahead * k for k in (1, 1.1, 1.2)]),
+            "Random": trials(0, 0, 0, heat=[uniform * k for k in (1, 2, 3)])}
+    text = compare_heatmaps(summary, runs, CLAIMS)
+    assert "share forward: A − Random: **A higher**" in text and "- **C4**" in text
     table = peak_table({"uniform": uniform, "empty": np.zeros_like(uniform)})
     assert "| uniform | 8.3 % | 8.3 % | 8.3 % | 8.3 % | 33.3 % |" in table
     assert "| empty | n/a" in table
 
 
-def test_random_rate_verdict():
+def test_random_rate_compared_through_intervals():
     s = _summary(0.30, 0.25, 0.10, True, rr={0.1: 0.305, 0.5: 0.2, 0.7: 0.15})
-    assert "**Agrees with the paper**" in compare_random_rate(s)
-    s = _summary(0.30, 0.25, 0.10, True, rr={0.1: 0.305, 0.5: 0.4, 0.7: 0.15})
-    assert "**Differs from the paper**" in compare_random_rate(s)
+    by_rr = {0.1: trials(0.30, 0.31, 0.30), 0.3: trials(0.30, 0.30, 0.31), 0.5: trials(0.2, 0.21, 0.2),
+             0.7: trials(0.15, 0.16, 0.15)}
+    text = compare_random_rate(s, by_rr, CLAIMS)
+    assert "final r_s: r_r = 0.3 − r_r = 0.7: **r_r = 0.3 higher**" in text
+    assert "final r_s: r_r = 0.1 − r_r = 0.3: **no difference at this size**" in text
+    assert "- **C6**" in text and "**? undecided**" in text and not any(w in text for w in FORBIDDEN)
 
 
 def test_discard_table_and_time_interval():
@@ -239,7 +265,9 @@ def test_discard_table_and_time_interval():
     assert "| discard=never | 0.0500 ± 0.0100 | 1, 2 |" in text and f"`discard = {A_READING['discard']}" in text
     runs = [analysis.summarize(run_trial("A", 7, resets=1, steps_per_reset=6000))]
     text = compare_time_interval(runs)
-    assert ("Agrees" in text or "Differs" in text) and "| t' = 150 (3 s) |" in text
+    assert "| t' = 150 (3 s) |" in text and not any(w in text for w in FORBIDDEN)
+    assert "one number, no interval" in text  # one trial: no difference stated
+    assert "- **C7**" in compare_time_interval(runs, claims=CLAIMS)
 
 
 def test_fragment_table():
@@ -319,13 +347,14 @@ def test_snapshot_bundle_without_a_figure():
 
 
 def test_claims_map_panel_displays_its_table_as_a_picture_too(monkeypatch):
-    claims = {"claims_text": {"C1": "A > A' > Random"},
-              "claims": {"verdicts": {"C1": {"verdict": {"verdict": "fails"}}}},
-              "map": {"trials": 10, "settings": ["s"], "columns": ["c"],
-                      "chosen": {"setting": "s", "column": "c"},
-                      "cells": [{"setting": "s", "column": "c", "verdicts": {"C1": "holds"}}]}}
-    p = ClaimsMapPanel(claims)
+    p = ClaimsMapPanel(CLAIMS)
+    assert (p.setting.value, p.column.value) == ("seconds-symmetric-speed", "lifetime_rate")  # protocol 2's cell
+    assert p.setting.style.button_width == "auto" and "periods-symmetric-speed" in p.setting.options
     (picture, kw), (live, _) = shown(monkeypatch, p)
     assert kw == {"raw": True} and p.table.value in picture["text/html"]
     assert "✓ holds" in picture["text/html"] and "✗ fails" in picture["text/html"]
+    assert "equivalence rule" in p.table.value and "protocol 2, 30 trials" in p.table.value
     assert p.table in live.children[1].children
+    p.column.value = "after_plays"
+    assert p.verdicts() == next(c["verdicts"] for c in CLAIMS["map"]["cells"]
+                                if (c["setting"], c["column"]) == ("seconds-symmetric-speed", "after_plays"))
