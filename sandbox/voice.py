@@ -226,11 +226,15 @@ def _family_reason(cid: str, v: Mapping, kind: str, margin, alpha: float) -> tup
         same = [q for q in level if _split(q["label"], cid)[:2] == (x, y)]
         wheres = [_split(q["label"], cid)[2] for q in same]
         at = f" at {_joined(wheres)}" if all(wheres) else ""
-        ahead = f"{x} is not ahead of {y}" if not log and y != "0" else (
-            f"{x} is not above flat" if y == "0" else f"{_human(first['label'])} is not above 1")
-        return (f"{ahead}; their {'ratio' if log else 'difference'} stays within "
-                f"{_bound(margin, log)} with 90 % confidence{at} ({value(first)}), and the rule "
-                f"counts a difference that small as none (the equivalence rule)"), span(first)
+        if y == "0":
+            ahead, what = f"{x} is not above flat", "it stays"
+        elif log:
+            ahead, what = f"{_human(first['label'])} is not above 1", "the ratio stays"
+        else:
+            ahead, what = f"{x} is not ahead of {y}", "their difference stays"
+        return (f"{ahead}; {what} within {_bound(margin, log)}{' of 0' if y == '0' else ''} with "
+                f"90 % confidence{at} ({value(first)}), and the rule counts a difference that "
+                f"small as none (the equivalence rule)"), span(first)
     limit = "" if margin is None else f", nor within {_bound(margin, log)}"
     return (f"{value(weakest)}: neither clearly above {zero}, nor clearly below{limit}; more "
             f"trials would tell"), span(weakest)

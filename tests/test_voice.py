@@ -113,3 +113,16 @@ def test_stored_differences_and_means():
 def test_bad_input_is_named(kwargs, message):
     with pytest.raises(ValueError, match=message):
         say(**kwargs)
+
+
+def test_the_readme_and_the_decisive_test_page_quote_the_one_voice():
+    """What README.md and docs/decisive-test.md say about the verdicts is the one voice's
+    output on the committed claims.json: a change of the data or the words shows here."""
+    root = Path(__file__).resolve().parent.parent
+    readme = (root / "README.md").read_text()
+    for cid in ("C1", "C4", "C6"):
+        assert f"- **{cid}** {say(claims=CLAIMS, claim=cid).text}." in readme
+    page = (root / "docs" / "decisive-test.md").read_text()
+    for protocol in (1, 2):
+        for cid in CLAIMS["claims_text"]:
+            assert say(claims=CLAIMS, claim=cid, protocol=protocol).markdown(with_subject=False) in page
