@@ -68,14 +68,17 @@ class ClaimsMapPanel:
 
     def redraw(self) -> None:
         cell = self.verdicts()
+        found = self.cells.get((self.setting.value, self.column.value)) or {}
+        effects = found.get("effects") or {}
         rows = []
         for cid, text in self.claims["claims_text"].items():
             here = cell.get(cid, "not run")
+            effect = f"<br><small>effect {voice.num(effects[cid])}</small>" if cid in effects else ""
             said = self._decisive(cid)
             best = said.verdict if said else "not run"
             why = said.reason if said else ""
             rows.append(f"<tr><td><b>{cid}</b></td><td>{text}</td>"
-                        f"<td style='background:{VERDICT_TINTS.get(here, NO_VERDICT_TINT)}'>{voice.label(here)}</td>"
+                        f"<td style='background:{VERDICT_TINTS.get(here, NO_VERDICT_TINT)}'>{voice.label(here)}{effect}</td>"
                         f"<td style='background:{VERDICT_TINTS.get(best, NO_VERDICT_TINT)}'>{voice.label(best)}</td>"
                         f"<td style='font-size:85%'>{why}</td></tr>")
         m = self.claims["map"]
