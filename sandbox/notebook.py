@@ -175,7 +175,7 @@ def claim_lines(claims: Mapping | None, ids: Sequence[str], protocol: int | None
     lines = [f"Registered verdicts ({source}, `docs/protocol.md`; notebook 09):", ""]
     for cid in ids:
         said = voice.say(claims=claims, claim=cid, protocol=protocol)
-        line = f"- **{cid}** ({voice.PLAIN_CLAIMS[cid]}): {said.markdown(with_subject=False)}"
+        line = f"- **{cid}** — {voice.PLAIN_CLAIMS[cid]}. {said.markdown(with_subject=False)}"
         if "protocol 2" in source and claims.get("claims"):
             first = voice.say(claims=claims, claim=cid, protocol=1)
             if first.verdict != said.verdict:

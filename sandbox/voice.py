@@ -117,6 +117,8 @@ def num(value, digits: int = 3, sign: bool = True) -> str:
     if value is None or not math.isfinite(float(value)):
         return "n/a"
     text = f"{float(value):{'+' if sign else ''}.{digits}f}"
+    if float(text) == 0:  # "−0.000" and "+0.000" read as a sign that is not there
+        text = f"{0:.{digits}f}"
     return text.replace("-", "−")
 
 

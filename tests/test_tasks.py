@@ -59,9 +59,11 @@ def test_two_or_three_tasks_each_with_a_prediction_and_a_hidden_answer(name):
 
 
 def test_every_answer_function_has_its_task_cell():
-    used = {re.search(r'lessons\.answer\("([\d.]+)"', a.source).group(1)
-            for name in OWNED for _, _, a in task_triples(name)}
-    assert used == set(lessons.TASKS)
+    """Every key of lessons.TASKS is asked by exactly one answer cell, in any notebook."""
+    used = [m.group(1) for path in sorted(NOTEBOOKS.glob("*.ipynb"))
+            for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"
+            for m in re.finditer(r'lessons\.answer\("([\d.]+)"', c.source)]
+    assert sorted(used) == sorted(lessons.TASKS)
 
 
 def test_a_task_that_does_not_exist_is_named():

@@ -228,7 +228,7 @@ def test_cover_rate_compares_only_through_intervals():
     assert "0.092 (67 bins)" in text and not any(w in text for w in FORBIDDEN)
     assert "final r_s: A − A′: **no difference at this size**" in text  # equal means
     assert "final r_s: A − Random: **A higher**" in text
-    assert "- **C1** (A ahead of A′ and A′ ahead of Random at every checkpoint (eq 22)): **✓ holds**:" in text
+    assert "- **C1** — A ahead of A′ and A′ ahead of Random at every checkpoint (eq 22). **✓ holds**:" in text
     assert "Under protocol 1 (A's reading `base_rate k=3`): fails." in text
     bare = compare_cover_rate(summary)
     assert "Description" not in bare and "`claims.json`, which is not there yet" in bare

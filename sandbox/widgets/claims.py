@@ -77,10 +77,10 @@ class ClaimsMapPanel:
             said = self._decisive(cid)
             best = said.verdict if said else "not run"
             why = said.reason if said else ""
-            rows.append(f"<tr><td><b>{cid}</b></td><td>{text}</td>"
-                        f"<td style='background:{VERDICT_TINTS.get(here, NO_VERDICT_TINT)}'>{voice.label(here)}{effect}</td>"
-                        f"<td style='background:{VERDICT_TINTS.get(best, NO_VERDICT_TINT)}'>{voice.label(best)}</td>"
-                        f"<td style='font-size:85%'>{why}</td></tr>")
+            rows.append(f"<tr><td><b>{cid}</b></td><td style='text-align:left'>{text}</td>"
+                        f"<td style='text-align:left;background:{VERDICT_TINTS.get(here, NO_VERDICT_TINT)}'>{voice.label(here)}{effect}</td>"
+                        f"<td style='text-align:left;background:{VERDICT_TINTS.get(best, NO_VERDICT_TINT)}'>{voice.label(best)}</td>"
+                        f"<td style='text-align:left;font-size:85%'>{why}</td></tr>")
         m = self.claims["map"]
         _, source = voice.stage_of(self.claims) if self.claims.get("claims") else ({}, "decisive")
         self.table.value = (
