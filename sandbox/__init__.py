@@ -13,10 +13,11 @@ cycle, tests/test_house_rules.py):
     analysis, motion, verdicts, bootstrap, claims, store, render/, actions/, tasks
                         eqs 20-21 and summaries, statistics and the seven claims, the trial
                         store, drawing the world and GIFs, the base action set, the tasks
-    style, plots/, gym, downstream/         palette and labels, paper figures, Gymnasium,
-                                            the base action set reused by Q-learning
-    reproduce, fidelity, protocol2, sweep, slider_grid, gifs, widgets/, notebook
-                                            protocols, panels
+    style, voice, plots/, gym, downstream/  palette and labels, every verdict in words,
+                                            paper figures, Gymnasium, the base action set
+                                            reused by Q-learning
+    reproduce, fidelity, protocol2, sweep, slider_grid, gifs, widgets/, notebook, lessons
+                                            protocols, panels, the students' task answers
     bench; cli                              the benchmark; python -m sandbox (parsing only)
 """
 
