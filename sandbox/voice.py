@@ -90,7 +90,7 @@ class Statement:
     @property
     def differs(self) -> bool:
         """A description that states a difference (its interval excludes 0)."""
-        return not self.registered and self.verdict != NO_DIFFERENCE and "no interval" not in self.reason
+        return not self.registered and self.verdict.endswith((" higher", " lower"))
 
     @property
     def label(self) -> str:
@@ -223,6 +223,8 @@ def _family_reason(cid: str, v: Mapping, kind: str, margin, alpha: float) -> tup
                     f"{holm})"), span(behind[0])
         level = [p for p in parts if margin is not None and -margin < p["equiv_ci_low"]
                  and p["equiv_ci_high"] < margin]
+        if not level:  # not reached by the stored rules; said plainly rather than guessed
+            return f"the stored rule decided fails; its weakest comparison is {value(weakest)}", span(weakest)
         first = level[0]
         x, y, _ = _split(first["label"], cid)
         same = [q for q in level if _split(q["label"], cid)[:2] == (x, y)]
