@@ -5,8 +5,8 @@
 registered   ``say(claims=..., claim="C1")``: the pre-registered verdict of a claim (holds /
              fails / undecided) as ``claims.json`` stores it (``verdicts.py`` decided it), with
              one sentence built from the stored interval and the rule that decided it, e.g.
-             "fails: A is not ahead of A′: A − A′ stays within ±0.03 with 90 % confidence at
-             10 × 10³ s". ``setting`` / ``column`` read a cell of the claims map instead.
+             "fails: A is not ahead of A′; their difference stays within ±0.03 with 90 %
+             confidence at 10, 20, 30 and 40 × 10³ s (…)". ``setting`` / ``column`` read a cell of the claims map instead.
 description  ``say(x=..., y=...)``: per-trial values (e.g. final r_s, eq 20) of two groups; a
              difference is stated only if its 95 % percentile-bootstrap interval excludes 0
              (``bootstrap.py``: B = 10,000, the protocol's seed), else "no difference at this
@@ -193,23 +193,24 @@ def _bound(margin: float, log: bool) -> str:
 
 def _family_reason(cid: str, v: Mapping, kind: str, margin, alpha: float) -> tuple[str, tuple]:
     """The reason of a greater / greater_throughout / greater_family / sd_greater verdict: the
-    rule's branch that decided, with the 90 % interval (a one-sided test at 5 % each way)."""
+    rule's branch that decided, with the (1 - 2 alpha) interval: a one-sided test at alpha each way."""
     parts, log = list(v["parts"]), kind == "sd_greater"
     k, zero = len(parts), "1" if log else "0"
     holm = f", Holm over {k}" if k > 1 else ""
+    conf, level = _pct(1 - 2 * alpha), 1 - 2 * alpha  # the two-sided match of a one-sided test at alpha
 
     def value(p) -> str:
         if log:
-            return (f"{_human(p['label'])} = {_ratio(p['effect'])} (90 % interval "
+            return (f"{_human(p['label'])} = {_ratio(p['effect'])} ({conf} interval "
                     f"{_ratio(p['equiv_ci_low'])} .. {_ratio(p['equiv_ci_high'])})")
         x, y, where = _split(p["label"], cid)
         at = f" at {where}" if where else ""
         if y == "0":
-            return f"{x}{at} = {num(p['effect'])}, 90 % interval {interval(p['equiv_ci_low'], p['equiv_ci_high'])}"
-        return f"{x} − {y}{at} = {num(p['effect'])}, 90 % interval {interval(p['equiv_ci_low'], p['equiv_ci_high'])}"
+            return f"{x}{at} = {num(p['effect'])}, {conf} interval {interval(p['equiv_ci_low'], p['equiv_ci_high'])}"
+        return f"{x} − {y}{at} = {num(p['effect'])}, {conf} interval {interval(p['equiv_ci_low'], p['equiv_ci_high'])}"
 
     def span(p) -> tuple:
-        return p["effect"], p["equiv_ci_low"], p["equiv_ci_high"], 0.90
+        return p["effect"], p["equiv_ci_low"], p["equiv_ci_high"], level
 
     weakest = max(parts, key=lambda p: (p["p_greater_holm"], p["p_greater"]))
     if v["verdict"] == "holds":
@@ -237,7 +238,7 @@ def _family_reason(cid: str, v: Mapping, kind: str, margin, alpha: float) -> tup
         else:
             ahead, what = f"{x} is not ahead of {y}", "their difference stays"
         return (f"{ahead}; {what} within {_bound(margin, log)}{' of 0' if y == '0' else ''} with "
-                f"90 % confidence{at} ({value(first)}), and the rule counts a difference that "
+                f"{conf} confidence{at} ({value(first)}), and the rule counts a difference that "
                 f"small as none (the equivalence rule)"), span(first)
     limit = "" if margin is None else f", nor within {_bound(margin, log)}"
     return (f"{value(weakest)}: neither clearly above {zero}, nor clearly below{limit}; more "
@@ -249,13 +250,13 @@ def _equivalent_reason(cid: str, v: Mapping) -> tuple[str, tuple]:
     m = p["margin"]
     x, y = _PAIR_NAMES.get(cid, ("x", "y"))
     told = f"{x} − {y} = {num(p['effect'])}"
-    inner = f"90 % interval {interval(p['ci_low'], p['ci_high'])}"
-    outer = f"95 % interval {interval(p['outer_ci_low'], p['outer_ci_high'])}"
+    inner = f"{_pct(p['level'])} interval {interval(p['ci_low'], p['ci_high'])}"
+    outer = f"{_pct(p['outer_level'])} interval {interval(p['outer_ci_low'], p['outer_ci_high'])}"
     span = (p["effect"], p["ci_low"], p["ci_high"], p["level"])
     if v["verdict"] == "holds":
-        return f"{told} lies within ±{m:g} with 90 % confidence ({inner})", span
+        return f"{told} lies within ±{m:g} with {_pct(p['level'])} confidence ({inner})", span
     if v["verdict"] == "fails":
-        return (f"{told} lies outside ±{m:g} with 95 % confidence ({outer})",
+        return (f"{told} lies outside ±{m:g} with {_pct(p['outer_level'])} confidence ({outer})",
                 (p["effect"], p["outer_ci_low"], p["outer_ci_high"], p["outer_level"]))
     return f"{told}, {inner}: neither inside ±{m:g} nor, {outer}, clearly outside it", span
 
@@ -264,12 +265,13 @@ def _at_least_reason(cid: str, v: Mapping) -> tuple[str, tuple]:
     p = v["parts"][0]
     t, lo, hi = p["threshold"], p["lower_bound"], p["upper_bound"]
     told = f"{_MEAN_NAMES.get(cid, 'the mean')} is {num(p['effect'], sign=False)}"
-    span = (p["effect"], lo, hi, 0.90)
+    one = _pct(p.get("one_sided_level", 0.95))
+    span = (p["effect"], lo, hi, 2 * p.get("one_sided_level", 0.95) - 1)
     if v["verdict"] == "holds":
-        return f"{told}, at least the {t:g} asked (one-sided 95 % lower bound {num(lo, sign=False)})", span
+        return f"{told}, at least the {t:g} asked (one-sided {one} lower bound {num(lo, sign=False)})", span
     if v["verdict"] == "fails":
-        return f"{told}, below the {t:g} asked (one-sided 95 % upper bound {num(hi, sign=False)})", span
-    return (f"{told} (one-sided 95 % bounds {num(lo, sign=False)} .. {num(hi, sign=False)}): neither "
+        return f"{told}, below the {t:g} asked (one-sided {one} upper bound {num(hi, sign=False)})", span
+    return (f"{told} (one-sided {one} bounds {num(lo, sign=False)} .. {num(hi, sign=False)}): neither "
             f"clearly above nor clearly below {t:g}"), span
 
 
