@@ -13,9 +13,12 @@ Measured in one run on the same world, so the figures can be read as ratios:
     slider_grid_s      one move of the r_r slider of the grid panel (widgets.GridPanel on
                        figures/data/slider_grid): read the cell, move the artists, the PNG;
                        the MEDIAN of moves through every r_r (what a student waits for)
+    grid_l_u_move_s    the same for the l_u slider (median of moves through every l_u)
+    grid_first_draw_s  the first draw of a new grid panel, on its own clock (median of 3)
+    grid_worst_move_s  the slowest single move of a walk over every cell and t' (max)
     gif_500_frames_s   render.save_gif of a recorded episode, 500 frames (every 5 steps, 80 dpi)
 Targets on a 2-core machine: ratio <= 1.5, loop_us <= 6, speedup_2_workers >= 1.8,
-slider_response_s about 2, slider_grid_s <= 0.3.
+slider_response_s about 2, slider_grid_s and the three grid_ figures <= 0.3.
 """
 
 from __future__ import annotations
@@ -109,23 +112,45 @@ def _slider_response_s(repeats: int) -> float:
     return min(times)
 
 
-def _slider_grid_s(repeats: int) -> float | None:
-    """Median of r_r slider moves of a GridPanel on the committed grid (None if absent)."""
+def _moves(slider, repeats: int) -> list[float]:
+    """The wall time of each of ``repeats`` passes of moves through every value of a slider."""
+    values, times = [v for _, v in slider.options], []
+    start = values.index(slider.value)
+    for k in range(repeats * len(values)):
+        started = time.perf_counter()
+        slider.value = values[(start + k + 1) % len(values)]
+        times.append(time.perf_counter() - started)
+    return times
+
+
+def _grid_figures(repeats: int) -> dict:
+    """The grid panel on the committed grid (every figure None if it is absent): the median
+    r_r and l_u moves, the first draw (the panel's own clock, ``last_response_s``, median of
+    3 new panels) and the slowest move of a walk over every cell (r_r then l_u) and t'."""
     from .widgets.grid import GridPanel  # ipywidgets is imported only when measured
     from .slider_grid import SliderGrid
     from .notebook import find_repo_root
+    names = ("slider_grid_s", "grid_l_u_move_s", "grid_first_draw_s", "grid_worst_move_s")
     try:
         grid = SliderGrid.load(find_repo_root() / "figures" / "data")
     except FileNotFoundError:
-        return None
-    panel = GridPanel(grid)
-    slider, times = panel.controls["r_r"], []
-    values = [v for _, v in slider.options]
-    for k in range(repeats * len(values)):
-        started = time.perf_counter()
-        slider.value = values[(k + 1) % len(values)]
-        times.append(time.perf_counter() - started)
-    return float(np.median(times))
+        return dict.fromkeys(names)
+    first = []
+    for _ in range(3):
+        panel = GridPanel(grid)
+        first.append(panel.last_response_s)
+    r_r, l_u = _moves(panel.controls["r_r"], repeats), _moves(panel.controls["l_u"], repeats)
+    c, walk = panel.controls, []
+    for t_prime in [v for _, v in c["t_prime"].options]:
+        for value in [v for _, v in c["r_r"].options]:
+            for l in [v for _, v in c["l_u"].options]:
+                for name, new in (("t_prime", t_prime), ("r_r", value), ("l_u", l)):
+                    if c[name].value != new:
+                        started = time.perf_counter()
+                        c[name].value = new
+                        walk.append(time.perf_counter() - started)
+    return dict(zip(names, (float(np.median(r_r)), float(np.median(l_u)), float(np.median(first)),
+                            max(walk))))
 
 
 def _gif_500_frames_s() -> float:
@@ -163,7 +188,7 @@ def measure(quick: bool = False) -> dict:
         **step_figures,
         "speedup_2_workers": round(_speedup_2_workers(2 * steps, repeats), 3),
         "slider_response_s": round(_slider_response_s(repeats), 3),
-        "slider_grid_s": _round(_slider_grid_s(repeats)),
+        **{k: _round(v) for k, v in _grid_figures(repeats).items()},
         "gif_500_frames_s": round(_gif_500_frames_s(), 3),
         "steps": steps,
         "repeats": repeats,

@@ -9,8 +9,9 @@ A slider move reads one cell of the grid (10 seeds of A at that r_r and l_u) and
 figure's artists to it; nothing is run and nothing is reread. Drawn:
 
     cover rate   the cell's mean r_s over time, its 95 % interval of the mean (dark band) and
-                 the range where single trials fall (2.5-97.5 %, light band); Random and the
-                 paper's setting (r_r = 0.3, l_u = 50) beside it; a pinned cell, if any
+                 the range where single trials fall (2.5-97.5 %, light band); Random and our
+                 run at the paper's values (r_r = 0.3, l_u = 50; not the paper's data) beside
+                 it; a pinned cell, if any
     n(U_I)       the fragments in U_I over time: mean and single-trial range
     heat map     the cell's motion vectors (eq 21) at the chosen t', summed over its seeds
     final r_s    mean and 95 % interval of this cell, the pinned one, the paper's, Random
@@ -18,7 +19,8 @@ figure's artists to it; nothing is run and nothing is reread. Drawn:
 "Run live" runs one fresh trial of the chosen cell with ``experiment.run_trial`` (a seed no
 grid trial used), draws it on the same time axis, then replays its last episode with
 ``experiment.record_episode`` and animates its last 30 s; "Export GIF" writes that
-animation under ``runs/`` (never into ``figures/``). ``slider_panel()`` falls back to the
+animation under the repository's ``runs/grid-panel/`` (found from the package's location,
+whatever the kernel's working folder; never into ``figures/``). ``slider_panel()`` falls back to the
 live ``ExperimentPanel`` (experiment.py) when there is no grid, and says so in one line.
 """
 
@@ -47,9 +49,13 @@ from ..style import GRID_PANEL_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, MARK_COLOUR, P
 from .experiment import ExperimentPanel, _shares
 from .snapshot import show_panel
 
-__all__ = ["GridPanel", "slider_panel", "LIVE_TAIL_S", "NO_GRID"]
+__all__ = ["GridPanel", "slider_panel", "runs_folder", "LIVE_TAIL_S", "LIVE_DPI", "NO_GRID",
+           "PAPER_VALUES"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
+LIVE_DPI = 80  # the live animation: 528 x 448 px, its 8-9 pt counters about 11 px high
+# The reference curve is our run of A at the paper's parameter values, not the paper's data.
+PAPER_VALUES = "our A at the paper's r_r = 0.3, l_u = 50 (not the paper's data)"
 NO_GRID = "no slider grid in {folder} (make it: python -m sandbox slider-grid): each move runs one small live trial instead"
 
 
@@ -59,7 +65,8 @@ class GridPanel:
     Args:
         grid: a loaded ``SliderGrid``.
         r_r, l_u, t_prime: where the sliders start (snapped to the grid).
-        live_out: folder for "Export GIF" (default runs/grid-panel; never inside figures/).
+        live_out: folder for "Export GIF" (default ``runs_folder()``: the repository's
+            runs/grid-panel, absolute; never inside figures/).
         live_tail_s: s of the live run's last episode that are animated (default 30).
         dpi: resolution of the PNG shown in the notebook.
 
@@ -70,9 +77,10 @@ class GridPanel:
     """
 
     def __init__(self, grid: SliderGrid, *, r_r: float = 0.3, l_u: int = 50, t_prime: int = 50,
-                 live_out: "str | Path" = "runs/grid-panel", live_tail_s: float = LIVE_TAIL_S,
+                 live_out: "str | Path | None" = None, live_tail_s: float = LIVE_TAIL_S,
                  dpi: float = 80):
-        self.grid, self.dpi, self.live_out, self.live_tail_s = grid, dpi, Path(live_out), float(live_tail_s)
+        live_out = runs_folder() if live_out is None else Path(live_out)
+        self.grid, self.dpi, self.live_out, self.live_tail_s = grid, dpi, live_out.resolve(), float(live_tail_s)
         _check_outside_figures(self.live_out)
         self.pinned: tuple[int, int] | None = None
         self.live: TrialResult | None = None
@@ -147,10 +155,14 @@ class GridPanel:
     # ----------------------------------------------------------------- drawing
     def _build_figure(self):
         """The four panels and their artists (``self.artists``), all animated: each move draws
-        them over a kept background (``_render``)."""
-        fig = Figure(figsize=(10.5, 6.6), layout="constrained")
+        them over one kept background (``_render``). The layout is fixed by hand (a
+        constrained layout cost 0.6 s on the first draw), and the y axes whose range follows
+        l_u (n(U_I)) or t' (the heat map's |q|) are animated too, so no move redraws it."""
+        fig = Figure(figsize=(10.5, 6.6))
         FigureCanvasAgg(fig)
-        grid = fig.add_gridspec(2, 2, width_ratios=[1.35, 1.0], height_ratios=[1.25, 1.0])
+        grid = fig.add_gridspec(2, 2, width_ratios=[1.35, 1.0], height_ratios=[1.25, 1.0],
+                                left=0.065, right=0.985, top=0.875, bottom=0.165,
+                                wspace=0.2, hspace=0.45)
         ax_r, ax_h = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
         ax_u, ax_f = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
         a = {}
@@ -161,7 +173,7 @@ class GridPanel:
         self._fix_limits(ax_r, ax_u, ax_f)
         _legend(fig)
         a["suptitle"] = fig.suptitle("", fontsize=10.5)
-        self._moving = [*a.values(), *guides]
+        self._moving = [ax_u.yaxis, ax_h.yaxis, *a.values(), *guides]
         for artist in self._moving:
             artist.set_animated(True)
         self._background, self._background_key = None, None
@@ -181,14 +193,14 @@ class GridPanel:
             a[f"{key}_mean"], = ax.plot(t, zeros, color=colour, lw=2.0 if key == "cell" else 1.4,
                                         label=f"{label}: mean")
         a["paper_mean"], = ax.plot(t, zeros, color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--",
-                                   label="paper's setting r_r = 0.3, l_u = 50: mean")
+                                   label=f"{PAPER_VALUES}: mean")
         a["live"], = ax.plot([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, drawstyle="steps-post",
                              label="live run", visible=False)
         ax.set_xlim(t[0], t[-1])
         ax.set_xlabel("time (10³ s)")
-        ax.set_ylabel("sensor cover rate $r_s$ (eq 20)")
+        ax.set_ylabel("sensor cover rate r_s (eq 20)")
         ax.grid(alpha=0.3, lw=0.6)
-        a["title_r"] = ax.set_title("", fontsize=9.5)
+        a["title_r"] = ax.set_title("", fontsize=9.5, y=1.0)
 
     def _ui_panel(self, ax, a: dict) -> None:
         """Bottom left: n(U_I) over time, mean and single-trial range."""
@@ -203,9 +215,9 @@ class GridPanel:
                                 visible=False)
         ax.set_xlim(t[0], t[-1])
         ax.set_xlabel("time (10³ s)")
-        ax.set_ylabel("fragments in $U_I$, n($U_I$)")
+        ax.set_ylabel("fragments in U_I, n(U_I)")
         ax.grid(alpha=0.3, lw=0.6)
-        ax.set_title("n(U_I): mean and single-trial range (Random keeps none)", fontsize=9)
+        ax.set_title("n(U_I): mean and single-trial range (Random keeps none)", fontsize=9, y=1.0)
 
     def _heat_panel(self, fig, ax, a: dict) -> list:
         """Top right, eq 21: the cell's heat map; returns the guides drawn over it (they move
@@ -223,13 +235,13 @@ class GridPanel:
         guides = [c for c in ax.get_children() if c not in before]  # drawn over the moving map
         fig.colorbar(a["heat"], ax=ax, shrink=0.9, pad=0.02).set_label(
             "vectors per bin / the cell's peak bin (√ scale)", fontsize=8)
-        a["title_h"] = ax.set_title("", fontsize=9.5)
+        a["title_h"] = ax.set_title("", fontsize=9.5, y=1.0, pad=17)  # above the guides' top axis
         return guides
 
     @staticmethod
     def _final_panel(ax, a: dict) -> None:
         """Bottom right: final r_s, mean and 95 % interval, one row per cell drawn."""
-        rows = ("this cell", "pinned", "paper's setting", "Random")
+        rows = ("this cell", "pinned", "our A at the\npaper's values", "Random")
         for k, key in enumerate(("cell", "pinned", "paper", "Random")):
             a[f"final_{key}_ci"], = ax.plot([0, 0], [k, k], color=GRID_PANEL_COLOURS[key], lw=4,
                                              solid_capstyle="butt")
@@ -239,9 +251,9 @@ class GridPanel:
                                    label="live run")
         ax.set_yticks(range(len(rows)), rows)
         ax.set_ylim(len(rows) - 0.4, -0.6)
-        ax.set_xlabel("final $r_s$: mean and 95 % interval")
+        ax.set_xlabel("final r_s: mean and 95 % interval")
         ax.grid(axis="x", alpha=0.3, lw=0.6)
-        a["title_f"] = ax.set_title("", fontsize=9)
+        a["title_f"] = ax.set_title("", fontsize=9, y=1.0)
 
     def _fix_limits(self, ax_r, ax_u, ax_f) -> None:
         """One scale for every cell (a move shows a change, not a rescaled axis)."""
@@ -308,20 +320,16 @@ class GridPanel:
         j = self.index[1]
         a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()
-        self.image.value = self._render((k, j))
+        self.image.value = self._render()
         self.last_response_s = time.perf_counter() - started
         self.status.value = self._status_html()
 
-    def _render(self, key: tuple[int, int]) -> bytes:
-        """The figure as PNG. The axes stay fixed while r_r moves, so everything but the
-        moving artists is drawn once per ``key`` (t' index: the heat map's |q| range; l_u
-        index: the n(U_I) range) and restored; the moving artists are drawn over it
-        (matplotlib's blitting)."""
+    def _render(self, key=None) -> bytes:
+        """The figure as PNG. Everything but the moving artists (and the two animated y axes)
+        is drawn once and restored; the moving artists are drawn over it (matplotlib's
+        blitting). ``key``: the background is redrawn when it changes (None: never)."""
         canvas = self.figure.canvas
-        if self._background_key is None:  # the constrained layout, once, with the titles set;
-            canvas.draw()                 # then frozen, so that a move never redoes it
-            self.figure.set_layout_engine("none")
-        if self._background_key != key:
+        if self._background is None or self._background_key != key:
             canvas.draw()  # everything not animated: axes, ticks, labels, legend
             self._background = canvas.copy_from_bbox(self.figure.bbox)
             self._background_key = key
@@ -408,13 +416,13 @@ class GridPanel:
     def _animate(self) -> None:
         from IPython.display import HTML, display
         start, every = self._tail()
-        anim = render.animate(self.live_record, every=every, start=start, dpi=55)
+        anim = render.animate(self.live_record, every=every, start=start, dpi=LIVE_DPI)
         self.animation.clear_output()
         with self.animation:
             display(HTML(render.to_jshtml(anim)))
 
     def export_gif(self, path: "str | Path | None" = None) -> Path:
-        """The live run's animated tail as a GIF (default under ``live_out``); its path."""
+        """The live run's animated tail as a GIF (default under ``live_out``); its absolute path."""
         if self.live_record is None:
             raise ValueError("nothing to export yet: press 'Run live' first")
         r = self.live
@@ -422,7 +430,8 @@ class GridPanel:
             f"live_A_rr{self.controls['r_r'].value:g}_lu{self.controls['l_u'].value}_seed{r.seed}.gif")
         _check_outside_figures(path)
         start, every = self._tail()
-        written = render.save_gif(self.live_record, path, every=every, start=start, dpi=60)
+        written = render.save_gif(self.live_record, path.resolve(), every=every, start=start,
+                                  dpi=LIVE_DPI)
         self.progress.value = f"GIF written to <code>{written}</code>"
         return written
 
@@ -442,12 +451,24 @@ def _legend(fig) -> None:
         Line2D([], [], color=GRID_PANEL_COLOURS["cell"], lw=2.0, label="this cell: mean"),
         Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.35, lw=0, label="95 % interval of the mean"),
         Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.13, lw=0, label="single trials, 2.5-97.5 %"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--", label="paper's setting r_r = 0.3, l_u = 50"),
+        Line2D([], [], color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--", label=PAPER_VALUES),
         Line2D([], [], color=GRID_PANEL_COLOURS["Random"], lw=1.4, label="Random"),
         Line2D([], [], color=GRID_PANEL_COLOURS["pinned"], lw=1.4, label="pinned cell"),
         Line2D([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, label="live run"),
     ]
-    fig.legend(handles=proxies, loc="outside lower center", ncols=4, fontsize=7.5, frameon=False)
+    fig.legend(handles=proxies, loc="lower center", ncols=4, fontsize=7.5, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+
+
+def runs_folder() -> Path:
+    """The repository's runs/grid-panel (absolute; /runs/ is git-ignored): the repository is
+    the folder holding pyproject.toml above this package (an editable install), else above
+    the working folder."""
+    package = Path(__file__).resolve().parent.parent
+    root = find_repo_root(package)
+    if not (root / "pyproject.toml").is_file():
+        root = find_repo_root()
+    return root / "runs" / "grid-panel"
 
 
 def _check_outside_figures(path: Path) -> None:
