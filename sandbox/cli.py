@@ -141,6 +141,11 @@ def _build_parser() -> _Parser:
                      help=f"with --base-actions: at most this many, the most played, 1-{MAX_GIF_FRAGMENTS} (default 8)")
     gif.add_argument("--all", action="store_true",
                      help="write gif_A_learned, gif_A_base_actions and gif_random into the folder --out")
+    gif.add_argument("--side-by-side", action="store_true",
+                     help="the algorithm (A or A') beside Random: the same seed, episode and window, one GIF")
+    gif.add_argument("--start", type=_gif_start, default=0.0, metavar="SECONDS|discovery",
+                     help="where the window starts in the recorded episode, s, or 'discovery': 5 s before "
+                          "its first discovery (default 0)")
     gif.add_argument("--out", required=True, type=_path, help="the GIF file, *.gif (with --all: a folder)")
     gif.add_argument("--replace", action="store_true",
                      help="replace a GIF that a gif command with other options made (MANIFEST.json)")
@@ -269,12 +274,25 @@ def _sweep(args):
     return work
 
 
+def _gif_start(text: str):
+    """--start: a time in s, or the word 'discovery' (checked by GifRequest)."""
+    if text.strip() == "discovery":
+        return "discovery"
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a time in s or 'discovery', got {text!r}") from None
+
+
 def _gif(args):
     from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
     request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
                          learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
                          every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
-                         max_fragments=args.max_fragments)
+                         max_fragments=args.max_fragments, side_by_side=args.side_by_side,
+                         start=args.start)
+    if args.all and args.side_by_side:
+        raise ValueError("--side-by-side writes one GIF: use it without --all")
     check_out(args.out, folder=args.all, request=request, replace=args.replace)
 
     def work():

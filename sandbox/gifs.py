@@ -10,9 +10,14 @@ continues exactly the trial ``run_trial`` would run) and draws it with ``render.
 with ``base_actions`` it plays instead the fragments I_i that the explorer kept in U_I at the
 end of that recording, one after another from the start pose (``fragments_gif``: played with
 ``episodes.from_rest``, drawn by ``render.fragment_gif``), the most played first.
-``make_gifs`` writes the three GIFs of ``figures/``::
+With ``side_by_side`` it records A (or A') and Random, the same seed, episode and window,
+and draws them in one GIF (``render.save_pair_gif``). ``start`` places the window in the
+episode: a time, or "discovery" (5 s before the episode's first discovery). ``make_gifs``
+writes three GIFs of ``figures/``::
 
-    python -m sandbox gif --all --seed 2 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
+    python -m sandbox gif --all --seed 0 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
+    python -m sandbox gif --side-by-side --seed 0 --learned-episodes 0 --start discovery \
+        --seconds 60 --every 8 --out figures/gif_A_vs_random.gif
 
 Sizes: a frame shows ``every`` steps of 0.02 s; a recording of ``seconds`` has
 ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give a
@@ -24,9 +29,12 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import sys
+
 import numpy as np
 
 from . import render
+from .actions.effects import effect_of, empty_field, name_effect
 from .params import preset
 from .episodes import play_from_rest
 from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
@@ -38,9 +46,11 @@ from .manifest import record as manifest_record
 from .world import WorldParams
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
-           "fragments_gif", "make_gifs", "share_from_u_i", "FIGURE_GIFS"]
+           "base_action_captions", "weight_text", "fragments_gif", "make_gifs", "share_from_u_i",
+           "FIGURE_GIFS"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
+DISCOVERY_LEAD_S = 5.0  # s: start = "discovery" opens the window this long before the discovery
 _DT = setting(DEFAULT_SETTING).world().dt  # s, one step of the world the GIFs record
 
 
@@ -60,6 +70,10 @@ class GifRequest:
     every: steps per frame; fps: frames per second of the GIF; dpi: resolution (70: 462 x 392 px).
     base_actions: play the fragments kept in U_I instead of the episode.
     max_fragments: at most this many fragments (the most played) in a base-actions GIF.
+    side_by_side: A (or A') beside Random, the same seed, episode and window, in one GIF.
+    start: where the window begins in the recorded episode, s, or "discovery": 5 s
+        (DISCOVERY_LEAD_S) before the episode's first discovery (side by side: the earlier
+        of the two explorers'; 0 if there is none).
     """
 
     algorithm: str = "A"
@@ -72,6 +86,8 @@ class GifRequest:
     dpi: float = 70.0
     base_actions: bool = False
     max_fragments: int = 8
+    side_by_side: bool = False
+    start: "float | str" = 0.0
 
     def __post_init__(self) -> None:
         preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
@@ -86,8 +102,10 @@ class GifRequest:
         if self.learned_episodes * self.steps_per_reset > MAX_TRIAL_STEPS:
             raise ValueError(f"learned_episodes x steps_per_reset must be <= {MAX_TRIAL_STEPS:,} steps, "
                              f"got {self.learned_episodes:,} x {self.steps_per_reset:,}")
+        self._check_start()
         frames = -(-self.steps // self.every)  # a base-actions GIF has fewer (its fragments are short)
-        width, height = (round(side * self.dpi) for side in render.FRAME_SIZE_IN)
+        size = render.PAIR_FRAME_SIZE_IN if self.side_by_side else render.FRAME_SIZE_IN
+        width, height = (round(side * self.dpi) for side in size)
         if frames * width * height > MAX_GIF_PIXELS:
             raise ValueError(f"frames x pixels must be <= {MAX_GIF_PIXELS:,} (each frame is kept in "
                              f"memory), got {frames:,} frames (--seconds / 0.02 s / --every) x "
@@ -96,11 +114,35 @@ class GifRequest:
         if self.base_actions and not preset(self.algorithm).extract:
             raise ValueError(f"base_actions needs an algorithm that extracts fragments (A or A'), "
                              f"got {self.algorithm!r}")
+        if self.side_by_side and (self.base_actions or not preset(self.algorithm).extract):
+            raise ValueError(f"side_by_side puts A or A' beside Random (not with base_actions), "
+                             f"got algorithm {self.algorithm!r}, base_actions={self.base_actions}")
+
+    def _check_start(self) -> None:
+        if isinstance(self.start, str):
+            if self.start != "discovery":
+                raise ValueError(f"start must be a time in s or 'discovery', got {self.start!r}")
+        elif check_real("start", self.start, 0.0, MAX_GIF_SECONDS * 1e3) == 0:
+            return
+        episode_s = self.steps_per_reset * _DT
+        if self.seconds > episode_s:
+            raise ValueError(f"seconds must be <= one episode ({episode_s:g} s = --steps-per-reset "
+                             f"x 0.02 s) when the window has a start, got {self.seconds:g}")
+        if not isinstance(self.start, str):
+            check_real("start", self.start, 0.0, episode_s - self.seconds)
 
     @property
     def steps(self) -> int:
         """Steps of the recorded episode."""
         return int(round(self.seconds / _DT))
+
+    @property
+    def recorded_steps(self) -> int:
+        """Steps of the episode to record: up to the window's end (the whole episode when the
+        window starts at a discovery)."""
+        if self.start == "discovery":
+            return max(self.steps_per_reset, self.steps)
+        return int(round(self.start / _DT)) + self.steps
 
     @property
     def label(self) -> str:
@@ -139,6 +181,11 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
         f" --every {request.every} --fps {request.fps} --dpi {request.dpi:g}"
     if request.base_actions and not every_gif:
         options += f" --base-actions --max-fragments {request.max_fragments}"
+    if request.side_by_side:
+        options += " --side-by-side"
+    if request.start != 0:
+        options += f" --start {request.start:g}" if not isinstance(request.start, str) else \
+            f" --start {request.start}"
     return Producer("gif", f"python -m sandbox gif{options}",
                     f"{request.learned_episodes} episodes x {request.steps_per_reset:,} steps of learning",
                     float(request.learned_episodes * request.steps_per_reset))
@@ -156,47 +203,115 @@ def fragments_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: 
 def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int = 20,
                      dpi: float = 70.0, max_fragments: int = 8) -> Path:
     """Play the extracted fragments I_i (dicts with "id", "actions", "u", "v", "plays", as in
-    ``EpisodeRecord.fragments``) one after another from the start pose; the most played
-    first, at most ``max_fragments``. Each is labelled with its id, plays and w_i = v_i / u_i
-    (eq 18). Raises EmptyBaseActions if there is none."""
+    ``EpisodeRecord.fragments``) one after another from the start pose, the most played
+    first, at most ``max_fragments``; raises EmptyBaseActions if there is none.
+
+    They are played in ``actions.effects.empty_field(params)`` (the boxes at the field's
+    edge, where the base action set is measured), and each is captioned with its effect
+    measured on that very replay (``base_action_captions``)."""
     if not fragments:
         raise EmptyBaseActions("U_I is empty: no base action to play "
                                "(more learned episodes, or algorithm A', may help)")
     chosen = sorted(fragments, key=lambda f: (-int(f["u"]), int(f["id"])))[:max_fragments]
-    labels = []
-    for k, f in enumerate(chosen):
-        u, v = int(f["u"]), int(f["v"])
-        w = f"{v / u:.2f}" if u else "n/a"
-        labels.append(f"base action {k + 1}/{len(chosen)}: I_{f['id']}, played {f['plays']}x, "
-                      f"w_i = {w}")
-    kwargs = {} if params is None else {"params": params}
-    return fragments_gif([f["actions"] for f in chosen], path, fps=fps, dpi=dpi,
-                         labels=labels, every=every, **kwargs)
+    world = empty_field(WorldParams() if params is None else params)
+    actions = [np.asarray(f["actions"], dtype=float).reshape(-1, 2) for f in chosen]
+    played = play_from_rest(actions, world)
+    labels, cards = base_action_captions(chosen, played, world)
+    return render.fragment_gif(played, actions, path, params=world, fps=fps, dpi=dpi,
+                               labels=labels, cards=cards, every=every)
+
+
+def weight_text(fragment: dict) -> str:
+    """Eq 18's w_i = v_i / u_i of a kept fragment with its two counts (steps of I_i played,
+    u_i, and of those credited to a discovery, v_i), to two significant digits."""
+    u, v = int(fragment["u"]), int(fragment["v"])
+    if not u:
+        return "w_i = v_i / u_i: not played yet"
+    return f"w_i = v_i / u_i = {v:,} / {u:,} = {v / u:.2g}"
+
+
+def base_action_captions(chosen, played, world: WorldParams) -> tuple[list[str], list[str]]:
+    """(captions, title cards) of fragments replayed from rest (``played``: one
+    ``episodes.FromRest`` each, in ``world``): each names the effect measured from the
+    replay's start pose to its end pose (``actions.effects.effect_of``, ``name_effect``:
+    "forward 1.2 m", "turn left 88°"), its id and plays; the card adds w_i (eq 18)."""
+    n, labels, cards = len(chosen), [], []
+    for k, (f, replay) in enumerate(zip(chosen, played), 1):
+        name = name_effect(effect_of(replay, world))
+        labels.append(f"base action {k}/{n}: {name} (I_{f['id']}, played {int(f['plays']):,}x)")
+        cards.append(f"base action {k} of {n}\n{name}\nI_{f['id']}, played {int(f['plays']):,} times"
+                     f"\n{weight_text(f)}")
+    return labels, cards
 
 
 def _record(request: GifRequest):
     config = setting(DEFAULT_SETTING).config(request.algorithm, name=request.label)
-    return record_episode(config, request.seed, steps=request.steps,
+    return record_episode(config, request.seed, steps=request.recorded_steps,
                           learned_resets=request.learned_episodes,
                           steps_per_reset=request.steps_per_reset)
 
 
-def share_from_u_i(record) -> float:
-    """Share of a recorded episode's steps played from extracted fragments I_i (eq 17's I_k),
-    the rest from f_rnd: how much of what the GIF shows is learned behaviour."""
-    return float(np.mean(record.source >= 0)) if len(record.source) else 0.0
+def window(request: GifRequest, records) -> tuple[int, int]:
+    """(start, stop) record steps of the GIF's window (``GifRequest.start``), the same for
+    every record: with "discovery", DISCOVERY_LEAD_S before the earliest first discovery of
+    the records (a line on stderr and step 0 if none has one), moved back if the window
+    would pass the recording's end."""
+    n = min(len(r.actions) for r in records)
+    if request.start == "discovery":
+        firsts = [int(r.discoveries[0]) for r in records if len(r.discoveries)]
+        if not firsts:
+            print(f"no discovery in the recorded episode (seed {request.seed}, episode "
+                  f"{request.learned_episodes + 1}): the window starts at 0 s", file=sys.stderr)
+        begin = max(0, min(firsts) - int(round(DISCOVERY_LEAD_S / _DT))) if firsts else 0
+    else:
+        begin = int(round(request.start / _DT))
+    begin = max(0, min(begin, n - request.steps))
+    return begin, min(n, begin + request.steps)
+
+
+def share_from_u_i(record, start: int = 0, stop: int | None = None) -> float:
+    """Share of a recorded episode's steps start .. stop - 1 played from extracted fragments
+    I_i (eq 17's I_k), the rest from f_rnd: how much of what the GIF shows is learned."""
+    source = record.source[start:stop]
+    return float(np.mean(source >= 0)) if len(source) else 0.0
+
+
+def _report(request: GifRequest, record, begin: int, stop: int) -> None:
+    """The share of the window played from U_I (stdout) and, when it is 0, the warning that
+    U_I gave nothing to the recorded window (stderr, one line)."""
+    if not preset(request.algorithm).extract:
+        return
+    share, where = share_from_u_i(record, begin, stop), (
+        f"seed {request.seed}, episode {request.learned_episodes + 1}, {begin * _DT:g}-{stop * _DT:g} s")
+    print(f"{request.label}, {where}: {share:.2f} of the {stop - begin:,} recorded steps played "
+          f"from U_I fragments, the rest from f_rnd")
+    if share == 0:
+        print(f"warning: {request.label}'s U_I is empty in the recorded window ({where}): every "
+              f"step is f_rnd, as Random plays; learn longer (--learned-episodes) or use "
+              f"--start discovery", file=sys.stderr)
 
 
 def _draw(request: GifRequest, record, path) -> Path:
-    if not request.base_actions and preset(request.algorithm).extract:
-        print(f"{request.label}, seed {request.seed}, after {request.learned_episodes} learned episodes: "
-              f"{share_from_u_i(record):.2f} of the {len(record.source):,} recorded steps played "
-              f"from U_I fragments, the rest from f_rnd")
+    begin, stop = window(request, [record])
     if request.base_actions:
         return base_actions_gif(record.fragments, path, params=record.config.world,
                                 every=request.every, fps=request.fps, dpi=request.dpi,
                                 max_fragments=request.max_fragments)
-    return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi)
+    _report(request, record, begin, stop)
+    return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi,
+                           start=begin, stop=stop)
+
+
+def _draw_pair(request: GifRequest, path) -> Path:
+    """A (or A') beside Random: the same seed, episode and window (``window``)."""
+    random = replace(request, algorithm="random", side_by_side=False)
+    records = [_record(request), _record(random)]
+    begin, stop = window(request, records)
+    _report(request, records[0], begin, stop)
+    where = f"seed {request.seed}, episode {request.learned_episodes + 1}"
+    return render.save_pair_gif(records, [f"{request.label}, {where}", f"{random.label}, {where}"],
+                                path, start=begin, stop=stop, every=request.every,
+                                fps=request.fps, dpi=request.dpi)
 
 
 def make_gif(request: GifRequest, path) -> Path:
@@ -205,7 +320,8 @@ def make_gif(request: GifRequest, path) -> Path:
     path = Path(path)
     guard(path.parent, _producer(request), [path.name])
     remove_stale_tmp(path.parent)
-    written = _draw(request, _record(request), path)
+    written = (_draw_pair(request, path) if request.side_by_side
+               else _draw(request, _record(request), path))
     manifest_record(path.parent, _producer(request), [written])
     return written
 

@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..episodes import TOUCH_M, play_from_rest
+from ..episodes import TOUCH_M, FromRest, play_from_rest
 from ..limits import check_real
 from ..world import WorldParams
 
@@ -114,20 +114,24 @@ def measure_effects(fragments: Sequence, params: WorldParams = WorldParams()) ->
     for a in arrays:
         if a.ndim != 2 or a.shape[1] != 2:
             raise ValueError(f"actions must have shape (l, 2), got {a.shape}")
+    return [effect_of(played, params) for played in play_from_rest(arrays, empty_field(params))]
+
+
+def effect_of(played: FromRest, params: WorldParams = WorldParams()) -> Effect:
+    """The ``Effect`` of one replay (``episodes.from_rest``): from its start pose
+    ``played.path[0]`` to its end pose ``played.path[-1]``, in the start frame; l = the
+    replay's steps (its path is one pose longer). ``params``: the world it was played in."""
+    (x0, y0, heading0), (x, y, heading) = played.path[0], played.path[-1]
+    # The displacement in the start frame: rotate the world-frame one by -heading0.
+    dx, dy = x - x0, y - y0
+    c, s = math.cos(heading0), math.sin(heading0)
     reach = math.hypot(params.robot_length, params.robot_width) / 2 + TOUCH_M  # m
-    effects = []
-    for a, played in zip(arrays, play_from_rest(arrays, empty_field(params))):
-        (x0, y0, heading0), (x, y, heading) = played.path[0], played.path[-1]
-        # The displacement in the start frame: rotate the world-frame one by -heading0.
-        dx, dy = x - x0, y - y0
-        c, s = math.cos(heading0), math.sin(heading0)
-        near_wall = min(played.path[:, :2].min(), params.field_size - played.path[:, :2].max()) < reach
-        effects.append(Effect(
-            forward_m=c * dx + s * dy, sideways_m=-s * dx + c * dy,
-            turn_rad=heading - heading0,  # Chipmunk never wraps a body's angle: unwrapped
-            duration_s=len(a) * params.dt, steps=len(a),
-            obstructed=bool(played.touched_a_box or near_wall)))
-    return effects
+    near_wall = min(played.path[:, :2].min(), params.field_size - played.path[:, :2].max()) < reach
+    steps = len(played.path) - 1
+    return Effect(forward_m=c * dx + s * dy, sideways_m=-s * dx + c * dy,
+                  turn_rad=heading - heading0,  # Chipmunk never wraps a body's angle: unwrapped
+                  duration_s=steps * params.dt, steps=steps,
+                  obstructed=bool(played.touched_a_box or near_wall))
 
 
 def measure_effect(actions, params: WorldParams = WorldParams()) -> Effect:

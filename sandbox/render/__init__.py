@@ -11,13 +11,17 @@ Rooms (every name is importable from ``sandbox.render`` as well):
     palette.py  the colours (RGB 0..1), piece_colour (f_rnd / I_i, as in Fig 2b), drawn sizes
     view.py     the top-down view (WorldView, WheelBars), Figs 4a, 4b (environment_figure,
                 regions_figure), Fig 5 (frame_figure), RGB pictures (RgbRenderer, render_rgb)
-    movie.py    animations and GIFs: animate, to_jshtml, gif_html, save_gif, fragment_gif
+    movie.py    animations and GIFs: animate, to_jshtml, gif_html, save_gif
+    fragments.py  fragments played from the reset pose, zoomed, with title cards: fragment_gif
+    pair.py     two recorded episodes side by side with their counters: save_pair_gif
     canvas.py   a Figure without pyplot (new_figure) and blitting for the live panels (Blitter)
 """
 
 from __future__ import annotations
 
-from .movie import animate, fragment_gif, gif_html, save_gif, to_jshtml
+from .fragments import fragment_gif, zoom_box
+from .movie import animate, gif_html, save_gif, to_jshtml
+from .pair import PAIR_FRAME_SIZE_IN, pair_counters, save_pair_gif
 from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, HEADING_COLOUR,
                       LIT_COLOUR, LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR,
                       ROBOT_COLOUR, ROBOT_EDGE, TEXT_COLOUR, TRAIL_COLOUR, WALL_COLOUR, WALL_M,
@@ -26,5 +30,6 @@ from .view import (FRAME_SIZE_IN, RgbRenderer, WheelBars, WorldView, environment
                    frame_figure, piece_label, regions_figure, render_rgb)
 
 __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regions_figure",
-           "frame_figure", "animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif", "render_rgb",
-           "piece_label", "piece_colour", "MARGIN_M", "FRAME_SIZE_IN"]
+           "frame_figure", "animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif", "zoom_box",
+           "save_pair_gif", "pair_counters", "render_rgb", "piece_label", "piece_colour",
+           "MARGIN_M", "FRAME_SIZE_IN", "PAIR_FRAME_SIZE_IN"]

@@ -2,8 +2,7 @@
 
 ``animate`` gives a FuncAnimation of a recorded episode, ``to_jshtml`` its HTML + JavaScript
 player, ``save_gif`` the same drawing as a GIF (grabbed by blitting, faster than
-``anim.save``), ``fragment_gif`` draws fragments played from the reset pose (what
-``episodes.from_rest`` returned; ``gifs.fragments_gif`` plays them). GIFs are written with
+``anim.save``); ``fragments.py`` draws fragments played from the reset pose. GIFs are written with
 Pillow (what matplotlib's PillowWriter uses) with one palette for all frames, so colours do
 not flicker.
 
@@ -25,16 +24,15 @@ from PIL import Image
 
 from ..episodes import EpisodeRecord
 from ..files import atomic_write
-from ..world import WorldParams
 from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, LIT_COLOUR,
                       LIT_NUMBER_COLOUR, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE,
                       TEXT_COLOUR, WALL_COLOUR, WHEEL_COLOUR)
 from .canvas import Blitter
 from .view import _EpisodeFrames, _frame_layout
 
-__all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "fragment_gif"]
+__all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "GifFrames"]
 
-class _GifFrames:
+class GifFrames:
     """Collects RGB frames as palette images and writes them as one looping GIF.
 
     One palette for all frames, so colours do not flicker: a median cut of the first frame
@@ -173,79 +171,8 @@ def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, star
     steps = _steps(record, start, stop, every)
     frames = _EpisodeFrames(record, steps, trail_s, dpi)
     blitter = Blitter(frames.fig, frames.moving_artists(), frames.static_key)
-    gif = _GifFrames()
+    gif = GifFrames()
     for f in range(len(steps)):
         frames.draw(f)
-        gif.add(blitter.grab())
-    return gif.save(path, fps)
-
-
-def fragment_gif(played, fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
-                 dpi: float = 80, labels=None, every: int = 1, pause: int = 10) -> Path:
-    """A GIF of fragments played one after another, each from the reset pose; it only draws.
-
-    ``played``: what was played, one ``episodes.FromRest`` per fragment (``episodes.from_rest``
-    on a ``World(params, sample_every=1)``; ``gifs.fragments_gif`` plays and calls this);
-    ``fragments``: the actuator arrays (l, 2) played, a_1, a_2 in [-1, 1], for the wheel bars.
-    Only the robot, its path since the start and a dashed outline of the start pose are drawn:
-    the picture shows the fragment's effect in an (almost) empty field. The boxes were still
-    there in the physics; when one was touched (``FromRest.touched_a_box``), the caption says so.
-
-    Frames: fragment k of length l_k gets len(range(0, l_k, every)) = ceil(l_k / every)
-    frames (the states after its steps 0, every, 2 every, ...), then ``pause`` frames holding
-    its final state with a count-down, so the GIF has
-    sum_k ceil(l_k / every) + pause * len(fragments) frames (every frame shows a different
-    time or count-down, so Pillow merges none while 1 / fps >= 0.01 s).
-
-    Args:
-        params: the world the fragments were played in (field, robot, dt).
-        labels: one caption per fragment (e.g. "base action 3/7: forward 1.2 m");
-            default "fragment k/n".
-        every: steps per frame (1 = every 0.02 s step; at 20 fps that is 2.5 x slow motion).
-        pause: frames of pause after each fragment.
-    """
-    fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
-    if not fragments:
-        raise ValueError("fragments must hold at least one actuator array")
-    if len(played) != len(fragments) or any(
-            len(p.path) != len(a) + 1 for p, a in zip(played, fragments)):
-        raise ValueError("played must hold one FromRest per fragment, its path one pose longer "
-                         "than the fragment's actions")
-    if labels is None:
-        labels = [f"fragment {k + 1}/{len(fragments)}" for k in range(len(fragments))]
-    if len(labels) != len(fragments):
-        raise ValueError(f"labels must have {len(fragments)} entries, got {len(labels)}")
-    if not (isinstance(every, (int, np.integer)) and every >= 1):
-        raise ValueError(f"every must be an integer >= 1, got {every!r}")
-    if not (isinstance(pause, (int, np.integer)) and pause >= 0):
-        raise ValueError(f"pause must be an integer >= 0, got {pause!r}")
-
-    # The frame plan: (fragment k, index into its path, pause frames left or None).
-    plan = []
-    for k, actions in enumerate(fragments):
-        plan += [(k, i + 1, None) for i in range(0, len(actions), every)]
-        plan += [(k, len(actions), left) for left in range(pause, 0, -1)]
-    if not plan:
-        raise ValueError("nothing to draw: all fragments are empty and pause = 0")
-
-    fig, view, bars = _frame_layout(params, dpi, show_boxes=False)
-    view.sensor_caption.set_visible(False)  # no boxes drawn, so no s(t)
-    view.add_start_outline(played[0].path[0])
-    no_boxes = np.zeros((0, 3))  # the boxes are hidden: the view is given none to place
-    dt = params.dt
-    blitter = Blitter(fig, view.moving_artists() + bars.moving_artists(),
-                      lambda: bars.note.get_text())
-    gif = _GifFrames()
-    for k, i, left in plan:
-        path_k, n = played[k].path, len(fragments[k])
-        view.update(path_k[i], no_boxes, trail_xy=path_k[:i + 1, :2])
-        if left is None:
-            status = f"t = {i * dt:5.2f} s of {n * dt:.2f} s"
-        else:
-            status = f"done ({n * dt:.2f} s), next in {left / fps:4.2f} s"
-        touched = "  (touched a box)" if played[k].touched_a_box else ""
-        view.caption.set_text(f"{labels[k]}\n{status}{touched}")
-        bars.update(fragments[k][i - 1] if left is None else (0.0, 0.0))
-        bars.note.set_text(f"fragment\n{k + 1} / {len(fragments)}")
         gif.add(blitter.grab())
     return gif.save(path, fps)
