@@ -119,11 +119,10 @@ class GifRequest:
                              f"got algorithm {self.algorithm!r}, base_actions={self.base_actions}")
 
     def _check_start(self) -> None:
-        if isinstance(self.start, str):
-            if self.start != "discovery":
-                raise ValueError(f"start must be a time in s or 'discovery', got {self.start!r}")
-        elif check_real("start", self.start, 0.0, MAX_GIF_SECONDS * 1e3) == 0:
-            return
+        if isinstance(self.start, str) and self.start != "discovery":
+            raise ValueError(f"start must be a time in s or 'discovery', got {self.start!r}")
+        if isinstance(self.start, (int, float)) and self.start == 0:
+            return  # the window starts with the episode (and may be longer than one)
         episode_s = self.steps_per_reset * _DT
         if self.seconds > episode_s:
             raise ValueError(f"seconds must be <= one episode ({episode_s:g} s = --steps-per-reset "

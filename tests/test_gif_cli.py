@@ -5,6 +5,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from PIL import Image
 
@@ -49,8 +50,88 @@ def test_base_actions_plays_the_fragments_in_U_I(tmp_path):
                  "--dpi", "30", "--out", str(out)]) == 0
     kept = record_episode("A'", steps=5, **args).fragments
     assert kept, "the test needs a trial that keeps a fragment"
-    # each fragment: ceil(l / every) frames, then 10 frames of pause (render.fragment_gif)
-    assert frames(out) == sum(math.ceil(len(f["actions"]) / 5) + 10 for f in kept)
+    # each fragment: 16 frames of its title card, ceil(l / every) frames, then 10 frames of
+    # pause (render.fragment_gif)
+    assert frames(out) == sum(16 + math.ceil(len(f["actions"]) / 5) + 10 for f in kept)
+
+
+def _replays(*actions):
+    from sandbox.actions.effects import empty_field
+    from sandbox.episodes import play_from_rest
+    world = empty_field()
+    return world, play_from_rest([np.asarray(a, float) for a in actions], world)
+
+
+def test_base_action_captions_are_the_replays_measured_effect():
+    """The caption names what the replay did, measured here from its start and end pose: a
+    straight run forward by its displacement, a spin by its heading change."""
+    straight, spin = np.full((50, 2), 0.8), np.tile([[-0.6, 0.6]], (40, 1))
+    world, played = _replays(straight, spin)
+    chosen = [{"id": 4, "u": 104_371, "v": 513, "plays": 2089, "actions": straight},
+              {"id": 9, "u": 0, "v": 0, "plays": 0, "actions": spin}]
+    labels, cards = gifs.base_action_captions(chosen, played, world)
+    (x0, y0, h0), (x1, y1, h1) = played[0].path[0], played[0].path[-1]
+    forward = (x1 - x0) * math.cos(h0) + (y1 - y0) * math.sin(h0)
+    assert forward > 0.5 and labels[0] == f"base action 1/2: forward {forward:.1f} m (I_4, played 2,089x)"
+    turn = math.degrees(played[1].path[-1][2] - played[1].path[0][2])
+    assert turn > 15 and labels[1].startswith(f"base action 2/2: turn left {turn:.0f}°")
+    assert cards[0].splitlines() == ["base action 1 of 2", f"forward {forward:.1f} m",
+                                     "I_4, played 2,089 times",
+                                     "w_i = v_i / u_i = 513 / 104,371 = 0.0049"]
+    assert cards[1].endswith("w_i = v_i / u_i: not played yet")
+
+
+def test_base_actions_are_replayed_in_the_empty_field(monkeypatch, tmp_path):
+    """The replay's world has no box near the robot, so no caption claims a push that the
+    picture (which draws no boxes) does not show."""
+    from sandbox import render
+    from sandbox.actions.effects import empty_field
+    seen = {}
+
+    def capture(played, fragments, path, *, params, labels, **kwargs):
+        seen.update(params=params, played=played, labels=labels)
+        return path
+
+    monkeypatch.setattr(render, "fragment_gif", capture)
+    kept = [{"id": k, "u": 100, "v": 1, "plays": 2, "actions": np.full((50, 2), 1.0)} for k in range(3)]
+    gifs.base_actions_gif(kept, tmp_path / "b.gif")
+    assert seen["params"] == empty_field()
+    assert not any(p.touched_a_box for p in seen["played"])
+    assert not any("box" in label for label in seen["labels"])
+
+
+def test_side_by_side_records_A_and_Random_in_the_same_window(tmp_path, capsys):
+    """One GIF, two panels; the window opens 5 s before the first discovery, and up to it A
+    played exactly Random's pieces (the same seed: A draws no r_r number while U_I is empty)."""
+    out = tmp_path / "pair.gif"
+    assert main(["gif", "--side-by-side", "--seed", "0", "--learned-episodes", "0", "--start",
+                 "discovery", "--seconds", "8", "--every", "40", "--steps-per-reset", "10000",
+                 "--dpi", "30", "--out", str(out)]) == 0
+    assert frames(out) == 10
+    with Image.open(out) as im:
+        assert im.size == (round(10.4 * 30), round(6.0 * 30))
+    request = gifs.GifRequest(seed=0, learned_episodes=0, steps_per_reset=10_000, seconds=8,
+                              side_by_side=True, start="discovery")
+    a = record_episode("A", 0, steps=10_000)
+    r = record_episode("random", 0, steps=10_000)
+    first = min(int(a.discoveries[0]), int(r.discoveries[0]))
+    assert gifs.window(request, [a, r]) == (first - 250, first + 150)
+    np.testing.assert_array_equal(a.actions[:first + 1], r.actions[:first + 1])
+    assert "warning" not in capsys.readouterr().err  # A plays I_0 soon after the discovery
+
+
+def test_warns_in_one_line_when_U_I_gives_no_step(tmp_path, capsys):
+    out = tmp_path / "first.gif"
+    assert main(["gif", "--algorithm", "A", "--seconds", "1", *FAST, "--out", str(out)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("warning: A's U_I is empty in the recorded window")
+    assert frames(out) == 10  # it still writes the GIF
+    assert main(["gif", "--algorithm", "A", "--seconds", "1", "--learned-episodes", "1",
+                 "--steps-per-reset", "10000", "--dpi", "30", "--out", str(tmp_path / "l.gif")]) == 0
+    assert capsys.readouterr().err == ""  # seed 0 holds I_0 after its first 200 s
+    assert main(["gif", "--algorithm", "random", "--seconds", "1", *FAST,
+                 "--out", str(tmp_path / "r.gif")]) == 0
+    assert capsys.readouterr().err == ""  # Random has no U_I to warn about
 
 
 def test_empty_U_I_is_one_line_exit_1(tmp_path, capsys):
@@ -89,6 +170,11 @@ def test_python_api_matches_the_cli(tmp_path):
     (["--algorithm", "random", "--base-actions"], "base_actions needs an algorithm that extracts"),
     (["--algorithm", "B"], "invalid choice: 'B'"),
     (["--every", "many"], "invalid int value: 'many'"),
+    (["--start", "later"], "must be a time in s or 'discovery'"),
+    (["--start", "-1"], "start must be in [0, 970]"),
+    (["--start", "1", "--steps-per-reset", "100"], "seconds must be <= one episode (2 s"),
+    (["--side-by-side", "--algorithm", "random"], "side_by_side puts A or A' beside Random"),
+    (["--side-by-side", "--all"], "--side-by-side writes one GIF"),
 ])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, must_name):
     out = tmp_path / "bad.gif"

@@ -267,17 +267,59 @@ def _from_rest(fragments, params=WorldParams()):
 
 
 def test_fragment_gif_frame_count(tmp_path):
-    """Frames = sum_k ceil(l_k / every) + pause * (number of fragments)."""
+    """Frames = sum_k (card + ceil(l_k / every) + pause): a title card before each fragment,
+    a pause after it."""
     fragments = [np.full((12, 2), 0.8), np.tile([[-0.5, 0.5]], (7, 1)), np.zeros((5, 2))]
     played = _from_rest(fragments)
     path = render.fragment_gif(played, fragments, tmp_path / "f.gif", every=3, pause=4, dpi=40,
-                               labels=["forward", "turn left", "stand still"])
+                               labels=["forward", "turn left", "stand still"], card=2)
     with Image.open(path) as im:
-        assert im.n_frames == (4 + 3 + 2) + 4 * 3
-    path = render.fragment_gif(played[:2], fragments[:2], tmp_path / "g.gif", pause=0, dpi=40)
+        assert im.n_frames == (4 + 3 + 2) + 4 * 3 + 2 * 3
+    path = render.fragment_gif(played[:2], fragments[:2], tmp_path / "g.gif", pause=0, card=0,
+                               dpi=40)
     with Image.open(path) as im:
         assert im.n_frames == 12 + 7
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.gif", "g.gif"]
+    path = render.fragment_gif(played[:1], fragments[:1], tmp_path / "h.gif", dpi=40)
+    with Image.open(path) as im:
+        assert im.n_frames == 16 + 12 + 10  # the default card and pause
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.gif", "g.gif", "h.gif"]
+
+
+def test_fragment_gif_zooms_to_every_pose_of_the_robot():
+    """The zoom is the square around every robot position, 0.45 m beyond them, at least 2 m
+    wide, inside the drawn floor; a fragment crossing the field widens it."""
+    short = _from_rest([np.full((50, 2), 0.8), np.tile([[-0.5, 0.5]], (30, 1))])
+    x0, x1, y0, y1 = render.zoom_box([p.path for p in short], P)
+    xy = np.concatenate([p.path[:, :2] for p in short])
+    assert x1 - x0 == pytest.approx(y1 - y0)
+    assert x1 - x0 == pytest.approx(max(2.0, (xy.max(0) - xy.min(0)).max() + 0.9))
+    assert (xy.min(0) - (x0, y0)).min() >= 0.45 - 1e-9 and ((x1, y1) - xy.max(0)).min() >= 0.45 - 1e-9
+    far = _from_rest([np.full((400, 2), 1.0)])  # 8 s flat out: into the east wall
+    x0, x1, y0, y1 = render.zoom_box([far[0].path], P)
+    assert x1 - x0 > 4.0 and x1 <= L + 0.3 + 1e-9
+
+
+def test_pair_counters_count_the_window_by_hand(record_with_extraction):
+    """new s(t) found and the share from U_I between two steps, against the record itself."""
+    record = record_with_extraction
+    d, step = record.discoveries, len(record.actions) - 1
+    assert len(d) and (record.source >= 0).any(), "the test needs a discovery and an I_i played"
+    found, share = render.pair_counters(record, 0, step)
+    assert found == len(d) and share == pytest.approx(np.mean(record.source >= 0))
+    assert render.pair_counters(record, int(d[0]) + 1, step)[0] == len(d) - 1
+    assert render.pair_counters(record, 0, int(d[0]))[0] == 1
+    first_played = int(np.flatnonzero(record.source >= 0)[0])
+    assert render.pair_counters(record, 0, first_played - 1)[1] == 0.0
+    assert render.pair_counters(record, first_played, first_played)[1] == 1.0
+
+
+def test_pair_gif_has_one_frame_per_every_steps_of_the_window(record, tmp_path):
+    path = render.save_pair_gif([record, record], ["one", "two"], tmp_path / "p.gif", start=10,
+                                stop=70, every=15, dpi=30)
+    with Image.open(path) as im:
+        assert im.n_frames == 4 and im.size == (round(10.4 * 30), round(6.0 * 30))
+    with pytest.raises(ValueError, match="two records"):
+        render.save_pair_gif([record], ["one"], tmp_path / "q.gif", start=0, stop=5)
 
 
 def test_fragment_gif_draws_only_what_was_played(tmp_path, monkeypatch):
