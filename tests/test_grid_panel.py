@@ -5,6 +5,7 @@ axes, and with no grid the live panel takes over and says so."""
 from pathlib import Path
 
 import numpy as np
+import PIL.Image
 import pytest
 
 from sandbox.slider_grid import Cell, GridScale, SliderGrid
@@ -137,3 +138,63 @@ def test_the_committed_grid_opens_in_the_panel():
     assert panel.grid.spec == GridScale() and len(panel.grid.a) == 9 and panel.grid.random.n == 10
     assert "seeds 4000-4009" in panel.provenance.value
 
+
+
+def test_export_goes_under_the_repositorys_runs_whatever_the_working_folder(grid, tmp_path, monkeypatch):
+    """The default folder is <repository>/runs/grid-panel (git-ignored), found from the
+    package, not from the kernel's working folder (a notebook runs in notebooks/)."""
+    from sandbox.widgets.grid import runs_folder
+    root = Path(__file__).resolve().parent.parent
+    monkeypatch.chdir(tmp_path)
+    panel = GridPanel(grid)
+    assert panel.live_out == root / "runs" / "grid-panel" == runs_folder()
+    assert panel.live_out.is_absolute()
+    assert "/runs/" in (root / ".gitignore").read_text().splitlines()
+
+
+def test_export_message_shows_the_absolute_path_and_the_live_frames_are_readable(grid, tmp_path,
+                                                                                 monkeypatch):
+    from sandbox import render
+    from sandbox.widgets.grid import LIVE_DPI
+    seen = {}
+    animate = render.animate
+
+    def spy(record, **kwargs):
+        seen.update(kwargs)
+        return animate(record, **kwargs)
+
+    monkeypatch.setattr(render, "animate", spy)
+    monkeypatch.chdir(tmp_path)
+    panel = GridPanel(grid, live_out="runs", live_tail_s=1.0)  # a relative folder, made absolute
+    panel.run_live()
+    path = panel.export_gif()
+    assert path.is_absolute() and path.parent == tmp_path / "runs"
+    assert f"<code>{path}</code>" in panel.progress.value
+    # an 8 pt counter is at least 8 / 72 x LIVE_DPI = 8.9 px high (at the old 55 dpi: 6.1 px)
+    assert seen["dpi"] == LIVE_DPI >= 80
+    with PIL.Image.open(path) as im:
+        assert im.size == tuple(round(side * LIVE_DPI) for side in render.FRAME_SIZE_IN)
+
+
+def test_no_move_redraws_the_whole_figure(grid, tmp_path, monkeypatch):
+    """r_r, l_u and t' moves blit over one kept background: the figure is drawn whole once,
+    and yet the n(U_I) axis follows l_u and the |q| axis follows t'."""
+    panel = GridPanel(grid, r_r=0.1, l_u=25, t_prime=20, live_out=tmp_path)
+    canvas, draws = panel.figure.canvas, []
+    full_draw = canvas.draw
+    monkeypatch.setattr(canvas, "draw", lambda *a, **k: (draws.append(1), full_draw(*a, **k)))
+    ax_u = panel.artists["ui_cell_mean"].axes
+    before = ax_u.get_ylim()
+    panel.select(0.5, 50)
+    panel.controls["t_prime"].value = 50
+    panel.controls["r_r"].value = 0.3
+    assert draws == []
+    assert ax_u.get_ylim() != before and ax_u.yaxis.get_animated()
+    assert panel.artists["heat"].axes.get_ylim() == (0.0, 2.0)
+
+
+def test_the_reference_says_it_is_our_run_not_the_papers_data(grid, tmp_path):
+    panel = GridPanel(grid, live_out=tmp_path)
+    legend = [t.get_text() for t in panel.figure.legends[0].get_texts()]
+    assert any("not the paper's data" in t for t in legend)
+    assert not any("paper's setting" in t for t in legend)
