@@ -10,6 +10,7 @@ It only draws what was played (``episodes.from_rest``); ``gifs.base_actions_gif`
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,7 @@ __all__ = ["fragment_gif", "zoom_box"]
 
 ZOOM_MIN_SIDE_M = 2.0  # m, the smallest square the zoom shows
 ZOOM_MARGIN_M = 0.45  # m of floor around every pose the robot's centre takes
+CARD_WIDTH = 42  # characters per line of a title card (longer lines are wrapped at spaces)
 
 
 def zoom_box(paths, params: WorldParams, *, min_side_m: float = ZOOM_MIN_SIDE_M,
@@ -44,6 +46,9 @@ def _zoom(view, box) -> None:
     ax = view.ax
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
+    for number in view.region_numbers.values():  # a number whose corner is out of view would
+        x, y = number.get_position()              # be drawn outside the axes: hide it
+        number.set_visible(bool(x0 <= x <= x1 - 0.3 and y0 + 0.3 <= y <= y1))
     step = 0.5 if x1 - x0 <= 4.0 else 1.0
     ticks = np.arange(np.ceil(x0 / step) * step, x1 + 1e-9, step)
     ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
@@ -96,13 +101,15 @@ def fragment_gif(played, fragments, path, *, params: WorldParams = WorldParams()
     Args:
         params: the world the fragments were played in (field, robot, dt).
         labels: one caption per fragment (e.g. "base action 3/7: forward 1.2 m");
-            default "fragment k/n". cards: the title card of each (default its label).
+            default "fragment k/n". cards: the title card of each (default its label), its
+            lines wrapped at CARD_WIDTH characters.
         every: steps per frame (1 = every 0.02 s step; at 20 fps that is 2.5 x slow motion).
     """
     fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
     n = len(fragments)
     labels = [f"fragment {k + 1}/{n}" for k in range(n)] if labels is None else list(labels)
     cards = list(labels) if cards is None else list(cards)
+    cards = ["\n".join(textwrap.fill(line, CARD_WIDTH) for line in str(c).splitlines()) for c in cards]
     _check(played, fragments, labels, cards, every, pause, card)
     plan = _plan([len(a) for a in fragments], every, pause, card)
     if not plan:
