@@ -38,6 +38,7 @@ from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.axes._secondary_axes import SecondaryAxis
 
 from .. import plots, render
 from ..params import preset
@@ -156,8 +157,9 @@ class GridPanel:
     def _build_figure(self):
         """The four panels and their artists (``self.artists``), all animated: each move draws
         them over one kept background (``_render``). The layout is fixed by hand (a
-        constrained layout cost 0.6 s on the first draw), and the y axes whose range follows
-        l_u (n(U_I)) or t' (the heat map's |q|) are animated too, so no move redraws it."""
+        constrained layout cost 0.6 s on the first draw); the y axes whose range follows l_u
+        (n(U_I)) or t' (the heat map's |q|) are left out of the background and drawn onto a
+        copy of it when their range changes, so no move redraws the whole figure."""
         fig = Figure(figsize=(10.5, 6.6))
         FigureCanvasAgg(fig)
         grid = fig.add_gridspec(2, 2, width_ratios=[1.35, 1.0], height_ratios=[1.25, 1.0],
@@ -172,11 +174,18 @@ class GridPanel:
         self._final_panel(ax_f, a)
         self._fix_limits(ax_r, ax_u, ax_f)
         _legend(fig)
-        a["suptitle"] = fig.suptitle("", fontsize=10.5)
-        self._moving = [ax_u.yaxis, ax_h.yaxis, *a.values(), *guides]
-        for artist in self._moving:
+        spec = self.grid.spec
+        a["suptitle"] = fig.suptitle(
+            f"The grid: A over r_r × l_u, {spec.resets} episodes × "
+            f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
+            f"{len(spec.seeds)} seeds per cell", fontsize=10.5)
+        self._axes_layer = [ax_u.yaxis, ax_h.yaxis]
+        # the guides' lines lie over the moving heat map; their top axis (outside it) stays
+        self._moving = [artist for artist in [*a.values(), *guides] if artist is not a["suptitle"]
+                        and not isinstance(artist, SecondaryAxis)]
+        for artist in self._axes_layer + self._moving:
             artist.set_animated(True)
-        self._background, self._background_key = None, None
+        self._base = self._background = self._background_key = None
         return fig, a
 
     def _cover_panel(self, ax, a: dict) -> None:
@@ -313,10 +322,6 @@ class GridPanel:
         diff = cell.final[0] - grid.random.final[0]
         a["title_r"].set_text(f"A at r_r = {r_r:g}, l_u = {l_u}: {cell.n} seeds")
         a["title_f"].set_text(f"this cell − Random: {diff:+.3f}")
-        spec = grid.spec
-        a["suptitle"].set_text(f"The grid: A over r_r × l_u, {spec.resets} episodes × "
-                               f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
-                               f"{len(spec.seeds)} seeds per cell")
         j = self.index[1]
         a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()
@@ -324,15 +329,21 @@ class GridPanel:
         self.last_response_s = time.perf_counter() - started
         self.status.value = self._status_html()
 
-    def _render(self, key=None) -> bytes:
-        """The figure as PNG. Everything but the moving artists (and the two animated y axes)
-        is drawn once and restored; the moving artists are drawn over it (matplotlib's
-        blitting). ``key``: the background is redrawn when it changes (None: never)."""
+    def _render(self) -> bytes:
+        """The figure as PNG (matplotlib's blitting). Everything but the moving artists and
+        the two y axes is drawn once (``_base``); the y axes are drawn onto a copy of it
+        whenever their ranges change (``_background``); each call restores that and draws
+        the moving artists over it."""
         canvas = self.figure.canvas
-        if self._background is None or self._background_key != key:
+        if self._base is None:
             canvas.draw()  # everything not animated: axes, ticks, labels, legend
-            self._background = canvas.copy_from_bbox(self.figure.bbox)
-            self._background_key = key
+            self._base = canvas.copy_from_bbox(self.figure.bbox)
+        key = tuple(axis.axes.get_ylim() for axis in self._axes_layer)
+        if key != self._background_key:
+            canvas.restore_region(self._base)
+            for axis in self._axes_layer:
+                self.figure.draw_artist(axis)
+            self._background, self._background_key = canvas.copy_from_bbox(self.figure.bbox), key
         else:
             canvas.restore_region(self._background)
         for artist in self._moving:
