@@ -17,7 +17,7 @@ writes three GIFs of ``figures/``::
 
     python -m sandbox gif --all --seed 0 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
     python -m sandbox gif --side-by-side --seed 0 --learned-episodes 0 --start discovery \
-        --seconds 60 --every 8 --out figures/gif_A_vs_random.gif
+        --seconds 60 --every 8 --dpi 80 --out figures/gif_A_vs_random.gif
 
 Sizes: a frame shows ``every`` steps of 0.02 s; a recording of ``seconds`` has
 ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give a
@@ -26,10 +26,9 @@ ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
-
-import sys
 
 import numpy as np
 
