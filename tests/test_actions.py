@@ -272,7 +272,7 @@ def test_gif_of_the_set(tmp_path):
                                     (constant(-0.5, 0.5, 10), 10, 1, 1)]))
     path = action_set_gif(s, tmp_path / "set.gif", every=5, dpi=30)
     with Image.open(path) as gif:
-        assert gif.n_frames == 2 * (2 + 10)  # ceil(10 / 5) frames + 10 pause frames each
+        assert gif.n_frames == 2 * (16 + 2 + 10)  # a 16-frame title card, ceil(10 / 5) frames, 10 of pause
 
 
 # ------------------------------------------------------------------ command line
