@@ -325,7 +325,8 @@ def _gif(args):
 
     def work():
         try:
-            paths = make_gifs(args.out, request) if args.all else [make_gif(request, args.out)]
+            paths = (make_gifs(args.out, request, args.replace) if args.all
+                     else [make_gif(request, args.out, args.replace)])
         except EmptyBaseActions as error:
             raise _Stopped(error) from None
         print("\n".join(str(p) for p in paths))

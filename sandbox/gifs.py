@@ -26,8 +26,9 @@ ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give
 
 from __future__ import annotations
 
+import dataclasses
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,7 @@ from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
-from .manifest import Producer, guard, guard_maker
+from .manifest import Producer, configuration, guard, guard_maker
 from .manifest import record as manifest_record
 from .world import WorldParams
 
@@ -165,7 +166,7 @@ def check_out(out, folder: bool = False, request: "GifRequest | None" = None,
     if request is not None:
         producer = _producer(request, folder)
         names = FIGURE_GIFS if folder else [out.name]
-        guard(target, producer, names)
+        guard(target, producer, names, replace=replace)
         for name in names:
             guard_maker(target / name, producer, replace=replace)
     return out
@@ -186,7 +187,8 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
             f" --start {request.start}"
     return Producer("gif", f"python -m sandbox gif{options}",
                     f"{request.learned_episodes} episodes x {request.steps_per_reset:,} steps of learning",
-                    float(request.learned_episodes * request.steps_per_reset))
+                    float(request.learned_episodes * request.steps_per_reset),
+                    configuration(DEFAULT_SETTING, "gif", request))
 
 
 def fragments_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
@@ -302,7 +304,7 @@ def _draw(request: GifRequest, record, path) -> Path:
 
 def _draw_pair(request: GifRequest, path) -> Path:
     """A (or A') beside Random: the same seed, episode and window (``window``)."""
-    random = replace(request, algorithm="random", side_by_side=False)
+    random = dataclasses.replace(request, algorithm="random", side_by_side=False)
     records = [_record(request), _record(random)]
     begin, stop = window(request, records)
     _report(request, records[0], begin, stop)
@@ -312,11 +314,12 @@ def _draw_pair(request: GifRequest, path) -> Path:
                                 fps=request.fps, dpi=request.dpi)
 
 
-def make_gif(request: GifRequest, path) -> Path:
+def make_gif(request: GifRequest, path, replace: bool = False) -> Path:
     """Learn, record and draw one GIF (see the module docstring); return its path. Noted in
-    the folder's MANIFEST.json; refused (ValueError) over a GIF made with more learning."""
+    the folder's MANIFEST.json; refused (ValueError) over a GIF made with more learning, or
+    with other options unless ``replace``."""
     path = Path(path)
-    guard(path.parent, _producer(request), [path.name])
+    guard(path.parent, _producer(request), [path.name], replace=replace)
     remove_stale_tmp(path.parent)
     written = (_draw_pair(request, path) if request.side_by_side
                else _draw(request, _record(request), path))
@@ -324,19 +327,19 @@ def make_gif(request: GifRequest, path) -> Path:
     return written
 
 
-def make_gifs(out="figures", request: GifRequest | None = None) -> list[Path]:
+def make_gifs(out="figures", request: GifRequest | None = None, replace: bool = False) -> list[Path]:
     """The three GIFs of ``figures/`` (``FIGURE_GIFS``) into ``out``, all from ``request``
     (default: ``GifRequest()``): Algorithm A's recorded episode after learning, the base
     actions it kept in U_I at the end of it (every // 2 steps per frame: they are short), and
     Algorithm Random, which learns nothing, with the same seed and length."""
     base = request if request is not None else GifRequest()
     out = Path(out)
-    guard(out, _producer(base, True), FIGURE_GIFS)
+    guard(out, _producer(base, True), FIGURE_GIFS, replace=replace)
     remove_stale_tmp(out)
-    a = replace(base, algorithm="A", base_actions=False)
-    random, record = replace(a, algorithm="random"), _record(a)
+    a = dataclasses.replace(base, algorithm="A", base_actions=False)
+    random, record = dataclasses.replace(a, algorithm="random"), _record(a)
     paths = [_draw(a, record, out / FIGURE_GIFS[0]),
-             _draw(replace(a, base_actions=True, every=max(1, base.every // 2)), record,
+             _draw(dataclasses.replace(a, base_actions=True, every=max(1, base.every // 2)), record,
                    out / FIGURE_GIFS[1]),
              _draw(random, _record(random), out / FIGURE_GIFS[2])]
     manifest_record(out, _producer(base, True), paths)

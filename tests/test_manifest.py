@@ -147,7 +147,7 @@ def test_a_file_in_the_manifest_is_replaced_only_by_its_maker(tmp_path):
     actions = sandbox("actions", "--from", str(root / "figures" / "data" / "trials"), "--out", str(gif))
     for done, hint in ((other, "or add --replace"), (actions, "choose another --out")):
         assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
-        assert "a.gif" in done.stderr and "was made by `python -m sandbox gif" in done.stderr and hint in done.stderr
+        assert "a.gif" in done.stderr and "made by `python -m sandbox gif" in done.stderr and hint in done.stderr
     assert hashlib.sha256(gif.read_bytes()).hexdigest() == digest
     assert sandbox(*small, "--out", str(gif)).returncode == 0  # its maker again: allowed
     again = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--dpi", "20", "--out", str(gif),
