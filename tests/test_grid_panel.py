@@ -131,6 +131,23 @@ def test_without_a_grid_the_live_panel_answers_and_says_so(tmp_path):
     assert panel.widget.children[0].value == f"<b>{NO_GRID.format(folder=tmp_path)}</b>"
 
 
+def test_the_final_panels_title_states_a_difference_only_when_the_intervals_part():
+    """Issue 20: "this cell − Random: +0.009" decided nothing. The title now says what the 95 %
+    intervals of the means say (overlap: no difference), checked on every committed cell."""
+    from sandbox.notebook import find_repo_root
+    panel = slider_panel(find_repo_root() / "figures" / "data")
+    grid, told = panel.grid, set()
+    for i, r_r in enumerate(grid.spec.r_r):
+        for j, l_u in enumerate(grid.spec.l_u):
+            panel.select(r_r, l_u)
+            cell, random = grid.a[i][j].final, grid.random.final
+            expected = ("this cell higher" if cell[1] > random[2] else
+                        "this cell lower" if cell[2] < random[1] else "no difference at this size")
+            assert panel.artists["title_f"].get_text() == f"this cell − Random: {cell[0] - random[0]:+.3f}, {expected}"
+            told.add(expected)
+    assert len(told) >= 2  # the committed grid has both kinds of cell
+
+
 def test_the_committed_grid_opens_in_the_panel():
     from sandbox.notebook import find_repo_root
     panel = slider_panel(find_repo_root() / "figures" / "data")

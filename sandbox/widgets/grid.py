@@ -40,7 +40,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.axes._secondary_axes import SecondaryAxis
 
-from .. import plots, render
+from .. import plots, render, voice
 from ..params import preset
 from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
@@ -321,7 +321,9 @@ class GridPanel:
         r_r, l_u = self.controls["r_r"].value, self.controls["l_u"].value
         diff = cell.final[0] - grid.random.final[0]
         a["title_r"].set_text(f"A at r_r = {r_r:g}, l_u = {l_u}: {cell.n} seeds")
-        a["title_f"].set_text(f"this cell − Random: {diff:+.3f}")
+        said = voice.say(means=(cell.final, grid.random.final), names=("this cell", "Random"),
+                         what="final r_s")  # 95 % intervals of the means: overlap or not
+        a["title_f"].set_text(f"this cell − Random: {diff:+.3f}, {said.verdict}")
         j = self.index[1]
         a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()
