@@ -171,6 +171,21 @@ def _build_parser() -> _Parser:
                       help="folder for downstream_learning.png and the GIFs "
                            "(default: figures/ for paper, runs/quick-downstream/ for quick)")
 
+    tr = _command(sub, "transfer", help="does the discovered set transfer? the pre-registered study "
+                                         "of docs/transfer.md (resumable)")
+    tr.add_argument("--scale", choices=("paper", "quick"), default="paper",
+                    help="paper: 5 tasks x 25 sets x 10 seeds (tabular; about 40 min on 2 free cores); "
+                         "quick: a smoke test")
+    tr.add_argument("--deep", action="store_true",
+                    help="also the deep-learner subset (SB3 DQN, PPO on raw control; needs the deep extra)")
+    tr.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    tr.add_argument("--store", type=_path, default=None,
+                    help="folder of the source trials and learning runs "
+                         "(default: runs/transfer/ for paper, OUT/store for quick)")
+    tr.add_argument("--out", type=_path, default=None,
+                    help="folder for transfer_* (default: figures/ for paper, runs/quick-transfer/ for quick)")
+    _cluster_options(tr)
+
     clm = _command(sub, "claims", help="the pre-registered protocol (docs/protocol.md): world "
                                         "calibrated on Random, discard reading, seven verdicts, "
                                         "claims map (resumable)")
@@ -336,6 +351,13 @@ def _claims(args):
     return work
 
 
+def _transfer(args):
+    from .transfer import plan_transfer, run_transfer
+    plan = plan_transfer(args.scale, args.out, args.store, deep=args.deep, workers=args.workers)
+    executor = _executor(args)
+    return lambda: run_transfer(plan, executor=executor)
+
+
 def _slider_grid(args):
     from .slider_grid import check_grid, make_grid
     check_grid(args.scale, args.out, args.store)
@@ -357,7 +379,7 @@ def _bench(args):
 _COMMANDS = MappingProxyType({
     "demo": _demo, "run": _run, "reproduce": _reproduce, "sweep": _sweep, "gif": _gif,
     "actions": _actions, "downstream": _downstream, "claims": _claims, "slider-grid": _slider_grid,
-    "bench": _bench,
+    "transfer": _transfer, "bench": _bench,
 })
 
 

@@ -66,6 +66,7 @@ PLACED = {
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
+    "transfer": 4,        # the transfer study (docs/transfer.md): uses store, verdicts, downstream, gym
     "__main__": 6,        # ``python -m sandbox``: with cli
 }
 FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names} | PLACED
