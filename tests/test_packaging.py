@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parent.parent
 # import name -> distribution name, for the third-party packages the package may use
 DISTRIBUTIONS = {"pymunk": "pymunk", "numpy": "numpy", "matplotlib": "matplotlib", "PIL": "pillow",
                  "IPython": "ipython", "ipywidgets": "ipywidgets", "gymnasium": "gymnasium",
-                 "dask": "dask", "distributed": "dask"}
+                 "dask": "dask", "distributed": "dask",
+                 "stable_baselines3": "stable-baselines3", "torch": "torch"}
 
 
 def _imported(folder: Path) -> set[str]:

@@ -226,3 +226,18 @@ def test_sb3_check_env_passes_on_the_wrapped_environments():
     run = deep_run(job)
     assert run.points_s.tolist() == [0.0, 60.0, 120.0] and set(run.scores) <= {0.0, 1.0}
     assert np.array_equal(deep_run(job).scores, run.scores)  # seeded: the same run twice
+
+
+def test_the_notebook_answers_come_from_the_stored_files(tmp_path):
+    from sandbox.transfer.notebook import (HINT, answer_or_hint, load_results, ranking_markdown,
+                                           sets_markdown)
+    assert load_results(tmp_path) is None and answer_or_hint(None, "x") == HINT
+    values = _values(np.random.default_rng(0))
+    doc = verdict_doc(values, (BOX_TASKS[0], NOVELTY), (7000, 7001, 7002, 7003), TestSpec(n_boot=500))
+    doc["sets"] = [{"name": "hand-designed", "source": -1, "labels": ["forward"]}]
+    (tmp_path / "transfer_verdicts.json").write_text(json.dumps(doc))
+    np.savez(tmp_path / "transfer_values.npz", **values.arrays())
+    results = load_results(tmp_path)
+    assert answer_or_hint(results, "novelty: A > random f_rnd") == answer(doc, "novelty: A > random f_rnd")
+    assert "1. **hand-designed**" in ranking_markdown(results, "box1-north")
+    assert "| hand-designed | — | 1 | forward |" in sets_markdown(results)

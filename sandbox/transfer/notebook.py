@@ -2,7 +2,9 @@
 
 ``load_results`` reads ``figures/transfer_verdicts.json`` and ``transfer_values.npz`` (None
 when the study has not been committed yet); ``row`` finds one comparison of the verdict table;
-``answer`` says it in one sentence; ``ranking`` orders the sets of a task by their mean metric.
+``answer`` says it in one sentence; ``ranking`` orders the sets of a task by their mean metric; ``*_markdown``, ``status`` and
+``answer_or_hint`` say the same in Markdown (or which command makes the results);
+``paper_sensor_sets`` builds the sets of the paper-sensor variant, saying so before a long run.
 Nothing here learns or runs physics: the notebook reads what the command stored.
 """
 
@@ -17,7 +19,8 @@ import numpy as np
 from ..files import read_npz
 from .table import Values
 
-__all__ = ["load_results", "row", "answer", "ranking"]
+__all__ = ["load_results", "row", "answer", "ranking", "answer_or_hint", "ranking_markdown",
+           "sets_markdown", "status", "paper_sensor_sets", "HINT"]
 
 
 def load_results(folder: "str | os.PathLike") -> tuple[dict, Values] | None:
@@ -58,3 +61,59 @@ def ranking(values: Values, task: str, learner: str = "tabular", metric: str = "
     means = {str(s): float(np.mean(getattr(values, metric)[m & (values.set == s)]))
              for s in sorted(set(values.set[m]))}
     return sorted(means.items(), key=lambda kv: (-kv[1], kv[0]))
+
+
+def answer_or_hint(results, label: str, learner: str = "tabular", metric: str = "auc") -> str:
+    """``answer`` when the results are committed, else the command that makes them."""
+    if results is None:
+        return HINT
+    return answer(results[0], label, learner, metric)
+
+
+def ranking_markdown(results, task: str, learner: str = "tabular", metric: str = "auc") -> str:
+    """``ranking`` as a Markdown list, or the hint."""
+    if results is None:
+        return HINT
+    lines = [f"{k}. **{name}**: mean {metric} {v:.3f}" for k, (name, v) in
+             enumerate(ranking(results[1], task, learner, metric), 1)]
+    return f"{task} ({learner}), best first:\n\n" + "\n".join(lines)
+
+
+def sets_markdown(results) -> str:
+    """The sets of the committed study: name, source seed, K and the members' names."""
+    if results is None:
+        return HINT
+    lines = ["| set | source seed | K | members |", "|---|---|---|---|"]
+    for s in results[0]["sets"]:
+        source = "—" if s["source"] < 0 else str(s["source"])
+        lines.append(f"| {s['name']} | {source} | {len(s['labels'])} | {'; '.join(s['labels'])} |")
+    return "\n".join(lines)
+
+
+def status(results) -> str:
+    """One line: which study is committed (scale, runs, computing time)."""
+    if results is None:
+        return HINT
+    doc = results[0]
+    return (f"Committed transfer study: scale {doc['scale']}, {doc['runs']['stored']} learning runs "
+            f"({doc['runs']['wall_s'] / 3600:.1f} h of computing), tasks {', '.join(doc['tasks'])}.")
+
+
+HINT = ("The transfer study's results are not committed yet: `python -m sandbox transfer --scale "
+        "paper` makes them (resumable; docs/transfer.md says how long).")
+
+
+def paper_sensor_sets(quick: bool, root: "str | os.PathLike", log=print):
+    """The four sets of the paper-sensor variant (``downstream.build_sets``) for notebook 08's
+    live panel. Full scale: the paper-scale A and A' trials cached in ``root/runs/downstream``;
+    when missing each is run first (about 1 min each on a free core) and ``log`` says so before
+    it starts. Quick: two short trials in a temporary folder."""
+    import tempfile
+
+    from ..downstream import DOWNSTREAM_SCALES, build_sets, source_trial
+
+    sc = DOWNSTREAM_SCALES["quick" if quick else "paper"]
+    with tempfile.TemporaryDirectory() as tmp:
+        cache = Path(tmp) if quick else Path(root) / "runs" / "downstream"
+        a, ap = (source_trial(name, sc, cache, log=None if quick else log) for name in ("A", "A'"))
+    return build_sets(a, ap, sc.random_seed)
