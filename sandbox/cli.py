@@ -178,6 +178,8 @@ def _build_parser() -> _Parser:
                          "quick: a smoke test")
     tr.add_argument("--deep", action="store_true",
                     help="also the deep-learner subset (SB3 DQN, PPO on raw control; needs the deep extra)")
+    tr.add_argument("--status", action="store_true",
+                    help="only say how many learning runs of each task are stored, run nothing")
     tr.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     tr.add_argument("--store", type=_path, default=None,
                     help="folder of the source trials and learning runs "
@@ -352,8 +354,10 @@ def _claims(args):
 
 
 def _transfer(args):
-    from .transfer import plan_transfer, run_transfer
+    from .transfer import plan_transfer, run_transfer, stored_status
     plan = plan_transfer(args.scale, args.out, args.store, deep=args.deep, workers=args.workers)
+    if args.status:
+        return lambda: print("\n".join(stored_status(plan)))
     executor = _executor(args)
     return lambda: run_transfer(plan, executor=executor)
 

@@ -25,10 +25,10 @@ from .env import PoseGrid, PoseTask
 from .learner import BudgetParams, TransferRun, auc_of, tabular_run
 from .records import LearnJob, RunStore
 from .table import Values, markdown, read_part, recompute, verdict_doc
-from .study import SCALES, TransferScale, plan_transfer, run_transfer
+from .study import SCALES, TransferScale, plan_transfer, run_transfer, stored_status
 
 __all__ = ["TransferTask", "TASKS", "BOX_TASKS", "NOVELTY", "reachability", "K", "SET_NAMES",
            "a_set", "aprime_set", "hand_set", "random_set_for", "source_jobs", "PoseGrid",
            "PoseTask", "BudgetParams", "TransferRun", "auc_of", "tabular_run", "LearnJob",
            "RunStore", "Values", "markdown", "read_part", "recompute", "verdict_doc", "SCALES",
-           "TransferScale", "plan_transfer", "run_transfer"]
+           "TransferScale", "plan_transfer", "run_transfer", "stored_status"]

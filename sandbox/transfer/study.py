@@ -55,7 +55,7 @@ class TransferScale:
 
 SCALES = MappingProxyType({
     "paper": TransferScale("paper", tuple(range(7000, 7008)), 200, 50_000, tuple(range(10)),
-                           BudgetParams(), TASKS, ("box1-north",), tuple(range(7000, 7005))),
+                           BudgetParams(), TASKS, ("box1-north",), tuple(range(7000, 7005)), gif_dpi=80.0),
     # quick: seeds whose 4 x 10,000-step A trial keeps fragments; two of everything
     "quick": TransferScale("quick", (2, 15), 4, 10_000, (0, 1),
                            BudgetParams(budget_s=240.0, eval_every_s=120.0, eval_episodes=1),
@@ -171,3 +171,25 @@ def run_transfer(plan: TransferPlan, executor: Executor | None = None, log=print
     manifest_record(plan.out, producer(sc, plan.deep), files)
     log(f"transfer: {len(jobs)} learning runs, {time.perf_counter() - started:,.0f} s")
     return doc
+
+
+def stored_status(plan: TransferPlan) -> list[str]:
+    """How far the study got, without running anything: per learner and task, the learning runs
+    stored of those planned (lines of text). The source trials must be stored first."""
+    sc = plan.scale
+    jobs = source_jobs(sc.source_seeds, sc.source_resets, sc.source_steps)
+    trials = TrialStore(plan.store / "trials")
+    missing = [j for js in jobs.values() for j in js if trials.load(j) is None]
+    if missing:
+        return [f"source trials: {len(missing)} of {sum(map(len, jobs.values()))} not stored yet in "
+                f"{plan.store / 'trials'}"]
+    sets = study_sets(sc, {name: trials.load_all(js) for name, js in jobs.items()})
+    runs = RunStore(plan.store / "runs")
+    lines = ["source trials: all stored"]
+    for label, group in (("tabular", tabular_jobs(sc, sets)), ("deep", deep_jobs(sc, sets))):
+        for task in sc.tasks:
+            mine = [j for j in group if j.task.name == task.name]
+            if mine:
+                done = sum(runs._files(j)[0].exists() for j in mine)
+                lines.append(f"{label:8s} {task.name:12s} {done:5d} of {len(mine):5d} learning runs stored")
+    return lines
