@@ -76,7 +76,8 @@ def ranking_markdown(results, task: str, learner: str = "tabular", metric: str =
         return HINT
     lines = [f"{k}. **{name}**: mean {metric} {v:.3f}" for k, (name, v) in
              enumerate(ranking(results[1], task, learner, metric), 1)]
-    return f"{task} ({learner}), best first:\n\n" + "\n".join(lines)
+    return (f"{task} ({learner}), best first:\n\n" + "\n".join(lines) + "\n\nThese are means; "
+            "whether a difference is more than its uncertainty is the verdict table's call.")
 
 
 def sets_markdown(results) -> str:
