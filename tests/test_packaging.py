@@ -15,7 +15,8 @@ DISTRIBUTIONS = {"pymunk": "pymunk", "numpy": "numpy", "matplotlib": "matplotlib
                  "IPython": "ipython", "ipywidgets": "ipywidgets", "gymnasium": "gymnasium",
                  "dask": "dask", "distributed": "dask", "nbconvert": "nbconvert",
                  "nbclient": "nbclient", "nbformat": "nbformat", "mistune": "mistune",
-                 "jinja2": "jinja2", "latex2mathml": "latex2mathml"}
+                 "jinja2": "jinja2", "latex2mathml": "latex2mathml",
+                 "stable_baselines3": "stable-baselines3", "torch": "torch"}
 
 
 def _imported(folder: Path) -> set[str]:
