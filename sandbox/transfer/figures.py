@@ -42,31 +42,38 @@ def _curve(values, learner, task, name) -> tuple[np.ndarray, np.ndarray, int] | 
 
 
 def curves_figure(values, task) -> Figure:
-    """One task: greedy score against training physics time (h), every set and learner."""
-    fig = Figure(figsize=(8.5, 4.6), layout="constrained")
-    ax = fig.add_subplot()
-    hours = values.points_s / 3600.0
-    for learner in ("tabular", "dqn", "ppo"):
-        for name, colour in COLOURS.items():
-            found = _curve(values, learner, task.name, name)
-            if found is None:
-                continue
-            mean, std, n = found
-            ax.plot(hours, mean, color=colour, ls=LINESTYLES[learner], lw=1.8, marker="o", ms=2.5,
-                    label=f"{name}, {learner} (n = {n})")
-            if n > 1:
-                ax.fill_between(hours, mean - std, mean + std, color=colour, alpha=0.10, lw=0)
+    """One task: greedy score against training physics time (h), every set; one panel per
+    kind of learner that ran on it (the tabular learner; SB3's DQN on the sets with PPO on raw
+    control), so that the bands of one learner do not hide another's."""
     score = "success rate" if task.kind == "box" else "new s(t) per 60 s episode"
-    ax.set(xlabel="training time (h of simulated physics)", ylabel=f"greedy policy: {score}",
-           title=f"{task.name}: {task.words}")
-    if task.kind == "box":
-        ax.set_ylim(-0.03, 1.03)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", ncol=2)
-    fig.text(0.01, 0.0, "mean ± 1 sample std over source seeds (each the mean of its learning seeds; "
-             "hand-designed and raw control: over learning seeds); docs/transfer.md",
+    panels = [(title, learners) for title, learners in
+              (("tabular SMDP Q-learning", ("tabular",)), ("SB3: DQN on the sets, PPO on raw control", ("dqn", "ppo")))
+              if any(_curve(values, ln, task.name, name) for ln in learners for name in COLOURS)]
+    fig = Figure(figsize=(5.2 * len(panels) + 1.4, 4.8), layout="constrained")
+    axes = fig.subplots(1, len(panels), sharey=True, squeeze=False)[0]
+    hours = values.points_s / 3600.0
+    for ax, (title, learners) in zip(axes, panels):
+        for learner in learners:
+            for name, colour in COLOURS.items():
+                found = _curve(values, learner, task.name, name)
+                if found is None:
+                    continue
+                mean, std, n = found
+                ax.plot(hours, mean, color=colour, ls=LINESTYLES[learner], lw=1.8, marker="o", ms=2.5,
+                        label=f"{name}, {learner} (n = {n})")
+                if n > 1:
+                    ax.fill_between(hours, mean - std, mean + std, color=colour, alpha=0.10, lw=0)
+        ax.set(xlabel="training time (h of simulated physics)", title=title)
+        if task.kind == "box":
+            ax.set_ylim(-0.03, 1.03)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    axes[0].set_ylabel(f"greedy policy: {score}")
+    fig.suptitle(f"{task.name}: {task.words}")
+    fig.text(0.01, 0.0, "mean ± 1 sample std over source seeds, each the mean of its learning seeds\n"
+             "(hand-designed and raw control: over learning seeds); docs/transfer.md",
              fontsize=7, color=NOTE_COLOUR, va="bottom")
-    fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
+    fig.get_layout_engine().set(rect=(0, 0.06, 1, 0.94))
     return fig
 
 
