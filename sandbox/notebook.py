@@ -94,7 +94,10 @@ class NotebookScale:
 
     def _repr_markdown_(self) -> str:
         dt = WorldParams.dt  # s, the world the notebooks' trials run in
-        return (f"**scale `{self.name}`** — figures from `{self.figures}`; live panel: "
+        root = Path(__file__).resolve().parent.parent  # the repository: shown relative to it
+        shown = (self.figures.resolve().relative_to(root) if root in self.figures.resolve().parents
+                 else self.figures)
+        return (f"**scale `{self.name}`** — figures from `{shown}`; live panel: "
                 f"{self.panel_episodes} episode(s) × {self.panel_steps * dt:g} s; recorded "
                 f"episode: {self.record_steps * dt:g} s after {self.record_learned} episode(s) "
                 f"of learning. Set `SANDBOX_SCALE=quick` for a small run.")
