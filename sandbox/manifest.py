@@ -112,6 +112,10 @@ class Destinations:
         """The maker of a run at the named ``scale`` (sized by the scale's rank)."""
         return Producer.of_scale(self.kind, f"python -m sandbox {self.kind} --scale {scale}", scale, config)
 
+    def out_for(self, scale: str, out: "str | os.PathLike | None" = None) -> Path:
+        """``out`` if given, else the default folder of ``scale`` (``out`` or ``quick_out``)."""
+        return Path(out if out is not None else (self.out if scale == self.full else self.quick_out))
+
     def resolve(self, scale: str, out: "str | os.PathLike | None" = None,
                 store: "str | os.PathLike | None" = None,
                 producer: Producer | None = None, replace: bool = False) -> tuple[Path, Path | None]:
@@ -120,7 +124,7 @@ class Destinations:
         or another configuration made (``guard``; ``producer`` defaults to
         ``self.producer(scale)``). Creates nothing."""
         full = scale == self.full
-        out = Path(out if out is not None else (self.out if full else self.quick_out))
+        out = self.out_for(scale, out)
         check_writable_folder(out)
         if self.store is not None:
             store = Path(store if store is not None else (self.store if full else out / self.quick_store))

@@ -285,9 +285,7 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None,
     maker = producer(scale, setting_name)
     if out is None and setting_name != DEFAULT_SETTING:
         out = Path(f"{FOLDERS.quick_out if scale != FOLDERS.full else 'runs/figures'}-{setting_name}")
-    if out is None and scale == FOLDERS.full:
-        out = FOLDERS.out
-    out = Path(out if out is not None else FOLDERS.quick_out)
+    out = FOLDERS.out_for(scale, out)
     if out.is_dir():  # another setting's reproduction: never replaced, not even with --replace
         for name, made in sorted(manifest_read(out).items()):
             if made.kind == maker.kind and _setting_of(made.command) != setting_name and (out / name).exists():
