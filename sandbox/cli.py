@@ -209,9 +209,11 @@ def _build_parser() -> _Parser:
                      help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
     clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default="map",
                      help="the last stage to run (default map: all)")
-    clm.add_argument("--protocol", type=int, choices=(1, 2), default=1,
+    clm.add_argument("--protocol", type=int, choices=(1, 2, 3), default=1,
                      help="1: the first protocol; 2: its addendum (A's reading chosen again, claims "
-                          "on fresh seeds, a new map column), added to protocol 1's claims.json")
+                          "on fresh seeds, a new map column), added to protocol 1's claims.json; "
+                          "3: the confirmatory replication of protocol 2's claims (100 trials per "
+                          "configuration on seeds 9000-9099, the rule's order fixed; --until is not used)")
     clm.add_argument("--out", type=_path, default=None,
                      help="folder for claims.json and the figures "
                           "(default: figures/ for medium, runs/quick-claims/ for quick)")
@@ -382,23 +384,30 @@ def _claims(args):
     from .fidelity import FrozenChoiceError, plan_claims, run_claims
     from .claims import CLAIM_TEXT
     from .protocol2 import plan_protocol2, run_protocol2
-    plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
-                                                                  args.until, args.workers,
-                                                                  args.replace)
+    from .protocol3 import plan_protocol3, run_protocol3
+    if args.protocol == 3:
+        plan = plan_protocol3(args.scale, args.out, args.store, args.workers, args.replace)
+        run = run_protocol3
+    else:
+        plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
+                                                                      args.until, args.workers,
+                                                                      args.replace)
+        run = run_protocol2 if args.protocol == 2 else run_claims
     executor = _executor(args)
 
     def work():
         try:
-            doc = (run_protocol2 if args.protocol == 2 else run_claims)(plan, executor=executor)
+            doc = run(plan, executor=executor)
         except FrozenChoiceError as error:
             raise _Stopped(error) from None
-        first = doc.get("claims", {}).get("verdicts", {})
-        second = doc.get("protocol_2", {}).get("claims", {}).get("verdicts", {})
-        if first or second:
-            print(f"     {'protocol 1':11s}{'protocol 2':11s}")
-        for cid in dict.fromkeys([*first, *second]):
-            one, two = (p.get(cid, {}).get("verdict", {}).get("verdict", "-") for p in (first, second))
-            print(f"{cid}   {one:11s}{two:11s}{CLAIM_TEXT.get(cid, '')}")
+        stages = [doc.get("claims", {}), doc.get("protocol_2", {}).get("claims", {}),
+                  doc.get("protocol_3", {}).get("claims", {})]
+        verdicts = [stage.get("verdicts", {}) for stage in stages]
+        if any(verdicts):
+            print("     " + "".join(f"protocol {i + 1}".ljust(12) for i in range(3)))
+        for cid in dict.fromkeys(c for v in verdicts for c in v):
+            row = "".join(v.get(cid, {}).get("verdict", {}).get("verdict", "-").ljust(12) for v in verdicts)
+            print(f"{cid}   {row}{CLAIM_TEXT.get(cid, '')}")
     return work
 
 

@@ -45,7 +45,7 @@ from .limits import check_int, is_int, is_real
 
 __all__ = ["TestSpec", "Verdict", "VERDICTS", "KINDS", "greater", "greater_throughout",
            "greater_family", "sd_greater", "equivalent", "at_least", "combine", "describe",
-           "evaluate"]
+           "evaluate", "ORDERS", "branch_verdicts"]
 
 VERDICTS = ("holds", "fails", "undecided")
 
@@ -491,3 +491,42 @@ def evaluate(kind: str, arguments: dict, spec: TestSpec = TestSpec()) -> Verdict
     except TypeError as error:
         raise ValueError(f"arguments of {kind!r}: {error}") from None
     return rule(**arguments)
+
+
+# --------------------------------------------------------------------------- the order of the branches
+
+ORDERS = ("holds_first", "fails_first")
+_FAMILIES = ("greater", "greater_throughout", "greater_family", "sd_greater")
+
+
+def branch_verdicts(description: dict, verdict: dict, alpha: float = 0.05) -> dict:
+    """A stored verdict recomputed under each order of its branches, from its stored parts.
+
+    A "greater" family can meet both conditions at once: every Holm-adjusted p <= alpha
+    ("holds") and a (1 - 2 alpha) CI inside +-margin ("fails": equivalence shown). The code
+    checks "holds" first; protocols 1 and 2 never said which wins (docs/protocol.md,
+    deviation 5; protocol 3 registers "holds_first"). Returns {"holds_first": verdict,
+    "fails_first": verdict, "both_met": bool}; a combination takes its sub-claims' verdicts
+    in the same order, and is "both_met" if any sub-claim is. The other kinds cannot meet
+    both conditions (their "holds" and "fails" regions are disjoint) and keep their verdict.
+    """
+    kind = description["kind"]
+    if kind == "combine":
+        subs = [branch_verdicts(d, v, alpha)
+                for d, v in zip(description["arguments"]["verdicts"], verdict["parts"])]
+
+        def combined(states: list[str]) -> str:
+            return ("holds" if all(s == "holds" for s in states)
+                    else "fails" if "fails" in states else "undecided")
+        return {**{order: combined([s[order] for s in subs]) for order in ORDERS},
+                "both_met": any(s["both_met"] for s in subs)}
+    parts = verdict.get("parts") or ()
+    if kind not in _FAMILIES or not parts or "p_greater_holm" not in parts[0]:
+        return {**{order: verdict["verdict"] for order in ORDERS}, "both_met": False}
+    margin = description["arguments"].get("margin")
+    holds = all(p["p_greater_holm"] <= alpha for p in parts)
+    fails = any(p["p_less_holm"] <= alpha for p in parts) or (margin is not None and any(
+        _inside(p["equiv_ci_low"], p["equiv_ci_high"], margin) for p in parts))
+    return {"holds_first": "holds" if holds else "fails" if fails else "undecided",
+            "fails_first": "fails" if fails else "holds" if holds else "undecided",
+            "both_met": holds and fails}
