@@ -171,13 +171,15 @@ def run_protocol3(plan: Protocol3Plan, executor: Executor | None = None) -> dict
     started = time.perf_counter()
     remove_stale_tmp(plan.out)
     path = plan.out / "claims.json"
-    doc = read_json(path)
     store = TrialStore(plan.store / "trials")
     p3 = {"protocol": "docs/protocol.md, addendum 'Protocol 3'", "scale": plan.scale.name,
           "order": REGISTERED_ORDER}
     p3["claims"] = claims_stage(plan.scale, store, SETTING, READING, workers=plan.workers,
                                 executor=executor, seed0=CLAIM3_SEED0)
-    p3["orders"] = verdicts_in_both_orders(p3["claims"])
+    doc = read_json(path)  # read after the trials: protocols 1 and 2 stay exactly as stored
+    p3["orders"] = {"protocol_1": verdicts_in_both_orders(doc["claims"]),
+                    "protocol_2": verdicts_in_both_orders(doc["protocol_2"]["claims"]),
+                    "protocol_3": verdicts_in_both_orders(p3["claims"])}
     p3.update(provenance(started))
     doc["protocol_3"] = p3
     written = [atomic_write_text(path, json.dumps(doc, indent=1, allow_nan=False))]
