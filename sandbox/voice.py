@@ -30,9 +30,9 @@ import numpy as np
 
 from .bootstrap import bootstrap_diff, percentile_ci
 from .style import VERDICT_SYMBOLS as _SYMBOLS
-from .verdicts import TestSpec
+from .verdicts import TestSpec, branch_verdicts
 
-__all__ = ["Statement", "say", "label", "NO_DIFFERENCE", "PLAIN_CLAIMS", "stage_of", "num", "interval"]
+__all__ = ["Statement", "say", "label", "NO_DIFFERENCE", "PLAIN_CLAIMS", "stage_of", "order_note", "num", "interval"]
 
 NO_DIFFERENCE = "no difference at this size"
 # What each claim (and part) asks, in plain words; the x and y of a part labelled without them.
@@ -164,16 +164,41 @@ def _p(value: float) -> str:
 # --------------------------------------------------------------------------- registered verdicts
 
 def stage_of(claims: Mapping, protocol: int | None = None) -> tuple[dict, str]:
-    """The claims stage ``protocol`` (1, 2; None: the current one, protocol 2 if it ran) and
-    its name, e.g. "protocol 2, 30 trials per configuration"."""
-    two = (claims.get("protocol_2") or {}).get("claims")
-    if protocol not in (None, 1, 2):
-        raise ValueError(f"protocol must be 1, 2 or None, got {protocol!r}")
-    if protocol == 2 and not two:
-        raise ValueError("claims.json holds no protocol 2 stage")
-    number = 2 if (protocol == 2 or (protocol is None and two)) else 1
-    stage = two if number == 2 else claims["claims"]
+    """The claims stage ``protocol`` (1, 2, 3; None: the current one, the latest that ran)
+    and its name, e.g. "protocol 2, 30 trials per configuration"."""
+    stages = {1: claims.get("claims"), 2: (claims.get("protocol_2") or {}).get("claims"),
+              3: (claims.get("protocol_3") or {}).get("claims")}
+    if protocol not in (None, 1, 2, 3):
+        raise ValueError(f"protocol must be 1, 2, 3 or None, got {protocol!r}")
+    if protocol is not None and not stages[protocol]:
+        raise ValueError(f"claims.json holds no protocol {protocol} stage")
+    number = protocol or max([n for n, stage in stages.items() if stage] or [1])
+    stage = stages[number]
     return stage, f"protocol {number}, {stage.get('trials', '?')} trials per configuration"
+
+
+def order_note(claims: Mapping, cid: str, protocol: int | None = None) -> str:
+    """'' unless both branches of the rule are met by claim ``cid`` (verdicts.branch_verdicts):
+    then one sentence saying so, which order the reported verdict takes, and what the other
+    order would say (docs/protocol.md, deviation 5 and addendum 3)."""
+    stage, source = stage_of(claims, protocol)
+    item = stage["verdicts"].get(cid)
+    if not item or "description" not in item:
+        return ""
+    alpha = float(claims.get("bootstrap", {}).get("alpha", TestSpec().alpha))
+    both = branch_verdicts(item["description"], item["verdict"], alpha)
+    if not both["both_met"]:
+        return ""
+    number = int(source.split(",")[0].split()[-1])
+    by = ""
+    if item["description"]["kind"] == "combine":
+        subs = zip(item["description"]["arguments"]["verdicts"], item["verdict"]["parts"])
+        by = " by " + _joined([v["claim"] for d, v in subs if branch_verdicts(d, v, alpha)["both_met"]])
+    why = ("the order protocol 3 registered before its runs" if number == 3 else
+           f"the code's order, which protocol {number} never wrote down (docs/protocol.md, deviation 5)")
+    return (f"Both branches of the rule are met{by} (the lead is shown, and an interval lies inside the "
+            f"margin): this verdict takes \"holds\" first, {why}; taken \"fails\" first it reads "
+            f"\"{both['fails_first']}\"")
 
 
 def _margin(description: Mapping | None, rule: str) -> float | None:
@@ -318,6 +343,9 @@ def _registered(claims: Mapping, cid: str, protocol: int | None, sensitivity: bo
     sentence, (effect, low, high, level) = _reason(cid, item["verdict"], item.get("description"), alpha)
     if sensitivity:
         source += "; not pre-registered: " + stage["sensitivity"]["note"]
+    else:
+        note = order_note(claims, cid, protocol)
+        sentence += f". {note}" if note else ""
     return Statement(cid, item["verdict"]["verdict"], sentence, effect, low, high, level,
                      registered=True, source=source)
 

@@ -109,7 +109,8 @@ def test_stored_differences_and_means():
 @pytest.mark.parametrize("kwargs, message", [
     ({}, "say needs"), ({"claims": CLAIMS}, "claim must name"),
     ({"claims": CLAIMS, "claim": "C9"}, "claim must be one of"),
-    ({"claims": CLAIMS, "claim": "C1", "protocol": 3}, "protocol must be 1, 2 or None")])
+    ({"claims": CLAIMS, "claim": "C1", "protocol": 4}, "protocol must be 1, 2, 3 or None"),
+    ({"claims": {"claims": {}}, "claim": "C1", "protocol": 3}, "holds no protocol 3 stage")])
 def test_bad_input_is_named(kwargs, message):
     with pytest.raises(ValueError, match=message):
         say(**kwargs)
