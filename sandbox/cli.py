@@ -153,6 +153,13 @@ def _build_parser() -> _Parser:
     gif.add_argument("--start", type=_gif_start, default=0.0, metavar="SECONDS|discovery",
                      help="where the window starts in the recorded episode, s, or 'discovery': 5 s before "
                           "its first discovery (default 0)")
+    gif.add_argument("--learning", action="store_true",
+                     help="the learning time-lapse: whole episodes of A beside Random (docs/gifs.md)")
+    gif.add_argument("--episodes", type=int, default=4,
+                     help="with --learning: whole episodes shown, after --learned-episodes, 1-10 (default 4)")
+    gif.add_argument("--store", default="figures", type=_path,
+                     help="with --learning: the folder of the stored trials of the closing card, "
+                          "or 'none' (default figures)")
     gif.add_argument("--out", required=True, type=_path, help="the GIF file, *.gif (with --all: a folder)")
     gif.add_argument("--replace", action="store_true",
                      help="replace a GIF that a gif command with other options made (MANIFEST.json)")
@@ -332,6 +339,8 @@ def _gif_start(text: str):
 
 def _gif(args):
     from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
+    if args.learning:
+        return _learning_gif(args)
     request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
                          learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
                          every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
@@ -348,6 +357,20 @@ def _gif(args):
         except EmptyBaseActions as error:
             raise _Stopped(error) from None
         print("\n".join(str(p) for p in paths))
+    return work
+
+
+def _learning_gif(args):
+    from .gifs import LearningRequest, check_out, learning_gif
+    if args.all or args.side_by_side or args.base_actions:
+        raise ValueError("--learning writes one GIF: use it without --all, --side-by-side or --base-actions")
+    store = None if str(args.store) == "none" else str(args.store)
+    request = LearningRequest(args.algorithm, seed=args.seed, learned_episodes=args.learned_episodes,
+                              episodes=args.episodes, steps_per_reset=args.steps_per_reset, store=store)
+    check_out(args.out)
+
+    def work():
+        print(learning_gif(request, args.out, args.replace))
     return work
 
 

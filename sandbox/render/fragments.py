@@ -18,6 +18,7 @@ import numpy as np
 from ..world import WorldParams
 from .canvas import Blitter
 from .movie import GifFrames
+from .text import make_readable
 from .palette import BACKGROUND_COLOUR, TEXT_COLOUR
 from .view import _frame_layout
 
@@ -124,6 +125,9 @@ def fragment_gif(played, fragments, path, *, params: WorldParams = WorldParams()
                          fontsize=11, color=TEXT_COLOUR, zorder=10, gid="card", linespacing=1.5,
                          bbox=dict(boxstyle="round,pad=0.8", facecolor=BACKGROUND_COLOUR,
                                    edgecolor=TEXT_COLOUR, alpha=0.93))
+    make_readable(fig)  # text.py: every digit at least 9 px high at dpi >= 100
+    view.fit_captions()
+    bars.fit_values()
     no_boxes, dt = np.zeros((0, 3)), params.dt
     blitter = Blitter(fig, view.moving_artists() + bars.moving_artists() + [title],
                       lambda: bars.note.get_text())

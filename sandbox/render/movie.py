@@ -28,6 +28,7 @@ from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, 
                       LIT_NUMBER_COLOUR, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE,
                       TEXT_COLOUR, WALL_COLOUR, WHEEL_COLOUR)
 from .canvas import Blitter
+from .text import make_readable
 from .view import _EpisodeFrames, _frame_layout
 
 __all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "GifFrames"]
@@ -42,16 +43,20 @@ class GifFrames:
     neighbouring frames into one longer frame, so callers make every frame differ.
     """
 
-    def __init__(self):
+    def __init__(self, palette_frame: "np.ndarray | None" = None):
+        """``palette_frame``: the (H, W, 3) frame the palette is cut from (default: the first
+        frame added; give a typical frame when the first is a plain title card)."""
         self.images: list[Image.Image] = []
-        self._palette = None
+        self.durations: list = []  # ms per frame; None: 1000 / fps
+        self._palette = None if palette_frame is None else self._make_palette(palette_frame)
 
-    def add(self, rgb: np.ndarray) -> None:
-        """Append one (H, W, 3) uint8 frame."""
+    def add(self, rgb: np.ndarray, duration_ms: "int | None" = None) -> None:
+        """Append one (H, W, 3) uint8 frame, shown ``duration_ms`` (default 1000 / fps)."""
         if self._palette is None:
             self._palette = self._make_palette(rgb)
         self.images.append(Image.fromarray(rgb).quantize(palette=self._palette,
                                                          dither=Image.Dither.NONE))
+        self.durations.append(duration_ms)
 
     @staticmethod
     def _make_palette(first: np.ndarray) -> Image.Image:
@@ -70,9 +75,12 @@ class GifFrames:
 
     def save(self, path, fps: float) -> Path:
         """Write the GIF atomically (a temp file in the same folder, then os.replace)."""
+        frame_ms = int(round(1000 / fps))
+        duration = frame_ms if all(d is None for d in self.durations) else \
+            [frame_ms if d is None else int(d) for d in self.durations]
         return atomic_write(path, lambda f: self.images[0].save(
             f, format="GIF", save_all=True, append_images=self.images[1:],
-            duration=int(round(1000 / fps)), loop=0))
+            duration=duration, loop=0))
 
 
 def _steps(record: EpisodeRecord, start: int, stop, every: int) -> range:
@@ -170,6 +178,9 @@ def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, star
     """
     steps = _steps(record, start, stop, every)
     frames = _EpisodeFrames(record, steps, trail_s, dpi)
+    make_readable(frames.fig)  # text.py: every digit at least 9 px high at dpi >= 100
+    frames.view.fit_captions()
+    frames.bars.fit_values()
     blitter = Blitter(frames.fig, frames.moving_artists(), frames.static_key)
     gif = GifFrames()
     for f in range(len(steps)):

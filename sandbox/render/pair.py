@@ -18,6 +18,7 @@ from ..episodes import EpisodeRecord
 from .canvas import Blitter, new_figure
 from .movie import GifFrames
 from .palette import TEXT_COLOUR
+from .text import make_readable
 from .view import WorldView
 
 __all__ = ["save_pair_gif", "pair_counters", "PAIR_FRAME_SIZE_IN"]
@@ -67,6 +68,9 @@ def save_pair_gif(records, names, path, *, start: int, stop: int, every: int = 5
                                    va="bottom", fontsize=10, color=TEXT_COLOUR, linespacing=1.4,
                                    gid=f"title{k + 1}"))
         paths.append(np.vstack([np.asarray(record.start_robot, float)[None, :2], record.robot[:, :2]]))
+    make_readable(fig)  # text.py: every digit at least 9 px high at dpi >= 100
+    for view in views:
+        view.fit_captions()
     moving = [artist for v in views for artist in v.moving_artists()] + titles
     blitter = Blitter(fig, moving, lambda: tuple(v.static_key() for v in views))
     trail = max(0, int(round(trail_s / records[0].dt)))

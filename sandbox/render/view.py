@@ -208,6 +208,12 @@ class WorldView:
                                      bbox=dict(boxstyle="round,pad=0.3", facecolor=RANDOM_PIECE_COLOUR,
                                                edgecolor="none"))
 
+    def fit_captions(self) -> None:
+        """Place s(t) after the time again for the caption's font size (after it changed,
+        e.g. by ``text.make_readable``): 84 pt at 9 pt."""
+        self._after_time = offset_copy(self.ax.transAxes, fig=self.ax.figure,
+                                       x=84 * self.caption.get_fontsize() / 9, units="points")
+
     # ------------------------------------------------------------------ per frame
     def update(self, robot_pose, box_poses, *, sensors=None, source=None, trail_xy=None,
                time_s=None) -> list:
@@ -366,6 +372,13 @@ class WheelBars:
                                gid=f"wheel_value{i + 1}") for i in range(2)]
         self.note = ax.text(0.5, -0.42, "", transform=ax.transAxes, ha="center", va="top",
                             fontsize=8, color=TEXT_COLOUR, gid="note")
+
+    def fit_values(self) -> None:
+        """Place the two values side by side above the bars' middle, right- and left-aligned
+        (after their font grew, e.g. by ``text.make_readable``, they would touch)."""
+        for text, x, align in zip(self.values, (0.42, 0.58), ("right", "left")):
+            text.set_x(x)
+            text.set_horizontalalignment(align)
 
     def update(self, actions) -> list:
         """Show the commands (a_1, a_2) of one step."""
