@@ -141,7 +141,7 @@ def _build_parser() -> _Parser:
                      help=f"steps of 0.02 s per learning episode, 1-{MAX_STEPS_PER_RESET:,} (default 50,000)")
     gif.add_argument("--every", type=int, default=5, help="steps per frame, 1-1,000 (default 5)")
     gif.add_argument("--fps", type=int, default=20, help="frames per second, 1-100 (default 20)")
-    gif.add_argument("--dpi", type=float, default=70.0, help="resolution, 10-300 (default 70)")
+    gif.add_argument("--dpi", type=float, default=100.0, help="resolution, 10-300 (default 100: 9 px text)")
     gif.add_argument("--base-actions", action="store_true",
                      help="play the fragments kept in U_I one after another instead")
     gif.add_argument("--max-fragments", type=int, default=8,

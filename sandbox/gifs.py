@@ -48,9 +48,11 @@ from .world import WorldParams
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
            "base_action_captions", "weight_text", "fragments_gif", "make_gifs", "share_from_u_i",
            "FIGURE_GIFS", "LEARNING_GIF", "LearningRequest", "CounterStats", "episode_counts",
-           "stored_counters", "learning_cards", "learning_records", "seed_values", "learning_gif"]
+           "stored_counters", "learning_cards", "learning_records", "seed_values", "learning_gif",
+           "title_card"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
+LEARNING_GIF = "gif_learning_A_vs_random.gif"  # the README's GIF (docs/gifs.md: its rule)
 DISCOVERY_LEAD_S = 5.0  # s: start = "discovery" opens the window this long before the discovery
 _DT = setting(DEFAULT_SETTING).world().dt  # s, one step of the world the GIFs record
 
@@ -68,7 +70,8 @@ class GifRequest:
     seconds: s of the recorded episode (steps = round(seconds / dt)).
     learned_episodes: full episodes of learning, unrecorded, before the recorded one.
     steps_per_reset: steps of dt = 0.02 s in each learning episode (paper: 50,000 = 1000 s).
-    every: steps per frame; fps: frames per second of the GIF; dpi: resolution (70: 462 x 392 px).
+    every: steps per frame; fps: frames per second of the GIF; dpi: resolution (100: 660 x 560
+        px; at dpi >= 100 every digit is at least 9 px high, ``render.text``).
     base_actions: play the fragments kept in U_I instead of the episode.
     max_fragments: at most this many fragments (the most played) in a base-actions GIF.
     side_by_side: A (or A') beside Random, the same seed, episode and window, in one GIF.
@@ -84,7 +87,7 @@ class GifRequest:
     steps_per_reset: int = 50_000
     every: int = 5
     fps: int = 20
-    dpi: float = 70.0
+    dpi: float = 100.0
     base_actions: bool = False
     max_fragments: int = 8
     side_by_side: bool = False
@@ -292,6 +295,37 @@ def _report(request: GifRequest, record, begin: int, stop: int) -> None:
               f"--start discovery", file=sys.stderr)
 
 
+def _found(record, begin: int, stop: int) -> int:
+    """New s(t) found in record steps begin .. stop - 1."""
+    return int(np.count_nonzero((record.discoveries >= begin) & (record.discoveries < stop)))
+
+
+def _where(request: GifRequest, begin: int, stop: int) -> str:
+    return (f"Seed {request.seed}, {begin * _DT:g}-{stop * _DT:g} s of episode "
+            f"{request.learned_episodes + 1} (after {request.learned_episodes} episodes of "
+            f"{request.steps_per_reset * _DT:g} s)")
+
+
+LOOK_FURTHER = (f"One seed and {{seconds}} show chance as much as learning. What learning changes "
+                f"is in {LEARNING_GIF}: whole episodes, and the mean over the stored trials.")
+
+
+def title_card(request: GifRequest, record, begin: int, stop: int) -> "render.Card":
+    """The title card of a one-episode GIF: what is shown, its counters, and where to look
+    for what learning changes."""
+    seconds = f"{(stop - begin) * _DT:g} s"
+    if preset(request.algorithm).extract:
+        played = (f"{share_from_u_i(record, begin, stop):.2f} of its steps are played from the "
+                  f"fragments in U_I (coloured badge), the rest from f_rnd (grey).")
+    else:
+        played = "Random learns nothing: every step is a random piece f_rnd (grey badge)."
+    return render.Card(f"{request.label}, {seconds} of one episode",
+                       f"{_where(request, begin, stop)}.\n{played}\n"
+                       f"New s(t) found in these {seconds}: {_found(record, begin, stop)}.\n"
+                       f"Bars: the wheel commands a_1, a_2 (fractions of the top speed).\n\n"
+                       + LOOK_FURTHER.format(seconds=seconds))
+
+
 def _draw(request: GifRequest, record, path) -> Path:
     begin, stop = window(request, [record])
     if request.base_actions:
@@ -300,7 +334,7 @@ def _draw(request: GifRequest, record, path) -> Path:
                                 max_fragments=request.max_fragments)
     _report(request, record, begin, stop)
     return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi,
-                           start=begin, stop=stop)
+                           start=begin, stop=stop, title=title_card(request, record, begin, stop))
 
 
 def _draw_pair(request: GifRequest, path) -> Path:
@@ -310,9 +344,21 @@ def _draw_pair(request: GifRequest, path) -> Path:
     begin, stop = window(request, records)
     _report(request, records[0], begin, stop)
     where = f"seed {request.seed}, episode {request.learned_episodes + 1}"
+    seconds = f"{(stop - begin) * _DT:g} s"
+    opening = (f" It opens {DISCOVERY_LEAD_S:g} s before the first discovery of either."
+               if request.start == "discovery" else "")
+    same = (" With the same seed both play the same random pieces until A extracts its first "
+            "fragment." if request.learned_episodes == 0 else "")
+    found = ", ".join(f"{r.config.name} {_found(r, begin, stop)}" for r in records)
+    card = render.Card(f"{request.label} beside Random, the same {seconds}",
+                       f"{_where(request, begin, stop)}.{opening}{same}\n"
+                       f"Each panel's title counts the new s(t) found since the first frame and, "
+                       f"for {request.label}, the share of steps played from U_I.\n"
+                       f"New s(t) found in these {seconds}: {found}.\n\n"
+                       + LOOK_FURTHER.format(seconds=seconds))
     return render.save_pair_gif(records, [f"{request.label}, {where}", f"{random.label}, {where}"],
                                 path, start=begin, stop=stop, every=request.every,
-                                fps=request.fps, dpi=request.dpi)
+                                fps=request.fps, dpi=request.dpi, card=card)
 
 
 def make_gif(request: GifRequest, path, replace: bool = False) -> Path:
@@ -348,7 +394,6 @@ def make_gifs(out="figures", request: GifRequest | None = None, replace: bool = 
 
 
 # ----------------------------------------------------------------------------- learning time-lapse
-LEARNING_GIF = "gif_learning_A_vs_random.gif"  # the README's GIF (docs/gifs.md: its rule)
 STORE_HINT = "run `python -m sandbox reproduce --scale paper` first"
 
 

@@ -145,14 +145,46 @@ def test_every_gif_layout_meets_the_text_rule(dpi):
     record = record_episode(config("A"), 0, steps=200, learned_resets=0, steps_per_reset=200)
     panel = render.Panel("A", (record,), (1,))
     figures = [render.timelapse.timelapse_figure([panel, panel], dpi)[0],
-               render.timelapse.card_figure(render.Card("h", "body", (("a", "b"),), note="n", footer="foot"), dpi)]
+               render.card_figure(render.Card("h", "body", (("a", "b"),), note="n", footer="foot"), dpi)]
     fig, view, bars = _frame_layout(WorldParams(), dpi)
     view.update(record.robot[0], record.boxes[0], source=-1, time_s=0.02)
     bars.update((0.5, -0.5))
     bars.note.set_text("new s(t)\nfound: 0")
     before, _ = smallest_text_px(fig)
-    assert before < MIN_TEXT_PX  # the designed sizes alone (7.5 pt wheel values) fall short
+    assert before < MIN_TEXT_PX or dpi > 100  # at dpi 100 the 7.5 pt wheel values fall short
     figures.append(render.make_readable(fig))
     for fig in figures:
         px, text = smallest_text_px(fig)
         assert px >= MIN_TEXT_PX, (px, text)
+
+
+# Frame width of each committed GIF at dpi 100 (the text rule holds at dpi >= 100).
+COMMITTED = {"gif_learning_A_vs_random.gif": 960, "gif_A_vs_random.gif": 1040,
+             "gif_A_learned.gif": 660, "gif_random.gif": 660, "gif_A_base_actions.gif": 660}
+
+
+@pytest.mark.parametrize("name", sorted(COMMITTED))
+def test_committed_gifs_are_drawn_at_the_readable_dpi(name):
+    """Each committed GIF of the gif command is at least as wide as its layout at dpi 100, and
+    at most a few MB."""
+    path = FIGURES / name
+    with Image.open(path) as im:
+        assert im.size[0] >= COMMITTED[name]
+    assert path.stat().st_size < 3_000_000
+
+
+def test_readme_quotes_the_closing_cards_numbers():
+    """The README's GIF paragraph quotes the stored means that the closing card shows."""
+    if not HAS_STORE:
+        pytest.skip("no stored paper-scale trials in figures/")
+    from sandbox.reproduce import load_results
+    groups = load_results(FIGURES).main
+    readme = " ".join((FIGURES.parent / "README.md").read_text().split())
+    assert gifs.LEARNING_GIF in readme
+    for stats in (s for k in ("A", "Random") for s in gifs.stored_counters(groups[k], range(21, 25))):
+        assert gifs._fmt(stats) in readme, gifs._fmt(stats)
+    single = [gifs.episode_counts(s)[0][20:24] for k in ("A", "Random") for s in groups[k]]
+    assert f"from {min(map(min, single)):.0f} to {max(map(max, single)):.0f} here" in readme
+    seed0 = [gifs.episode_counts(groups[k][0])[0][20:24] for k in ("A", "Random")]
+    assert "A finds {:.0f} new sensor values s(t) ({:.0f}, {:.0f}, {:.0f} and {:.0f})".format(
+        seed0[0].sum(), *seed0[0]) in readme

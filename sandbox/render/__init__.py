@@ -15,6 +15,7 @@ Rooms (every name is importable from ``sandbox.render`` as well):
     fragments.py  fragments played from the reset pose, zoomed, with title cards: fragment_gif
     pair.py     two recorded episodes side by side with their counters: save_pair_gif
     timelapse.py  whole episodes side by side as a time-lapse, box paths, counters, cards
+    cards.py    title and closing cards (still frames of text): Card, card_rgb
     text.py     the text-size rule of every GIF (digits at least 9 px high): make_readable
     canvas.py   a Figure without pyplot (new_figure) and blitting for the live panels (Blitter)
 """
@@ -25,7 +26,8 @@ from .fragments import fragment_gif, zoom_box
 from .movie import animate, gif_html, save_gif, to_jshtml
 from .pair import PAIR_FRAME_SIZE_IN, pair_counters, save_pair_gif
 from .text import MIN_TEXT_PX, glyph_px, make_readable, min_fontsize_pt, smallest_text_px
-from .timelapse import (TIMELAPSE_SIZE_IN, Card, Panel, box_travel_until, episode_counters,
+from .cards import Card, card_figure, card_rgb
+from .timelapse import (TIMELAPSE_SIZE_IN, Panel, box_travel_until, episode_counters,
                         save_timelapse_gif)
 from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, HEADING_COLOUR,
                       LIT_COLOUR, LIT_NUMBER_COLOUR, MARGIN_M, NUMBER_COLOUR, RANDOM_PIECE_COLOUR,
@@ -39,4 +41,4 @@ __all__ = ["WorldView", "WheelBars", "RgbRenderer", "environment_figure", "regio
            "save_pair_gif", "pair_counters", "render_rgb", "piece_label", "piece_colour",
            "MARGIN_M", "FRAME_SIZE_IN", "PAIR_FRAME_SIZE_IN", "MIN_TEXT_PX", "glyph_px",
            "make_readable", "min_fontsize_pt", "smallest_text_px", "TIMELAPSE_SIZE_IN", "Card",
-           "Panel", "box_travel_until", "episode_counters", "save_timelapse_gif"]
+           "Panel", "box_travel_until", "episode_counters", "save_timelapse_gif", "card_figure", "card_rgb"]

@@ -28,8 +28,9 @@ from .palette import (BOX_COLOURS, FIELD_COLOUR, FRAGMENT_COLOURS, GRID_COLOUR, 
                       LIT_NUMBER_COLOUR, NUMBER_COLOUR, RANDOM_PIECE_COLOUR, ROBOT_COLOUR, ROBOT_EDGE,
                       TEXT_COLOUR, WALL_COLOUR, WHEEL_COLOUR)
 from .canvas import Blitter
+from .cards import Card, card_rgb
 from .text import make_readable
-from .view import _EpisodeFrames, _frame_layout
+from .view import FRAME_SIZE_IN, _EpisodeFrames, _frame_layout
 
 __all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "GifFrames"]
 
@@ -168,13 +169,15 @@ def gif_html(gif, *, alt: str = "animated GIF") -> "IPython.display.HTML":
 
 
 def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, start: int = 0,
-             stop: int | None = None, dpi: float = 80, trail_s: float = 5.0) -> Path:
+             stop: int | None = None, dpi: float = 80, trail_s: float = 5.0,
+             title: "Card | None" = None, title_s: float = 5.0) -> Path:
     """Write the animation of ``animate`` as a looping GIF; return its path.
 
     It has len(range(start, stop or len(record.actions), every)) frames, each showing its
     time to 0.01 s, so no two neighbours are identical (Pillow would merge them). At dpi 80
-    a frame is 528 x 448 px. Written atomically: a temp file in the same folder, then
-    ``os.replace``.
+    a frame is 528 x 448 px; at dpi >= 100 every digit is at least 9 px high (``text.py``).
+    With a ``title`` card (``cards.Card``) it comes first, shown ``title_s`` s. Written
+    atomically: a temp file in the same folder, then ``os.replace``.
     """
     steps = _steps(record, start, stop, every)
     frames = _EpisodeFrames(record, steps, trail_s, dpi)
@@ -182,8 +185,13 @@ def save_gif(record: EpisodeRecord, path, *, every: int = 5, fps: int = 20, star
     frames.view.fit_captions()
     frames.bars.fit_values()
     blitter = Blitter(frames.fig, frames.moving_artists(), frames.static_key)
-    gif = GifFrames()
+    gif = None
     for f in range(len(steps)):
         frames.draw(f)
-        gif.add(blitter.grab())
+        rgb = blitter.grab()
+        if gif is None:  # one palette, cut from the first frame of the episode
+            gif = GifFrames(palette_frame=rgb)
+            if title is not None:
+                gif.add(card_rgb(title, FRAME_SIZE_IN, dpi), int(round(1000 * title_s)))
+        gif.add(rgb)
     return gif.save(path, fps)

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..episodes import EpisodeRecord
 from .canvas import Blitter, new_figure
+from .cards import Card, card_rgb
 from .movie import GifFrames
 from .palette import TEXT_COLOUR
 from .text import make_readable
@@ -42,14 +43,17 @@ def _title(name: str, record: EpisodeRecord, start: int, step: int) -> str:
 
 
 def save_pair_gif(records, names, path, *, start: int, stop: int, every: int = 5, fps: int = 20,
-                  dpi: float = 70, trail_s: float = 5.0) -> Path:
+                  dpi: float = 70, trail_s: float = 5.0, card: "Card | None" = None,
+                  title_s: float = 5.0) -> Path:
     """Write the two ``records`` side by side as a looping GIF; return its path.
 
     Frame f shows record step start + f * every of both (len(range(start, stop, every))
     frames, ``stop`` at most the shorter record's length), each panel as ``animate`` draws
     it (robot, boxes, lit regions, the trail of the last ``trail_s`` s, time, s(t), the piece
     playing) under a title: ``names[k]``, then the new s(t) found and the share of steps
-    from U_I since step ``start`` (``pair_counters``). At dpi 80 a frame is 832 x 480 px.
+    from U_I since step ``start`` (``pair_counters``). At dpi 80 a frame is 832 x 480 px; at
+    dpi >= 100 every digit is at least 9 px high (``text.py``). A title ``card`` comes first,
+    shown ``title_s`` s.
     """
     if len(records) != 2 or len(names) != 2:
         raise ValueError(f"need two records and two names, got {len(records)} and {len(names)}")
@@ -74,7 +78,7 @@ def save_pair_gif(records, names, path, *, start: int, stop: int, every: int = 5
     moving = [artist for v in views for artist in v.moving_artists()] + titles
     blitter = Blitter(fig, moving, lambda: tuple(v.static_key() for v in views))
     trail = max(0, int(round(trail_s / records[0].dt)))
-    gif = GifFrames()
+    gif = None
     for step in steps:
         for view, title, record, name, path_k in zip(views, titles, records, names, paths):
             lo = max(0, step + 1 - trail)
@@ -82,5 +86,10 @@ def save_pair_gif(records, names, path, *, start: int, stop: int, every: int = 5
                         source=int(record.source[step]), trail_xy=path_k[lo:step + 2],
                         time_s=(step + 1) * record.dt)
             title.set_text(_title(name, record, int(start), step))
-        gif.add(blitter.grab())
+        rgb = blitter.grab()
+        if gif is None:  # one palette, cut from the first frame
+            gif = GifFrames(palette_frame=rgb)
+            if card is not None:
+                gif.add(card_rgb(card, PAIR_FRAME_SIZE_IN, dpi), int(round(1000 * title_s)))
+        gif.add(rgb)
     return gif.save(path, fps)

@@ -21,11 +21,12 @@ from ..episodes import EpisodeRecord
 from .canvas import Blitter, new_figure
 from .movie import GifFrames
 from .palette import BOX_COLOURS, TEXT_COLOUR
+from .cards import Card, card_figure, card_rgb
 from .text import make_readable
 from .view import WorldView
 
-__all__ = ["TIMELAPSE_SIZE_IN", "Card", "Panel", "box_travel_until", "episode_counters",
-           "frame_steps", "timelapse_figure", "card_figure", "save_timelapse_gif"]
+__all__ = ["TIMELAPSE_SIZE_IN", "Panel", "box_travel_until", "episode_counters",
+           "frame_steps", "timelapse_figure", "save_timelapse_gif"]
 
 TIMELAPSE_SIZE_IN = (9.6, 6.0)  # in, width x height (x dpi = pixels)
 TRAVEL_SAMPLE_EVERY = 10  # steps: box positions are measured as the trial store measures them
@@ -39,19 +40,6 @@ class Panel:
     name: str
     records: tuple
     episodes: tuple
-
-
-@dataclass(frozen=True)
-class Card:
-    """A still frame of text: a heading, paragraphs, an optional table (rows of cells, the
-    first row its header; a row whose other cells are empty is a bold section row), a note
-    under the table and a footer (the source of the numbers)."""
-
-    heading: str
-    body: str = ""
-    table: tuple = ()
-    note: str = ""
-    footer: str = ""
 
 
 def box_travel_until(record: EpisodeRecord, steps, sample_every: int = TRAVEL_SAMPLE_EVERY
@@ -135,44 +123,6 @@ def timelapse_figure(panels, dpi: float = 100):
     return fig, views, status, paths
 
 
-def card_figure(card: Card, dpi: float = 100):
-    """A figure of the time-lapse's size showing ``card``, text made readable."""
-    fig = new_figure(*TIMELAPSE_SIZE_IN, dpi)
-    fig.text(0.05, 0.93, card.heading, ha="left", va="top", fontsize=15, fontweight="bold",
-             color=TEXT_COLOUR, gid="card_heading")
-    y, height = 0.84, TIMELAPSE_SIZE_IN[1]
-
-    def paragraph(text: str, y: float, gid: str) -> float:
-        fig.text(0.05, y, text, ha="left", va="top", fontsize=11.5, color=TEXT_COLOUR,
-                 linespacing=1.45, gid=gid)
-        return y - (text.count("\n") + 1) * 11.5 * 1.45 / 72 / height - 0.04
-
-    if card.body:
-        y = paragraph(card.body, y, "card_body")
-    if card.table:
-        xs = [0.05, 0.50, 0.74, 0.90][:len(card.table[0])]
-        for r, row in enumerate(card.table):
-            section = r == 0 or not any(str(cell) for cell in row[1:])
-            for c, cell in enumerate(row):
-                fig.text(xs[c], y, str(cell), ha="left", va="top", fontsize=11,
-                         fontweight="bold" if section else "normal", color=TEXT_COLOUR,
-                         gid=f"cell{r}_{c}")
-            y -= 11 * 1.5 / 72 / height + (0.012 if r == 0 else 0.0)
-        y -= 0.04
-    if card.note:
-        paragraph(card.note, y, "card_note")
-    if card.footer:
-        fig.text(0.05, 0.04, card.footer, ha="left", va="bottom", fontsize=9.5,
-                 color=TEXT_COLOUR, linespacing=1.4, gid="card_footer")
-    make_readable(fig)
-    return fig
-
-
-def _rgb(fig) -> np.ndarray:
-    fig.canvas.draw()
-    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-
-
 def _status(panel: Panel, k: int, step: int, found: int, before: int, travel: float,
             dt: float) -> str:
     first, episode = panel.episodes[0], panel.episodes[k]
@@ -201,7 +151,7 @@ def save_timelapse_gif(panels, path, *, title: Card, closing: Card, every: int =
     moving = [a for v in views for a in v.moving_artists()] + status + \
         [line for lines in box_lines for line in lines]
     blitter = Blitter(fig, moving, lambda: tuple(v.static_key() for v in views))
-    frames = []  # (rgb, duration_ms)
+    gif = None  # the palette is cut from the first episode frame, then the title card goes first
     totals = [0] * len(panels)
     frame_ms = int(round(1000 / fps))
     for k in range(len(panels[0].records)):
@@ -225,11 +175,11 @@ def save_timelapse_gif(panels, path, *, title: Card, closing: Card, every: int =
                 found, travel = counters[p][0][j], counters[p][1][j]
                 status[p].set_text(_status(panel, k, step, int(found), totals[p], float(travel), r.dt))
             last = j == len(steps) - 1
-            frames.append((blitter.grab(), int(round(1000 * hold_s)) if last else frame_ms))
+            rgb = blitter.grab()
+            if gif is None:
+                gif = GifFrames(palette_frame=rgb)
+                gif.add(card_rgb(title, TIMELAPSE_SIZE_IN, dpi), int(round(1000 * card_s)))
+            gif.add(rgb, int(round(1000 * hold_s)) if last else frame_ms)
         totals = [t + int(c[0][-1]) for t, c in zip(totals, counters)]
-    gif = GifFrames(palette_frame=frames[len(frames) // 2][0])
-    gif.add(_rgb(card_figure(title, dpi)), int(round(1000 * card_s)))
-    for rgb, ms in frames:
-        gif.add(rgb, ms)
-    gif.add(_rgb(card_figure(closing, dpi)), int(round(1000 * closing_s)))
+    gif.add(card_rgb(closing, TIMELAPSE_SIZE_IN, dpi), int(round(1000 * closing_s)))
     return gif.save(path, fps)
