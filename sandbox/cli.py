@@ -153,6 +153,8 @@ def _build_parser() -> _Parser:
     gif.add_argument("--start", type=_gif_start, default=0.0, metavar="SECONDS|discovery",
                      help="where the window starts in the recorded episode, s, or 'discovery': 5 s before "
                           "its first discovery (default 0)")
+    gif.add_argument("--title-card", action="store_true",
+                     help="open the GIF with a card saying what it shows (the committed GIFs have one)")
     gif.add_argument("--learning", action="store_true",
                      help="the learning time-lapse: whole episodes of A beside Random (docs/gifs.md)")
     gif.add_argument("--episodes", type=int, default=4,
@@ -345,7 +347,7 @@ def _gif(args):
                          learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
                          every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
                          max_fragments=args.max_fragments, side_by_side=args.side_by_side,
-                         start=args.start)
+                         start=args.start, title_card=args.title_card)
     if args.all and args.side_by_side:
         raise ValueError("--side-by-side writes one GIF: use it without --all")
     check_out(args.out, folder=args.all, request=request, replace=args.replace)

@@ -13,15 +13,17 @@ end of that recording, one after another from the start pose (``fragments_gif``:
 With ``side_by_side`` it records A (or A') and Random, the same seed, episode and window,
 and draws them in one GIF (``render.save_pair_gif``). ``start`` places the window in the
 episode: a time, or "discovery" (5 s before the episode's first discovery). ``make_gifs``
-writes three GIFs of ``figures/``::
+writes three GIFs of ``figures/``; ``learning_gif`` the learning time-lapse (whole episodes of
+A beside Random, with the stored trials' means on its closing card)::
 
-    python -m sandbox gif --all --seed 0 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
+    python -m sandbox gif --all --seed 0 --title-card --out figures   # gif_A_learned, gif_A_base_actions, gif_random
     python -m sandbox gif --side-by-side --seed 0 --learned-episodes 0 --start discovery \
-        --seconds 60 --every 8 --dpi 80 --out figures/gif_A_vs_random.gif
+        --seconds 60 --every 8 --title-card --out figures/gif_A_vs_random.gif
+    python -m sandbox gif --learning --seed 0 --out figures/gif_learning_A_vs_random.gif
 
 Sizes: a frame shows ``every`` steps of 0.02 s; a recording of ``seconds`` has
-ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give a
-30 s recording in 300 frames of 462 x 392 px, played in 15 s.
+ceil(seconds / 0.02 / every) frames (and a title card). The defaults (every 5, 100 dpi, 20
+fps) give a 30 s recording in 300 frames of 660 x 560 px, played in 15 s.
 """
 
 from __future__ import annotations
@@ -78,6 +80,8 @@ class GifRequest:
     start: where the window begins in the recorded episode, s, or "discovery": 5 s
         (DISCOVERY_LEAD_S) before the episode's first discovery (side by side: the earlier
         of the two explorers'; 0 if there is none).
+    title_card: open the GIF with a card saying what it shows (``title_card``), 5 s; the
+        committed GIFs have one (a base-actions GIF has a card per action anyway).
     """
 
     algorithm: str = "A"
@@ -92,6 +96,7 @@ class GifRequest:
     max_fragments: int = 8
     side_by_side: bool = False
     start: "float | str" = 0.0
+    title_card: bool = False
 
     def __post_init__(self) -> None:
         preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
@@ -186,6 +191,8 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
         options += f" --base-actions --max-fragments {request.max_fragments}"
     if request.side_by_side:
         options += " --side-by-side"
+    if request.title_card:
+        options += " --title-card"
     if request.start != 0:
         options += f" --start {request.start:g}" if not isinstance(request.start, str) else \
             f" --start {request.start}"
@@ -334,7 +341,8 @@ def _draw(request: GifRequest, record, path) -> Path:
                                 max_fragments=request.max_fragments)
     _report(request, record, begin, stop)
     return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi,
-                           start=begin, stop=stop, title=title_card(request, record, begin, stop))
+                           start=begin, stop=stop,
+                           title=title_card(request, record, begin, stop) if request.title_card else None)
 
 
 def _draw_pair(request: GifRequest, path) -> Path:
@@ -358,7 +366,8 @@ def _draw_pair(request: GifRequest, path) -> Path:
                        + LOOK_FURTHER.format(seconds=seconds))
     return render.save_pair_gif(records, [f"{request.label}, {where}", f"{random.label}, {where}"],
                                 path, start=begin, stop=stop, every=request.every,
-                                fps=request.fps, dpi=request.dpi, card=card)
+                                fps=request.fps, dpi=request.dpi,
+                                card=card if request.title_card else None)
 
 
 def make_gif(request: GifRequest, path, replace: bool = False) -> Path:

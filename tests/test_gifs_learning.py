@@ -188,3 +188,20 @@ def test_readme_quotes_the_closing_cards_numbers():
     seed0 = [gifs.episode_counts(groups[k][0])[0][20:24] for k in ("A", "Random")]
     assert "A finds {:.0f} new sensor values s(t) ({:.0f}, {:.0f}, {:.0f} and {:.0f})".format(
         seed0[0].sum(), *seed0[0]) in readme
+
+
+def test_title_card_is_one_more_frame_that_says_what_is_shown(tmp_path):
+    plain = gifs.GifRequest("A", seconds=0.4, every=4, learned_episodes=1, steps_per_reset=500, dpi=30)
+    titled = gifs.dataclasses.replace(plain, title_card=True)
+    counts = []
+    for request, name in ((plain, "plain.gif"), (titled, "titled.gif")):
+        with Image.open(gifs.make_gif(request, tmp_path / name)) as im:
+            counts.append(im.n_frames)
+            durations = [im.info["duration"]]
+    assert counts == [5, 6] and durations == [5000]
+    assert "--title-card" in gifs._producer(titled).command
+    record = gifs._record(plain)
+    card = gifs.title_card(plain, record, 0, 20)
+    assert card.heading == "A, 0.4 s of one episode"
+    assert f"New s(t) found in these 0.4 s: {int(np.sum(record.discoveries < 20))}." in card.body
+    assert gifs.LEARNING_GIF in card.body
