@@ -21,7 +21,7 @@ from ..episodes import EpisodeRecord
 from .canvas import Blitter, new_figure
 from .movie import GifFrames
 from .palette import BOX_COLOURS, TEXT_COLOUR
-from .cards import Card, card_figure, card_rgb
+from .cards import Card, card_rgb
 from .text import make_readable
 from .view import WorldView
 
