@@ -1,17 +1,24 @@
-"""The answers of the notebooks' "predict, try, check" tasks, computed from the stored data.
+"""The notebooks' "predict, try, check" tasks: their answers, computed from the stored data,
+their levels, and the notes a teacher reads beside them.
 
-Each notebook (00-07, 09) poses 2-3 tasks: a Markdown cell tagged ``task``, one tagged
-``prediction`` for the student, and a hidden code cell tagged ``answer`` that calls
-``answer("<notebook>.<N>", scale, results)``. The answer is read from what the notebook reads
-(``NotebookScale.figures``: summary.json, claims.json, data/), so it follows the data, and
-every comparison in it comes from the one voice (``voice.say``: an interval, never a bare
-difference of means). tests/test_tasks.py recomputes each answer.
+Each notebook (00-07, 09) poses 3-4 tasks at three levels (``LEVELS``): a warm-up, one or two
+core tasks and an extension, which changes code (a 5-line experiment, a claim tested on new
+seeds, or in 03 "write your own discard rule", ``try_reading``). A task is a Markdown cell
+tagged ``task``, at once followed by one tagged ``prediction`` for the student; the evidence
+comes after the prediction (code cells tagged ``evidence-<nb>.<N>``, or drawn in the "try"
+step), then a code cell tagged ``answer`` that calls ``answer("<notebook>.<N>", scale,
+results)``. The answer is read from what the notebook reads (``NotebookScale.figures``), and
+every comparison in it comes from the one voice (``voice``): an interval, never a bare
+difference of means; few seeds are told by ``voice.say_few`` (a t interval, at least
+``voice.FEW_MIN_N`` seeds), two stored means by the interval of their difference
+(``voice.say_between``), never by whether their intervals overlap.
 
-An ``Answer`` shows as a collapsed ``<details>`` block ("click to show"), so Run All does not
-give it away; ``value`` is what the test checks.
+``NOTES`` holds each task's level, the reasoning and the misconceptions to expect: the teacher
+copies of the course pack show them (``export``), the student copies hold no answer at all.
+tests/test_tasks.py recomputes each answer.
 
 Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
-Applied Sciences 2019, 9(1), 161 (eqs 17, 20, 21; Figs 7-13; Table 2).
+Applied Sciences 2019, 9(1), 161 (eqs 14, 17-21; Figs 7-13; Table 2).
 """
 
 from __future__ import annotations
@@ -19,17 +26,23 @@ from __future__ import annotations
 import html
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from . import motion, voice
 from .notebook import NotebookScale
 from .reproduce import load_results
 from .slider_grid import SliderGrid
+from .style import INTERVAL_COLOUR, MARK_COLOUR, ZERO_LINE_COLOUR
 
-__all__ = ["Answer", "TASKS", "answer", "trials_until_clear", "stage_rates", "peak_shares",
-           "grid_ranking"]
+__all__ = ["Answer", "TASKS", "NOTES", "LEVELS", "Note", "answer", "trials_until_clear",
+           "stage_rates", "peak_shares", "grid_ranking", "by_seeds", "SeedRows", "extension_size",
+           "try_reading", "ReadingTrial", "answer_strings", "EXTENSION_SEEDS"]
+
+LEVELS = ("warm-up", "core", "extension")
+EXTENSION_SEEDS = (9101, 9102, 9103)  # new seeds: no stored run, protocol or grid used them
 
 
 @dataclass(frozen=True, repr=False)
@@ -39,6 +52,7 @@ class Answer:
     task: str
     value: object
     lines: tuple[str, ...] = field(default_factory=tuple)
+    evidence: tuple[str, ...] = field(default_factory=tuple)  # the statements it rests on, as printed
 
     @property
     def text(self) -> str:
@@ -66,27 +80,78 @@ def stage_rates(claims: dict, protocol: int | None = None) -> dict[str, np.ndarr
 
 def trials_until_clear(x: np.ndarray, y: np.ndarray, names: tuple[str, str]
                        ) -> tuple[int | None, list[voice.Statement]]:
-    """The first n from which the 95 % interval of mean(x[:n]) - mean(y[:n]) excludes 0 for
+    """The first n from which the 95 % t interval of mean(x[:n]) - mean(y[:n]) excludes 0 for
     every n up to the last (None: not within the trials there are), and the statement at each n
-    from 2 on (``voice.say``)."""
-    said = [voice.say(x=x[:n], y=y[:n], names=names, what="final r_s")
-            for n in range(2, min(len(x), len(y)) + 1)]
+    from 1 on (``voice.say_few``: below ``voice.FEW_MIN_N`` seeds it cannot tell, so the
+    answer is never smaller than that minimum)."""
+    said = [voice.say_few(x[:n], y[:n], names=names, what="final r_s")
+            for n in range(1, min(len(x), len(y)) + 1)]
     clear = None
     for k in range(len(said) - 1, -1, -1):
         if not said[k].differs:
             break
-        clear = k + 2
+        clear = k + 1
     return clear, said
 
 
 def _until_lines(clear, said, names) -> list[str]:
     x, y = names
-    shown = [(n, s) for n, s in enumerate(said, start=2) if n in (2, 3, 5, 10, len(said) + 1) or n == clear]
-    lines = [f"first {n} seeds: {s.text}" for n, s in shown]
-    head = (f"{x} − {y} is clear (95 % interval excludes 0, and stays so) from {clear} trials each on."
-            if clear else f"{x} − {y} is not clear within the {len(said) + 1} trials stored.")
-    return [head, *lines, "A bootstrap interval from two or three trials is optimistic: it "
-            "cannot see how far a trial may scatter, so count the clear point as a lower bound."]
+    shown = [(n, s) for n, s in enumerate(said, start=1) if n in (1, 3, 5, 10, len(said)) or n == clear]
+    lines = [f"first {n} seed{'s' if n > 1 else ''}: {s.text}" for n, s in shown]
+    head = (f"{x} − {y} is clear (95 % t interval excludes 0, and stays so) from {clear} trials each on"
+            + (f", the smallest number the rule allows ({voice.FEW_MIN_N}): the effect is large "
+               "against the scatter of single trials." if clear == voice.FEW_MIN_N else ".")
+            if clear else f"{x} − {y} is not clear within the {len(said)} trials stored.")
+    return [head, *lines, f"Below {voice.FEW_MIN_N} seeds the rule says it cannot tell: with one or two "
+            "numbers the scatter of a trial cannot be estimated well enough to trust an interval."]
+
+
+@dataclass(frozen=True)
+class SeedRows:
+    """The same comparison with the first n seeds of two groups, for each n (the lesson on why
+    the paper ran ten trials): ``rows`` (n, mean x, mean y, statement), ``names``."""
+
+    names: tuple[str, str]
+    rows: tuple[tuple[int, float, float, voice.Statement], ...]
+
+    def markdown(self) -> str:
+        x, y = self.names
+        lines = [f"| seeds | {x} | {y} | difference | 95 % t interval | what it says |",
+                 "|---|---|---|---|---|---|"]
+        for n, mx, my, said in self.rows:
+            shown = voice.interval(said.low, said.high) if np.isfinite(said.low) else "—"
+            lines.append(f"| {n} | {mx:.3f} | {my:.3f} | {voice.num(said.effect)} | {shown} | **{said.verdict}** |")
+        lines += ["", f"The interval is Welch's t interval of the difference of means; below "
+                  f"{voice.FEW_MIN_N} seeds per group the rule does not state one (it cannot tell)."]
+        return "\n".join(lines)
+
+    def figure(self, figsize=(6.4, 3.0)) -> Figure:
+        """The difference at each seed count with its interval, against 0 (no effect)."""
+        fig = Figure(figsize=figsize, layout="constrained")
+        ax = fig.add_subplot()
+        for k, (n, _, _, said) in enumerate(self.rows):
+            if np.isfinite(said.low):
+                ax.plot([said.low, said.high], [k, k], color=INTERVAL_COLOUR, lw=3, solid_capstyle="butt")
+            ax.plot(said.effect, k, "o", color=MARK_COLOUR)
+            note = ("interval excludes 0" if said.differs else said.verdict if not np.isfinite(said.low)
+                    else "interval includes 0")
+            ax.annotate(note, (1.0, k), xycoords=("axes fraction", "data"), xytext=(6, 0),
+                        textcoords="offset points", va="center", fontsize=8)
+        ax.axvline(0, color=ZERO_LINE_COLOUR, lw=1, ls="--")
+        ax.set_yticks(range(len(self.rows)), [f"{n} seed{'s' if n > 1 else ''}" for n, *_ in self.rows])
+        ax.invert_yaxis()
+        ax.set_xlabel(f"final r_s: {self.names[0]} minus {self.names[1]} (mean, 95 % t interval)")
+        return fig
+
+
+def by_seeds(x, y, names: tuple[str, str], counts: Sequence[int] = (1, 3, 10, 30)) -> SeedRows:
+    """mean(x) − mean(y) over the first n trials of each, for each n in ``counts`` both have,
+    told by ``voice.say_few`` (a t interval; "one seed cannot tell")."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    rows = tuple((n, float(x[:n].mean()), float(y[:n].mean()),
+                  voice.say_few(x[:n], y[:n], names=names, what="final r_s"))
+                 for n in counts if n <= min(len(x), len(y)))
+    return SeedRows(tuple(names), rows)
 
 
 def peak_shares(runs, t_prime: int = 50, heat: str = "heatmaps") -> np.ndarray:
@@ -111,19 +176,22 @@ def _grid(scale: NotebookScale) -> SliderGrid | None:
 
 
 def grid_ranking(grid: SliderGrid, cells: dict) -> tuple[object, list, list[voice.Statement]]:
-    """Of ``cells`` (label -> Cell), the one with the highest mean final r_s, the labels not
-    separated from it (95 % intervals of the means overlap: ``voice.say(means=...)``), and
-    the statements against each other cell."""
+    """Of ``cells`` (label -> Cell), the one with the highest mean final r_s, the labels it is
+    not clearly ahead of (the 95 % interval of the DIFFERENCE includes 0, from the two cells'
+    intervals: ``voice.say_between``; overlapping intervals are not a test), and the statements
+    against each other cell."""
     best = max(cells, key=lambda k: cells[k].final[0])
-    said = {k: voice.say(means=(cells[best].final, c.final), names=(f"{best}", f"{k}"),
-                         what="final r_s") for k, c in cells.items() if k != best}
+    n = grid.random.n
+    said = {k: voice.say_between((cells[best].final, c.final), names=(f"{best}", f"{k}"),
+                                 what="final r_s", n=f"{n} seeds each; the interval of the difference")
+            for k, c in cells.items() if k != best}
     return best, [k for k, s in said.items() if s.verdict == voice.NO_DIFFERENCE], list(said.values())
 
 
 def _grid_answer(task: str, scale: NotebookScale, axis: str) -> Answer:
     grid = _grid(scale)
     if grid is None:
-        return Answer(task, None, (f"The stored grid is not in {scale.figures / 'data'}: "
+        return Answer(task, None, (f"The stored grid is not in {scale.figures.name}/data: "
                                    "`python -m sandbox slider-grid` makes it.",))
     if axis == "l_u":
         cells = {f"l_u = {l}": grid.cell(grid.spec.reference[0], l) for l in grid.spec.l_u}
@@ -133,8 +201,8 @@ def _grid_answer(task: str, scale: NotebookScale, axis: str) -> Answer:
     end = grid.times_s[-1]
     lines = [f"Highest mean r_s at {end / 1e3:g} × 10³ s: {best} ({voice.num(cells[best].final[0], sign=False)}, "
              f"95 % interval {voice.interval(*cells[best].final[1:], sign=False)}; {grid.random.n} seeds per cell).",
-             ("Not separated from it at this size: " + ", ".join(tied) + "." if tied else
-              "Every other cell is separated from it.")]
+             ("Not clearly behind it (the interval of the difference includes 0): " + ", ".join(tied) + "."
+              if tied else "It is clearly ahead of every other cell (each difference's interval excludes 0).")]
     lines += [s.text for s in said]
     return Answer(task, {"best": best, "not_separated": tied}, tuple(lines))
 
@@ -144,7 +212,7 @@ def _registered(claims, cid: str) -> voice.Statement:
 
 
 def _no_claims(task, scale) -> Answer:
-    return Answer(task, None, (f"`claims.json` is not in {scale.figures}: "
+    return Answer(task, None, (f"`claims.json` is not in {scale.figures.name}/: "
                                "`python -m sandbox claims --scale medium` makes it.",))
 
 
@@ -180,7 +248,8 @@ def _discoveries(task, scale, results):
                   (f"Random finds {per[:, 0].mean():.1f} new sensor values in its first episode of "
                    f"{runs[0].steps_per_reset * runs[0].dt:g} s and {per[:, -1].mean():.1f} in episode "
                    f"{per.shape[1]} (mean of {len(runs)} trials), of 729 bins.", said.text,
-                   "New values get rarer as the histogram fills: the method lives on rare events."))
+                   "New values get rarer as the histogram fills: the method lives on rare events."),
+                  (said.text,))
 
 
 def _near_wall(task, scale, results):
@@ -206,7 +275,9 @@ def _theta_band(task, scale, results):
              "the paper's Random nearly 1."]
     claims = scale.claims()
     if claims:
-        lines.append(f"Claim C4 (its part C4b asks at least 0.9), registered: {voice.say(claims=claims, claim='C4').text}.")
+        reg = voice.say(claims=claims, claim='C4')
+        lines.append(f"Claim C4 (its part C4b asks at least 0.9), registered: {reg.text}.")
+        return Answer(task, round(float(share.mean()), 3), tuple(lines), (reg.reason,))
     return Answer(task, round(float(share.mean()), 3), tuple(lines))
 
 
@@ -235,7 +306,7 @@ def _lineage(task, scale, results):
     x = np.array([s.top_lineage_share() for s in results.main["A'"]])
     y = np.array([s.top_lineage_share() for s in results.main["A"]])
     said = voice.say(x=x, y=y, names=("A′", "A"), what="the top lineage's share of plays")
-    return Answer(task, said.verdict, (said.text,))
+    return Answer(task, said.verdict, (f"Ten trials each: {said.text}.",))
 
 
 def _r_r_one(task, scale, results):
@@ -268,12 +339,12 @@ def _table2(task, scale, results):
     lines = ["Our spreads (std of the final r_s, ddof 1): " + ", ".join(f"{k.replace(chr(39), '′')} {v:.4f}"
                                                                         for k, v in stds.items()) + "."]
     claims = scale.claims()
-    verdict = None
+    verdict, evidence = None, ()
     if claims:
         said = _registered(claims, "C3")
-        verdict = said.verdict
+        verdict, evidence = said.verdict, (said.reason,)
         lines.append(f"Claim C3 (Table 2's order), registered: {said.text}.")
-    return Answer(task, verdict, tuple(lines))
+    return Answer(task, verdict, tuple(lines), evidence)
 
 
 def _largest_direction(task, scale, results):
@@ -284,7 +355,7 @@ def _largest_direction(task, scale, results):
                      what="A's share within ±15°")
     return Answer(task, {"largest": first, "verdict": said.verdict},
                   (f"A's largest share at t′ = 50 is {first} ({100 * per[:, order[0]].mean():.1f} %), then "
-                   f"{second} ({100 * per[:, order[1]].mean():.1f} %).", said.text))
+                   f"{second} ({100 * per[:, order[1]].mean():.1f} %).", f"Trial by trial: {said.text}."))
 
 
 def _quarters(task, scale, results):
@@ -292,12 +363,12 @@ def _quarters(task, scale, results):
     said = voice.say(x=q2, y=q1, paired=True, names=("quarter 2", "quarter 1"), what="A's share of ±90° turns")
     lines = [f"Description at this scale: {said.text}."]
     claims = scale.claims()
-    verdict = None
+    verdict, evidence = None, ()
     if claims:
         reg = _registered(claims, "C5")
-        verdict = reg.verdict
+        verdict, evidence = reg.verdict, (reg.reason,)
         lines.append(f"Claim C5, registered: {reg.text}.")
-    return Answer(task, {"C5": verdict, "description": said.verdict}, tuple(lines))
+    return Answer(task, {"C5": verdict, "description": said.verdict}, tuple(lines), evidence)
 
 
 def _grid_r_r(task, scale, results):
@@ -306,18 +377,20 @@ def _grid_r_r(task, scale, results):
 
 def _level_01_03(task, scale, results):
     rr = results.by_rr()
-    lines, value = [], {}
+    lines, value, evidence = [], {}, []
     if 0.1 in rr and 0.3 in rr:
         said = voice.say(x=[s.final_cover_rate for s in rr[0.1]], y=[s.final_cover_rate for s in rr[0.3]],
                          names=("r_r = 0.1", "r_r = 0.3"), what="final r_s")
         lines.append(f"Description at this scale: {said.text}.")
         value["description"] = said.verdict
+        evidence.append(said.reason)
     claims = scale.claims()
     if claims:
         reg = _registered(claims, "C6")
         lines.append(f"Claim C6 (its part C6b asks 'level within ±0.03'), registered: {reg.text}.")
         value["C6"] = reg.verdict
-    return Answer(task, value, tuple(lines))
+        evidence.append(reg.reason)
+    return Answer(task, value, tuple(lines), tuple(evidence))
 
 
 def _trials_r_r(task, scale, results):
@@ -334,7 +407,8 @@ def _largest_t_prime(task, scale, results):
     return Answer(task, {"largest": int(order[0]), "verdict": said.verdict},
                   (f"A's motion vectors sit most in the four directions at t′ = {order[0]} steps "
                    f"({100 * shares[order[0]].mean():.1f} %), then t′ = {order[1]} "
-                   f"({100 * shares[order[1]].mean():.1f} %); the paper expects t′ = l_u = 50.", said.text))
+                   f"({100 * shares[order[1]].mean():.1f} %); the paper expects t′ = l_u = 50.",
+                   f"The same trials at both t′: {said.text}."))
 
 
 def _c7(task, scale, results):
@@ -342,7 +416,7 @@ def _c7(task, scale, results):
     if claims is None:
         return _no_claims(task, scale)
     reg = _registered(claims, "C7")
-    return Answer(task, reg.verdict, (f"Claim C7, registered: {reg.text}.",))
+    return Answer(task, reg.verdict, (f"Claim C7, registered: {reg.text}.",), (reg.reason,))
 
 
 def _ten_seeds(task, scale, results):
@@ -365,7 +439,8 @@ def _r1(task, scale, results):
     top = max(rows, key=lambda r: r["theta_share_within_90deg"])
     return Answer(task, len(meets),
                   (f"{len(meets)} of {len(rows)} candidate worlds meet R1 (θ share ≥ 0.9); the largest θ share "
-                   f"is {top['theta_share_within_90deg']:.3f} ({top['setting']}).",))
+                   f"is {top['theta_share_within_90deg']:.3f} ({top['setting']}).",),
+                  (f"{top['theta_share_within_90deg']:.3f}",))
 
 
 def _changed(task, scale, results):
@@ -381,20 +456,316 @@ def _changed(task, scale, results):
                   ("Changed from protocol 1 to protocol 2: " + ("; ".join(changed) or "none") + ".",))
 
 
+def _headline(task, scale, results):
+    f = {k: np.array([s.final_cover_rate for s in results.main[k]]) for k in ("A", "Random")}
+    said = voice.say(x=f["A"], y=f["Random"], names=("A", "Random"), what="final r_s")
+    ratio = f["A"].mean() / f["Random"].mean()
+    return Answer(task, said.verdict,
+                  (f"At the paper's scale A ends at r_s {f['A'].mean():.3f} ({f['A'].mean() * 729:.0f} of 729 "
+                   f"bins), Random at {f['Random'].mean():.3f}: A finds {ratio:.1f} times as many "
+                   f"({len(f['A'])} trials each).", f"As a difference: {said.text}.",
+                   "The paper's own gap is 0.092 (67 bins): ours is larger, on a world the paper does not "
+                   "describe in full (notebook 09)."), (said.reason,))
+
+
+def _stage_few(claims, x_name, y_name, names, n=3, level=0.95) -> voice.Statement:
+    rates = stage_rates(claims)
+    return voice.say_few(rates[x_name][:n], rates[y_name][:n], names=names, what="final r_s", level=level)
+
+
+def _new_seeds_answer(task, scale, x_name, y_name, names, extra=()) -> Answer:
+    """A reference for a claim tested on new seeds: the first three seeds of the claims stage
+    (50 episodes) and all 30, told as the student's run is told (``voice.say_few``)."""
+    claims = scale.claims()
+    if claims is None:
+        return _no_claims(task, scale)
+    three = _stage_few(claims, x_name, y_name, names)
+    rates = stage_rates(claims)
+    every = voice.say_few(rates[x_name], rates[y_name], names=names, what="final r_s")
+    return Answer(task, {"three": three.verdict, "all": every.verdict},
+                  ("Your run is yours: judge it by its t interval, not by its sign alone.",
+                   f"For reference, the first 3 seeds of the claims stage (50 episodes each): {three.text}.",
+                   f"All {len(rates[x_name])} seeds of the claims stage: {every.text}.", *extra))
+
+
+def _new_seeds_a_random(task, scale, results):
+    return _new_seeds_answer(task, scale, "A", "Random", ("A", "Random"),
+                             ("A difference this large against the scatter of single trials shows on "
+                              "three seeds even at 10 episodes.",))
+
+
+def _new_seeds_a_aprime(task, scale, results):
+    return _new_seeds_answer(task, scale, "A", "A'", ("A", "A′"),
+                             ("A and A′ are one algorithm until discards matter: three seeds of 10 "
+                              "episodes will rarely tell them apart.",))
+
+
+def _new_seeds_r_r(task, scale, results):
+    return _new_seeds_answer(task, scale, "A", "A r_r=0.7", ("r_r = 0.3", "r_r = 0.7"))
+
+
+def _new_seeds_level(task, scale, results):
+    claims = scale.claims()
+    if claims is None:
+        return _no_claims(task, scale)
+    three = _stage_few(claims, "A r_r=0.1", "A", ("r_r = 0.1", "r_r = 0.3"), level=0.90)
+    inside = -0.03 < three.low and three.high < 0.03
+    return Answer(task, {"three_inside_margin": bool(inside)},
+                  ("To call two settings level, the interval of their difference must lie inside the "
+                   "margin ±0.03, not merely include 0.",
+                   f"The first 3 seeds of the claims stage: {three.text}; "
+                   + ("inside ±0.03: level." if inside else "not inside ±0.03: three seeds cannot show level."),
+                   "Absence of a clear difference is not evidence of no difference."))
+
+
+def _discoveries_per_episode(task, scale, results):
+    runs = results.main["Random"]
+    per = np.array([np.bincount(s.discoveries[:, 0] // s.steps_per_reset, minlength=s.resets)
+                    for s in runs], dtype=float)
+    first = per[:, :10].mean(axis=0)
+    return Answer(task, [round(float(v), 1) for v in first],
+                  ("Mean new sensor values per episode of the stored Random trials, episodes 1-10: "
+                   + ", ".join(f"{v:.1f}" for v in first) + f" ({len(runs)} trials).",
+                   "One seed scatters around this: a single episode may find none or a dozen."))
+
+
+def _time_bases(task, scale, results):
+    from .algorithm import f_rnd
+
+    rng = np.random.default_rng(9301)
+    jumps, clipped = {}, {}
+    for base in ("seconds", "steps", "periods"):
+        pieces = [f_rnd(50, rng, time_base=base) for _ in range(500)]
+        jumps[base] = round(float(np.mean([np.abs(np.diff(p, axis=0)).mean() for p in pieces])), 3)
+        clipped[base] = round(float(np.mean(np.abs(np.concatenate(pieces)) >= 1)), 2)
+    smooth = min(jumps, key=jumps.get)
+    return Answer(task, {"step_change": jumps, "clipped": clipped},
+                  ("500 fragments of 50 steps per time base, seed 9301: mean change of a wheel value from "
+                   "one step to the next " + ", ".join(f"{k} {v:.3f}" for k, v in jumps.items())
+                   + "; share clipped at full speed " + ", ".join(f"{k} {v:.2f}" for k, v in clipped.items()) + ".",
+                   f"The smoothest signal comes from `{smooth}`; how often a wheel saturates hardly depends "
+                   "on the time base: the time base changes how a wheel moves, not how hard."))
+
+
+def _new_seed_peaks(task, scale, results):
+    per = {k: peak_shares(results.main[k]).mean(axis=0) for k in ("A", "Random")}
+    return Answer(task, {k: round(float(v[0]), 3) for k, v in per.items()},
+                  ("Stored trials at t′ = 50, share within ±15° of forward / turn left / turn right / "
+                   "backward: " + "; ".join(f"{k} " + " / ".join(f"{100 * x:.1f} %" for x in v)
+                                            for k, v in per.items()) + ".",
+                   "A run of 5 episodes on one seed scatters around these; compare directions within "
+                   "the run rather than the run with these means."))
+
+
+def _l_u_100(task, scale, results):
+    grid = _grid(scale)
+    lines = ["The paper's explanation predicts the structure to move to t′ = l_u = 100."]
+    value = None
+    if grid is not None and 100 in grid.spec.l_u:
+        cell = grid.cell(grid.spec.reference[0], 100)
+        shares = {t: float(sum(motion.peak_mass(cell.heat[k]).values()))
+                  for k, t in enumerate(grid.t_primes)}
+        value = {int(t): round(v, 3) for t, v in shares.items()}
+        lines.append(f"The stored grid's cell r_r = {grid.spec.reference[0]:g}, l_u = 100 ({cell.n} seeds "
+                     "summed): share in the four directions " + ", ".join(
+                         f"t′ = {t} {100 * v:.1f} %" for t, v in shares.items()) + ".")
+    return Answer(task, value, tuple(lines))
+
+
+def _own_reading(task, scale, results):
+    claims = scale.claims()
+    lines = ["Your reading is judged beside lifetime_rate on the same seeds (paired), by a t interval: "
+             "with three seeds only a large difference shows."]
+    if claims and (claims.get("protocol_2") or {}).get("selection"):
+        rows = claims["protocol_2"]["selection"]["rows"]
+        lines.append("For reference, protocol 2's candidates on its selection seeds (200 episodes): " + "; ".join(
+            f"{r['reading']} r_s {r['final_cover_rate_mean']:.3f}, a set kept on {r['seeds_keeping']} of "
+            f"{len(r['seeds'])} seeds" for r in rows) + ".")
+    lines.append("A reading that never discards is A′; one that discards everything soon is close to "
+                 "Random: the interesting readings sit between.")
+    return Answer(task, None, tuple(lines))
+
+
 _Task = Callable[[str, NotebookScale, object], Answer]
 TASKS: MappingProxyType = MappingProxyType({  # "<notebook>.<N>": the N-th task of the notebook
-    "00.1": _trials_a_random, "00.2": _grid_l_u,
-    "01.1": _discoveries, "01.2": _near_wall,
-    "02.1": _theta_band, "02.2": _forward_share,
-    "03.1": _empty_sets, "03.2": _lineage,
-    "04.1": _table2, "04.2": _trials_a_aprime, "04.3": _r_r_one,
-    "05.1": _largest_direction, "05.2": _quarters,
-    "06.1": _level_01_03, "06.2": _trials_r_r, "06.3": _grid_r_r,
-    "07.1": _largest_t_prime, "07.2": _c7,
-    "09.1": _r1, "09.2": _changed, "09.3": _ten_seeds,
+    "00.1": _headline, "00.2": _trials_a_random, "00.3": _grid_l_u, "00.4": _new_seeds_a_random,
+    "01.1": _discoveries, "01.2": _near_wall, "01.3": _discoveries_per_episode,
+    "02.1": _theta_band, "02.2": _forward_share, "02.3": _time_bases,
+    "03.1": _empty_sets, "03.2": _lineage, "03.3": _own_reading,
+    "04.1": _table2, "04.2": _trials_a_aprime, "04.3": _r_r_one, "04.4": _new_seeds_a_aprime,
+    "05.1": _largest_direction, "05.2": _quarters, "05.3": _new_seed_peaks,
+    "06.1": _level_01_03, "06.2": _trials_r_r, "06.3": _grid_r_r, "06.4": _new_seeds_r_r,
+    "07.1": _largest_t_prime, "07.2": _c7, "07.3": _l_u_100,
+    "09.1": _r1, "09.2": _changed, "09.3": _ten_seeds, "09.4": _new_seeds_level,
 })
-_NEEDS_TRIALS = frozenset({"01.1", "01.2", "02.1", "02.2", "03.1", "03.2", "04.1", "04.3", "05.1",
-                           "05.2", "06.1", "07.1"})
+_NEEDS_TRIALS = frozenset({"00.1", "01.1", "01.2", "01.3", "02.1", "02.2", "03.1", "03.2", "04.1", "04.3",
+                           "05.1", "05.2", "05.3", "06.1", "07.1"})
+
+
+@dataclass(frozen=True)
+class Note:
+    """What a teacher reads beside a task: its level (LEVELS), the reasoning the answer rests
+    on, and the misconceptions to expect."""
+
+    level: str
+    reasoning: str
+    misconceptions: tuple[str, ...]
+
+
+def _n(level, reasoning, *misconceptions) -> Note:
+    return Note(level, reasoning, tuple(misconceptions))
+
+
+NOTES: MappingProxyType = MappingProxyType({
+    "00.1": _n("warm-up", "r_s counts bins found of 729; the difference is told with its 95 % interval over ten trials.",
+               "A bigger gap than the paper's means a better algorithm (it means a different world and reading).",
+               "Twice the bins means twice the learning (new values get rarer as the histogram fills)."),
+    "00.2": _n("core", "Each extra seed narrows the interval roughly as 1/√n; a large effect is clear at the rule's minimum of 3 seeds, a small one needs many more.",
+               "One run of each is enough when the curves look far apart.",
+               "A bootstrap of two trials gives a trustworthy interval (it is far too narrow)."),
+    "00.3": _n("core", "Compare cells by the interval of each difference with the best; two intervals that overlap can still hide a clear difference.",
+               "Overlapping intervals mean no difference.", "The highest mean is the best setting (it may not be clearly ahead)."),
+    "00.4": _n("extension", "A claim tested on seeds nobody used: the student's own replication, told by a t interval.",
+               "A new run that disagrees in sign refutes the claim (check its interval first).",
+               "Ten episodes behave like two hundred (A's lead grows with time)."),
+    "01.1": _n("warm-up", "Discoveries are rare and get rarer as D_m fills: most steps find nothing new.",
+               "The robot finds something new every few seconds.", "Episode 200 finds as much as episode 1."),
+    "01.2": _n("core", "Boxes reach the walls in most episodes only if the world lets them travel: R2 of the protocol turns the paper's reset reason into a number.",
+               "Every push moves a box far.", "The paper's world and ours are the same (the paper leaves most of it open)."),
+    "01.3": _n("extension", "A 5-line experiment: counts per episode of one new seed, set beside the stored means.",
+               "One seed's episode count is the rate (it scatters from 0 to a dozen)."),
+    "02.1": _n("warm-up", "The paper's Random keeps within ±90°; ours turns more, and the protocol could find no world that keeps it there (C4b).",
+               "A share above 0.5 proves the paper's Random (0.5 is only the even spread)."),
+    "02.2": _n("core", "Eq 14's fragments are nearly constant over 0.2-1 s, so straight runs are common even for Random; each trial is compared with 8.3 %, with an interval.",
+               "Random means no preferred direction.", "A peak in the heat map must come from learning."),
+    "02.3": _n("extension", "Changing eq 14's time base changes how smoothly a wheel moves from step to step, not how often it saturates: the reading of t is a choice with consequences for motion.",
+               "The time base is a detail that cannot matter.", "Saturation is what makes the difference (it hardly changes)."),
+    "03.1": _n("warm-up", "base_rate judges late fragments against the rich early rate, so it empties U_I; lifetime_rate compares like with like.",
+               "Discarding more always helps.", "An empty U_I means the algorithm failed to learn anything (it learned and then threw it away)."),
+    "03.2": _n("core", "Without discards one early lineage keeps being chosen and credited (lock-in); the answer compares ten trials each with an interval.",
+               "A′ keeps more variety because it keeps everything."),
+    "03.3": _n("extension", "The student writes a reading (a Discard subclass), runs it beside lifetime_rate on three paired seeds and reads a t interval.",
+               "A higher mean on three seeds shows the reading is better.", "A rule that discards nothing is a new reading (it is A′)."),
+    "04.1": _n("warm-up", "Table 2's order is a claim about spreads; ten trials estimate a standard deviation poorly, and the registered test decides.",
+               "A wider band in Fig 7 proves a larger spread (bands of ten trials scatter themselves)."),
+    "04.2": _n("core", "A − A′ is small against trial scatter, so it needs most of the 30 seeds before the t interval stays above 0.",
+               "Ten trials, as in the paper, settle any comparison.", "Not clear yet means no difference."),
+    "04.3": _n("core", "With r_r = 1 every piece is f_rnd: A extracts but never replays, so it behaves like Random.",
+               "r_r = 1 means 'always replay' (it means always random)."),
+    "04.4": _n("extension", "The student's own test of eq 22's first step on new seeds: expect 'no difference at this size' or 'cannot tell'.",
+               "A small run that shows no lead refutes A > A′ (it cannot detect a lead this small)."),
+    "05.1": _n("warm-up", "A's heat map is read by the share within ±15° of each direction; forward dominates, and the next share is compared trial by trial.",
+               "Four peaks appear as in Fig 8a because the paper says so."),
+    "05.2": _n("core", "Fig 10's claim that turns appear from the second quarter is compared quarter by quarter on the same trials, then the registered C5.",
+               "Comparing two quarters' pooled tables is enough (the same trials must be paired)."),
+    "05.3": _n("extension", "A 5-line experiment on one new seed: heat-map shares of A and Random side by side.",
+               "One short run's heat map shows A's learned motions (one seed of 5 episodes scatters)."),
+    "06.1": _n("warm-up", "'About the same' is a claim of equivalence: it needs the interval of the difference inside ±0.03, not merely overlapping curves.",
+               "Curves that touch are level.", "No clear difference means the two are the same."),
+    "06.2": _n("core", "A large effect shows at the rule's minimum of 3 seeds; below that the rule says it cannot tell.",
+               "Two seeds that agree are enough.", "One seed's sign is the effect's sign."),
+    "06.3": _n("core", "The best cell is compared with each other by the interval of the difference (from the two cells' intervals), not by overlap.",
+               "Overlapping intervals mean no difference.", "The grid's best r_r is the paper's 0.3 because the paper says so."),
+    "06.4": _n("extension", "The student's replication of r_r = 0.3 against 0.7 on new seeds at 10 episodes.",
+               "A short run behaves like the 50-episode claims stage."),
+    "07.1": _n("warm-up", "Shares in the four directions at each t′, compared on the same trials (paired).",
+               "Structure at t′ = 50 proves the paper's explanation (a forward ridge shows at every t′)."),
+    "07.2": _n("core", "C7's structure index S(t′) at 50 against each other t′, Holm over three: the registered test.",
+               "A visible ridge at 50 is enough to hold."),
+    "07.3": _n("extension", "If the explanation held, doubling l_u would move the structure to t′ = 100; the stored grid cell l_u = 100 answers it.",
+               "Changing l_u cannot change the motions."),
+    "09.1": _n("warm-up", "No candidate world met R1: the frozen world is the closest that meets R2 and R3, so every claim is tested on a Random unlike the paper's.",
+               "The world was tuned until A won (it was chosen on Random alone, before A ran)."),
+    "09.2": _n("core", "Changing A's reading changed C1 and C6: a verdict can hang on a choice the text leaves open.",
+               "A verdict that changed was wrong before (each is right for its reading)."),
+    "09.3": _n("core", "A lead that shows on 30 seeds need not show on 10: a map cell decides less, and a small effect goes either way on few seeds.",
+               "The map contradicts the decisive test (it has a third of the trials and no interval)."),
+    "09.4": _n("extension", "Equivalence needs the interval inside the margin: three seeds give a t interval far wider than ±0.03.",
+               "An interval that includes 0 shows the two are level."),
+})
+
+
+def answer_strings(answers) -> list[str]:
+    """Every line of every answer in ``answers`` (an iterable of Answer), as shown: what a
+    student copy must not hold."""
+    return [line for a in answers for line in a.lines if line.strip()]
+
+
+def notes_markdown(task: str) -> str:
+    """Markdown of a task's teacher note (``NOTES``): level, reasoning, misconceptions."""
+    note = NOTES[task]
+    return "\n".join([f"**Teacher's note to task {task.split('.')[-1]}** ({note.level}). {note.reasoning}", "",
+                      "Misconceptions to expect:", *[f"- {m}" for m in note.misconceptions]])
+
+
+# --------------------------------------------------------------------------- the extensions' runs
+
+def extension_size(scale: NotebookScale, episodes: int = 10) -> dict:
+    """``run_trial`` keyword arguments of an extension's run: ``episodes`` × 1000 s in class
+    (about 0.4-0.8 s per episode on one core), one short episode at quick scale (the tests)."""
+    if scale.quick:
+        return {"resets": 1, "steps_per_reset": 500}
+    return {"resets": int(episodes), "steps_per_reset": 50_000}
+
+
+@dataclass(frozen=True)
+class ReadingTrial:
+    """A student's discard reading beside A's own on the same seeds: final r_s (eq 20) and
+    n(U_I) per seed for each, and the paired comparison in the one voice."""
+
+    name: str
+    seeds: tuple[int, ...]
+    rates: dict
+    kept: dict
+    said: voice.Statement
+
+    def _repr_markdown_(self) -> str:
+        rows = ["| seed | " + " | ".join(f"{k}: final r_s, n(U_I)" for k in self.rates) + " |",
+                "|---|" + "---|" * len(self.rates)]
+        for i, seed in enumerate(self.seeds):
+            rows.append(f"| {seed} | " + " | ".join(f"{self.rates[k][i]:.3f}, {self.kept[k][i]}"
+                                                    for k in self.rates) + " |")
+        return "\n".join([*rows, "", self.said.markdown(), "",
+                          "Nothing was written to disk: the runs live in this kernel only."])
+
+
+def try_reading(reading, seeds: Sequence[int] = EXTENSION_SEEDS, episodes: int = 20,
+                steps_per_reset: int = 50_000, name: str | None = None,
+                against: str = "lifetime_rate") -> ReadingTrial:
+    """Run Algorithm A with the discard reading ``reading`` (an instance of
+    ``readings.Discard``: its ``when`` and ``drops``) and with ``against`` (a key of
+    readings.DISCARDS, A's own by default) on the same ``seeds``, ``episodes`` × ``steps_per_reset``
+    steps each (the paper's world and Table 1 otherwise), and compare the final r_s per seed
+    (paired, ``voice.say_few``). Nothing is written: the runs stay in memory."""
+    from .algorithm import Explorer
+    from .episodes import learn
+    from .params import ExplorerParams
+    from .readings import DISCARDS, Discard
+    from .world import World, WorldParams
+
+    if not isinstance(reading, Discard):
+        raise ValueError(f"reading must be an instance of a readings.Discard subclass, got {type(reading).__name__}")
+    if reading.when not in ("never", "play", "window"):
+        raise ValueError(f"reading.when must be 'never', 'play' or 'window', got {reading.when!r}")
+    if against not in DISCARDS:
+        raise ValueError(f"against must be one of {sorted(DISCARDS)}, got {against!r}")
+    seeds = tuple(int(s) for s in seeds)
+    if not seeds or int(episodes) < 1 or int(steps_per_reset) < 1:
+        raise ValueError("seeds must name at least one seed, episodes and steps_per_reset be >= 1")
+    name = name or type(reading).__name__
+    world_params = WorldParams()
+    rates, kept = {name: [], against: []}, {name: [], against: []}
+    for label, judge in ((name, reading), (against, DISCARDS[against])):
+        for seed in seeds:
+            explorer = Explorer(ExplorerParams(), n_sensors=world_params.n_boxes,
+                                n_values=world_params.n_regions, rng=np.random.default_rng(seed),
+                                max_episode_steps=int(steps_per_reset))
+            explorer._discard = judge  # the reading under test, in place of A's own (teaching only)
+            learn(explorer, World(world_params), int(episodes), int(steps_per_reset))
+            rates[label].append(explorer.cover_rate)
+            kept[label].append(explorer.n_fragments)
+    said = voice.say_few(rates[name], rates[against], paired=True, names=(name, against), what="final r_s")
+    return ReadingTrial(name, seeds, {k: np.array(v) for k, v in rates.items()}, kept, said)
 
 
 def answer(task: str, scale: NotebookScale, results=None) -> Answer:

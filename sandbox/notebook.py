@@ -35,7 +35,7 @@ __all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root
            "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
            "compare_discard", "compare_time_interval", "fragment_table", "peak_table",
            "calibration_table", "selection_table", "claims_table", "selection_table_2",
-           "claims_side_by_side", "claim_lines", "map_settings"]
+           "claims_side_by_side", "claim_lines", "map_settings", "map_effects", "map_reasons"]
 
 PANEL_EPISODES = 4  # of 50,000 steps: a live panel's move answers in 1-2 s (bench: slider_response_s)
 
@@ -97,7 +97,8 @@ class NotebookScale:
         root = Path(__file__).resolve().parent.parent  # the repository: shown relative to it
         shown = (self.figures.resolve().relative_to(root) if root in self.figures.resolve().parents
                  else self.figures)
-        return (f"**scale `{self.name}`** — figures from `{shown}`; live panel: "
+        called = "paper" if self.name == "full" else self.name  # the tables' word for the full scale
+        return (f"**scale `{called}`** — figures from `{shown}`; live panel: "
                 f"{self.panel_episodes} episode(s) × {self.panel_steps * dt:g} s; recorded "
                 f"episode: {self.record_steps * dt:g} s after {self.record_learned} episode(s) "
                 f"of learning. Set `SANDBOX_SCALE=quick` for a small run.")
@@ -477,4 +478,57 @@ def claims_side_by_side(claims: Mapping) -> str:
     lines += ["", " (protocol 1); ".join(sizes) + (" (protocol 2)" if two else "") +
               ". The statistics, margins and rules are the same (docs/protocol.md). Each reason "
               "quotes the interval and the branch of the rule that decided."]
+    return "\n".join(lines)
+
+
+def _effect_words(claims: Mapping, cid: str) -> str:
+    """What a verdict's "effect" is for claim ``cid`` (verdicts.py): the weakest comparison's
+    difference for a family of comparisons, the first part's for a claim in parts."""
+    v = voice.stage_of(claims)[0]["verdicts"][cid]["verdict"]
+    if v.get("test", "").startswith("combination"):
+        first = v["parts"][0]
+        return f"its first part {first['claim']}'s effect: {_effect_of(first)}"
+    return _effect_of(v)
+
+
+def _effect_of(v: Mapping) -> str:
+    k = len(v.get("parts", []))
+    what = v["statistic"]
+    if "standard deviations" in v.get("test", "") or what.startswith("log ratio"):
+        return f"{what} (0: equal spreads; the weakest of {k} pairs)" if k > 1 else f"{what} (0: equal spreads)"
+    if k > 1 and "Holm" in v.get("test", ""):
+        return f"{what}: the weakest of its {k} comparisons (the largest Holm-adjusted p)"
+    return what
+
+
+def map_effects(claims: Mapping) -> str:
+    """Markdown: what the number in each cell of the claims map (its "effect") is, claim by
+    claim, and the rule each cell applies (read from claims.json)."""
+    stage = voice.stage_of(claims)[0]
+    lines = ["**What a map cell shows.** Each cell is one claim's verdict on that cell's "
+             f"{claims['map']['trials']} trials under the registered rule, and its *effect*: the "
+             "number the rule looked at, in the units of the claim's statistic (r_s where the claim "
+             "compares cover rates). Positive means the paper's direction. Per claim:", ""]
+    for cid, item in stage["verdicts"].items():
+        lines.append(f"- **{cid}** — effect = {_effect_words(claims, cid)}. Rule: {item['verdict']['rule']}.")
+    lines += ["", "A cell keeps no interval (claims.json stores only the verdict and the effect), so an "
+              "effect near 0 can come with any verdict: the rule decided on the interval around it."]
+    return "\n".join(lines)
+
+
+def map_reasons(claims: Mapping, setting: str | None = None) -> str:
+    """Markdown: every cell of the claims map on ``setting`` (default: the frozen one), one row per
+    column, each claim's verdict with its effect (``voice.say`` on the map cell), then the reason
+    the registered rule gives for that verdict."""
+    setting = setting or claims["map"]["chosen"]["setting"]
+    columns = [c for c in claims["map"]["columns"]]
+    second = (claims.get("protocol_2") or {}).get("map") or {}
+    if second.get("column"):
+        columns.append(second["column"])
+    ids = list(voice.stage_of(claims)[0]["verdicts"])
+    lines = [f"Cells of the claims map on `{setting}` ({claims['map']['trials']} trials each): verdict (effect).", "",
+             "| column | " + " | ".join(ids) + " |", "|---|" + "---|" * len(ids)]
+    for column in columns:
+        said = [voice.say(claims=claims, claim=cid, setting=setting, column=column) for cid in ids]
+        lines.append(f"| {column} | " + " | ".join(f"{s.label} ({voice.num(s.effect)})" for s in said) + " |")
     return "\n".join(lines)

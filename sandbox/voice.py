@@ -494,7 +494,7 @@ def say_few(x, y, *, paired: bool = False, names: Sequence[str] = ("x", "y"), wh
         else f" ({n} trial{'s' if n != 1 else ''} each)"
     d = float(x.mean() - y.mean()) if n else math.nan
     if n < min_n:
-        why = ("one seed cannot tell: a single number has no spread, so an effect cannot be told from luck"
+        why = ("a single number has no spread, so an effect cannot be told from luck"
                if n == 1 else f"{n} trials are below the minimum of {min_n} this rule asks before it "
                "states a difference")
         verdict = "one seed cannot tell" if n == 1 else f"{n} seeds {CANNOT_TELL}"
