@@ -96,7 +96,7 @@ class NotebookScale:
         dt = WorldParams.dt  # s, the world the notebooks' trials run in
         root = Path(__file__).resolve().parent.parent  # the repository: shown relative to it
         shown = (self.figures.resolve().relative_to(root) if root in self.figures.resolve().parents
-                 else self.figures)
+                 else f"…/{self.figures.name}")  # no folder of this machine in a page that is handed out
         called = "paper" if self.name == "full" else self.name  # the tables' word for the full scale
         return (f"**scale `{called}`** — figures from `{shown}`; live panel: "
                 f"{self.panel_episodes} episode(s) × {self.panel_steps * dt:g} s; recorded "

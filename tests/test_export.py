@@ -20,6 +20,7 @@ and the command's failures and bad options.
 
 import base64
 import copy
+import json
 import re
 from pathlib import Path
 
@@ -207,9 +208,10 @@ def pack(quick_reproduction, tmp_path_factory):
 def test_the_pack_has_a_page_per_notebook_and_an_index(pack):
     plan, results, pages, lines = pack
     assert [r.failure for r in results] == [None, None]
-    assert sorted(pages) == ["02_random_motion.html", "04_cover_rate.html", "index.html"]
+    assert sorted(pages) == ["02_random_motion.html", "04_cover_rate.html", "handout.html", "index.html",
+                             "worksheet.html"]
     index = pages["index.html"]
-    links = [a["href"] for a in index.find_all("a")]
+    links = [a["href"] for a in index.find("ol").find_all("a")]
     assert links == ["02_random_motion.html", "04_cover_rate.html"]
     text = " ".join(index.get_text().split())
     assert "How many different sensor values has the robot produced so far?" in text  # 04's first sentence
@@ -330,6 +332,8 @@ def test_a_notebook_that_fails_is_named_with_its_cell_and_the_others_are_kept(tm
     out = root / "runs" / "course-pack"
     out.mkdir(parents=True)
     (out / "b_broken.html").write_text("an old page")  # from an earlier export: must not stay
+    (out / "teacher").mkdir()
+    (out / "teacher" / "b_broken.html").write_text("an old teacher page")
     monkeypatch.chdir(root)
     assert main(["export", "--scale", "quick"]) == 1
     captured = capsys.readouterr()
@@ -337,7 +341,9 @@ def test_a_notebook_that_fails_is_named_with_its_cell_and_the_others_are_kept(tm
     assert err[0] == ("sandbox export: b_broken.ipynb: cell 3 of 4 failed (ZeroDivisionError: "
                       "division by zero) [1 / 0  # breaks]")
     assert err[1] == f"sandbox export: 1 of 2 notebooks failed; the other pages and index.html are in {out}"
-    assert sorted(p.name for p in out.iterdir()) == ["a_fine.html", "index.html"]
+    assert sorted(p.name for p in out.iterdir()) == ["a_fine.html", "docs", "handout.html", "index.html",
+                                                     "notebooks", "teacher", "worksheet.html"]
+    assert sorted(p.name for p in (out / "teacher").iterdir()) == ["a_fine.html", "index.html", "notebooks"]
     page = BeautifulSoup((out / "a_fine.html").read_text(encoding="utf-8"), "html.parser")
     assert "quick" in [" ".join(pre.get_text().split()) for pre in page.find_all("pre")]  # the kernel's scale
     assert "b_broken.ipynb: cell 3 of 4 failed" in (out / "index.html").read_text(encoding="utf-8")
@@ -413,3 +419,133 @@ def test_a_browser_with_no_network_typesets_the_maths(pack, tmp_path):
         assert all(num_bottom <= den_top + 0.5 for num_bottom, den_top in result["fractions"])
         assert all(sub_top > base_top for base_top, sub_top in result["subscripts"])
     assert len(result["fractions"]) >= 1 and len(result["subscripts"]) >= 1  # 04: eq 20, r_s
+
+
+# --------------------------------------------------------------------------- part 3: student and teacher copies
+
+def _words(text: str) -> str:
+    return " ".join(text.split())
+
+
+@pytest.fixture(scope="module")
+def pack_answers(quick_reproduction):
+    """Every answer of PACKED's tasks, computed as the exported notebooks computed them."""
+    from sandbox import lessons
+    from sandbox.notebook import notebook_scale
+
+    scale = notebook_scale({"SANDBOX_SCALE": "quick", "SANDBOX_FIGURES": str(quick_reproduction.out)})
+    return {t: lessons.answer(t, scale) for t in lessons.TASKS if t[:2] in {n[:2] for n in PACKED}}
+
+
+def test_a_student_copy_holds_no_answer_text(pack, pack_answers):
+    """Every line of every answer of 02 and 04 is absent from the student page, the student
+    notebook and the worksheet, and present in the teacher page (so the check can fail); the
+    teacher page adds each task's note with its misconceptions."""
+    from sandbox import lessons
+
+    plan, _, pages, _ = pack
+    lines = lessons.answer_strings(pack_answers.values())
+    assert len(lines) >= 10
+    worksheet = _words(pages["worksheet.html"].get_text(" "))
+    for name in PACKED:
+        stem = name.removesuffix(".ipynb")
+        student = _words(pages[f"{stem}.html"].get_text(" "))
+        notebook = (plan.out / "notebooks" / name).read_text(encoding="utf-8")
+        teacher = _words(BeautifulSoup((plan.out / "teacher" / f"{stem}.html").read_text(encoding="utf-8"),
+                                       "html.parser").get_text(" "))
+        mine = [line for t, a in pack_answers.items() if t.startswith(stem[:2]) for line in a.lines]
+        for line in mine:
+            assert _words(line) not in student, (name, line)
+            assert _words(line) not in worksheet, line
+            assert json.dumps(line)[1:-1] not in notebook and line not in notebook, line
+            assert _words(line) in teacher, (name, line)
+        assert "Answer to task" not in student and "lessons.answer(" not in notebook
+        assert "Misconceptions to expect" in teacher and "Misconceptions" not in student
+        nb = nbformat.reads(notebook, as_version=4)
+        assert all(c.outputs == [] for c in nb.cells if c.cell_type == "code")
+        assert not [c for c in nb.cells if "answer" in c.get("metadata", {}).get("tags", [])]
+
+
+def test_the_teacher_notebook_carries_nbgrader_metadata(pack):
+    plan, _, _, _ = pack
+    nb = nbformat.read(plan.out / "teacher" / "notebooks" / "04_cover_rate.ipynb", as_version=4)
+    graded = [c.metadata["nbgrader"] for c in nb.cells if "nbgrader" in c.metadata]
+    predictions = [g for g in graded if g["solution"]]
+    hidden = [c for c in nb.cells if "nbgrader" in c.metadata and not c.metadata["nbgrader"]["solution"]]
+    assert len(predictions) == len(hidden) == 4 and all(g["points"] == 1 for g in predictions)
+    assert all(c.source.startswith("### BEGIN HIDDEN TESTS\n") and "lessons.answer(" in c.source for c in hidden)
+    assert len({g["grade_id"] for g in graded}) == len(graded)
+
+
+def test_pages_link_back_and_next(pack):
+    """Each page of each copy: an index link, the previous and next pages in the pack's order."""
+    plan, _, pages, _ = pack
+    for folder in (plan.out, plan.out / "teacher"):
+        soups = {n: BeautifulSoup((folder / f"{n.removesuffix('.ipynb')}.html").read_text(encoding="utf-8"),
+                                  "html.parser") for n in PACKED}
+        first, second = (soups[n] for n in PACKED)
+        for soup in (first, second):
+            navs = soup.find_all("nav", class_="sandbox-nav")
+            assert len(navs) == 2  # top and bottom
+            assert navs[0].find("a")["href"] == "index.html"
+        assert first.find("a", rel="next")["href"] == "04_cover_rate.html" and first.find("a", rel="prev") is None
+        assert second.find("a", rel="prev")["href"] == "02_random_motion.html" and second.find("a", rel="next") is None
+        assert (folder / "index.html").exists()
+
+
+def test_the_pack_names_no_folder_of_the_exporting_machine(pack, quick_reproduction):
+    plan, _, _, _ = pack
+    machine = {str(plan.root), str(plan.out), str(quick_reproduction.out), str(Path.home())}
+    for path in plan.out.rglob("*"):
+        if path.suffix in (".html", ".ipynb"):
+            text = path.read_text(encoding="utf-8")
+            for folder in machine:
+                assert folder not in text, (path.relative_to(plan.out), folder)
+
+
+def test_doc_links_point_at_pages_of_the_pack(pack, tmp_path):
+    """``../docs/X.md`` in a notebook becomes the pack's ``docs/X.html``; every docs page of the
+    pack exists and its links to other files of the pack resolve."""
+    from sandbox.export import rewrite_doc_links
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(
+        "see [docs/transfer.md](../docs/transfer.md), [a part](../docs/actions.md#groups) and [x](other.md)")])
+    assert rewrite_doc_links(nb, "docs/").cells[0].source == (
+        "see [docs/transfer.md](docs/transfer.html), [a part](docs/actions.html#groups) and [x](other.md)")
+    assert rewrite_doc_links(nb, "../docs/").cells[0].source.count("](../docs/") == 2
+    plan, _, _, _ = pack
+    docs = sorted((plan.root / "docs").glob("*.md"))
+    assert sorted(p.stem for p in (plan.out / "docs").glob("*.html")) == [d.stem for d in docs]
+    for page in (plan.out / "docs").glob("*.html"):
+        soup = BeautifulSoup(page.read_text(encoding="utf-8"), "html.parser")
+        assert external_loads(soup) == [], page.name
+        for a in soup.find_all("a", href=True):
+            href = a["href"].split("#")[0]
+            if href and not re.match(r"[a-z]+:", href):
+                assert (page.parent / href).exists(), (page.name, a["href"])
+
+
+def test_the_handout_fits_its_parts_and_the_still_is_the_last_frame(pack, quick_reproduction):
+    """The question, Fig 3, Fig 7, the learning GIF's last frame (docs/teaching.md's rule) and
+    the seven verdicts, on a page set for A4."""
+    import io
+
+    from PIL import Image
+
+    plan, _, pages, _ = pack
+    soup = pages["handout.html"]
+    images = [img["src"] for img in soup.find_all("img")]
+    figures = quick_reproduction.out
+    for name in ("fig03_flowchart.png", "fig07_cover_rate.png"):
+        if (figures / name).exists():
+            assert data_uri(images.pop(0), "image/png") == (figures / name).read_bytes()
+    gif = figures / "gif_A_vs_random.gif"
+    if gif.exists():
+        with Image.open(gif) as g:
+            g.seek(g.n_frames - 1)
+            last = g.convert("RGB")
+        shown = Image.open(io.BytesIO(data_uri(images.pop(0), "image/png")))
+        assert shown.size == last.size and shown.tobytes() == last.tobytes()
+    rows = soup.find("table").find_all("tr")[1:]
+    assert [r.find("td").get_text() for r in rows] == [f"C{k}" for k in range(1, 8)]
+    assert "size: A4" in soup.find("style").get_text() and "The question." in soup.get_text()

@@ -143,4 +143,5 @@ def test_runs_top_to_bottom_at_small_scale(name, quick_figures, monkeypatch, tmp
     if name.startswith(("01_", "02_")):  # offline animations: HTML + JavaScript, no kernel needed
         html = [o["data"]["text/html"] for o in out if "text/html" in o.get("data", {})]
         assert any("<script" in h and "data:image/png;base64" in h for h in html)
-    assert str(quick_figures) in str(out[0]["data"]["text/markdown"])  # the scale line
+    scale_line = str(out[0]["data"]["text/markdown"])
+    assert f"…/{quick_figures.name}" in scale_line and str(quick_figures) not in scale_line  # no machine path
