@@ -130,6 +130,66 @@ def test_an_error_in_a_cell_is_caught_and_the_run_goes_on():
     assert nb.cells[2].execution_count is not None
 
 
+def _printed(cell) -> str:
+    """Everything a code cell showed, as text (Markdown, HTML, plain text, streams)."""
+    parts = []
+    for o in cell.get("outputs", []):
+        parts.append(o.get("text", ""))
+        parts += [str(v) for k, v in o.get("data", {}).items() if k.startswith("text/")]
+    return " ".join(" ".join(parts).split())
+
+
+def given_away(name, nb, figures) -> list[str]:
+    """Each task whose evidence (the statements its answer rests on, ``Answer.evidence``) was
+    printed by a cell above the task's prediction: the evidence must come after it."""
+    from sandbox import lessons
+    from sandbox.notebook import notebook_scale
+
+    scale = notebook_scale({"SANDBOX_SCALE": "quick", "SANDBOX_FIGURES": str(figures)})
+    found, printed = [], ""
+    for cell in nb.cells:
+        if "prediction" in cell.get("metadata", {}).get("tags", []):
+            found.append(printed)
+        printed += " " + _printed(cell) if cell.cell_type == "code" else ""
+    tasks = [t for t in lessons.TASKS if t.startswith(name[:2])]
+    assert len(found) == len(tasks)
+    leaks = []
+    for task, above in zip(tasks, found):
+        for evidence in lessons.answer(task, scale).evidence:
+            if " ".join(evidence.split()) in above:
+                leaks.append(f"{task}: {evidence[:80]}")
+    return leaks
+
+
+def test_the_evidence_check_finds_an_answer_printed_above_its_task(quick_figures):
+    """The check can fail: 06 as it was committed before the tasks moved (Fig 11's statements
+    printed right above task 1) gives task 06.1 away."""
+    import json as _json
+
+    from sandbox import notebook as nbmod
+    from sandbox.reproduce import load_results
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x"), nbformat.v4.new_markdown_cell("p")])
+    nb.cells[1].metadata["tags"] = ["prediction"]
+    from sandbox.notebook import notebook_scale
+    scale = notebook_scale({"SANDBOX_SCALE": "quick", "SANDBOX_FIGURES": str(quick_figures)})
+    results = load_results(quick_figures)
+    text = nbmod.compare_random_rate(scale.summary(), results.by_rr(), scale.claims())
+    nb.cells[0].outputs = [nbformat.v4.new_output("display_data", data={"text/markdown": text})]
+    for k in range(3):  # 06's other three tasks, nothing above them
+        extra = nbformat.v4.new_markdown_cell("p")
+        extra.metadata["tags"] = ["prediction"]
+        nb.cells.append(extra)
+    assert [leak.split(":")[0] for leak in given_away("06_random_rate.ipynb", nb, quick_figures)][:1] == ["06.1"]
+
+
+def test_the_scale_is_called_paper_as_in_the_tables():
+    from sandbox.notebook import notebook_scale
+
+    shown = notebook_scale({})._repr_markdown_()
+    assert shown.startswith("**scale `paper`**") and "`full`" not in shown
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_runs_top_to_bottom_at_small_scale(name, quick_figures, monkeypatch, tmp_path):
     monkeypatch.setenv("SANDBOX_SCALE", "quick")
@@ -143,5 +203,7 @@ def test_runs_top_to_bottom_at_small_scale(name, quick_figures, monkeypatch, tmp
     if name.startswith(("01_", "02_")):  # offline animations: HTML + JavaScript, no kernel needed
         html = [o["data"]["text/html"] for o in out if "text/html" in o.get("data", {})]
         assert any("<script" in h and "data:image/png;base64" in h for h in html)
+    if name != "08_downstream_learning.ipynb":
+        assert not given_away(name, nb, quick_figures)
     scale_line = str(out[0]["data"]["text/markdown"])
     assert f"…/{quick_figures.name}" in scale_line and str(quick_figures) not in scale_line  # no machine path
