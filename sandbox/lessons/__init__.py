@@ -13,9 +13,10 @@ difference of means; few seeds are told by ``voice.say_few`` (a t interval, at l
 ``voice.FEW_MIN_N`` seeds), two stored means by the interval of their difference
 (``voice.say_between``), never by whether their intervals overlap.
 
-``NOTES`` holds each task's level, the reasoning and the misconceptions to expect: the teacher
+``notes.NOTES`` holds each task's level, the reasoning and the misconceptions to expect: the teacher
 copies of the course pack show them (``export``), the student copies hold no answer at all.
-tests/test_tasks.py recomputes each answer.
+tests/test_tasks.py recomputes each answer. ``runs`` holds the seeds lesson and the extensions'
+runs, ``pack`` the course pack's student and teacher copies and its handout.
 
 Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
 Applied Sciences 2019, 9(1), 161 (eqs 14, 17-21; Figs 7-13; Table 2).
@@ -23,75 +24,23 @@ Applied Sciences 2019, 9(1), 161 (eqs 14, 17-21; Figs 7-13; Table 2).
 
 from __future__ import annotations
 
-import html
-from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from . import motion, voice
-from .notebook import NotebookScale
-from .reproduce import load_results
-from .slider_grid import SliderGrid
-from .style import INTERVAL_COLOUR, MARK_COLOUR, ZERO_LINE_COLOUR
+from .. import motion, voice
+from ..notebook import NotebookScale
+from ..reproduce import load_results
+from ..slider_grid import SliderGrid
+from .common import Answer, _grid, peak_shares, stage_rates, trials_until_clear
+from .notes import LEVELS, NOTES, Note, notes_markdown
+from .runs import EXTENSION_SEEDS, ReadingTrial, SeedRows, by_seeds, extension_size, try_reading
 
 __all__ = ["Answer", "TASKS", "NOTES", "LEVELS", "Note", "answer", "trials_until_clear",
            "stage_rates", "peak_shares", "grid_ranking", "by_seeds", "SeedRows", "extension_size",
-           "try_reading", "ReadingTrial", "answer_strings", "EXTENSION_SEEDS"]
+           "try_reading", "ReadingTrial", "answer_strings", "EXTENSION_SEEDS", "notes_markdown"]
 
-LEVELS = ("warm-up", "core", "extension")
-EXTENSION_SEEDS = (9101, 9102, 9103)  # new seeds: no stored run, protocol or grid used them
-
-
-@dataclass(frozen=True, repr=False)
-class Answer:
-    """task: "<notebook>.<N>"; value: the checked result (JSON-able); lines: what it says."""
-
-    task: str
-    value: object
-    lines: tuple[str, ...] = field(default_factory=tuple)
-    evidence: tuple[str, ...] = field(default_factory=tuple)  # the statements it rests on, as printed
-
-    @property
-    def text(self) -> str:
-        return "\n".join(self.lines)
-
-    def __repr__(self) -> str:
-        return f"Answer to task {self.task}:\n{self.text}"
-
-    def _repr_html_(self) -> str:
-        body = "".join(f"<li>{html.escape(line)}</li>" for line in self.lines)
-        return (f"<details><summary><b>Answer to task {self.task.split('.')[-1]}</b> "
-                f"(click to show)</summary><ul>{body}</ul></details>")
-
-
-# --------------------------------------------------------------------------- shared pieces
-
-def stage_rates(claims: dict, protocol: int | None = None) -> dict[str, np.ndarray]:
-    """Final r_s (eq 20) per trial, in seed order, of each configuration of a claims stage
-    ("A", "A'", "A r_r=0.1", "A r_r=0.7", "Random"; ``voice.stage_of``)."""
-    stage, _ = voice.stage_of(claims, protocol)
-    rates = {k: np.asarray(v["final_cover_rate"], dtype=float) for k, v in stage["lock_in"].items()}
-    rates["Random"] = np.asarray(stage["verdicts"]["C2"]["description"]["arguments"]["y"], dtype=float)
-    return rates
-
-
-def trials_until_clear(x: np.ndarray, y: np.ndarray, names: tuple[str, str]
-                       ) -> tuple[int | None, list[voice.Statement]]:
-    """The first n from which the 95 % t interval of mean(x[:n]) - mean(y[:n]) excludes 0 for
-    every n up to the last (None: not within the trials there are), and the statement at each n
-    from 1 on (``voice.say_few``: below ``voice.FEW_MIN_N`` seeds it cannot tell, so the
-    answer is never smaller than that minimum)."""
-    said = [voice.say_few(x[:n], y[:n], names=names, what="final r_s")
-            for n in range(1, min(len(x), len(y)) + 1)]
-    clear = None
-    for k in range(len(said) - 1, -1, -1):
-        if not said[k].differs:
-            break
-        clear = k + 1
-    return clear, said
 
 
 def _until_lines(clear, said, names) -> list[str]:
@@ -106,73 +55,7 @@ def _until_lines(clear, said, names) -> list[str]:
             "numbers the scatter of a trial cannot be estimated well enough to trust an interval."]
 
 
-@dataclass(frozen=True)
-class SeedRows:
-    """The same comparison with the first n seeds of two groups, for each n (the lesson on why
-    the paper ran ten trials): ``rows`` (n, mean x, mean y, statement), ``names``."""
-
-    names: tuple[str, str]
-    rows: tuple[tuple[int, float, float, voice.Statement], ...]
-
-    def markdown(self) -> str:
-        x, y = self.names
-        lines = [f"| seeds | {x} | {y} | difference | 95 % t interval | what it says |",
-                 "|---|---|---|---|---|---|"]
-        for n, mx, my, said in self.rows:
-            shown = voice.interval(said.low, said.high) if np.isfinite(said.low) else "—"
-            lines.append(f"| {n} | {mx:.3f} | {my:.3f} | {voice.num(said.effect)} | {shown} | **{said.verdict}** |")
-        lines += ["", f"The interval is Welch's t interval of the difference of means; below "
-                  f"{voice.FEW_MIN_N} seeds per group the rule does not state one (it cannot tell)."]
-        return "\n".join(lines)
-
-    def figure(self, figsize=(6.4, 3.0)) -> Figure:
-        """The difference at each seed count with its interval, against 0 (no effect)."""
-        fig = Figure(figsize=figsize, layout="constrained")
-        ax = fig.add_subplot()
-        for k, (n, _, _, said) in enumerate(self.rows):
-            if np.isfinite(said.low):
-                ax.plot([said.low, said.high], [k, k], color=INTERVAL_COLOUR, lw=3, solid_capstyle="butt")
-            ax.plot(said.effect, k, "o", color=MARK_COLOUR)
-            note = ("interval excludes 0" if said.differs else said.verdict if not np.isfinite(said.low)
-                    else "interval includes 0")
-            ax.annotate(note, (1.0, k), xycoords=("axes fraction", "data"), xytext=(6, 0),
-                        textcoords="offset points", va="center", fontsize=8)
-        ax.axvline(0, color=ZERO_LINE_COLOUR, lw=1, ls="--")
-        ax.set_yticks(range(len(self.rows)), [f"{n} seed{'s' if n > 1 else ''}" for n, *_ in self.rows])
-        ax.invert_yaxis()
-        ax.set_xlabel(f"final r_s: {self.names[0]} minus {self.names[1]} (mean, 95 % t interval)")
-        return fig
-
-
-def by_seeds(x, y, names: tuple[str, str], counts: Sequence[int] = (1, 3, 10, 30)) -> SeedRows:
-    """mean(x) − mean(y) over the first n trials of each, for each n in ``counts`` both have,
-    told by ``voice.say_few`` (a t interval; "one seed cannot tell")."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    rows = tuple((n, float(x[:n].mean()), float(y[:n].mean()),
-                  voice.say_few(x[:n], y[:n], names=names, what="final r_s"))
-                 for n in counts if n <= min(len(x), len(y)))
-    return SeedRows(tuple(names), rows)
-
-
-def peak_shares(runs, t_prime: int = 50, heat: str = "heatmaps") -> np.ndarray:
-    """(trials, 4): per trial the share of its motion vectors (eq 21) within ±15° of forward,
-    turn left, turn right, backward (``motion.peak_mass``); ``heat="quarter:k"`` reads the
-    heat map of quarter k (t' = 50) instead."""
-    if heat.startswith("quarter:"):
-        maps = [s.quarter_heatmaps[int(heat.split(":")[1])] for s in runs]
-    else:
-        maps = [s.heatmaps[t_prime] for s in runs]
-    return np.array([list(motion.peak_mass(m).values()) for m in maps], dtype=float)
-
-
 _DIRECTIONS = ("forward", "turn left", "turn right", "backward")
-
-
-def _grid(scale: NotebookScale) -> SliderGrid | None:
-    try:
-        return SliderGrid.load(scale.figures / "data")
-    except (FileNotFoundError, ValueError):
-        return None
 
 
 def grid_ranking(grid: SliderGrid, cells: dict) -> tuple[object, list, list[voice.Statement]]:
@@ -530,7 +413,7 @@ def _discoveries_per_episode(task, scale, results):
 
 
 def _time_bases(task, scale, results):
-    from .algorithm import f_rnd
+    from ..algorithm import f_rnd
 
     rng = np.random.default_rng(9301)
     jumps, clipped = {}, {}
@@ -602,170 +485,10 @@ _NEEDS_TRIALS = frozenset({"00.1", "01.1", "01.2", "01.3", "02.1", "02.2", "03.1
                            "05.1", "05.2", "05.3", "06.1", "07.1"})
 
 
-@dataclass(frozen=True)
-class Note:
-    """What a teacher reads beside a task: its level (LEVELS), the reasoning the answer rests
-    on, and the misconceptions to expect."""
-
-    level: str
-    reasoning: str
-    misconceptions: tuple[str, ...]
-
-
-def _n(level, reasoning, *misconceptions) -> Note:
-    return Note(level, reasoning, tuple(misconceptions))
-
-
-NOTES: MappingProxyType = MappingProxyType({
-    "00.1": _n("warm-up", "r_s counts bins found of 729; the difference is told with its 95 % interval over ten trials.",
-               "A bigger gap than the paper's means a better algorithm (it means a different world and reading).",
-               "Twice the bins means twice the learning (new values get rarer as the histogram fills)."),
-    "00.2": _n("core", "Each extra seed narrows the interval roughly as 1/√n; a large effect is clear at the rule's minimum of 3 seeds, a small one needs many more.",
-               "One run of each is enough when the curves look far apart.",
-               "A bootstrap of two trials gives a trustworthy interval (it is far too narrow)."),
-    "00.3": _n("core", "Compare cells by the interval of each difference with the best; two intervals that overlap can still hide a clear difference.",
-               "Overlapping intervals mean no difference.", "The highest mean is the best setting (it may not be clearly ahead)."),
-    "00.4": _n("extension", "A claim tested on seeds nobody used: the student's own replication, told by a t interval.",
-               "A new run that disagrees in sign refutes the claim (check its interval first).",
-               "Ten episodes behave like two hundred (A's lead grows with time)."),
-    "01.1": _n("warm-up", "Discoveries are rare and get rarer as D_m fills: most steps find nothing new.",
-               "The robot finds something new every few seconds.", "Episode 200 finds as much as episode 1."),
-    "01.2": _n("core", "Boxes reach the walls in most episodes only if the world lets them travel: R2 of the protocol turns the paper's reset reason into a number.",
-               "Every push moves a box far.", "The paper's world and ours are the same (the paper leaves most of it open)."),
-    "01.3": _n("extension", "A 5-line experiment: counts per episode of one new seed, set beside the stored means.",
-               "One seed's episode count is the rate (it scatters from 0 to a dozen)."),
-    "02.1": _n("warm-up", "The paper's Random keeps within ±90°; ours turns more, and the protocol could find no world that keeps it there (C4b).",
-               "A share above 0.5 proves the paper's Random (0.5 is only the even spread)."),
-    "02.2": _n("core", "Eq 14's fragments are nearly constant over 0.2-1 s, so straight runs are common even for Random; each trial is compared with 8.3 %, with an interval.",
-               "Random means no preferred direction.", "A peak in the heat map must come from learning."),
-    "02.3": _n("extension", "Changing eq 14's time base changes how smoothly a wheel moves from step to step, not how often it saturates: the reading of t is a choice with consequences for motion.",
-               "The time base is a detail that cannot matter.", "Saturation is what makes the difference (it hardly changes)."),
-    "03.1": _n("warm-up", "base_rate judges late fragments against the rich early rate, so it empties U_I; lifetime_rate compares like with like.",
-               "Discarding more always helps.", "An empty U_I means the algorithm failed to learn anything (it learned and then threw it away)."),
-    "03.2": _n("core", "Without discards one early lineage keeps being chosen and credited (lock-in); the answer compares ten trials each with an interval.",
-               "A′ keeps more variety because it keeps everything."),
-    "03.3": _n("extension", "The student writes a reading (a Discard subclass), runs it beside lifetime_rate on three paired seeds and reads a t interval.",
-               "A higher mean on three seeds shows the reading is better.", "A rule that discards nothing is a new reading (it is A′)."),
-    "04.1": _n("warm-up", "Table 2's order is a claim about spreads; ten trials estimate a standard deviation poorly, and the registered test decides.",
-               "A wider band in Fig 7 proves a larger spread (bands of ten trials scatter themselves)."),
-    "04.2": _n("core", "A − A′ is small against trial scatter, so it needs most of the 30 seeds before the t interval stays above 0.",
-               "Ten trials, as in the paper, settle any comparison.", "Not clear yet means no difference."),
-    "04.3": _n("core", "With r_r = 1 every piece is f_rnd: A extracts but never replays, so it behaves like Random.",
-               "r_r = 1 means 'always replay' (it means always random)."),
-    "04.4": _n("extension", "The student's own test of eq 22's first step on new seeds: expect 'no difference at this size' or 'cannot tell'.",
-               "A small run that shows no lead refutes A > A′ (it cannot detect a lead this small)."),
-    "05.1": _n("warm-up", "A's heat map is read by the share within ±15° of each direction; forward dominates, and the next share is compared trial by trial.",
-               "Four peaks appear as in Fig 8a because the paper says so."),
-    "05.2": _n("core", "Fig 10's claim that turns appear from the second quarter is compared quarter by quarter on the same trials, then the registered C5.",
-               "Comparing two quarters' pooled tables is enough (the same trials must be paired)."),
-    "05.3": _n("extension", "A 5-line experiment on one new seed: heat-map shares of A and Random side by side.",
-               "One short run's heat map shows A's learned motions (one seed of 5 episodes scatters)."),
-    "06.1": _n("warm-up", "'About the same' is a claim of equivalence: it needs the interval of the difference inside ±0.03, not merely overlapping curves.",
-               "Curves that touch are level.", "No clear difference means the two are the same."),
-    "06.2": _n("core", "A large effect shows at the rule's minimum of 3 seeds; below that the rule says it cannot tell.",
-               "Two seeds that agree are enough.", "One seed's sign is the effect's sign."),
-    "06.3": _n("core", "The best cell is compared with each other by the interval of the difference (from the two cells' intervals), not by overlap.",
-               "Overlapping intervals mean no difference.", "The grid's best r_r is the paper's 0.3 because the paper says so."),
-    "06.4": _n("extension", "The student's replication of r_r = 0.3 against 0.7 on new seeds at 10 episodes.",
-               "A short run behaves like the 50-episode claims stage."),
-    "07.1": _n("warm-up", "Shares in the four directions at each t′, compared on the same trials (paired).",
-               "Structure at t′ = 50 proves the paper's explanation (a forward ridge shows at every t′)."),
-    "07.2": _n("core", "C7's structure index S(t′) at 50 against each other t′, Holm over three: the registered test.",
-               "A visible ridge at 50 is enough to hold."),
-    "07.3": _n("extension", "If the explanation held, doubling l_u would move the structure to t′ = 100; the stored grid cell l_u = 100 answers it.",
-               "Changing l_u cannot change the motions."),
-    "09.1": _n("warm-up", "No candidate world met R1: the frozen world is the closest that meets R2 and R3, so every claim is tested on a Random unlike the paper's.",
-               "The world was tuned until A won (it was chosen on Random alone, before A ran)."),
-    "09.2": _n("core", "Changing A's reading changed C1 and C6: a verdict can hang on a choice the text leaves open.",
-               "A verdict that changed was wrong before (each is right for its reading)."),
-    "09.3": _n("core", "A lead that shows on 30 seeds need not show on 10: a map cell decides less, and a small effect goes either way on few seeds.",
-               "The map contradicts the decisive test (it has a third of the trials and no interval)."),
-    "09.4": _n("extension", "Equivalence needs the interval inside the margin: three seeds give a t interval far wider than ±0.03.",
-               "An interval that includes 0 shows the two are level."),
-})
-
-
 def answer_strings(answers) -> list[str]:
     """Every line of every answer in ``answers`` (an iterable of Answer), as shown: what a
     student copy must not hold."""
     return [line for a in answers for line in a.lines if line.strip()]
-
-
-def notes_markdown(task: str) -> str:
-    """Markdown of a task's teacher note (``NOTES``): level, reasoning, misconceptions."""
-    note = NOTES[task]
-    return "\n".join([f"**Teacher's note to task {task.split('.')[-1]}** ({note.level}). {note.reasoning}", "",
-                      "Misconceptions to expect:", *[f"- {m}" for m in note.misconceptions]])
-
-
-# --------------------------------------------------------------------------- the extensions' runs
-
-def extension_size(scale: NotebookScale, episodes: int = 10) -> dict:
-    """``run_trial`` keyword arguments of an extension's run: ``episodes`` × 1000 s in class
-    (about 0.4-0.8 s per episode on one core), one short episode at quick scale (the tests)."""
-    if scale.quick:
-        return {"resets": 1, "steps_per_reset": 500}
-    return {"resets": int(episodes), "steps_per_reset": 50_000}
-
-
-@dataclass(frozen=True)
-class ReadingTrial:
-    """A student's discard reading beside A's own on the same seeds: final r_s (eq 20) and
-    n(U_I) per seed for each, and the paired comparison in the one voice."""
-
-    name: str
-    seeds: tuple[int, ...]
-    rates: dict
-    kept: dict
-    said: voice.Statement
-
-    def _repr_markdown_(self) -> str:
-        rows = ["| seed | " + " | ".join(f"{k}: final r_s, n(U_I)" for k in self.rates) + " |",
-                "|---|" + "---|" * len(self.rates)]
-        for i, seed in enumerate(self.seeds):
-            rows.append(f"| {seed} | " + " | ".join(f"{self.rates[k][i]:.3f}, {self.kept[k][i]}"
-                                                    for k in self.rates) + " |")
-        return "\n".join([*rows, "", self.said.markdown(), "",
-                          "Nothing was written to disk: the runs live in this kernel only."])
-
-
-def try_reading(reading, seeds: Sequence[int] = EXTENSION_SEEDS, episodes: int = 20,
-                steps_per_reset: int = 50_000, name: str | None = None,
-                against: str = "lifetime_rate") -> ReadingTrial:
-    """Run Algorithm A with the discard reading ``reading`` (an instance of
-    ``readings.Discard``: its ``when`` and ``drops``) and with ``against`` (a key of
-    readings.DISCARDS, A's own by default) on the same ``seeds``, ``episodes`` × ``steps_per_reset``
-    steps each (the paper's world and Table 1 otherwise), and compare the final r_s per seed
-    (paired, ``voice.say_few``). Nothing is written: the runs stay in memory."""
-    from .algorithm import Explorer
-    from .episodes import learn
-    from .params import ExplorerParams
-    from .readings import DISCARDS, Discard
-    from .world import World, WorldParams
-
-    if not isinstance(reading, Discard):
-        raise ValueError(f"reading must be an instance of a readings.Discard subclass, got {type(reading).__name__}")
-    if reading.when not in ("never", "play", "window"):
-        raise ValueError(f"reading.when must be 'never', 'play' or 'window', got {reading.when!r}")
-    if against not in DISCARDS:
-        raise ValueError(f"against must be one of {sorted(DISCARDS)}, got {against!r}")
-    seeds = tuple(int(s) for s in seeds)
-    if not seeds or int(episodes) < 1 or int(steps_per_reset) < 1:
-        raise ValueError("seeds must name at least one seed, episodes and steps_per_reset be >= 1")
-    name = name or type(reading).__name__
-    world_params = WorldParams()
-    rates, kept = {name: [], against: []}, {name: [], against: []}
-    for label, judge in ((name, reading), (against, DISCARDS[against])):
-        for seed in seeds:
-            explorer = Explorer(ExplorerParams(), n_sensors=world_params.n_boxes,
-                                n_values=world_params.n_regions, rng=np.random.default_rng(seed),
-                                max_episode_steps=int(steps_per_reset))
-            explorer._discard = judge  # the reading under test, in place of A's own (teaching only)
-            learn(explorer, World(world_params), int(episodes), int(steps_per_reset))
-            rates[label].append(explorer.cover_rate)
-            kept[label].append(explorer.n_fragments)
-    said = voice.say_few(rates[name], rates[against], paired=True, names=(name, against), what="final r_s")
-    return ReadingTrial(name, seeds, {k: np.array(v) for k, v in rates.items()}, kept, said)
 
 
 def answer(task: str, scale: NotebookScale, results=None) -> Answer:
