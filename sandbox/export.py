@@ -458,7 +458,7 @@ def worksheet_page(notebooks: Sequence[Path]) -> str:
     sections = []
     for path in notebooks:
         nb = nbformat.read(path, as_version=4)
-        tasks = [c for c in nb.cells if "task" in _tags(c)]
+        tasks = [c for c in nb.cells if "task" in c.get("metadata", {}).get("tags", [])]
         if not tasks:
             continue
         title, _ = describe_notebook(nb)
