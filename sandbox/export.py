@@ -10,6 +10,16 @@ Pages come from nbconvert's HTMLExporter (the ``lab`` template) with four change
   each panel sends a static picture of itself first (``sandbox.widgets``);
 - pictures are in the notebook's outputs already (PNG, GIF, jshtml frames as data: URIs).
 
+Each notebook is executed once and written twice: the student page (``<name>.html``, with no
+answer cell at all) and the teacher page (``teacher/<name>.html``: each answer open, with its
+level, reasoning and the misconceptions to expect, ``lessons.NOTES``), with the notebooks
+themselves beside them (``notebooks/``: student copies without answer cells; ``teacher/
+notebooks/``: with the notes, and nbgrader's cell metadata as an optional extra). Pages get
+index / back / next links; ``docs/*.md`` become pages of the pack (``docs/``) and the notebooks'
+``../docs/X.md`` links point at them; ``handout.html`` (one printable A4 page) and
+``worksheet.html`` (a printable worksheet) are written beside the index. Nothing in the pack
+names a folder of the exporting machine.
+
 The scale: ``paper`` runs the notebooks as a class does (``SANDBOX_SCALE=full``, figures read
 from the committed ``figures/``); ``quick`` makes every heavy cell small (the tests).
 """
@@ -37,17 +47,25 @@ from nbconvert import HTMLExporter
 from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath, MathInlineParser
 
 from .files import atomic_write_text, check_writable_folder, provenance
+from .lessons.pack import (add_nav, clean, data_uri, handout_page, nav_bar, page, rewrite_doc_links,
+                           student_copy, teacher_copy)
 from .limits import check_choice
 from .notebook import find_repo_root
 
 __all__ = ["EXPORT_SCALES", "CELL_TIMEOUT_S", "ExportPlan", "PageResult", "plan_export",
            "run_export", "tex_to_mathml", "markdown_to_html", "CoursePageExporter",
-           "describe_notebook", "UnconvertedMath"]
+           "describe_notebook", "UnconvertedMath", "student_copy", "teacher_copy", "TEACHER",
+           "STUDENT_NOTEBOOKS", "rewrite_doc_links", "nav_bar", "handout_page", "worksheet_page",
+           "doc_page"]
 
 # export --scale -> the notebooks' SANDBOX_SCALE (sandbox.notebook.NOTEBOOK_SCALES)
 EXPORT_SCALES = MappingProxyType({"paper": "full", "quick": "quick"})
 CELL_TIMEOUT_S = 3600  # s a single cell may run before the notebook counts as failed
 INDEX = "index.html"
+TEACHER = "teacher"              # the teacher copies' folder inside the pack
+STUDENT_NOTEBOOKS = "notebooks"  # the student notebooks' folder inside the pack
+DOCS = "docs"                    # docs/*.md as pages
+HANDOUT, WORKSHEET = "handout.html", "worksheet.html"
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 
@@ -278,8 +296,9 @@ def execute(path: Path, plan: ExportPlan) -> tuple[object, str | None]:
     return nb, None
 
 
-def _index(results: Sequence[PageResult], plan: ExportPlan, stamp: dict) -> str:
-    """The index page: one line per notebook (its title linked, its first sentence, its time)."""
+def _index(results: Sequence[PageResult], plan: ExportPlan, stamp: dict, teacher: bool = False) -> str:
+    """The index page: one line per notebook (its title linked, its first sentence, its time);
+    ``teacher``: the teacher copies' index (in ``teacher/``). No folder of this machine is named."""
     rows = []
     for r in results:
         desc = re.sub(r"^<p>|</p>\s*$", "", markdown_to_html(r.description).strip())
@@ -297,12 +316,12 @@ def _index(results: Sequence[PageResult], plan: ExportPlan, stamp: dict) -> str:
         "<title>Base-action sandbox: course pack</title>",
         "<style>body { font-family: system-ui, sans-serif; max-width: 52em; margin: 2em auto; "
         "padding: 0 1em; line-height: 1.45; } li { margin: 0.7em 0; }</style>", "</head>", "<body>",
-        "<h1>Base-action sandbox: course pack</h1>",
+        f"<h1>Base-action sandbox: course pack{' — teacher copies' if teacher else ''}</h1>",
         "<p>The notebooks of the sandbox reproducing <em>Algorithm for Base Action Set Generation "
         "Focusing on Undiscovered Sensor Values</em> (Applied Sciences 2019, 9(1), 161), each run "
-        f"top to bottom {how} (<code>{html.escape(str(plan.figures))}</code>). Every page opens "
+        f"top to bottom {how} (<code>{html.escape(_shown_folder(plan.figures, plan.root))}</code>). Every page opens "
         "in a browser with no network and no Jupyter: its sliders are pictures, its animations "
-        "play.</p>", "<ol>", *rows, "</ol>",
+        "play.</p>", _index_extras(teacher), "<ol>", *rows, "</ol>",
         f"<p><small>Made by <code>python -m sandbox export --scale {plan.scale}</code> on "
         f"{stamp['date']}, commit {stamp['commit'][:12]}, in {stamp['wall_time_s']:g} s.</small></p>",
         "</body>", "</html>", ""])
@@ -322,9 +341,9 @@ def run_export(plan: ExportPlan, report: Callable[[str], None] = print) -> list[
         title, description = describe_notebook(nb)
         target = plan.out / f"{path.stem}.html"
         if failure is None:
-            atomic_write_text(target, exporter.page(nb, title or path.stem))
+            _write_versions(exporter, nb, path, title or path.stem, plan)
         else:
-            target.unlink(missing_ok=True)  # no page of an older run beside the index
+            _remove_versions(path, plan)  # no page of an older run beside the index
         result = PageResult(path, None if failure else target, time.perf_counter() - t0, failure,
                             tuple(exporter.unconverted) if failure is None else (), title,
                             description)
@@ -332,7 +351,124 @@ def run_export(plan: ExportPlan, report: Callable[[str], None] = print) -> list[
         report(f"  {path.name:45s} {result.seconds:7.1f} s" + ("  FAILED" if failure else ""))
         for line in result.unconverted:
             report(f"  {path.name}: {line} (left as TeX)")
+    _finish_pack(results, plan)
     atomic_write_text(plan.out / INDEX, _index(results, plan, provenance(begun)))
+    atomic_write_text(plan.out / TEACHER / INDEX, _index(results, plan, provenance(begun), teacher=True))
     report(f"wrote {sum(r.page is not None for r in results)} pages and {INDEX} to {plan.out} "
            f"in {time.perf_counter() - begun:.1f} s")
     return results
+
+
+# --------------------------------------------------------------------------- student and teacher copies (lessons.pack)
+
+def _write_versions(exporter: CoursePageExporter, nb, path: Path, title: str, plan: ExportPlan) -> None:
+    """The student page and notebook, the teacher page and notebook of one executed notebook."""
+    source = nbformat.read(path, as_version=4)
+    student = student_copy(nb)
+    atomic_write_text(plan.out / f"{path.stem}.html",
+                      exporter.page(rewrite_doc_links(student, f"{DOCS}/"), title))
+    teacher = teacher_copy(nb)
+    text = exporter.page(rewrite_doc_links(teacher, f"../{DOCS}/"), f"{title} (teacher)")
+    (plan.out / TEACHER).mkdir(parents=True, exist_ok=True)
+    atomic_write_text(plan.out / TEACHER / f"{path.stem}.html", text)
+    for folder, version in ((plan.out / STUDENT_NOTEBOOKS, student_copy(source)),
+                            (plan.out / TEACHER / STUDENT_NOTEBOOKS, teacher_copy(source, nbgrader=True))):
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(folder / path.name, nbformat.writes(clean(version)))
+
+
+def _remove_versions(path: Path, plan: ExportPlan) -> None:
+    for old in (plan.out / f"{path.stem}.html", plan.out / TEACHER / f"{path.stem}.html",
+                plan.out / STUDENT_NOTEBOOKS / path.name, plan.out / TEACHER / STUDENT_NOTEBOOKS / path.name):
+        old.unlink(missing_ok=True)
+
+
+def _shown_folder(folder: Path, root: Path) -> str:
+    """A folder as the pack may name it: relative to the repository, else its name alone."""
+    folder = Path(folder).resolve()
+    try:
+        return folder.relative_to(Path(root).resolve()).as_posix()
+    except ValueError:
+        return folder.name
+
+
+def _index_extras(teacher: bool) -> str:
+    if teacher:
+        return ('<p>Teacher copies: every answer open, with its level, reasoning and the '
+                'misconceptions to expect. <a href="../docs/teaching.html">The lesson plan and the '
+                'statistics primer</a> · <a href="../index.html">the student pack</a> (hand out that '
+                'folder without <code>teacher/</code>) · <a href="notebooks/">teacher notebooks</a> '
+                '(with nbgrader metadata).</p>')
+    return (f'<p><a href="{HANDOUT}">One-page handout</a> · <a href="{WORKSHEET}">worksheet</a> · '
+            f'<a href="{STUDENT_NOTEBOOKS}/">the notebooks to work in</a> (your predictions stay in '
+            f'these copies) · <a href="{DOCS}/teaching.html">for teachers</a>.</p>')
+
+
+# --------------------------------------------------------------------------- navigation, docs, handout
+
+def _finish_pack(results: Sequence[PageResult], plan: ExportPlan) -> None:
+    """Back / next links between the pages written (both copies), the docs as pages, the
+    handout and the worksheet."""
+    done = [r for r in results if r.page is not None]
+    for folder in (plan.out, plan.out / TEACHER):
+        for k, r in enumerate(done):
+            page = folder / r.page.name
+            if not page.exists():
+                continue
+            previous = (done[k - 1].page.name, done[k - 1].title) if k > 0 else None
+            following = (done[k + 1].page.name, done[k + 1].title) if k + 1 < len(done) else None
+            add_nav(page, nav_bar(INDEX, previous, following))
+    docs = sorted((plan.root / "docs").glob("*.md"))
+    (plan.out / DOCS).mkdir(parents=True, exist_ok=True)
+    for doc in docs:
+        atomic_write_text(plan.out / DOCS / f"{doc.stem}.html", doc_page(doc, plan.root, {d.stem for d in docs}))
+    atomic_write_text(plan.out / HANDOUT, handout_page(plan.figures, plan.root))
+    atomic_write_text(plan.out / WORKSHEET, worksheet_page(plan.notebooks))
+
+
+def doc_page(doc: Path, root: Path, pages: set[str]) -> str:
+    """A page of the pack from ``docs/<name>.md``: links to other docs pages point at their
+    pages, pictures of the repository are embedded, and a link to any other file of the
+    repository (which the pack does not hold) is left as its text."""
+    text = doc.read_text(encoding="utf-8")
+
+    def image(m):
+        uri = data_uri((doc.parent / m.group(2)).resolve())
+        return f"![{m.group(1)}]({uri})" if uri else f"*{m.group(1)}* (`{m.group(2)}`)"
+
+    def link(m):
+        label, target = m.group(1), m.group(2)
+        if re.match(r"[a-z]+:", target) or target.startswith("#"):
+            return m.group(0)
+        name, _, anchor = target.partition("#")
+        stem = Path(name).stem
+        if name.endswith(".md") and (doc.parent / name).resolve().parent == doc.parent.resolve() and stem in pages:
+            return f"[{label}]({stem}.html{'#' + anchor if anchor else ''})"
+        return f"{label} (`{name}`)"
+
+    text = re.sub(r"!\[([^\]]*)\]\(([^)\s]+)\)", image, text)
+    text = re.sub(r"(?<!!)\[([^\]]+)\]\(([^)\s]+)\)", link, text)
+    body = markdown_to_html(text)
+    return page(f"{doc.stem} — base-action sandbox", '<p><a href="../index.html">↑ index</a></p>' + body)
+
+
+def worksheet_page(notebooks: Sequence[Path]) -> str:
+    """A printable worksheet: every task of every notebook (its question as written, no answer)
+    with room for the prediction, what the try step showed, and the check."""
+    sections = []
+    for path in notebooks:
+        nb = nbformat.read(path, as_version=4)
+        tasks = [c for c in nb.cells if "task" in c.get("metadata", {}).get("tags", [])]
+        if not tasks:
+            continue
+        title, _ = describe_notebook(nb)
+        items = "".join(f'<div class="task">{markdown_to_html(c.source)}'
+                        '<p class="box">My prediction:</p><p class="box">What I saw when I tried it:</p>'
+                        '<p class="box">Check — right or wrong, and why:</p></div>' for c in tasks)
+        sections.append(f"<h2>{html.escape(title or path.stem)}</h2>{items}")
+    body = ("<h1>Worksheet: predict, try, check</h1><p>Name: ____________________ Date: __________</p>"
+            "<p>Write each prediction <em>before</em> you run the evidence. Keep this sheet: a "
+            "notebook's prediction cells are lost when the notebooks are restored.</p>" + "".join(sections))
+    style = (" @page { size: A4; margin: 14mm; } .task { break-inside: avoid; margin-bottom: 1em; } "
+             ".box { border: 1px solid; min-height: 3.2em; padding: 0.3em; margin: 0.3em 0; }")
+    return page("Worksheet — base-action sandbox", body, style)
