@@ -33,7 +33,7 @@ import numpy as np
 from .limits import DT, check_choice, check_int, check_real
 from .fragments import ExtractedFragment, Piece
 from .params import ExplorerParams
-from .readings import COEFFICIENT_LOW, COEFFICIENTS, DISCARDS, TIME_BASES, time_axis
+from .readings import COEFFICIENT_LOW, COEFFICIENTS, DISCARDS, TIME_BASES, Discard, time_axis
 
 __all__ = ["Explorer", "bin_index", "f_rnd"]
 
@@ -130,7 +130,7 @@ class Explorer:
 
     def __init__(self, params: ExplorerParams, n_sensors: int, n_values: int,
                  rng: np.random.Generator, n_actuators: int = 2,
-                 max_episode_steps: int = 50_000) -> None:
+                 max_episode_steps: int = 50_000, discard: "Discard | None" = None) -> None:
         if not isinstance(params, ExplorerParams):
             raise TypeError(f"params must be an ExplorerParams, got {type(params).__name__}")
         if not isinstance(rng, np.random.Generator):
@@ -141,7 +141,12 @@ class Explorer:
         n_bins = n_values ** n_sensors
         if n_bins > _MAX_BINS:
             raise ValueError(f"n_values ** n_sensors must be <= {_MAX_BINS:,}, got {n_bins:,}")
-        self.params, self._rng, self._discard = params, rng, DISCARDS[params.discard]
+        if discard is not None and not isinstance(discard, Discard):
+            raise TypeError(f"discard must be a readings.Discard (or None: params.discard), "
+                            f"got {type(discard).__name__}")
+        # the discard reading: params.discard by name, or a reading object (a student's own)
+        self.params, self._rng = params, rng
+        self._discard = DISCARDS[params.discard] if discard is None else discard
         self.n_sensors, self.n_values, self.n_actuators = n_sensors, n_values, n_actuators
         self.max_episode_steps, self.n_bins = max_episode_steps, n_bins
 

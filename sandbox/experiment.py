@@ -347,7 +347,7 @@ def _with(path: Path, suffix: str) -> Path:
 
 def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 200,
               steps_per_reset: int = 50_000, *, sample_every: int = SAMPLE_EVERY,
-              on_episode: Callable[[int], None] | None = None) -> TrialResult:
+              on_episode: Callable[[int], None] | None = None, discard=None) -> TrialResult:
     """Run one trial: ``resets`` episodes of ``steps_per_reset`` steps with one explorer.
 
     Args:
@@ -356,6 +356,8 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
         resets, steps_per_reset: the run's size (paper: 200 and 50,000).
         sample_every: steps between recorded robot poses.
         on_episode: called with the episode number after each episode (progress).
+        discard: a ``readings.Discard`` object in place of the config's named reading (a
+            student's own rule, notebook 03; not stored, so such a trial is never cached).
     """
     config = as_config(config)
     validate_run_size(resets, steps_per_reset, sample_every)
@@ -365,7 +367,7 @@ def run_trial(config: "Config | ExplorerParams | str", seed: int, resets: int = 
     world = World(config.world, sample_every=sample_every)
     p = world.params
     explorer = Explorer(config.explorer, n_sensors=p.n_boxes, n_values=p.n_regions, rng=rng,
-                        max_episode_steps=steps_per_reset)
+                        max_episode_steps=steps_per_reset, discard=discard)
     n_samples = steps_per_reset // sample_every
     poses = np.zeros((resets, n_samples, 3), dtype=np.float32)
     box_travel = np.zeros((resets, p.n_boxes))

@@ -29,6 +29,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .bootstrap import bootstrap_diff, percentile_ci
+from .intervals import normal_quantile, t_interval
 from .style import VERDICT_SYMBOLS as _SYMBOLS
 from .verdicts import TestSpec, branch_verdicts
 
@@ -436,74 +437,10 @@ def say(*, claims: Mapping | None = None, claim: str | None = None, protocol: in
     raise ValueError("say needs claims and claim, or x and y, or diff, or means")
 
 
-
-
-# --------------------------------------------------------------------------- few trials (appended)
+# --------------------------------------------------------------------------- few trials
 
 FEW_MIN_N = 3  # trials per group below which ``say_few`` answers "cannot tell" (docs/teaching.md)
 CANNOT_TELL = "cannot tell"
-
-
-def _betacf(a: float, b: float, x: float) -> float:
-    """Continued fraction of the regularized incomplete beta function (modified Lentz)."""
-    tiny, qab, qap, qam = 1e-300, a + b, a + 1.0, a - 1.0
-    c, d = 1.0, 1.0 - qab * x / qap
-    d = 1.0 / (d if abs(d) > tiny else tiny)
-    h = d
-    for m in range(1, 400):
-        m2 = 2 * m
-        for aa in (m * (b - m) * x / ((qam + m2) * (a + m2)),
-                   -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))):
-            d = 1.0 + aa * d
-            d = 1.0 / (d if abs(d) > tiny else tiny)
-            c = 1.0 + aa / c
-            c = c if abs(c) > tiny else tiny
-            h *= d * c
-        if abs(d * c - 1.0) < 1e-15:
-            break
-    return h
-
-
-def _t_cdf(t: float, df: float) -> float:
-    """P(T <= t) of Student's t with ``df`` (> 0, real) degrees of freedom."""
-    x = df / (df + t * t)
-    a, b = df / 2.0, 0.5
-    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
-                     + a * math.log(x) + b * math.log1p(-x)) if 0 < x < 1 else 0.0
-    ibeta = front * _betacf(a, b, x) / a if x < (a + 1) / (a + b + 2) else 1 - front * _betacf(b, a, 1 - x) / b
-    tail = 0.5 * (ibeta if 0 < x < 1 else (1.0 if x >= 1 else 0.0))
-    return 1 - tail if t >= 0 else tail
-
-
-def t_quantile(p: float, df: float) -> float:
-    """The p-quantile of Student's t with ``df`` degrees of freedom (bisection on the cdf)."""
-    if not 0 < p < 1 or not df > 0:
-        raise ValueError(f"p must lie in (0, 1) and df be > 0, got p={p!r}, df={df!r}")
-    lo, hi = -1e6, 1e6
-    for _ in range(200):
-        mid = (lo + hi) / 2
-        lo, hi = (mid, hi) if _t_cdf(mid, df) < p else (lo, mid)
-    return (lo + hi) / 2
-
-
-def t_interval(x, y, paired: bool = False, level: float = 0.95) -> tuple[float, float, float, float]:
-    """(difference of means, low, high, df): the ``level`` t interval of mean(x) − mean(y);
-    Welch's (unequal variances, Welch–Satterthwaite df) unpaired, the one-sample t of x − y
-    paired. Needs at least two values per group (a variance); a zero spread gives a zero-width
-    interval."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if paired:
-        d = x - y
-        n = len(d)
-        se, df = float(d.std(ddof=1)) / math.sqrt(n), n - 1.0
-    else:
-        vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
-        se = math.sqrt(vx + vy)
-        denominator = vx ** 2 / (len(x) - 1) + vy ** 2 / (len(y) - 1)
-        df = (vx + vy) ** 2 / denominator if denominator > 0 else len(x) + len(y) - 2.0
-    diff = float(x.mean() - y.mean())
-    half = t_quantile((1 + level) / 2, df) * se
-    return diff, diff - half, diff + half, float(df)
 
 
 def say_few(x, y, *, paired: bool = False, names: Sequence[str] = ("x", "y"), what: str = "r_s",
@@ -544,15 +481,7 @@ def say_between(means, names: Sequence[str] = ("x", "y"), what: str = "r_s", n: 
     gives its standard error (normal approximation), the difference's interval is
     d ± z · sqrt(se_x² + se_y²)."""
     (mx, lx, hx), (my, ly, hy) = [tuple(float(v) for v in m) for m in means]
-    z = float(np.sqrt(2) * _erfinv(level))
+    z = normal_quantile((1 + level) / 2)
     se = math.hypot((hx - lx) / (2 * z), (hy - ly) / (2 * z))
     d = mx - my
     return _stated(names, what, d, d - z * se, d + z * se, level, f" ({n})" if n else "")
-
-
-def _erfinv(y: float) -> float:
-    """Inverse error function by Newton's method on math.erf."""
-    x = 0.0
-    for _ in range(60):
-        x -= (math.erf(x) - y) / (2 / math.sqrt(math.pi) * math.exp(-x * x))
-    return x

@@ -62,6 +62,7 @@ PLACED = {
     "locks": 0,           # lock files of a results folder: files only
     "verdicts": 2,        # the claims' decision rules (tests, verdicts): numpy only, with analysis
     "bootstrap": 2,       # bootstrap intervals, p-values and Holm under verdicts: numpy only
+    "intervals": 2,       # t intervals for few trials and the normal quantile: numpy only
     "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
     "run_folder": 2,      # ``run --out``: full trials with the store's records and locks
@@ -69,6 +70,7 @@ PLACED = {
     "lessons": 4,         # the answers of the notebooks' student tasks: with notebook, reads voice
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
+    "protocol3": 4,       # protocol 3, the replication: builds on fidelity's claims stage
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
     "export": 5,          # the course pack: runs the notebooks (reads notebook's repo root); under cli
     "transfer": 4,        # the transfer study (docs/transfer.md): uses store, verdicts, downstream, gym

@@ -114,3 +114,21 @@ def test_a_fragment_that_keeps_paying_off_stays(discard):
 def test_rate_window_is_bounded():
     with pytest.raises(ValueError, match=r"rate_window must be an integer in \[1, 10,000\], got 0"):
         ExplorerParams(rate_window=0)
+
+
+def test_a_reading_object_in_place_of_its_name_gives_the_same_trial_bit_for_bit():
+    """run_trial(discard=...) (a student's own rule, notebook 03) with A's own reading object
+    is the named reading's trial exactly; a non-reading is refused by name."""
+    from sandbox.experiment import run_trial
+    from sandbox.params import preset
+    from sandbox.readings import DISCARDS
+    config = preset("A")
+    named = run_trial(config, 3, resets=2, steps_per_reset=3_000)
+    given = run_trial(config, 3, resets=2, steps_per_reset=3_000,
+                      discard=DISCARDS[config.discard])
+    assert np.array_equal(named.cover_rate_curve()[1], given.cover_rate_curve()[1])
+    assert np.array_equal(named.poses, given.poses) and len(named.fragments) == len(given.fragments)
+    never = run_trial(config, 3, resets=2, steps_per_reset=3_000, discard=DISCARDS["never"])
+    assert never.n_discarded == 0
+    with pytest.raises(TypeError, match="discard must be a readings.Discard"):
+        run_trial(config, 3, resets=1, steps_per_reset=100, discard="lifetime_rate")

@@ -24,7 +24,7 @@ import nbformat
 import numpy as np
 import pytest
 
-from sandbox import lessons
+from sandbox import intervals, lessons
 from sandbox.notebook import notebook_scale
 from sandbox.reproduce import load_results
 
@@ -261,17 +261,17 @@ def test_the_small_n_rule_by_hand():
     cannot tell, whatever the numbers."""
     from sandbox import voice
 
-    d, lo, hi, df = voice.t_interval([0.5, 0.6, 0.7], [0.2, 0.3, 0.4])
+    d, lo, hi, df = intervals.t_interval([0.5, 0.6, 0.7], [0.2, 0.3, 0.4])
     assert df == pytest.approx(4.0) and d == pytest.approx(0.3)
     assert (lo, hi) == (pytest.approx(0.3 - 2.7764 * 0.081650, abs=2e-4), pytest.approx(0.3 + 2.7764 * 0.081650, abs=2e-4))
     for df, table in ((1, 12.706), (2, 4.303), (10, 2.228), (29, 2.045)):
-        assert voice.t_quantile(0.975, df) == pytest.approx(table, abs=1e-3)
+        assert intervals.t_quantile(0.975, df) == pytest.approx(table, abs=1e-3)
     said = voice.say_few([0.5, 0.6, 0.7], [0.2, 0.3, 0.4], names=("x", "y"))
     assert said.verdict == "x higher" and "95 % t interval [+0.073, +0.527] (3 trials each)" in said.reason
     assert voice.say_few([0.9], [0.1]).verdict == "one seed cannot tell"
     two = voice.say_few([0.9, 0.91], [0.1, 0.11])
     assert two.verdict == "2 seeds cannot tell" and not two.differs  # a huge gap, still too few
-    paired = voice.t_interval([1.0, 2.0, 4.0], [0.0, 1.0, 2.0], paired=True)  # d = 1, 1, 2: sd 0.57735
+    paired = intervals.t_interval([1.0, 2.0, 4.0], [0.0, 1.0, 2.0], paired=True)  # d = 1, 1, 2: sd 0.57735
     assert paired[3] == 2 and paired[1] == pytest.approx(4 / 3 - 4.3027 * 0.57735 / np.sqrt(3), abs=1e-3)
 
 

@@ -108,11 +108,9 @@ def try_reading(reading, seeds: Sequence[int] = EXTENSION_SEEDS, episodes: int =
     readings.DISCARDS, A's own by default) on the same ``seeds``, ``episodes`` × ``steps_per_reset``
     steps each (the paper's world and Table 1 otherwise), and compare the final r_s per seed
     (paired, ``voice.say_few``). Nothing is written: the runs stay in memory."""
-    from ..algorithm import Explorer
-    from ..episodes import learn
-    from ..params import ExplorerParams
+    from ..experiment import run_trial
+    from ..params import preset
     from ..readings import DISCARDS, Discard
-    from ..world import World, WorldParams
 
     if not isinstance(reading, Discard):
         raise ValueError(f"reading must be an instance of a readings.Discard subclass, got {type(reading).__name__}")
@@ -124,16 +122,11 @@ def try_reading(reading, seeds: Sequence[int] = EXTENSION_SEEDS, episodes: int =
     if not seeds or int(episodes) < 1 or int(steps_per_reset) < 1:
         raise ValueError("seeds must name at least one seed, episodes and steps_per_reset be >= 1")
     name = name or type(reading).__name__
-    world_params = WorldParams()
     rates, kept = {name: [], against: []}, {name: [], against: []}
     for label, judge in ((name, reading), (against, DISCARDS[against])):
-        for seed in seeds:
-            explorer = Explorer(ExplorerParams(), n_sensors=world_params.n_boxes,
-                                n_values=world_params.n_regions, rng=np.random.default_rng(seed),
-                                max_episode_steps=int(steps_per_reset))
-            explorer._discard = judge  # the reading under test, in place of A's own (teaching only)
-            learn(explorer, World(world_params), int(episodes), int(steps_per_reset))
-            rates[label].append(explorer.cover_rate)
-            kept[label].append(explorer.n_fragments)
+        for seed in seeds:  # A with Table 1's parameters; only the discard reading differs
+            result = run_trial(preset("A"), seed, int(episodes), int(steps_per_reset), discard=judge)
+            rates[label].append(result.final_cover_rate)
+            kept[label].append(len(result.fragments))
     said = voice.say_few(rates[name], rates[against], paired=True, names=(name, against), what="final r_s")
     return ReadingTrial(name, seeds, {k: np.array(v) for k, v in rates.items()}, kept, said)
