@@ -428,8 +428,11 @@ def claims_table(claims: Mapping, sensitivity: bool = True, protocol: int = 1) -
                  f"reading `{stage['reading']}`; bootstrap B = {claims['bootstrap']['B']:,}, seed "
                  f"{claims['bootstrap']['seed']}, α = {claims['bootstrap']['alpha']} per claim (Holm). "
                  f"For a claim in parts the effect is its first part's. A \"greater\" claim also "
-                 f"fails when its difference is shown to lie within the margin (±0.03 for r_s): "
-                 f"the equivalence rule, which counts a lead that small as none.")
+                 f"fails when its difference is shown to lie within the margin (±0.03 for r_s) and "
+                 f"its lead is not shown: the equivalence rule, which counts a lead that small as "
+                 f"none. Where both are shown (a lead, inside the margin) the verdict takes "
+                 f"\"holds\", and says so (protocol 3 fixed this order; protocols 1 and 2 never "
+                 f"wrote one down: docs/protocol.md, deviation 5).")
     if sensitivity and "sensitivity" in stage:
         extra = "; ".join(f"{cid} {voice.say(claims=claims, claim=cid, protocol=protocol, sensitivity=True).text}"
                           for cid in stage["sensitivity"]["verdicts"])
@@ -462,23 +465,51 @@ def selection_table_2(claims: Mapping) -> str:
 
 
 def claims_side_by_side(claims: Mapping) -> str:
-    """Markdown: each claim's verdict under protocol 1 and under protocol 2 (fresh seeds, A's
-    reading chosen again), each with its reason in plain words. Protocol 1's stand as made."""
-    one = claims["claims"]
-    two = claims.get("protocol_2", {}).get("claims")
-    head = f"| claim | the paper says | protocol 1 (`{one['reading']}`, seeds {one['seeds'][0]}–{one['seeds'][-1]}) |"
-    if two:
-        head += f" protocol 2 (`{two['reading']}`, seeds {two['seeds'][0]}–{two['seeds'][-1]}) |"
-    lines = [head, "|---|---|---|" + ("---|" if two else "")]
-    for cid, item in one["verdicts"].items():
-        shown = [voice.say(claims=claims, claim=cid, protocol=p).markdown(with_subject=False)
-                 for p in ((1, 2) if two else (1,))]
+    """Markdown: each claim's verdict under every protocol that ran (1; 2: fresh seeds, A's
+    reading chosen again; 3: the confirmatory replication), each with its reason in plain
+    words. Earlier protocols' verdicts stand as made."""
+    stages = [(n, stage) for n, stage in ((1, claims["claims"]),
+                                          (2, claims.get("protocol_2", {}).get("claims")),
+                                          (3, claims.get("protocol_3", {}).get("claims"))) if stage]
+    head = "| claim | the paper says | " + " | ".join(
+        f"protocol {n} (`{st['reading']}`, seeds {st['seeds'][0]}–{st['seeds'][-1]})" for n, st in stages) + " |"
+    lines = [head, "|---|---|" + "---|" * len(stages)]
+    for cid, item in claims["claims"]["verdicts"].items():
+        shown = [voice.say(claims=claims, claim=cid, protocol=n).markdown(with_subject=False)
+                 for n, _ in stages]
         lines.append(f"| {cid} | {item['text']} | " + " | ".join(shown) + " |")
-    sizes = [f"{p['trials']} trials per configuration × {p['resets']} episodes" for p in (one, two) if p]
-    lines += ["", " (protocol 1); ".join(sizes) + (" (protocol 2)" if two else "") +
-              ". The statistics, margins and rules are the same (docs/protocol.md). Each reason "
-              "quotes the interval and the branch of the rule that decided."]
+    sizes = [f"{st['trials']} trials per configuration × {st['resets']} episodes (protocol {n})"
+             for n, st in stages]
+    lines += ["", "; ".join(sizes) + ". The statistics, margins and rules are the same "
+              "(docs/protocol.md). Each reason quotes the interval and the branch of the rule that decided."]
     return "\n".join(lines)
+
+
+def orders_table(claims: Mapping) -> str:
+    """Markdown: each claim's verdict under both orders of the rule's branches ("holds" first,
+    "fails" first; ``verdicts.branch_verdicts``) for every protocol that ran, the reported one
+    in bold, and protocol 3's status (docs/protocol.md, deviation 5 and addendum 3)."""
+    from .verdicts import branch_verdicts
+    stages = [(n, stage) for n, stage in ((1, claims["claims"]),
+                                          (2, claims.get("protocol_2", {}).get("claims")),
+                                          (3, claims.get("protocol_3", {}).get("claims"))) if stage]
+    lines = ["| claim | " + " | ".join(f"protocol {n}: holds first / fails first" for n, _ in stages) + " |",
+             "|---|" + "---|" * len(stages)]
+    for cid in claims["claims"]["verdicts"]:
+        cells = []
+        for n, stage in stages:
+            item = stage["verdicts"][cid]
+            both = branch_verdicts(item["description"], item["verdict"])
+            reported = item["verdict"]["verdict"]
+            words = [f"**{v}**" if v == reported and i == 0 else v
+                     for i, v in enumerate((both["holds_first"], both["fails_first"]))]
+            cells.append(" / ".join(words) + (" (both branches met)" if both["both_met"] else ""))
+        lines.append(f"| {cid} | " + " | ".join(cells) + " |")
+    note = ("Protocol 3 registered \"holds\" first before its runs." if len(stages) == 3 else
+            "Protocol 3, the confirmatory replication that fixes the order in advance (100 fresh "
+            "trials per configuration), has not finished: its runs resume with `python -m sandbox "
+            "claims --protocol 3 --scale medium`.")
+    return "\n".join(lines + ["", "Bold: the reported verdict (the code checks \"holds\" first). " + note])
 
 
 def _effect_words(claims: Mapping, cid: str) -> str:
