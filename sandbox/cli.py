@@ -18,7 +18,7 @@ from .params import PRESETS
 
 from .readings import DISCARD_READINGS
 from .experiment import DEFAULT_SETTING, SETTINGS, setting
-from .files import DamagedFile, WriteError
+from .files import DamagedFile, WriteError, check_path
 from .workers import WORKER_TIMEOUT_S, ClusterError, Terminated, interrupt_safely
 from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
                      MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS,
@@ -43,7 +43,10 @@ def _path(text: str) -> Path:
     """A path option's value; an empty one would silently mean the current folder."""
     if not text.strip():
         raise argparse.ArgumentTypeError("must not be empty")
-    return Path(text)
+    try:
+        return check_path(text, "the path")
+    except ValueError as error:  # a name the system cannot hold (over 255 bytes, a NUL)
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 _SIZE = (f"episodes per trial, 1-{MAX_RESETS:,} (default 200, the paper's)",
@@ -61,7 +64,7 @@ def _cluster_options(parser: _Parser) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="run the trials on the Dask scheduler at ADDRESS, e.g. tcp://host:8786 "
                              "(wins over --workers; needs the dask extra)")
-    parser.add_argument("--worker-timeout", type=float, default=WORKER_TIMEOUT_S, metavar="SECONDS",
+    parser.add_argument("--worker-timeout", type=float, default=None, metavar="SECONDS",
                         help=f"with --scheduler: stop (exit 1) after this long with no Dask worker "
                              f"(default {WORKER_TIMEOUT_S:g})")
 
@@ -131,7 +134,7 @@ def _build_parser() -> _Parser:
                      help="folder for trials/ (resumable), sweep.csv, sweep_cells.csv and sweep.json")
 
     gif = _command(sub, "gif", help="a GIF of an explorer's behaviour after learning")
-    gif.add_argument("--algorithm", choices=PRESETS, default="A")
+    gif.add_argument("--algorithm", choices=PRESETS, default=None, help="the explorer (default A)")
     gif.add_argument("--seed", type=int, default=0, help=f"the trial's seed, 0-{MAX_SEED:,} (default 0)")
     gif.add_argument("--seconds", type=float, default=30.0,
                      help=f"s of the recorded episode, 0.02-{MAX_GIF_SECONDS:g} (default 30)")
@@ -144,7 +147,7 @@ def _build_parser() -> _Parser:
     gif.add_argument("--dpi", type=float, default=70.0, help="resolution, 10-300 (default 70)")
     gif.add_argument("--base-actions", action="store_true",
                      help="play the fragments kept in U_I one after another instead")
-    gif.add_argument("--max-fragments", type=int, default=8,
+    gif.add_argument("--max-fragments", type=int, default=None,
                      help=f"with --base-actions: at most this many, the most played, 1-{MAX_GIF_FRAGMENTS} (default 8)")
     gif.add_argument("--all", action="store_true",
                      help="write gif_A_learned, gif_A_base_actions and gif_random into the folder --out")
@@ -332,6 +335,13 @@ def _gif_start(text: str):
 
 def _gif(args):
     from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
+    if args.max_fragments is not None and not (args.base_actions or args.all):
+        raise ValueError("--max-fragments would do nothing without --base-actions: leave it out")
+    if args.all and args.algorithm is not None:
+        raise ValueError("--algorithm would do nothing with --all (it records A, its base actions "
+                         "and Random): leave it out")
+    args.algorithm = "A" if args.algorithm is None else args.algorithm
+    args.max_fragments = 8 if args.max_fragments is None else args.max_fragments
     request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
                          learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
                          every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
@@ -404,8 +414,16 @@ def _claims(args):
 
 def _transfer(args):
     from .transfer import plan_transfer, run_transfer, stored_status
+    if args.status:
+        given = [name for name, on in (("--scheduler", args.scheduler is not None),
+                                       ("--worker-timeout", args.worker_timeout is not None),
+                                       ("--replace", args.replace), ("--workers", args.workers is not None))
+                 if on]
+        if given:
+            raise ValueError(f"{', '.join(given)} would do nothing with --status (it runs nothing): "
+                             f"leave {'them' if len(given) > 1 else 'it'} out")
     plan = plan_transfer(args.scale, args.out, args.store, deep=args.deep, workers=args.workers,
-                         replace=args.replace)
+                         replace=args.replace, status=args.status)
     if args.status:
         return lambda: print("\n".join(stored_status(plan)))
     executor = _executor(args)
@@ -414,6 +432,7 @@ def _transfer(args):
 
 def _slider_grid(args):
     from .slider_grid import check_grid, make_grid
+    check_workers(args.workers, "--workers")
     check_grid(args.scale, args.out, args.store, args.replace)
     executor = _executor(args)
 
@@ -491,9 +510,16 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _executor(args):
-    """The executor of ``--scheduler`` (sweep.executor_for), or None: local worker processes."""
+    """The executor of ``--scheduler`` (sweep.executor_for), or None: local worker processes.
+    ValueError if --worker-timeout is given without --scheduler (it would do nothing) or is
+    not a finite number > 0."""
+    from .limits import check_real
     from .sweep import executor_for
-    return executor_for(args.scheduler, args.worker_timeout)
+    if args.worker_timeout is not None and args.scheduler is None:
+        raise ValueError("--worker-timeout would do nothing without --scheduler: leave it out")
+    timeout = WORKER_TIMEOUT_S if args.worker_timeout is None else check_real(
+        "--worker-timeout", args.worker_timeout, 0.0, open_low=True)
+    return executor_for(args.scheduler, timeout)
 
 
 def _usage_error(args, message: str) -> int:

@@ -31,7 +31,7 @@ from typing import BinaryIO, Callable, Iterable, Iterator
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "make_folder", "save_png", "check_writable_folder", "why_unwritable",
+__all__ = ["atomic_write", "atomic_write_text", "make_folder", "save_png", "check_writable_folder", "check_path", "why_unwritable",
            "provenance", "WriteError", "DamagedFile", "reading", "read_json", "read_json_or_aside",
            "read_npz", "sha256_of", "move_aside", "remove_stale_tmp", "STALE_TMP_AGE_S"]
 
@@ -105,11 +105,34 @@ def atomic_write_text(path: "str | os.PathLike", text: str) -> Path:
     return atomic_write(path, lambda f: f.write(text.encode()))
 
 
+NAME_MAX = 255    # bytes of one file name (Linux, macOS, Windows)
+PATH_MAX = 4_095  # bytes of a whole path (Linux)
+
+
+def check_path(path: "str | os.PathLike", option: str = "--out") -> Path:
+    """``path`` if the system can name it: ValueError naming ``option`` for an empty path, a
+    NUL byte, a name longer than NAME_MAX bytes or a path longer than PATH_MAX bytes (the
+    system would refuse it with ENAMETOOLONG in the middle of a run)."""
+    text = os.fspath(path)
+    if not str(text).strip():  # Path("") would be the current folder
+        raise ValueError(f"{option} must be a path, got an empty one")
+    if "\0" in str(text):
+        raise ValueError(f"{option} must not contain a NUL byte, got {str(text)!r}")
+    for part in Path(text).parts:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise ValueError(f"{option} has a name of {len(os.fsencode(part)):,} bytes ({part[:24]}...); "
+                             f"a file name may have at most {NAME_MAX} bytes")
+    if len(os.fsencode(os.path.abspath(text))) > PATH_MAX:
+        raise ValueError(f"{option} is a path of more than {PATH_MAX:,} bytes: choose a shorter one")
+    return Path(text)
+
+
 def check_writable_folder(folder: "str | os.PathLike", option: str = "--out") -> Path:
     """Check that ``folder`` exists and is writable, or could be created: ValueError naming
     ``option`` if not. Creates nothing (a command checks all its inputs before it writes)."""
     if not str(folder).strip():  # Path("") would be the current folder
         raise ValueError(f"{option} must be a folder, got an empty path")
+    check_path(folder, option)
     why = why_unwritable(folder)
     if why is None:
         return Path(folder)
@@ -120,8 +143,11 @@ def why_unwritable(folder: "str | os.PathLike") -> str | None:
     """Why ``folder`` could neither be written nor created (a file in the way, a folder that
     is not writable), or None if it can. Creates nothing."""
     existing = Path(folder)
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
+    try:
+        while not existing.exists() and existing != existing.parent:
+            existing = existing.parent
+    except OSError as error:  # ENAMETOOLONG, ELOOP (a symlink loop), EACCES
+        return error.strerror or str(error)
     if not existing.is_dir():
         return f"the file {str(existing)!r} is in the way"
     if not os.access(existing, os.W_OK | os.X_OK):
@@ -163,6 +189,8 @@ def reading(path: "str | os.PathLike") -> Iterator[None]:
 def read_json(path: "str | os.PathLike"):
     """The JSON at ``path``; DamagedFile naming it if it is not JSON (FileNotFoundError if absent)."""
     path = Path(path)
+    if path.is_dir():  # a folder where the file belongs: not what was written
+        raise DamagedFile(path, "a folder where a file belongs")
     text = path.read_bytes()
     with reading(path):
         return json.loads(text)
@@ -187,6 +215,8 @@ def read_npz(path: "str | os.PathLike") -> dict:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(errno.ENOENT, "no such file", str(path))
+    if path.is_dir():
+        raise DamagedFile(path, "a folder where a file belongs")
     with reading(path), np.load(path, allow_pickle=False) as z:
         return {k: z[k] for k in z.files}
 
@@ -213,6 +243,10 @@ def move_aside(paths: Iterable["str | os.PathLike"], reason: str, what: str = "d
     moved = []
     for path in paths:
         target = path.parent / "damaged" / f"{stamp}_{path.name}"
+        if target.parent.is_symlink() or (target.parent.exists() and not target.parent.is_dir()):
+            raise WriteError(errno.EEXIST, "damaged/ is a link or a file, not a folder beside the "
+                             "damaged entry (move it away and run again): "
+                             f"{' '.join(str(reason).split())}", str(target.parent))
         try:
             target.parent.mkdir(exist_ok=True)
             os.replace(path, target)

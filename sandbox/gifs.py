@@ -41,7 +41,7 @@ from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
-from .manifest import Producer, configuration, guard, guard_maker
+from .manifest import Producer, configuration, guard_maker, may_write
 from .manifest import record as manifest_record
 from .world import WorldParams
 
@@ -166,7 +166,7 @@ def check_out(out, folder: bool = False, request: "GifRequest | None" = None,
     if request is not None:
         producer = _producer(request, folder)
         names = FIGURE_GIFS if folder else [out.name]
-        guard(target, producer, names, replace=replace)
+        may_write(target, producer=producer, names=names, replace=replace)
         for name in names:
             guard_maker(target / name, producer, replace=replace)
     return out
@@ -319,7 +319,7 @@ def make_gif(request: GifRequest, path, replace: bool = False) -> Path:
     the folder's MANIFEST.json; refused (ValueError) over a GIF made with more learning, or
     with other options unless ``replace``."""
     path = Path(path)
-    guard(path.parent, _producer(request), [path.name], replace=replace)
+    may_write(path.parent, producer=_producer(request), names=[path.name], replace=replace)
     remove_stale_tmp(path.parent)
     written = (_draw_pair(request, path) if request.side_by_side
                else _draw(request, _record(request), path))
@@ -334,7 +334,7 @@ def make_gifs(out="figures", request: GifRequest | None = None, replace: bool = 
     Algorithm Random, which learns nothing, with the same seed and length."""
     base = request if request is not None else GifRequest()
     out = Path(out)
-    guard(out, _producer(base, True), FIGURE_GIFS, replace=replace)
+    may_write(out, producer=_producer(base, True), names=FIGURE_GIFS, replace=replace)
     remove_stale_tmp(out)
     a = dataclasses.replace(base, algorithm="A", base_actions=False)
     random, record = dataclasses.replace(a, algorithm="random"), _record(a)

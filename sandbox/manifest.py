@@ -13,20 +13,24 @@ writes by default, and checks the folders and the guard before anything runs.
 from __future__ import annotations
 
 import json
+import math
+import numbers
 import os
 from dataclasses import asdict, dataclass, is_dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable
 
-from .files import atomic_write_text, check_writable_folder
+from .files import atomic_write_text, check_path, check_writable_folder
+from .limits import DT
 from .params import A_READING
 
 __all__ = ["guard_maker", "MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "configuration", "guard",
-           "refuse_guarded", "record", "read"]
+           "refuse_guarded", "record", "read", "may_write", "resolved", "REPOSITORY", "COMMITTED"]
 
 MANIFEST = "MANIFEST.json"
-COMMITTED = Path(__file__).resolve().parent.parent / "figures"  # the repository's committed results
+REPOSITORY = Path(__file__).resolve().parent.parent  # default folders are relative to it
+COMMITTED = REPOSITORY / "figures"  # the repository's committed results
 SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
 
 
@@ -113,58 +117,271 @@ class Destinations:
         return Producer.of_scale(self.kind, f"python -m sandbox {self.kind} --scale {scale}", scale, config)
 
     def out_for(self, scale: str, out: "str | os.PathLike | None" = None) -> Path:
-        """``out`` if given, else the default folder of ``scale`` (``out`` or ``quick_out``)."""
-        return Path(out if out is not None else (self.out if scale == self.full else self.quick_out))
+        """``out`` if given (relative to the working folder, as the user typed it), else the
+        default folder of ``scale`` (``out`` or ``quick_out``) in the repository, wherever
+        the command runs from."""
+        if out is not None:
+            return Path(out)
+        return REPOSITORY / (self.out if scale == self.full else self.quick_out)
+
+    def _store_for(self, scale: str, out: Path, store: "str | os.PathLike | None") -> Path | None:
+        if self.store is None:
+            return None
+        if store is not None:
+            return Path(store)
+        return REPOSITORY / self.store if scale == self.full else out / self.quick_store
+
+    def documented(self, scale: str, out: Path, store: Path | None) -> bool:
+        """Is this the documented full-scale run: the full scale, into its default folders?"""
+        if scale != self.full:
+            return False
+        default = self.out_for(scale), self._store_for(scale, self.out_for(scale), None)
+        return (resolved(out) == resolved(default[0])
+                and (store is None or resolved(store, self.store_option) == resolved(default[1])))
 
     def resolve(self, scale: str, out: "str | os.PathLike | None" = None,
                 store: "str | os.PathLike | None" = None,
-                producer: Producer | None = None, replace: bool = False) -> tuple[Path, Path | None]:
+                producer: Producer | None = None, replace: bool = False,
+                read_only: bool = False) -> tuple[Path, Path | None]:
         """(out, store) of a run at ``scale``; given folders win over the defaults. ValueError
-        naming the option if a folder cannot be written, or if ``out`` holds files a larger run
-        or another configuration made (``guard``; ``producer`` defaults to
-        ``self.producer(scale)``). Creates nothing."""
-        full = scale == self.full
+        naming the option if a folder cannot be written or may not be written (``may_write``:
+        the committed figures/ take only the documented full-scale run; ``out`` must not hold
+        files a larger run or another configuration made; ``producer`` defaults to
+        ``self.producer(scale)``). ``read_only``: a query that writes nothing (only the names
+        are checked). Creates nothing."""
         out = self.out_for(scale, out)
+        store = self._store_for(scale, out, store)
+        check_path(out)
+        if store is not None:
+            check_path(store, self.store_option)
+        if read_only:
+            return out, store
         check_writable_folder(out)
-        if self.store is not None:
-            store = Path(store if store is not None else (self.store if full else out / self.quick_store))
+        if store is not None:
             check_writable_folder(store, self.store_option)
-        guard(out, producer or self.producer(scale), replace=replace)
+        documented = self.documented(scale, out, store)
+        maker = producer or self.producer(scale)
+        may_write(out, producer=maker, replace=replace, documented=documented)
+        if store is not None:
+            may_write(store, option=self.store_option, producer=maker, documented=False, within=out,
+                      guard_files=False)
         return out, store
+
+
+_FIELDS = MappingProxyType({"kind": str, "command": str, "scale": str, "size": numbers.Real,
+                            "config": (dict, type(None))})  # Producer's fields and their types
 
 
 def read(folder: "str | os.PathLike") -> dict[str, Producer]:
     """The manifest of ``folder``: file name (relative to the folder) -> its producer; empty
-    when there is none. A damaged manifest is a ValueError naming it."""
+    when there is none. One that is not JSON or breaks the schema (``_check_entries``:
+    types, finite sizes, names inside the folder) is a ValueError naming it and what is wrong."""
     path = Path(folder) / MANIFEST
     if not path.exists():
         return {}
     try:
-        entries = json.loads(path.read_text())["files"]
-        return {name: Producer(**entry) for name, entry in entries.items()}
-    except (ValueError, KeyError, TypeError) as error:
-        raise ValueError(f"{path} cannot be read ({type(error).__name__}: {error}); "
-                         f"move it aside to write into {folder}") from None
+        doc = json.loads(path.read_bytes())
+        return {name: Producer(**entry) for name, entry in _check_entries(doc).items()}
+    except (ValueError, KeyError, TypeError, OSError) as error:
+        why = str(error) if isinstance(error, _Schema) else f"{type(error).__name__}: {error}"
+        raise ValueError(f"{path} cannot be read ({' '.join(why.split())}); restore it "
+                         f"(git checkout) or move it aside to write into {folder}") from None
+
+
+class _Schema(ValueError):
+    """What of a MANIFEST breaks its schema, in words."""
+
+
+def _check_entries(doc) -> dict:
+    """``doc["files"]`` if ``doc`` is {"files": {name: entry}} with each name a relative path
+    inside the folder and each entry holding Producer's fields with their types and a finite
+    size >= 0; _Schema saying what is wrong if not."""
+    if not isinstance(doc, dict) or not isinstance(doc.get("files"), dict):
+        raise _Schema('it must be an object with "files": {file name: its maker}')
+    for name, entry in doc["files"].items():
+        parts = Path(name).parts
+        if (not name or "\0" in name or Path(name).is_absolute() or ".." in parts or "\\" in name
+                or any(len(os.fsencode(p)) > 255 for p in parts) or name == MANIFEST):
+            raise _Schema(f"the file name {name!r} is not a name inside the folder")
+        if not isinstance(entry, dict):
+            raise _Schema(f"the entry of {name!r} must be an object, got {type(entry).__name__}")
+        missing = set(_FIELDS) - {"config"} - set(entry)
+        unknown = set(entry) - set(_FIELDS)
+        if missing or unknown:
+            raise _Schema(f"the entry of {name!r} " + (f"lacks {', '.join(sorted(missing))}" if missing
+                                                       else f"has unknown fields {', '.join(sorted(unknown))}"))
+        for field, kind in _FIELDS.items():
+            value = entry.get(field)
+            if field in entry and (not isinstance(value, kind) or isinstance(value, bool)):
+                raise _Schema(f"the {field} of {name!r} has the wrong type ({type(value).__name__})")
+        if not (math.isfinite(entry["size"]) and entry["size"] >= 0):
+            raise _Schema(f"the size of {name!r} must be a finite number >= 0, got {entry['size']!r}")
+    return doc["files"]
+
+
+def resolved(path: "str | os.PathLike", option: str = "--out") -> Path:
+    """``path`` absolute, with ``..`` and every symlink resolved (as far as it exists); a name
+    the system cannot hold is a ValueError naming ``option`` (``files.check_path``)."""
+    check_path(path, option)
+    try:
+        return Path(os.path.realpath(path))
+    except (OSError, ValueError) as error:
+        raise ValueError(f"{option} {str(path)!r} cannot be resolved ({error})") from None
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def _governing(target: Path) -> Path | None:
+    """The nearest folder at or above ``target`` (resolved) that holds a MANIFEST.json, up to
+    the repository holding it (a folder with ``.git``) or the file system's root."""
+    for folder in (target, *target.parents):
+        try:
+            if (folder / MANIFEST).is_file():
+                return folder
+            if (folder / ".git").exists():
+                return None
+        except OSError:  # a folder we may not look into holds nothing of ours
+            return None
+    return None
+
+
+def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Producer | None = None,
+              names: Iterable[str] | None = None, replace: bool = False,
+              documented: bool | None = None, within: "str | os.PathLike | None" = None,
+              guard_files: bool = True) -> Path:
+    """The one "may I write here" check of every command; ValueError naming ``option`` if not.
+    Creates nothing. Paths are compared RESOLVED (``..``, symlinks), so no spelling reaches
+    around it.
+
+    - Inside the repository's committed ``figures/`` a file comes only from its documented
+      command at full scale: ``documented`` True (the caller knows: the full scale into its
+      default folders), or None: every one of ``names`` is already in the folder's MANIFEST,
+      spelled exactly so, made by ``producer``'s kind (a GIF's command is what MANIFEST
+      names). ``producer`` None (run, sweep, actions): never.
+    - Elsewhere, below a folder holding a MANIFEST.json (``path`` or a parent, up to the
+      repository): ``producer`` None never writes there; a producer writes into that folder
+      itself, or below it only into its own ``within`` folder (a store inside its out).
+    - Into a MANIFEST folder, ``guard`` then refuses to replace a file a larger run made, or
+      (unless ``replace``) one of another configuration; ``guard_files`` False skips it (a
+      store holds no MANIFEST files).
+    Returns ``path`` as given."""
+    target = resolved(path, option)
+    committed = Path(os.path.realpath(COMMITTED))
+    if _inside(target, committed):
+        wanted = None if names is None else list(names)
+        allowed = producer is not None and (documented if documented is not None
+                                            else _recorded(target, producer, wanted, option, path))
+        if not allowed:
+            named = Path(path) / wanted[0] if wanted is not None and len(wanted) == 1 else Path(path)
+            raise ValueError(f"{option} {str(named)!r} is in {str(committed)!r} (the committed results), "
+                             f"whose files come only from the commands its {MANIFEST} names, at full "
+                             f"scale: choose another {option}")
+        if guard_files:
+            guard(target, producer, wanted, option, replace, shown=path)
+        return Path(path)
+    home = _governing(target)
+    if home is None:
+        return Path(path)
+    if producer is None:
+        raise ValueError(f"{option} {str(path)!r} is in {str(home)!r}, whose files come only from the "
+                         f"commands its {MANIFEST} names: choose another {option}")
+    if home != target:
+        mine = within is not None and _inside(target, resolved(within))
+        if not mine:
+            raise ValueError(f"{option} {str(path)!r} is inside {str(home)!r}, whose files come only from "
+                             f"the commands its {MANIFEST} names: choose another {option}")
+        return Path(path)
+    if guard_files:
+        guard(target, producer, names, option, replace, shown=path)
+    return Path(path)
+
+
+def _recorded(target: Path, producer: Producer, names: list[str] | None, option: str, shown) -> bool:
+    """Is every one of ``names`` in ``target``'s MANIFEST, spelled exactly so, by ``producer``'s
+    kind? A name that differs only in case is refused in words (a new file on a case-sensitive
+    disk, the committed one on another)."""
+    if not names or not (target / MANIFEST).is_file():
+        return False
+    entries = read(target)
+    for name in names:
+        if name in entries:
+            if entries[name].kind != producer.kind:
+                return False
+            continue
+        twin = next((n for n in entries if n.casefold() == name.casefold()), None)
+        if twin is not None:
+            raise ValueError(f"{option} {str(Path(shown) / name)!r} differs only in case from {twin}, a committed "
+                             f"file: choose another {option}")
+        return False
+    return True
+
+
+def _rank(made: Producer) -> int | None:
+    scale = (made.config or {}).get("scale")
+    return SCALE_SIZES.get(scale) if isinstance(scale, str) else None
+
+
+def _gif_sizes(sizes: dict) -> dict:
+    """A GIF's sizes, each larger = more of the recording: learned steps, seconds, frames, dpi."""
+    every = sizes.get("every") or 1
+    return {"learning": sizes.get("learned_episodes", 0) * sizes.get("steps_per_reset", 0),
+            "seconds": sizes.get("seconds", 0), "frames": round(sizes.get("seconds", 0) / DT / every),
+            "dpi": sizes.get("dpi", 0), "fragments": sizes.get("max_fragments", 0)
+            if sizes.get("base_actions") else 0}
+
+
+def _downstream_sizes(sizes: dict) -> dict:
+    learner = sizes.get("learner") if isinstance(sizes.get("learner"), dict) else {}
+    return {"seeds": sizes.get("seeds", 0), "episodes": learner.get("episodes", 0),
+            "source steps": sizes.get("source_resets", 0) * sizes.get("source_steps", 0)}
+
+
+_SIZES = MappingProxyType({"gif": _gif_sizes, "downstream": _downstream_sizes})
+
+
+def smaller(new: Producer, made: Producer) -> str | None:
+    """None if ``new`` is not a smaller run than ``made`` (of one kind); else how it is, in
+    words ('' when its scale or size says it all): a lower scale (whatever its options), a
+    smaller size, or, for a GIF or downstream, any one of its sizes smaller (a GIF of 0.1 s
+    at 10 dpi is smaller, whatever its learning)."""
+    if _rank(new) is not None and _rank(made) is not None and _rank(new) < _rank(made):
+        return ""
+    if made.size > new.size:
+        return ""
+    sizes = _SIZES.get(made.kind)
+    old, mine = ((made.config or {}).get("sizes"), (new.config or {}).get("sizes"))
+    if sizes is None or not isinstance(old, dict) or not isinstance(mine, dict):
+        return None
+    try:
+        a, b = sizes(old), sizes(mine)
+        less = [f"{k} {b[k]:g} < {a[k]:g}" for k in a if b[k] < a[k]]
+    except TypeError:  # a recorded size of another type: compared by size alone
+        return None
+    return ", ".join(less) if less else None
 
 
 def guard(folder: "str | os.PathLike", producer: Producer, names: Iterable[str] | None = None,
-          option: str = "--out", replace: bool = False) -> None:
+          option: str = "--out", replace: bool = False, shown=None) -> None:
     """ValueError naming ``option`` if ``folder`` holds a file (of ``names``, default any) that
-    a larger run of the same kind made, or one of another configuration (unless ``replace``):
-    the new run would replace or delete it."""
+    a larger run of the same kind made (``smaller``; ``replace`` never lets it), or one of
+    another configuration (unless ``replace``): the new run would replace or delete it."""
+    shown = str(folder if shown is None else shown)
     wanted = None if names is None else set(names)
     for name, made in sorted(read(folder).items()):
         if wanted is not None and name not in wanted:
             continue
         if made.kind != producer.kind or not (Path(folder) / name).exists():
             continue
-        if made.size > producer.size:
-            raise ValueError(f"{option} {str(folder)!r} holds {name}, made by `{made.command}` "
-                             f"({made.scale}); this run ({producer.scale}) would replace it: "
-                             f"choose another {option}")
+        less = smaller(producer, made)
+        if less is not None:
+            raise ValueError(f"{option} {shown!r} holds {name}, made by `{made.command}` "
+                             f"({made.scale}); this run ({producer.scale}) would replace it"
+                             f"{f' with a smaller one ({less})' if less else ''}: choose another {option}")
         differs = producer.differs_from(made)
         if differs and not replace:
-            raise ValueError(f"{option} {str(folder)!r} holds {name}, made by `{made.command}` "
+            raise ValueError(f"{option} {shown!r} holds {name}, made by `{made.command}` "
                              f"with another {differs}; this run would replace it: choose another "
                              f"{option}, or add --replace to regenerate it on purpose")
 
@@ -174,10 +391,12 @@ def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: st
     """ValueError naming ``option`` if the file at ``path`` is in its folder's MANIFEST and was
     made by another command: another kind, or the same kind with other options (``producer``
     None: a command that never writes MANIFEST files, such as ``actions``). ``replace`` lets a
-    producer of the same kind replace it on purpose; another kind never does."""
+    producer of the same kind replace it on purpose; another kind never does. The folder is
+    resolved (``..``, symlinks)."""
     path = Path(path)
-    made = read(path.parent).get(path.name)
-    if made is None or not path.exists():
+    folder = resolved(path.parent, option)
+    made = read(folder).get(path.name)
+    if made is None or not (folder / path.name).exists():
         return
     if producer is not None and made.kind == producer.kind and (
             replace or (made.command == producer.command and not producer.differs_from(made))):
@@ -188,19 +407,11 @@ def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: st
 
 
 def refuse_guarded(folder: "str | os.PathLike", option: str = "--out") -> None:
-    """ValueError naming ``option`` if ``folder`` holds a MANIFEST.json or lies in the
-    repository's committed ``figures/`` (``figures/data/trials`` included): their files come
-    only from the commands MANIFEST names, so a command that records nothing there (run,
-    sweep, actions) writes elsewhere. Creates nothing."""
-    target = Path(folder).absolute()
-    if (target / MANIFEST).is_file():
-        where = target
-    elif target == COMMITTED or COMMITTED in target.parents:
-        where = COMMITTED
-    else:
-        return
-    raise ValueError(f"{option} {str(folder)!r} is in {str(where)!r}, whose files come only from the "
-                     f"commands its {MANIFEST} names: choose another {option}")
+    """ValueError naming ``option`` if ``folder`` (resolved) lies in the repository's committed
+    ``figures/`` or at or below a folder holding a MANIFEST.json: their files come only from
+    the commands MANIFEST names, so a command that records nothing there (run, sweep,
+    actions) writes elsewhere (``may_write`` with no producer). Creates nothing."""
+    may_write(folder, option=option)
 
 
 def record(folder: "str | os.PathLike", producer: Producer, paths: Iterable["str | os.PathLike"]) -> Path:

@@ -90,11 +90,11 @@ class TrialStore:
         return (path.with_name(path.name + ".job.json"), path.with_name(path.name + ".npz"),
                 path.with_name(path.name + ".json"))
 
-    def load(self, job: Job) -> TrialSummary | None:
+    def load(self, job: Job, read_only: bool = False) -> TrialSummary | None:
         """The stored summary of this job, or None if it is not stored.
 
         A damaged entry is moved aside with one line on stderr and is None too (module
-        docstring).
+        docstring); with ``read_only`` (a status query) it is left where it is.
         """
         record_path, npz, js = self._files(job)
         if not record_path.exists():
@@ -103,8 +103,13 @@ class TrialStore:
             record = read_json(record_path)
             summary = self._verified(job, record)
         except ValueError as damage:  # files.DamagedFile, or a summary of an unknown format
-            move_aside([record_path, npz, js], damage, what="damaged stored trial")
+            if not read_only:
+                move_aside([record_path, npz, js], damage, what="damaged stored trial")
             return None
+        except OSError:  # unreadable (permissions): not stored, as far as we can tell
+            if read_only:
+                return None
+            raise
         return summary
 
     def _verified(self, job: Job, record) -> TrialSummary:
@@ -115,8 +120,8 @@ class TrialStore:
         if identity != json.loads(json.dumps(job.identity())):
             raise DamagedFile(record_path, "the record does not describe the job of its key")
         for path in (npz, js):
-            if not path.exists():
-                raise DamagedFile(path, "missing")
+            if not path.is_file():
+                raise DamagedFile(path, "missing" if not path.exists() else "a folder where a file belongs")
         checksums = record.get("sha256")
         if checksums is not None:
             for kind, path in (("npz", npz), ("json", js)):

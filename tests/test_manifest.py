@@ -62,9 +62,10 @@ def test_quick_downstream_into_a_paper_folder_stops_before_anything(tmp_path, ca
 
 
 def test_quick_downstream_defaults_outside_figures():
-    plan = plan_downstream("quick")
-    assert plan.out == Path("runs/quick-downstream") and plan.cache == Path("runs/quick-downstream/cache")
-    assert plan_downstream("paper").out == Path("figures")
+    plan = plan_downstream("quick")  # the repository's folders, wherever it runs from
+    root = manifest.REPOSITORY
+    assert plan.out == root / "runs/quick-downstream" and plan.cache == root / "runs/quick-downstream/cache"
+    assert plan_downstream("paper").out == root / "figures"
 
 
 def test_every_committed_figure_names_its_maker():
@@ -87,7 +88,8 @@ def test_every_committed_figure_names_its_maker():
 ], ids=["reproduce", "claims", "downstream", "gif --all", "gif"])
 def test_no_quick_run_may_write_into_the_committed_figures(attempt):
     before = (FIGURES / manifest.MANIFEST).read_bytes()
-    with pytest.raises(ValueError, match=r"; this run \(.*\) would replace it: choose another --out"):
+    with pytest.raises(ValueError, match=r"(; this run \(.*\) would replace it|names, at full scale)"
+                                         r"(.*): choose another --out"):
         attempt()
     assert (FIGURES / manifest.MANIFEST).read_bytes() == before
 
@@ -107,14 +109,15 @@ def test_destinations_send_each_scale_to_its_folders(tmp_path, monkeypatch):
     """The full scale writes into the committed folders, any other scale under runs/ with its
     store inside; given folders win; nothing is created; the guard runs on the chosen out."""
     monkeypatch.chdir(tmp_path)
+    root = manifest.REPOSITORY  # defaults are the repository's, given folders the working folder's
     where = manifest.Destinations("claims", full="medium", out="figures", quick_out="runs/quick-claims",
                                   store="runs/fidelity")
-    assert where.resolve("medium") == (Path("figures"), Path("runs/fidelity"))
-    assert where.resolve("quick") == (Path("runs/quick-claims"), Path("runs/quick-claims/store"))
+    assert where.resolve("medium") == (root / "figures", root / "runs/fidelity")
+    assert where.resolve("quick") == (root / "runs/quick-claims", root / "runs/quick-claims/store")
     assert where.resolve("quick", "o") == (Path("o"), Path("o/store"))
     assert where.resolve("quick", "o", "s") == (Path("o"), Path("s"))
     inside = manifest.Destinations("reproduce", full="paper", out="figures", quick_out="runs/q")
-    assert inside.resolve("paper") == (Path("figures"), None)
+    assert inside.resolve("paper") == (root / "figures", None)
     assert not any(tmp_path.iterdir())  # resolving created nothing
     (tmp_path / "figures").mkdir()
     (tmp_path / "figures" / "claims.json").write_text("{}")
@@ -144,15 +147,16 @@ def test_a_file_in_the_manifest_is_replaced_only_by_its_maker(tmp_path):
     small = ["gif", "--learned-episodes", "0", "--seconds", "0.2", "--every", "2", "--dpi", "20"]
     assert sandbox(*small, "--out", str(gif)).returncode == 0
     digest = hashlib.sha256(gif.read_bytes()).hexdigest()
-    other = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--dpi", "20", "--out", str(gif))
+    other = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--every", "2", "--dpi", "20",
+                    "--out", str(gif))
     actions = sandbox("actions", "--from", str(root / "figures" / "data" / "trials"), "--out", str(gif))
     for done, hint in ((other, "or add --replace"), (actions, "choose another --out")):
         assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
         assert "a.gif" in done.stderr and "made by `python -m sandbox gif" in done.stderr and hint in done.stderr
     assert hashlib.sha256(gif.read_bytes()).hexdigest() == digest
     assert sandbox(*small, "--out", str(gif)).returncode == 0  # its maker again: allowed
-    again = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--dpi", "20", "--out", str(gif),
-                    "--replace")
+    again = sandbox("gif", "--learned-episodes", "0", "--seconds", "0.4", "--every", "2", "--dpi", "20",
+                    "--out", str(gif), "--replace")
     assert again.returncode == 0 and hashlib.sha256(gif.read_bytes()).hexdigest() != digest
 
 
@@ -174,7 +178,7 @@ def test_another_setting_never_writes_over_a_reproduction_and_has_its_own_folder
     assert {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in out.iterdir() if p.is_file()} == before
     assert check_reproduce("quick", None, 1, "original") == Path("runs/quick-figures-original")
     assert check_reproduce("paper", None, 1, "original") == Path("runs/figures-original")
-    assert check_reproduce("paper", None, 1) == Path("figures")  # the frozen setting: the committed folder
+    assert check_reproduce("paper", None, 1) == manifest.REPOSITORY / "figures"  # the committed folder
 
 
 def test_manifest_records_the_effective_configuration_and_guards_it(quick_reproduction, tmp_path):

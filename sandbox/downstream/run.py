@@ -28,6 +28,7 @@ from ..files import (DamagedFile, atomic_write, atomic_write_text, move_aside,
 from ..limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
                       check_choice, check_int, check_real, check_workers)
 from ..manifest import Destinations, Producer, configuration
+from ..manifest import read as manifest_read
 from ..manifest import record as manifest_record
 from ..plots.learning import learning_figure
 from ..workers import local_pool
@@ -230,7 +231,9 @@ def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet], tasks: list[Task
 
 
 def _base_action_gifs(plan: DownstreamPlan, a_set) -> list[Path]:
-    """gif_base_action_<k>.gif, one per base action of A's set; those of a larger set go."""
+    """gif_base_action_<k>.gif, one per base action of A's set; those a downstream run made
+    for a larger set go (MANIFEST.json says who made each; another command's or the user's
+    own file stays)."""
     from ..render import fragment_gif
 
     sc, field = plan.scale, empty_field(plan.task.world)
@@ -241,9 +244,11 @@ def _base_action_gifs(plan: DownstreamPlan, a_set) -> list[Path]:
         gifs.append(fragment_gif(play_from_rest([actions], field), [actions],
                                  plan.out / f"gif_base_action_{k}.gif", params=field,
                                  labels=[label], every=2, fps=20, dpi=sc.gif_dpi))
+    made = manifest_read(plan.out)  # only what a downstream run made goes, never another's file
     for stale in plan.out.glob("gif_base_action_*.gif"):  # left by a run with a larger set
         tail = stale.stem.rsplit("_", 1)[-1]
-        if tail.isdigit() and int(tail) > len(a_set):
+        if (tail.isdigit() and int(tail) > len(a_set) and stale.is_file()
+                and made.get(stale.name) is not None and made[stale.name].kind == "downstream"):
             stale.unlink()
     return gifs
 

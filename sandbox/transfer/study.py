@@ -18,7 +18,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..experiment import DEFAULT_SETTING
-from ..files import remove_stale_tmp
+from ..files import check_writable_folder, remove_stale_tmp
 from ..limits import check_choice, check_workers
 from ..manifest import Destinations, Producer, configuration
 from ..manifest import record as manifest_record
@@ -88,16 +88,20 @@ def producer(sc: TransferScale, deep: bool) -> Producer:
 
 
 def plan_transfer(scale: str = "paper", out=None, store=None, *, deep: bool = False,
-                  workers: int | None = None, replace: bool = False) -> TransferPlan:
+                  workers: int | None = None, replace: bool = False, status: bool = False) -> TransferPlan:
     """Validate everything before anything runs or is created (ValueError naming the option;
-    ImportError when --deep lacks the [deep] extra). A quick run never writes into figures/."""
+    ImportError when --deep lacks the [deep] extra). A quick run never writes into figures/.
+    ``status``: a read-only query (``stored_status``), so no folder needs to be writable."""
     check_choice("--scale", scale, tuple(SCALES))
     check_workers(workers, "--workers")
     sc = SCALES[scale]
     if deep:
         from .deep import require_deep
         require_deep()
-    out, store = FOLDERS.resolve(scale, out, store, producer(sc, deep), replace)
+    out, store = FOLDERS.resolve(scale, out, store, producer(sc, deep), replace, read_only=status)
+    if not status:  # a file where a store's folder belongs: refused now, not after a computation
+        for part in ("trials", "runs"):
+            check_writable_folder(store / part, "--store")
     return TransferPlan(sc, out, store, bool(deep), workers)
 
 
@@ -181,17 +185,17 @@ def stored_status(plan: TransferPlan) -> list[str]:
     sc = plan.scale
     jobs = source_jobs(sc.source_seeds, sc.source_resets, sc.source_steps)
     trials = TrialStore(plan.store / "trials")
-    missing = [j for js in jobs.values() for j in js if trials.load(j) is None]
+    missing = [j for js in jobs.values() for j in js if trials.load(j, read_only=True) is None]
     if missing:
         return [f"source trials: {len(missing)} of {sum(map(len, jobs.values()))} not stored yet in "
                 f"{plan.store / 'trials'}"]
-    sets = study_sets(sc, {name: trials.load_all(js) for name, js in jobs.items()})
+    sets = study_sets(sc, {name: [trials.load(j, read_only=True) for j in js] for name, js in jobs.items()})
     runs = RunStore(plan.store / "runs")
     lines = ["source trials: all stored"]
     for label, group in (("tabular", tabular_jobs(sc, sets)), ("deep", deep_jobs(sc, sets))):
         for task in sc.tasks:
             mine = [j for j in group if j.task.name == task.name]
             if mine:
-                done = sum(runs._files(j)[0].exists() for j in mine)
+                done = sum(runs.load(j, read_only=True) is not None for j in mine)
                 lines.append(f"{label:8s} {task.name:12s} {done:5d} of {len(mine):5d} learning runs stored")
     return lines
