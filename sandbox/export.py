@@ -16,17 +16,22 @@ from the committed ``figures/``); ``quick`` makes every heavy cell small (the te
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import copy
 import html
 import os
 import re
+import signal
 import subprocess
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, Sequence
 
+import jupyter_core.utils as jupyter_utils
 import nbformat
 from jinja2 import DictLoader, pass_context
 from latex2mathml.converter import convert as _latex_to_mathml
@@ -36,7 +41,7 @@ from nbclient.exceptions import CellTimeoutError
 from nbconvert import HTMLExporter
 from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath, MathInlineParser
 
-from .files import atomic_write_text, check_writable_folder, provenance
+from .files import atomic_write_text, check_writable_folder, make_folder, provenance
 from .limits import check_choice
 from .notebook import find_repo_root
 
@@ -261,21 +266,85 @@ def _failure(name: str, nb, index: int | None, error: Exception, timeout_s: floa
 def execute(path: Path, plan: ExportPlan) -> tuple[object, str | None]:
     """Run ``path`` top to bottom on a fresh kernel in notebooks/, at the plan's scale: (the
     notebook with its outputs, None) or (what ran, the failure's one line)."""
-    nb = nbformat.read(path, as_version=4)
+    try:
+        nb = nbformat.read(path, as_version=4)
+    except Exception as error:  # noqa: BLE001  not JSON, binary, a folder, not a notebook
+        why = " ".join(str(error).split())[:160] or type(error).__name__
+        return nbformat.v4.new_notebook(), f"{path.name}: not a readable notebook ({why}); skipped"
     started: list[int] = []
     env = {**os.environ, "SANDBOX_SCALE": EXPORT_SCALES[plan.scale],
            "SANDBOX_FIGURES": str(plan.figures)}
     client = NotebookClient(nb, timeout=plan.cell_timeout_s, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}},
                             on_cell_execute=lambda cell, cell_index: started.append(cell_index))
-    try:
-        # the kernel's own stderr only warns that it talks over TCP on this machine; every
-        # cell's output and error comes through the client
-        client.execute(env=env, cwd=str(path.parent), stderr=subprocess.DEVNULL)
-    except Exception as error:  # noqa: BLE001  a cell's error, a timeout, a dead or missing kernel
-        return nb, _failure(path.name, nb, started[-1] if started else None, error,
-                            plan.cell_timeout_s)
+    with _stop_on_signal(client, started) as stopped:
+        try:
+            # the kernel's own stderr only warns that it talks over TCP on this machine; every
+            # cell's output and error comes through the client
+            client.execute(env=env, cwd=str(path.parent), stderr=subprocess.DEVNULL)
+        except BaseException as error:  # noqa: BLE001  a cell's error, a timeout, a dead kernel
+            if stopped or isinstance(error, KeyboardInterrupt):
+                raise _stop(stopped) from None
+            return nb, _failure(path.name, nb, started[-1] if started else None, error,
+                                plan.cell_timeout_s)
+    if stopped:
+        raise _stop(stopped)
     return nb, None
+
+
+def _stop(stopped: list[int]) -> KeyboardInterrupt:
+    """The interrupt to raise for the signals ``stopped`` recorded (SIGTERM wins)."""
+    from .workers import Terminated
+    return Terminated() if signal.SIGTERM in stopped else KeyboardInterrupt()
+
+
+class _SignalFreeLoop(asyncio.SelectorEventLoop):
+    """An event loop that takes no signal handlers: nbclient then leaves Ctrl-C and SIGTERM to
+    the export (its own handler shut the kernel down and turned them into a failed cell)."""
+
+    def add_signal_handler(self, sig, callback, *args):
+        raise RuntimeError("the export handles signals itself")
+
+
+@contextlib.contextmanager
+def _stop_on_signal(client, started: list[int]):
+    """While a notebook runs, Ctrl-C and SIGTERM are recorded (the yielded list): they interrupt
+    the kernel's running cell, or stop before the next cell, so the notebook ends as a normal
+    error and nbclient shuts its kernel down. The caller then raises them (``_stop``): a page
+    written before stays and the command ends with 130 / 143. Main thread only."""
+    stopped: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield stopped
+        return
+
+    def on_signal(signum, frame):
+        stopped.append(signum)
+        process = getattr(getattr(getattr(client, "km", None), "provisioner", None), "process", None)
+        if process is not None and process.poll() is None:
+            with contextlib.suppress(OSError):
+                os.kill(process.pid, signal.SIGINT)  # the running cell ends with KeyboardInterrupt
+
+    def before_cell(cell, cell_index):
+        if stopped:
+            raise RuntimeError("stopped by a signal")  # a normal error: the kernel is shut down
+        started.append(cell_index)
+
+    client.on_cell_execute = before_cell
+    loop = _SignalFreeLoop()
+    asyncio.set_event_loop(loop)
+    # nbclient runs on jupyter_core's loop of this context (jupyter_core.utils.ensure_event_loop)
+    cached = getattr(jupyter_utils, "_loop", None)
+    token = cached.set(loop) if cached is not None else None
+    previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stopped
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if token is not None:
+            cached.reset(token)
+        asyncio.set_event_loop(None)
+        loop.close()
 
 
 def _index(results: Sequence[PageResult], plan: ExportPlan, stamp: dict) -> str:
@@ -313,7 +382,7 @@ def run_export(plan: ExportPlan, report: Callable[[str], None] = print) -> list[
     then the index. A notebook that fails gets no page (an older one is removed) and a line
     naming its cell; the others are written all the same."""
     begun = time.perf_counter()
-    plan.out.mkdir(parents=True, exist_ok=True)
+    make_folder(plan.out)  # one line naming the folder if it cannot be made (/proc, no inodes)
     exporter, results = CoursePageExporter(), []
     report(f"exporting {len(plan.notebooks)} notebooks at scale {plan.scale} into {plan.out}")
     for path in plan.notebooks:
