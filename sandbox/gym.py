@@ -33,7 +33,8 @@ from gymnasium.utils import RecordConstructorArgs
 
 from .actions import FragmentSet
 from .episodes import cut_at_limit
-from .limits import MAX_RENDER_PX, check_choice, check_int, check_real
+from .limits import (MAX_RENDER_PX, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_bool, check_choice,
+                     check_int, check_real)
 from .render import RgbRenderer
 from .tasks import Novelty, box_to_region
 from .world import World, WorldParams
@@ -41,6 +42,8 @@ from .world import World, WorldParams
 __all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions", "make_vector_env"]
 
 ENV_ID = "sandbox/BoxPush-v0"
+MAX_FRAME_SKIP = MAX_STEPS_PER_RESET  # physics steps per step call (an (n, 2) piece in memory)
+MAX_VECTOR_ENVS = 1_024               # copies of the world in one vector env (each ~1 MB)
 TASKS = (None, "box_to_region", "novelty")
 
 
@@ -103,11 +106,16 @@ class BoxPushEnv(gymnasium.Env):
                                         (None, *self.metadata["render_modes"]))
         self.task = check_choice("task", task, TASKS)
         self.heading_jitter = check_real("heading_jitter", heading_jitter, 0.0, math.pi)  # rad
-        self.frame_skip = check_int("frame_skip", frame_skip, 1)
+        # frame_skip x dt: at most one of the paper's episodes (50,000 steps) per step call
+        self.frame_skip = check_int("frame_skip", frame_skip, 1, MAX_FRAME_SKIP)
         self.max_episode_steps = (None if max_episode_steps is None
-                                  else check_int("max_episode_steps", max_episode_steps, 1))
-        self.observe_pose = bool(observe_pose)
-        self.random_start = bool(random_start)
+                                  else check_int("max_episode_steps", max_episode_steps, 1,
+                                                 MAX_TRIAL_STEPS))
+        self.observe_pose = check_bool("observe_pose", observe_pose)
+        self.random_start = check_bool("random_start", random_start)
+        if task == "box_to_region":  # an index, not a bool or a string
+            check_int("target_box", target_box, 0, params.n_boxes - 1)
+            check_int("target_region", target_region, 1, params.n_regions)
         self.world = World(params)
         p = self.params = self.world.params
         # the task's rule (tasks.py): validated against the world for "box_to_region"
@@ -136,8 +144,16 @@ class BoxPushEnv(gymnasium.Env):
 
         options: {"forget_seen": True} clears the novelty memory.
         """
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options must be a dict such as {{'forget_seen': True}}, got {options!r}")
+        unknown = sorted(set(options or {}) - {"forget_seen"})
+        if unknown:
+            raise ValueError(f"options has unknown keys {', '.join(map(repr, unknown))}: the only "
+                             f"option is 'forget_seen'")
         super().reset(seed=seed)
         options = options or {}
+        if "forget_seen" in options:
+            check_bool("options['forget_seen']", options["forget_seen"])
         self.world.reset()
         if self.random_start:
             robot = self.world.robot  # in the centre, the boxes at box_start_radius: no overlap
@@ -149,6 +165,7 @@ class BoxPushEnv(gymnasium.Env):
         return self._obs(), self._info(0)
 
     def step(self, action):
+        _check_numbers("action", action)
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (2,):
             raise ValueError(f"action must have shape (2,), got {a.shape}")
@@ -158,6 +175,7 @@ class BoxPushEnv(gymnasium.Env):
         """Play a piece of wheel commands (k, 2) in [-1, 1], one physics step per row, through
         a single ``World.run`` call; return (obs, reward, terminated, truncated, info) of the
         whole piece. ``frame_skip`` does not apply: each row is one step of dt."""
+        _check_numbers("actions", actions)
         a = np.asarray(actions, dtype=np.float64)
         if a.ndim != 2 or a.shape[1] != 2:
             raise ValueError(f"actions must have shape (k, 2), got {a.shape}")
@@ -255,10 +273,20 @@ class FragmentActions(gymnasium.Wrapper, RecordConstructorArgs):
         return self.env.unwrapped.play(self.fragments[int(action)])
 
 
+def _check_numbers(name: str, value) -> None:
+    """ValueError if ``value`` holds bools or anything but real numbers (a bool array is not a
+    wheel command)."""
+    kind = np.asarray(value).dtype.kind
+    if kind not in "iuf":
+        raise ValueError(f"{name} must hold real numbers in [-1, 1], got an array of "
+                         f"{np.asarray(value).dtype}")
+
+
 def make_vector_env(num_envs: int = 1, **kwargs) -> gymnasium.vector.SyncVectorEnv:
     """``num_envs`` copies of ``BoxPushEnv(**kwargs)`` stepped in turn: the vector entry point
-    behind ``gymnasium.make_vec(ENV_ID, num_envs, vectorization_mode="vector_entry_point")``."""
-    check_int("num_envs", num_envs, 1)
+    behind ``gymnasium.make_vec(ENV_ID, num_envs, vectorization_mode="vector_entry_point")``.
+    At most MAX_VECTOR_ENVS copies (each holds a physics world)."""
+    check_int("num_envs", num_envs, 1, MAX_VECTOR_ENVS)
     return gymnasium.vector.SyncVectorEnv([lambda: BoxPushEnv(**kwargs) for _ in range(num_envs)])
 
 

@@ -10,9 +10,9 @@ and the notebooks read), with the same guarantees as the trial store (sandbox/st
   nothing finished;
 - an entry whose record is unreadable, whose files fail their checksum or cannot be decoded
   is moved into ``damaged/`` (one line on stderr) and computed again;
-- a folder holds one run: an entry of the same file name that holds another job (another
-  size, world or explorer) is refused before anything is computed, and a second process
-  writing into the folder at the same time is refused (``run.lock``).
+- a folder holds one run: an entry of another job (another size, world or explorer, under
+  any file name) is refused before anything is computed, and a second process writing into
+  the folder at the same time is refused (``run.lock``).
 """
 
 from __future__ import annotations
@@ -63,24 +63,40 @@ class RunFolder:
                 stem.with_name(stem.name + ".json"))
 
     def check(self, seeds) -> None:
-        """ValueError naming the file if an entry of ``seeds`` holds another job. Creates nothing."""
-        for seed in seeds:
+        """ValueError naming the file if the folder holds a trial of another run: an entry of
+        ``seeds`` that holds another job, or any entry of another configuration or size
+        (another algorithm, --rr, --setting, resets x steps), whatever its seed, so that
+        ``actions --from`` never pools two runs. More seeds of this run are welcome. Creates
+        nothing."""
+        wanted = {seed: self.job(seed).identity() for seed in seeds}
+        sources = {self._files(seed)[0]: seed for seed in wanted}
+        if self.folder.is_dir():
+            for path in sorted(self.folder.glob("*_seed*.job.json")):
+                sources.setdefault(path, None)
+        for seed in wanted:
             record, _, js = self._files(seed)
-            source = record if record.exists() else js if js.exists() else None
-            if source is None:
-                continue
+            if not record.exists() and js.exists():
+                sources[js] = seed  # a trial stored before records existed
+        for source, seed in sources.items():
+            if not source.is_file():
+                continue  # absent, or a folder where the file belongs: moved aside when reached
             try:
                 stored = read_json(source)
-                stored = _job_of(stored) if source is record else {
+                stored = _job_of(stored) if source.name.endswith(".job.json") else {
                     **self.job(seed).identity(), "config": stored["config"],
                     "resets": stored["resets"], "steps_per_reset": stored["steps_per_reset"],
                     "seed": stored["seed"], "sample_every": stored["sample_every"]}
-            except (DamagedFile, KeyError, TypeError):
+                if not isinstance(stored, dict):
+                    continue
+            except (DamagedFile, KeyError, TypeError, OSError):
                 continue  # damaged: moved aside and computed again when the run reaches it
-            why = _difference(stored, self.job(seed).identity())
+            mine = wanted[seed] if seed is not None else {**self.job(0).identity(),
+                                                          "seed": stored.get("seed")}
+            why = _difference(stored, mine)
             if why:
                 raise ValueError(f"--out already holds {str(source)!r}, a trial of another run "
-                                 f"({why}): choose another --out or move that trial away")
+                                 f"({why}): a folder holds one run; choose another --out or move "
+                                 f"that trial away")
 
     def finished(self, seed: int) -> TrialResult | None:
         """The stored trial of ``seed``, or None if it must be computed (a damaged entry is
