@@ -364,6 +364,9 @@ def _gif(args):
 def _actions(args):
     from .actions import base_action_set, check_out, format_table, load_trials, trial_files
     files = trial_files(args.source, args.seed, discard=args.discard)
+    if args.discard is not None and not _from_store(files):
+        raise ValueError("--discard would do nothing for a folder of 'sandbox run --out' (it holds one "
+                         "run, of one reading): leave it out")
     check_out(args.out)
     results = load_trials(files)
 
@@ -373,6 +376,14 @@ def _actions(args):
         print(format_table(action_set))
         print(f"base action set written to {args.out}")
     return work
+
+
+def _from_store(files) -> bool:
+    """Are the trials of ``actions --from`` a store's summaries (not ``run --out`` trials)?"""
+    from .actions.trials import _SUMMARY_FORMAT
+    from .files import read_json
+    meta = read_json(f"{files[0]}.json")
+    return isinstance(meta, dict) and meta.get("format") == _SUMMARY_FORMAT
 
 
 def _downstream(args):

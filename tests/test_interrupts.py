@@ -226,3 +226,74 @@ def test_no_module_maps_on_a_pool():
     sandbox = Path(__file__).resolve().parent.parent / "sandbox"
     offenders = [str(p) for p in sandbox.rglob("*.py") if re.search(r"\bpool\.map\(", p.read_text())]
     assert offenders == []
+
+
+# --------------------------------------------------------------------------- export (issue 28)
+def _pack_repo(tmp_path: Path, notebooks: dict) -> Path:
+    """A repository of tiny notebooks (name -> code, or bytes written as they are, or None:
+    a folder named like a notebook) for ``export``, which finds it from the working folder."""
+    import nbformat
+    root = tmp_path / "repo"
+    (root / "notebooks").mkdir(parents=True)
+    (root / "pyproject.toml").write_text((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    for name, source in notebooks.items():
+        path = root / "notebooks" / name
+        if source is None:
+            path.mkdir()
+        elif isinstance(source, bytes):
+            path.write_bytes(source)
+        else:
+            nb = nbformat.v4.new_notebook()
+            nb.cells = [nbformat.v4.new_markdown_cell(f"# {name}\nA tiny notebook."),
+                        nbformat.v4.new_code_cell(source)]
+            nbformat.write(nb, path)
+    return root
+
+
+def _export(root: Path, out: Path, **kwargs):
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    return subprocess.Popen([sys.executable, "-m", "sandbox", "export", "--out", str(out)], cwd=root,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def test_export_skips_a_bad_notebook_in_one_line_and_exports_the_rest(tmp_path):
+    """A notebook that is not JSON, a binary one or a folder named x.ipynb aborted the whole
+    export with a traceback: later notebooks got no page and there was no index."""
+    root = _pack_repo(tmp_path, {"b_garbage.ipynb": b"garbage", "c_binary.ipynb": bytes(range(200, 256)),
+                                 "d_folder.ipynb": None, "e_last.ipynb": "print(2)"})
+    out = tmp_path / "pack"
+    _, err = (process := _export(root, out)).communicate(timeout=300)
+    assert process.returncode == 1 and "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    for name in ("b_garbage", "c_binary", "d_folder"):
+        assert sum(f"sandbox export: {name}.ipynb: not a readable notebook (" in ln for ln in lines) == 1
+    assert lines[-1].startswith("sandbox export: 3 of 4 notebooks failed")
+    assert sorted(p.name for p in out.iterdir()) == ["e_last.html", "index.html"]
+
+
+@pytest.mark.parametrize("how", ["SIGTERM", "Ctrl-C x3"])
+def test_a_stopped_export_says_so_in_one_line_and_keeps_every_page(tmp_path, how):
+    """Ctrl-C and SIGTERM did not stop it: it went on, printed an asyncio traceback, exited 1
+    and deleted the earlier page of the notebook it was running."""
+    running = tmp_path / "running"
+    root = _pack_repo(tmp_path, {"b_slow.ipynb": f"import time\nopen({str(running)!r}, 'w').close()\n"
+                                                 f"time.sleep(120)"})
+    out = tmp_path / "pack"
+    out.mkdir()
+    (out / "b_slow.html").write_text("the page of an earlier export")
+    process = _export(root, out, start_new_session=True)
+    _wait_for(running, 120)  # its kernel runs the cell
+    if how == "SIGTERM":
+        os.kill(process.pid, signal.SIGTERM)
+    else:  # the terminal sends SIGINT to the whole process group, the kernel included
+        for _ in range(3):
+            os.killpg(process.pid, signal.SIGINT)
+            time.sleep(0.1)
+    _, err = process.communicate(timeout=60)
+    code, word = (143, "terminated") if how == "SIGTERM" else (130, "interrupted")
+    assert process.returncode == code, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == (
+        f"sandbox export: {word}; the pages written so far are kept (the same command writes them all again)")
+    assert (out / "b_slow.html").read_text() == "the page of an earlier export"
+    time.sleep(1.5)
+    assert _workers_gone(process.pid)
