@@ -22,7 +22,7 @@ from .files import DamagedFile, WriteError, check_path
 from .workers import WORKER_TIMEOUT_S, ClusterError, Terminated, interrupt_safely
 from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
                      MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS,
-                     check_workers)
+                     check_int, check_workers)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -335,6 +335,8 @@ def _gif_start(text: str):
 
 def _gif(args):
     from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
+    if args.max_fragments is not None:  # its range first, then whether it does anything
+        check_int("max_fragments", args.max_fragments, 1, MAX_GIF_FRAGMENTS)
     if args.max_fragments is not None and not (args.base_actions or args.all):
         raise ValueError("--max-fragments would do nothing without --base-actions: leave it out")
     if args.all and args.algorithm is not None:

@@ -43,6 +43,7 @@ from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath
 
 from .files import atomic_write_text, check_writable_folder, make_folder, provenance
 from .limits import check_choice
+from .manifest import may_write
 from .notebook import find_repo_root
 
 __all__ = ["EXPORT_SCALES", "CELL_TIMEOUT_S", "ExportPlan", "PageResult", "plan_export",
@@ -232,6 +233,7 @@ def plan_export(scale: str = "paper", out: "str | Path | None" = None,
         raise ValueError(f"--out must not lie inside {committed} (figures/ holds only what its "
                          f"documented commands make), got {str(out)!r}")
     check_writable_folder(out)
+    may_write(out)  # nor in the package's figures/ or a folder a MANIFEST.json guards (resolved)
     figures = root / "figures" if figures is None else Path(figures)
     return ExportPlan(root=root, notebooks=tuple(found), out=out.resolve(), scale=scale,
                       figures=figures.resolve())

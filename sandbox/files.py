@@ -107,21 +107,23 @@ def atomic_write_text(path: "str | os.PathLike", text: str) -> Path:
 
 NAME_MAX = 255    # bytes of one file name (Linux, macOS, Windows)
 PATH_MAX = 4_095  # bytes of a whole path (Linux)
+NAME_MAX_WRITTEN = NAME_MAX - len("..12345678.tmp")  # room for atomic_write's temporary name
 
 
 def check_path(path: "str | os.PathLike", option: str = "--out") -> Path:
     """``path`` if the system can name it: ValueError naming ``option`` for an empty path, a
-    NUL byte, a name longer than NAME_MAX bytes or a path longer than PATH_MAX bytes (the
-    system would refuse it with ENAMETOOLONG in the middle of a run)."""
+    NUL byte, a name longer than NAME_MAX_WRITTEN bytes or a path longer than PATH_MAX bytes
+    (the system would refuse it with ENAMETOOLONG in the middle of a run)."""
     text = os.fspath(path)
     if not str(text).strip():  # Path("") would be the current folder
         raise ValueError(f"{option} must be a path, got an empty one")
     if "\0" in str(text):
         raise ValueError(f"{option} must not contain a NUL byte, got {str(text)!r}")
     for part in Path(text).parts:
-        if len(os.fsencode(part)) > NAME_MAX:
+        if len(os.fsencode(part)) > NAME_MAX_WRITTEN:
             raise ValueError(f"{option} has a name of {len(os.fsencode(part)):,} bytes ({part[:24]}...); "
-                             f"a file name may have at most {NAME_MAX} bytes")
+                             f"a file name may have at most {NAME_MAX_WRITTEN} bytes (the system's "
+                             f"{NAME_MAX}, less room for the temporary file written beside it)")
     if len(os.fsencode(os.path.abspath(text))) > PATH_MAX:
         raise ValueError(f"{option} is a path of more than {PATH_MAX:,} bytes: choose a shorter one")
     return Path(text)

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-LONG = "n" * 300  # a name of 300 bytes: over NAME_MAX
+LONG = "n" * 250  # a name of 250 bytes: the temporary file beside it would pass NAME_MAX
 
 
 @pytest.fixture(scope="module")
@@ -163,7 +163,7 @@ def test_a_name_over_255_bytes_is_one_line(clean, args, capsys, monkeypatch):
         assert in_process(args) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "Traceback" not in err
-    assert "a file name may have at most 255 bytes" in err
+    assert "a file name may have at most 241 bytes (the system's 255" in err
 
 
 @pytest.mark.parametrize("args, message", [
@@ -226,3 +226,27 @@ def test_a_run_folder_holds_one_run(clean):
     assert more.returncode == 0, more.stderr
     assert sorted(p.name for p in (clean / out).glob("*.job.json")) == ["A_seed0.job.json",
                                                                         "A_seed1.job.json"]
+
+
+def test_every_documented_full_scale_command_may_still_write_figures(monkeypatch, tmp_path):
+    """The guard lets each file's own maker through (MANIFEST's command at full scale, into
+    its default folders), from any working folder; it creates nothing."""
+    from sandbox.downstream import plan_downstream
+    from sandbox.gifs import GifRequest, check_out
+    from sandbox.manifest import COMMITTED, read
+    from sandbox.protocol2 import plan_protocol2
+    from sandbox.reproduce import check_reproduce
+    from sandbox.slider_grid import check_grid
+    from sandbox.transfer.study import FOLDERS, SCALES, producer
+    monkeypatch.chdir(tmp_path)
+    assert check_reproduce("paper", None, None) == COMMITTED
+    assert plan_downstream("paper").out == COMMITTED
+    assert check_grid("paper")[1] == COMMITTED / "data"
+    assert plan_protocol2("medium", None, None, "map", None).out == COMMITTED
+    assert FOLDERS.resolve("paper", producer=producer(SCALES["paper"], True))[0] == COMMITTED
+    check_out(COMMITTED, folder=True, request=GifRequest())
+    made = read(COMMITTED)["gif_A_vs_random.gif"]
+    assert made.command.endswith("--seconds 60 --every 8 --fps 20 --dpi 80 --side-by-side --start discovery")
+    check_out(COMMITTED / "gif_A_vs_random.gif", request=GifRequest(
+        "A", learned_episodes=0, seconds=60, every=8, dpi=80, side_by_side=True, start="discovery"))
+    assert not any(tmp_path.iterdir())
