@@ -161,10 +161,11 @@ class Destinations:
             check_writable_folder(store, self.store_option)
         documented = self.documented(scale, out, store)
         maker = producer or self.producer(scale)
-        may_write(out, producer=maker, replace=replace, documented=documented)
+        hint = f"`python -m sandbox {self.kind} --scale {self.full}`, into its default folders"
+        may_write(out, producer=maker, replace=replace, documented=documented, hint=hint)
         if store is not None:
             may_write(store, option=self.store_option, producer=maker, documented=False, within=out,
-                      guard_files=False)
+                      guard_files=False, hint="no command keeps its store there")
         return out, store
 
 
@@ -250,7 +251,7 @@ def _governing(target: Path) -> Path | None:
 def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Producer | None = None,
               names: Iterable[str] | None = None, replace: bool = False,
               documented: bool | None = None, within: "str | os.PathLike | None" = None,
-              guard_files: bool = True) -> Path:
+              guard_files: bool = True, hint: str = "") -> Path:
     """The one "may I write here" check of every command; ValueError naming ``option`` if not.
     Creates nothing. Paths are compared RESOLVED (``..``, symlinks), so no spelling reaches
     around it.
@@ -263,6 +264,7 @@ def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Pro
     - Elsewhere, below a folder holding a MANIFEST.json (``path`` or a parent, up to the
       repository): ``producer`` None never writes there; a producer writes into that folder
       itself, or below it only into its own ``within`` folder (a store inside its out).
+    ``hint`` names, in a refusal inside figures/, who may write there.
     - Into a MANIFEST folder, ``guard`` then refuses to replace a file a larger run made, or
       (unless ``replace``) one of another configuration; ``guard_files`` False skips it (a
       store holds no MANIFEST files).
@@ -275,9 +277,10 @@ def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Pro
                                             else _recorded(target, producer, wanted, option, path))
         if not allowed:
             named = Path(path) / wanted[0] if wanted is not None and len(wanted) == 1 else Path(path)
+            only = f" (here: {hint})" if hint else ""
             raise ValueError(f"{option} {str(named)!r} is in {str(committed)!r} (the committed results), "
                              f"whose files come only from the commands its {MANIFEST} names, at full "
-                             f"scale: choose another {option}")
+                             f"scale{only}: choose another {option}")
         if guard_files:
             guard(target, producer, wanted, option, replace, shown=path)
         return Path(path)
