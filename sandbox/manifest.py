@@ -234,6 +234,24 @@ def _inside(path: Path, folder: Path) -> bool:
     return path == folder or folder in path.parents
 
 
+def _link_into(target: Path, committed: Path, most: int = 200_000) -> Path | None:
+    """A symlink at or below the folder ``target`` that leads into ``committed`` (a command's
+    subfolder, say ``data -> figures/data``, would write through it), or None. Looks at no
+    more than ``most`` entries."""
+    if not target.is_dir():
+        return None
+    seen = 0
+    for root, dirs, files in os.walk(target):
+        for name in (*dirs, *files):
+            seen += 1
+            entry = Path(root) / name
+            if entry.is_symlink() and _inside(Path(os.path.realpath(entry)), committed):
+                return entry
+        if seen > most:
+            break
+    return None
+
+
 def _governing(target: Path) -> Path | None:
     """The nearest folder at or above ``target`` (resolved) that holds a MANIFEST.json, up to
     the repository holding it (a folder with ``.git``) or the file system's root."""
@@ -284,6 +302,11 @@ def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Pro
         if guard_files:
             guard(target, producer, wanted, option, replace, shown=path)
         return Path(path)
+    link = _link_into(target, committed)
+    if link is not None:
+        raise ValueError(f"{option} {str(path)!r} holds {str(link)!r}, a link into {str(committed)!r} "
+                         f"(the committed results): writing through it would change them; remove "
+                         f"the link or choose another {option}")
     home = _governing(target)
     if home is None:
         return Path(path)

@@ -39,6 +39,8 @@ def clean(repo):
     (repo / "runs").mkdir()
     (repo / "runs" / "fl").symlink_to("../figures")
     (repo / "runs" / "fltrials").symlink_to("../figures/data/trials")
+    (repo / "runs" / "lq").mkdir()
+    (repo / "runs" / "lq" / "data").symlink_to("../../figures/data")  # a subfolder that leads in
     yield repo
     subprocess.run(["git", "checkout", "-q", "--", "."], cwd=repo, check=True)
     subprocess.run(["git", "clean", "-qfdx"], cwd=repo, check=True)
@@ -84,6 +86,7 @@ COMMITTED = [
     ["reproduce", "--scale", "quick", "--out", "figures/sub"],
     ["reproduce", "--scale", "paper", "--out", "figures/data"],
     ["reproduce", "--scale", "quick", "--out", "runs/fl", "--replace"],
+    ["reproduce", "--scale", "quick", "--out", "runs/lq"],
     ["slider-grid", "--scale", "quick", "--out", "figures"],
     ["slider-grid", "--scale", "quick", "--out", "figures", "--replace"],
     ["transfer", "--scale", "quick", "--store", "figures/store"],
@@ -104,7 +107,8 @@ COMMITTED = [
 def test_no_spelling_reaches_the_committed_figures(clean, args):
     err = one_line(sandbox(clean, *args))
     assert ("whose files come only from the commands its MANIFEST.json names" in err
-            or "would replace it" in err or "differs only in case" in err), err
+            or "would replace it" in err or "differs only in case" in err
+            or "a link into" in err), err
     assert status(clean) == ""
 
 
@@ -197,7 +201,7 @@ def test_transfer_status_is_a_read_only_query(clean):
     done = sandbox(clean, "transfer", "--status")
     assert done.returncode == 0, done.stderr
     assert "source trials: 16 of 16 not stored yet" in done.stdout
-    assert sorted(p.name for p in (clean / "runs").iterdir()) == ["fl", "fltrials"]
+    assert sorted(p.name for p in (clean / "runs").iterdir()) == ["fl", "fltrials", "lq"]
     assert status(clean) == ""
 
 
