@@ -383,7 +383,7 @@ def smaller(new: Producer, made: Producer) -> str | None:
     try:
         a, b = sizes(old), sizes(mine)
         less = [f"{k} {b[k]:g} < {a[k]:g}" for k in a if b[k] < a[k]]
-    except TypeError:  # a recorded size of another type: compared by size alone
+    except (TypeError, ValueError):  # a recorded size of another type: compared by size alone
         return None
     return ", ".join(less) if less else None
 
