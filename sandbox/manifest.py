@@ -400,6 +400,9 @@ def guard(folder: "str | os.PathLike", producer: Producer, names: Iterable[str] 
             continue
         if made.kind != producer.kind or not (Path(folder) / name).exists():
             continue
+        if (Path(folder) / name).is_dir():
+            raise ValueError(f"{option} {shown!r} holds a folder {name} where its file belongs: "
+                             f"move it away or choose another {option}")
         less = smaller(producer, made)
         if less is not None:
             raise ValueError(f"{option} {shown!r} holds {name}, made by `{made.command}` "
