@@ -254,3 +254,20 @@ def test_every_documented_full_scale_command_may_still_write_figures(monkeypatch
     check_out(COMMITTED / "gif_A_vs_random.gif", request=GifRequest(
         "A", learned_episodes=0, seconds=60, every=8, dpi=80, side_by_side=True, start="discovery"))
     assert not any(tmp_path.iterdir())
+
+
+def test_a_folder_where_a_file_belongs_stops_before_anything_runs(clean):
+    """`mkdir runs/q/summary.json` before `reproduce --out runs/q` ended in a traceback."""
+    from sandbox import manifest
+    from sandbox.reproduce import producer
+    out = clean / "runs" / "q"
+    out.mkdir()
+    (out / "table2_std.md").write_text("x")
+    manifest.record(out, producer("quick"), [out / "table2_std.md"])
+    doc = json.loads((out / "MANIFEST.json").read_text())
+    doc["files"]["summary.json"] = doc["files"]["table2_std.md"]
+    (out / "MANIFEST.json").write_text(json.dumps(doc))
+    (out / "summary.json").mkdir()
+    err = one_line(sandbox(clean, "reproduce", "--scale", "quick", "--out", "runs/q"))
+    assert "holds a folder summary.json where its file belongs" in err
+    assert sorted(p.name for p in out.iterdir()) == ["MANIFEST.json", "summary.json", "table2_std.md"]
