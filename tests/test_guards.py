@@ -271,3 +271,14 @@ def test_a_folder_where_a_file_belongs_stops_before_anything_runs(clean):
     err = one_line(sandbox(clean, "reproduce", "--scale", "quick", "--out", "runs/q"))
     assert "holds a folder summary.json where its file belongs" in err
     assert sorted(p.name for p in out.iterdir()) == ["MANIFEST.json", "summary.json", "table2_std.md"]
+
+
+def test_actions_discard_on_a_run_folder_is_refused(clean, capsys, monkeypatch):
+    """--discard picks a reading among a store's trials; a run folder holds one run."""
+    assert sandbox(clean, "run", "--algorithm", "A", *TINY, "--out", "runs/a").returncode == 0
+    monkeypatch.chdir(clean)
+    assert in_process(["actions", "--from", "runs/a", "--discard", "never", "--out", "runs/s.json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--discard would do nothing for a folder of 'sandbox run --out'" in err and len(err.splitlines()) == 1
+    assert not (clean / "runs" / "s.json").exists()
+    assert in_process(["actions", "--from", "runs/a", "--out", "runs/s.json"]) == 0
