@@ -24,6 +24,7 @@ import os
 import re
 import signal
 import subprocess
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -31,7 +32,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, Sequence
 
-import jupyter_core.utils as jupyter_utils
 import nbformat
 from jinja2 import DictLoader, pass_context
 from latex2mathml.converter import convert as _latex_to_mathml
@@ -334,8 +334,9 @@ def _stop_on_signal(client, started: list[int]):
     client.on_cell_execute = before_cell
     loop = _SignalFreeLoop()
     asyncio.set_event_loop(loop)
-    # nbclient runs on jupyter_core's loop of this context (jupyter_core.utils.ensure_event_loop)
-    cached = getattr(jupyter_utils, "_loop", None)
+    # nbclient runs on jupyter_core's loop of this context (jupyter_core.utils.ensure_event_loop,
+    # imported by nbclient: not a dependency of ours)
+    cached = getattr(sys.modules.get("jupyter_core.utils"), "_loop", None)
     token = cached.set(loop) if cached is not None else None
     previous = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
