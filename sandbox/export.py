@@ -495,7 +495,7 @@ def _finish_pack(results: Sequence[PageResult], plan: ExportPlan) -> None:
     for doc in docs:
         atomic_write_text(plan.out / DOCS / f"{doc.stem}.html", doc_page(doc, plan.root, {d.stem for d in docs}))
     atomic_write_text(plan.out / HANDOUT, handout_page(plan.figures, plan.root))
-    atomic_write_text(plan.out / WORKSHEET, worksheet_page(plan.notebooks))
+    atomic_write_text(plan.out / WORKSHEET, worksheet_page([r.notebook for r in done]))  # pages written only
 
 
 def doc_page(doc: Path, root: Path, pages: set[str]) -> str:

@@ -248,11 +248,16 @@ def test_every_documented_full_scale_command_may_still_write_figures(monkeypatch
     assert check_grid("paper")[1] == COMMITTED / "data"
     assert plan_protocol2("medium", None, None, "map", None).out == COMMITTED
     assert FOLDERS.resolve("paper", producer=producer(SCALES["paper"], True))[0] == COMMITTED
-    check_out(COMMITTED, folder=True, request=GifRequest())
+    check_out(COMMITTED, folder=True, request=GifRequest(title_card=True))
     made = read(COMMITTED)["gif_A_vs_random.gif"]
-    assert made.command.endswith("--seconds 60 --every 8 --fps 20 --dpi 80 --side-by-side --start discovery")
+    assert made.command.endswith("--seconds 60 --every 8 --fps 20 --dpi 100 --side-by-side --title-card "
+                                 "--start discovery")
     check_out(COMMITTED / "gif_A_vs_random.gif", request=GifRequest(
-        "A", learned_episodes=0, seconds=60, every=8, dpi=80, side_by_side=True, start="discovery"))
+        "A", learned_episodes=0, seconds=60, every=8, dpi=100, side_by_side=True, start="discovery",
+        title_card=True))
+    with pytest.raises(ValueError):  # the same GIF without its title card is a smaller run
+        check_out(COMMITTED / "gif_A_vs_random.gif", request=GifRequest(
+            "A", learned_episodes=0, seconds=60, every=8, dpi=100, side_by_side=True, start="discovery"))
     assert not any(tmp_path.iterdir())
 
 

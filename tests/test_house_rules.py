@@ -48,7 +48,7 @@ FLOORS = (
     ("style", "plots", "gym", "downstream"),
     ("reproduce", "sweep", "gifs", "widgets", "notebook"),
     ("bench",),
-    ("cli",),
+    ("cli", "parser"),
 )
 # Modules the floors above do not name, placed by what they are and what they import.
 PLACED = {
@@ -67,6 +67,7 @@ PLACED = {
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
     "run_folder": 2,      # ``run --out``: full trials with the store's records and locks
     "voice": 3,           # the one voice of every verdict in words: verdicts, bootstrap and style's symbols
+    "claims_tables": 4,   # the claims' Markdown tables for notebook 09: reads voice, with notebook
     "lessons": 4,         # the answers of the notebooks' student tasks: with notebook, reads voice
     "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
     "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
@@ -489,7 +490,7 @@ def test_the_algorithm_tests_import_only_numpy_pytest_and_the_algorithm():
 
 MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 400, 70, 30
 # argument parsers are one add_argument per option: long by nature, flat to read
-PARSERS = {"cli._build_parser"}
+PARSERS = {"parser.build_parser"}
 
 # Allowlists, "what" -> reason: each test fails on a breach not listed here, and on an entry
 # whose breach is gone. All empty since the redesign (issue 11); a new entry needs a reason.

@@ -268,7 +268,10 @@ def test_export_skips_a_bad_notebook_in_one_line_and_exports_the_rest(tmp_path):
     for name in ("b_garbage", "c_binary", "d_folder"):
         assert sum(f"sandbox export: {name}.ipynb: not a readable notebook (" in ln for ln in lines) == 1
     assert lines[-1].startswith("sandbox export: 3 of 4 notebooks failed")
-    assert sorted(p.name for p in out.iterdir()) == ["e_last.html", "index.html"]
+    pages = sorted(p.name for p in out.glob("*.html"))
+    assert "e_last.html" in pages and "index.html" in pages
+    assert not any(p.name.startswith(("b_", "c_", "d_")) for p in out.rglob("*"))  # no page of theirs
+    assert (out / "teacher" / "e_last.html").exists() and (out / "worksheet.html").exists()
 
 
 @pytest.mark.parametrize("how", ["SIGTERM", "Ctrl-C x3"])
