@@ -408,3 +408,21 @@ def say(*, claims: Mapping | None = None, claim: str | None = None, protocol: in
     raise ValueError("say needs claims and claim, or x and y, or diff, or means")
 
 
+
+
+# --------------------------------------------------------------------------- one number, no interval
+
+def cannot_tell(d: float, *, names: Sequence[str] = ("x", "y"), what: str = "r_s", one: str = "one run",
+                stored: Statement | None = None, stored_as: str = "the stored trials") -> Statement:
+    """A difference x − y from one seed or one short run: a single number with no interval,
+    so the verdict is "<one> cannot tell", never "no difference". With ``stored`` (a ``say``
+    description of the same comparison on stored trials) the reason quotes it, and says so
+    when this one number points the other way from a stored difference."""
+    x, y = names
+    reason = (f"{x} − {y} = {num(d)} from {one}: a single number with no interval, so it cannot "
+              f"tell a difference from luck")
+    if stored is not None:
+        against = stored.differs and math.isfinite(d) and (d > 0) != (stored.effect > 0)
+        turn = "; it points the other way from " if against else "; "
+        reason += f"{turn}{stored_as}, which say {stored.text}"
+    return Statement(f"{what}: {x} − {y}", f"{one} cannot tell", reason, d)

@@ -21,13 +21,15 @@ import math
 import time
 from typing import Sequence
 
+from pathlib import Path
+
 import ipywidgets
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
-from .. import motion
+from .. import motion, voice
 from ..params import ExplorerParams, preset
 from ..experiment import (DEFAULT_SETTING, PRESET_LABELS, SAMPLE_EVERY, Config, TrialResult,
                           run_trial, setting, validate_run_size)
@@ -35,6 +37,7 @@ from ..notebook import PANEL_EPISODES
 from ..plots import heat_map_guides
 from ..style import ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, ON_DARK_COLOUR, PI_TICKS, WARNING_COLOURS
 from .snapshot import figure_png, show_panel, snapshot_bundle
+from .stored import StoredTrials
 
 __all__ = ["ExperimentPanel", "CONTROLS", "UI_EMPTY"]
 
@@ -67,17 +70,24 @@ class ExperimentPanel:
             not depend on r_r, l_u, w, so it is run again only when the seed or length changes.
         autorun: run once now (False: call ``rerun()`` yourself).
         dpi: resolution of the PNG shown in the notebook.
+        stored: the reproduction folder whose stored paper-scale trials the run is set beside
+            (``StoredTrials``; default None: the repository's figures/; False: none). When the
+            run's configuration and Random are stored, the status says in the one voice that
+            one run cannot tell, and what the stored trials say at the same length
+            (``comparison``).
 
     Attributes: ``widget`` (the VBox to display), ``figure`` (the matplotlib Figure),
     ``line`` / ``baseline_line`` (cover-rate Line2D), ``heatmap`` (the AxesImage),
     ``result`` / ``baseline_result`` (the TrialResults drawn), ``controls`` (name -> widget),
-    ``image`` (the ipywidgets.Image), ``status`` (an HTML line), ``last_response_s``.
+    ``image`` (the ipywidgets.Image), ``status`` (an HTML line), ``last_response_s``,
+    ``comparison`` (the ``voice.Statement`` of this run against Random, or None).
     """
 
     def __init__(self, algorithm: str = "A", *, r_r: float = 0.3, l_u: int = 50, w: float = 0.0,
                  seed: int = 0, episodes: int = PANEL_EPISODES, steps_per_reset: int = 50_000,
                  t_prime: int = 50, discard: str | None = None, controls: Sequence[str] = CONTROLS,
-                 baseline: bool = True, autorun: bool = True, dpi: float = 80):
+                 baseline: bool = True, autorun: bool = True, dpi: float = 80,
+                 stored: "str | Path | None | bool" = None):
         names = {v for _, v in _ALGORITHMS}
         if algorithm not in names:
             raise ValueError(f"algorithm must be one of {', '.join(sorted(names))}, got {algorithm!r}")
@@ -96,6 +106,8 @@ class ExperimentPanel:
         self.baseline_result: TrialResult | None = None
         self._baseline_key = None
         self.last_response_s = math.nan
+        self.stored = None if stored is False else StoredTrials.load(None if stored in (None, True) else stored)
+        self.comparison: voice.Statement | None = None
 
         slider = dict(continuous_update=False, style={"description_width": "14em"},
                       layout=ipywidgets.Layout(width="34em"))
@@ -189,10 +201,26 @@ class ExperimentPanel:
                 self.baseline_result = run_trial(setting(DEFAULT_SETTING).config("random"),
                                                  self.seed, **size)
                 self._baseline_key = key
+        self.comparison = self._compare()
         self.redraw()
         self.last_response_s = time.perf_counter() - started
         self.status.value = self._status_html()
         return self.result
+
+    def _compare(self) -> voice.Statement | None:
+        """This run's final r_s against Random's (same seed and length): one number, so "one
+        run cannot tell", with the stored trials' difference at the same length beside it."""
+        r, b = self.result, self.baseline_result
+        if not self.baseline or self.algorithm == "random" or b is None:
+            return None
+        names = (PRESET_LABELS[self.algorithm], "Random")
+        stored = None if self.stored is None else self.stored.compare(
+            r.config, b.config, r.resets, r.steps_per_reset, names)
+        one = f"one run of {r.resets} episode{'s' if r.resets != 1 else ''}"
+        return voice.cannot_tell(r.final_cover_rate - b.final_cover_rate, names=names,
+                                 what="final r_s", one=one, stored=stored,
+                                 stored_as=self.stored.describe(r.resets * r.steps_per_reset * r.dt)
+                                 if stored is not None else "")
 
     # ----------------------------------------------------------------- drawing
     def _build_figure(self):
@@ -311,6 +339,8 @@ class ExperimentPanel:
                 parts.append(f"Random: {self.baseline_result.final_cover_rate:.4f}")
         parts.append(f"answered in {self.last_response_s:.1f} s")
         line = " · ".join(parts)
+        if self.comparison is not None:
+            line += f"<br><b>{self.comparison.verdict}</b>: {self.comparison.reason}"
         if self.ui_stayed_empty():
             line += (f"<br><b style='color:{WARNING_COLOURS['text']}'>U<sub>I</sub> is empty: r<sub>r</sub> has "
                      "no effect yet</b>: no fragment I<sub>i</sub> was extracted in this run, so "
