@@ -11,6 +11,12 @@ to per-cell aggregates on a common time grid:
     ui      (3, T)  n(U_I): mean, 2.5 / 97.5 % quantiles of single trials
     final   (3,)    final r_s: mean and the 95 % interval of the mean
     heat    (P, 40, 72)  motion-vector heat maps (eq 21) summed over the seeds, one per t'
+    final_seeds (n,)  final r_s of each seed (grids made before it was stored: absent)
+
+Two cells are compared by the interval of their DIFFERENCE (``compare_cells``), never by
+whether their intervals overlap: from the per-seed values (the percentile bootstrap of the
+difference of means, ``voice.say``) when the grid stores them, else from the two stored 95 %
+intervals of the means by MOVER (``mover_difference``).
 
 The committed product is ``figures/data/slider_grid.npz`` + ``.json`` (well under 1 MB); the
 trials stay in ``runs/slider-grid/`` (not committed). ``python -m sandbox slider-grid``
@@ -42,7 +48,7 @@ from . import voice
 from .world import WorldParams
 
 __all__ = ["GridScale", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
-           "make_grid", "GRID_FILE"]
+           "make_grid", "GRID_FILE", "mover_difference", "compare_cells"]
 
 GRID_FILE = "slider_grid"  # figures/data/slider_grid.npz + .json
 _FORMAT = "sandbox.SliderGrid/1"
@@ -97,6 +103,30 @@ class Cell:
     final: np.ndarray  # (3,): mean, lo, hi of the final r_s
     heat: np.ndarray  # (P, 40, 72) counts summed over the seeds
     n: int  # seeds
+    final_seeds: np.ndarray | None = None  # (n,) final r_s per seed, in seed order (None: not stored)
+
+
+def mover_difference(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """(d, lo, hi): mean x − mean y and an interval of it from the two means' own intervals,
+    ``x`` and ``y`` each (mean, lo, hi) of independent groups: MOVER (Zou & Donner 2008,
+    the method of variance estimates recovery), lo = d − √((m_x − lo_x)² + (hi_y − m_y)²),
+    hi = d + √((hi_x − m_x)² + (m_y − lo_y)²); the level is the intervals' (95 % here).
+    Two intervals can overlap while this one excludes 0."""
+    (mx, lx, hx), (my, ly, hy) = (tuple(float(v) for v in c) for c in (x, y))
+    d = mx - my
+    return d, d - float(np.hypot(mx - lx, hy - my)), d + float(np.hypot(hx - mx, my - ly))
+
+
+def compare_cells(x: Cell, y: Cell, names: tuple[str, str], what: str = "final r_s") -> voice.Statement:
+    """Final r_s of cell ``x`` − cell ``y`` in the one voice, decided by the 95 % interval of
+    the difference: the bootstrap of the per-seed values when both cells store them, else
+    ``mover_difference`` of their stored intervals."""
+    if x.final_seeds is not None and y.final_seeds is not None:
+        return voice.say(x=x.final_seeds, y=y.final_seeds, names=names, what=what)
+    d, lo, hi = mover_difference(x.final, y.final)
+    return voice.say(diff=(d, lo, hi), names=names, what=what,
+                     n=f"{f'{x.n} seeds each' if x.n == y.n else f'{x.n} and {y.n} seeds'}; "
+                       "interval from the two cells' intervals")
 
 
 def _aggregate(label: str, runs: list[TrialSummary], times: np.ndarray, t_primes: tuple,
@@ -111,7 +141,7 @@ def _aggregate(label: str, runs: list[TrialSummary], times: np.ndarray, t_primes
                 ui=np.stack([ui.mean(axis=0), u_lo, u_hi]),
                 final=np.array([cover[:, -1].mean(), lo[-1], hi[-1]]),
                 heat=np.stack([sum(s.heatmaps[t] for s in runs) for t in t_primes]).astype(np.int32),
-                n=len(runs))
+                n=len(runs), final_seeds=cover[:, -1].copy())
 
 
 # ------------------------------------------------------------------------- the grid
@@ -164,6 +194,8 @@ class SliderGrid:
         arrays = {"times_s": self.times_s, "mag_max": np.array(self.mag_max)}
         for key in ("cover", "ui", "final", "heat"):
             arrays[key] = np.stack([getattr(c, key) for c in cells])
+        if all(c.final_seeds is not None for c in cells) and len({c.n for c in cells}) == 1:
+            arrays["final_seeds"] = np.stack([c.final_seeds for c in cells])
         arrays["cover"] = arrays["cover"].astype(np.float32)  # 7 digits: far below the bands' width
         arrays["ui"] = arrays["ui"].astype(np.float32)
         meta = {"format": _FORMAT, "spec": asdict(self.spec), "t_primes": list(self.t_primes),
@@ -187,8 +219,10 @@ class SliderGrid:
                 a = {k: z[k] for k in z.files}
             spec_d = meta.pop("spec")
             spec = GridScale(**{k: tuple(v) if isinstance(v, list) else v for k, v in spec_d.items()})
+            seeds = a.get("final_seeds")
             cells = [Cell(label, a["cover"][k].astype(float), a["ui"][k].astype(float), a["final"][k],
-                          a["heat"][k], n) for k, (label, n) in enumerate(zip(meta.pop("labels"), meta.pop("n")))]
+                          a["heat"][k], n, None if seeds is None else seeds[k])
+                     for k, (label, n) in enumerate(zip(meta.pop("labels"), meta.pop("n")))]
         except (OSError, ValueError, KeyError, TypeError) as error:
             raise ValueError(f"the slider grid in {folder} cannot be read ({type(error).__name__}: "
                              f"{error}); make it again: python -m sandbox slider-grid") from None

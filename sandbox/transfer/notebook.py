@@ -4,8 +4,11 @@
 when the study has not been committed yet); ``row`` finds one comparison of the verdict table;
 ``answer`` says it in one sentence; ``ranking`` orders the sets of a task by their mean metric; ``*_markdown``, ``status`` and
 ``answer_or_hint`` say the same in Markdown (or which command makes the results);
-``paper_sensor_sets`` builds the sets of the paper-sensor variant, saying so before a long run.
-Nothing here learns or runs physics: the notebook reads what the command stored.
+``paper_sensor_sets`` builds the sets of the paper-sensor variant, saying so before a long run;
+``task_answer`` gives a task's answer as a collapsed ``lessons.Answer`` (as in notebooks 06 and
+09); ``live_panel`` is the variant's live panel, opened on the committed figure (nothing learns
+until "run" is pressed); ``relative`` shows a path relative to the repository.
+Nothing here learns or runs physics at import or Run All: the notebook reads what the command stored.
 """
 
 from __future__ import annotations
@@ -20,7 +23,8 @@ from ..files import read_npz
 from .table import Values
 
 __all__ = ["load_results", "row", "answer", "ranking", "answer_or_hint", "ranking_markdown",
-           "sets_markdown", "status", "paper_sensor_sets", "HINT"]
+           "sets_markdown", "status", "paper_sensor_sets", "HINT", "TASKS", "task_answer",
+           "live_panel", "relative"]
 
 
 def load_results(folder: "str | os.PathLike") -> tuple[dict, Values] | None:
@@ -118,3 +122,76 @@ def paper_sensor_sets(quick: bool, root: "str | os.PathLike", log=print):
         cache = Path(tmp) if quick else Path(root) / "runs" / "downstream"
         a, ap = (source_trial(name, sc, cache, log=None if quick else log) for name in ("A", "A'"))
     return build_sets(a, ap, sc.random_seed)
+
+
+# ------------------------------------------------------------------ the tasks' answers, collapsed
+
+# "08.<N>": (kind, label or task) of the notebook's three tasks
+TASKS = {"08.1": ("answer", "box1-north: A > random f_rnd"),
+         "08.2": ("ranking", "box3-corner"),
+         "08.3": ("answer", "novelty: A vs hand-designed")}
+
+
+def task_answer(task: str, results):
+    """The answer of notebook 08's task ``task`` ("08.1" .. "08.3") as a ``lessons.Answer``,
+    which shows collapsed ("click to show") as the answers of 06 and 09 do; its ``value`` is
+    the verdict (08.1, 08.3) or the sets best first (08.2), None with no committed results."""
+    from ..lessons import Answer
+
+    if task not in TASKS:
+        raise ValueError(f"task must be one of {', '.join(TASKS)}, got {task!r}")
+    kind, what = TASKS[task]
+    if results is None:
+        return Answer(task, None, (HINT.replace("`", ""),))
+    if kind == "answer":
+        return Answer(task, row(results[0], what)["verdict"], (answer(results[0], what).replace("**", ""),))
+    ranked = ranking(results[1], what)
+    lines = [f"{what} (tabular), best first:"] + [f"{k}. {name}: mean auc {v:.3f}"
+                                                 for k, (name, v) in enumerate(ranked, 1)]
+    lines.append("These are means; whether a difference is more than its uncertainty is the "
+                 "verdict table's call.")
+    return Answer(task, [name for name, _ in ranked], tuple(lines))
+
+
+# ------------------------------------------------------------------ the live panel
+
+def relative(path: "str | os.PathLike", root: "str | os.PathLike") -> str:
+    """``path`` relative to the repository ``root`` when it lies inside it (what a page shows:
+    no machine's absolute path), else as given."""
+    path, root = Path(path), Path(root)
+    try:
+        return str(path.resolve().relative_to(root.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def live_panel(scale, workers: int | None = None):
+    """Notebook 08's live panel (``widgets.DownstreamPanel``) on the paper-sensor variant's
+    sets. Full scale: it opens on the committed ``downstream_learning.png`` and learns
+    nothing until "run" is pressed; the first press builds the sets (running the two
+    paper-scale source trials first when ``runs/downstream/`` does not cache them, about 2
+    min on 2 free cores) and says so in its progress line, with paths relative to the
+    repository. Quick scale: two short source trials and a small comparison, run at once."""
+    from ..widgets import DownstreamPanel
+
+    root = Path(scale.root)
+
+    def sets(log):
+        def shown(line: str) -> None:  # the source trials' log names absolute cache paths
+            for prefix in {f"{root}{os.sep}", f"{root.resolve()}{os.sep}"}:
+                line = line.replace(prefix, "")
+            log(line)
+
+        shown("building the four sets from the source trials…")
+        made = paper_sensor_sets(scale.quick, root, log=shown)
+        return made[0]
+
+    if scale.quick:
+        return DownstreamPanel(sets, episodes=5, seeds=1, workers=workers)
+    png = Path(scale.figures) / "downstream_learning.png"
+    note = (f"Shown: the committed result ({relative(png, root)}, made by python -m sandbox "
+            "downstream --scale paper). Press run to learn again at the size you choose: about "
+            "10 s for 100 episodes × 2 seeds on 2 cores; the first press also runs the two source "
+            "trials (about 2 min) unless runs/downstream/ holds them.")
+    opening = (png.read_bytes() if png.exists() else b"", f"<p>{note}</p>")
+    return DownstreamPanel(sets, workers=workers, autorun=False, opening=opening)

@@ -45,13 +45,13 @@ from ..params import preset
 from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
 from ..notebook import find_repo_root
-from ..slider_grid import Cell, SliderGrid
+from ..slider_grid import Cell, SliderGrid, compare_cells
 from ..style import GRID_PANEL_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, MARK_COLOUR, PI_TICKS
 from .experiment import ExperimentPanel, _shares
 from .snapshot import show_panel
 
 __all__ = ["GridPanel", "slider_panel", "runs_folder", "LIVE_TAIL_S", "LIVE_DPI", "NO_GRID",
-           "PAPER_VALUES"]
+           "PAPER_VALUES", "difference_title", "live_gif_name"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
 LIVE_DPI = 80  # the live animation: 528 x 448 px, its 8-9 pt counters about 11 px high
@@ -262,7 +262,7 @@ class GridPanel:
         ax.set_ylim(len(rows) - 0.4, -0.6)
         ax.set_xlabel("final r_s: mean and 95 % interval")
         ax.grid(axis="x", alpha=0.3, lw=0.6)
-        a["title_f"] = ax.set_title("", fontsize=9, y=1.0)
+        a["title_f"] = ax.set_title("", fontsize=8.5, y=1.0, linespacing=1.15)
 
     def _fix_limits(self, ax_r, ax_u, ax_f) -> None:
         """One scale for every cell (a move shows a change, not a rescaled axis)."""
@@ -319,11 +319,8 @@ class GridPanel:
             a[f"final_{key}_text"].set_position((c.final[0], row - 0.2))
             a[f"final_{key}_text"].set_text(f"{c.final[0]:.3f} [{c.final[1]:.3f}, {c.final[2]:.3f}]")
         r_r, l_u = self.controls["r_r"].value, self.controls["l_u"].value
-        diff = cell.final[0] - grid.random.final[0]
         a["title_r"].set_text(f"A at r_r = {r_r:g}, l_u = {l_u}: {cell.n} seeds")
-        said = voice.say(means=(cell.final, grid.random.final), names=("this cell", "Random"),
-                         what="final r_s")  # 95 % intervals of the means: overlap or not
-        a["title_f"].set_text(f"this cell − Random: {diff:+.3f}, {said.verdict}")
+        a["title_f"].set_text(difference_title(compare_cells(cell, grid.random, ("this cell", "Random"))))
         j = self.index[1]
         a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()
@@ -367,6 +364,9 @@ class GridPanel:
             line += (f" · pinned r<sub>r</sub> = {grid.spec.r_r[self.pinned[0]]:g}, "
                      f"l<sub>u</sub> = {grid.spec.l_u[self.pinned[1]]}: {p.final[0]:.3f} "
                      f"[{p.final[1]:.3f}, {p.final[2]:.3f}]")
+            if self.pinned != self.index:
+                said = compare_cells(cell, p, ("this cell", "the pinned cell"))
+                line += f"<br><b>{said.verdict}</b>: {said.reason}"
         return line + f" · answered from the grid in {self.last_response_s:.2f} s"
 
     def _draw_live(self) -> None:
@@ -456,6 +456,13 @@ class GridPanel:
         """A static picture (for an exported page), then the live panel."""
         show_panel(self.widget, bytes(self.image.value),
                    f"{self.status.value}<br><small>{self.provenance.value}</small>")
+
+
+def difference_title(said: voice.Statement) -> str:
+    """The final-r_s panel's title: the difference, its 95 % interval and the verdict the
+    interval of the DIFFERENCE decides (``slider_grid.compare_cells``)."""
+    return (f"this cell − Random = {voice.num(said.effect)} {voice.interval(said.low, said.high)}\n"
+            f"(95 % interval of the difference): {said.verdict}")
 
 
 def _legend(fig) -> None:
