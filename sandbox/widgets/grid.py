@@ -26,18 +26,22 @@ live ``ExperimentPanel`` (experiment.py) when there is no grid, and says so in o
 
 from __future__ import annotations
 
+import html
 import io
+import tempfile
 import time
 from pathlib import Path
 
 import ipywidgets
 import numpy as np
 import PIL.Image
+import PIL.ImageSequence
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 from matplotlib.axes._secondary_axes import SecondaryAxis
 
 from .. import plots, render, voice
@@ -45,6 +49,7 @@ from ..params import preset
 from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
 from ..notebook import find_repo_root
+from ..render.movie import GifFrames
 from ..slider_grid import Cell, SliderGrid, compare_cells
 from ..style import GRID_PANEL_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, MARK_COLOUR, PI_TICKS
 from .experiment import ExperimentPanel, _shares
@@ -86,6 +91,7 @@ class GridPanel:
         self.pinned: tuple[int, int] | None = None
         self.live: TrialResult | None = None
         self.live_record: EpisodeRecord | None = None
+        self.live_cell: tuple[float, int] | None = None  # (r_r, l_u) the live run was run at
         self._live_seed = max(grid.spec.seeds) + 1  # a seed no trial of the grid used
         self.last_response_s = float("nan")
         i, j = grid.snap(r_r, l_u)
@@ -105,7 +111,7 @@ class GridPanel:
             "run_live": ipywidgets.Button(description="Run live", button_style="info",
                                           tooltip="run one fresh trial of this cell, then animate its end"),
             "export_gif": ipywidgets.Button(description="Export GIF", disabled=True,
-                                            tooltip=f"write the live animation under {self.live_out}/"),
+                                            tooltip=f"write the live animation under {_shown_path(self.live_out)}/"),
         }
         for name in ("r_r", "l_u", "t_prime"):
             self.controls[name].observe(self._on_move, names="value")
@@ -173,6 +179,12 @@ class GridPanel:
         guides = self._heat_panel(fig, ax_h, a)
         self._final_panel(ax_f, a)
         self._fix_limits(ax_r, ax_u, ax_f)
+        # few ticks: tick labels are most of the first draw's cost (bench: grid_first_draw_s)
+        for axis in (ax_r.xaxis, ax_u.xaxis):
+            axis.set_major_locator(MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]))
+        for axis, n in ((ax_r.yaxis, 4), (ax_u.yaxis, 4), (ax_h.yaxis, 4), (ax_f.xaxis, 5)):
+            axis.set_major_locator(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]))
+        self._colorbar.set_ticks([0.0, 0.1, 0.4, 1.0])
         _legend(fig)
         spec = self.grid.spec
         a["suptitle"] = fig.suptitle(
@@ -242,8 +254,8 @@ class GridPanel:
         before = set(ax.get_children())
         plots.heat_map_guides(ax)
         guides = [c for c in ax.get_children() if c not in before]  # drawn over the moving map
-        fig.colorbar(a["heat"], ax=ax, shrink=0.9, pad=0.02).set_label(
-            "vectors per bin / the cell's peak bin (√ scale)", fontsize=8)
+        self._colorbar = fig.colorbar(a["heat"], ax=ax, shrink=0.9, pad=0.02)
+        self._colorbar.set_label("vectors per bin / the cell's peak bin (√ scale)", fontsize=8)
         a["title_h"] = ax.set_title("", fontsize=9.5, y=1.0, pad=17)  # above the guides' top axis
         return guides
 
@@ -367,13 +379,22 @@ class GridPanel:
             if self.pinned != self.index:
                 said = compare_cells(cell, p, ("this cell", "the pinned cell"))
                 line += f"<br><b>{said.verdict}</b>: {said.reason}"
+        if self.live is not None and not self.live_shown():
+            line += (f"<br>the live run (r<sub>r</sub> = {self.live_cell[0]:g}, l<sub>u</sub> = "
+                     f"{self.live_cell[1]}, seed {self.live.seed}) is hidden: it belongs to that cell")
         return line + f" · answered from the grid in {self.last_response_s:.2f} s"
+
+    def live_shown(self) -> bool:
+        """The live run is drawn only over its own cell's bands (a move elsewhere hides it)."""
+        return self.live is not None and self.live_cell == (self.controls["r_r"].value,
+                                                            self.controls["l_u"].value)
 
     def _draw_live(self) -> None:
         a, r = self.artists, self.live
+        shown = self.live_shown()
         for name in ("live", "ui_live", "final_live"):
-            a[name].set_visible(r is not None)
-        if r is None:
+            a[name].set_visible(shown)
+        if not shown:
             return
         t, rs = r.cover_rate_curve()
         a["live"].set_data(t / 1000.0, rs)
@@ -402,23 +423,34 @@ class GridPanel:
             self.progress.value = (f"live run, seed {seed}: episode {episode + 1} of {spec.resets} "
                                    f"done, about {left:.0f} s left")
 
+        cell = (self.controls["r_r"].value, self.controls["l_u"].value)
         self.controls["run_live"].disabled = True
+        self.controls["export_gif"].disabled = True
         try:
-            self.live = run_trial(config, seed, spec.resets, spec.steps_per_reset, on_episode=progress)
+            live = run_trial(config, seed, spec.resets, spec.steps_per_reset, on_episode=progress)
+            self.live, self.live_cell, self.live_record = live, cell, None
             self.redraw()
-            self.progress.value = f"live run, seed {seed}: replaying its last episode for the animation…"
+            run_s = time.perf_counter() - started
+            q_lo, q_hi = self.cell.cover[3][-1], self.cell.cover[4][-1]
+            inside = q_lo <= live.final_cover_rate <= q_hi
+            result = (f"live run, seed {seed}: final r<sub>s</sub> = {live.final_cover_rate:.3f}, "
+                      f"{'inside' if inside else 'outside'} the cell's single-trial range "
+                      f"[{q_lo:.3f}, {q_hi:.3f}] (drawn in red; {run_s:.0f} s)")
+            self.progress.value = (f"{result}<br>step 2 of 3, the animation: replaying episode "
+                                   f"{spec.resets} (its {spec.resets - 1} episodes of learning are "
+                                   f"played again first, about {run_s:.0f} s)…")
             self.live_record = record_episode(config, seed, steps=spec.steps_per_reset,
                                               learned_resets=spec.resets - 1,
                                               steps_per_reset=spec.steps_per_reset)
+            start, every = self._tail()
+            frames = len(range(start, len(self.live_record.actions), every))
+            self.progress.value = (f"{result}<br>step 3 of 3, the animation: drawing its last "
+                                   f"{self.live_tail_s:g} s ({frames} frames)…")
+            self._animate()
         finally:
             self.controls["run_live"].disabled = False
         self.controls["export_gif"].disabled = False
-        q_lo, q_hi = self.cell.cover[3][-1], self.cell.cover[4][-1]
-        inside = q_lo <= self.live.final_cover_rate <= q_hi
-        self.progress.value = (f"live run, seed {seed}: final r<sub>s</sub> = {self.live.final_cover_rate:.3f}, "
-                               f"{'inside' if inside else 'outside'} the cell's single-trial range "
-                               f"[{q_lo:.3f}, {q_hi:.3f}]; {time.perf_counter() - started:.0f} s")
-        self._animate()
+        self.progress.value = f"{result}; animation of its last {self.live_tail_s:g} s below ({time.perf_counter() - started:.0f} s in all)"
         return self.live
 
     def _tail(self) -> tuple[int, int]:
@@ -434,18 +466,29 @@ class GridPanel:
         with self.animation:
             display(HTML(render.to_jshtml(anim)))
 
+    def live_caption(self) -> str:
+        """The caption written into the exported GIF: the run it shows, not the sliders."""
+        (r_r, l_u), r, spec = self.live_cell, self.live, self.grid.spec
+        return (f"live run of A: r_r = {r_r:g}, l_u = {l_u}, seed {r.seed}; last {self.live_tail_s:g} s "
+                f"of episode {spec.resets} of {spec.resets}")
+
     def export_gif(self, path: "str | Path | None" = None) -> Path:
-        """The live run's animated tail as a GIF (default under ``live_out``); its absolute path."""
+        """The live run's animated tail as a GIF (default under ``live_out``, named after the
+        run: ``live_gif_name``), captioned with its r_r, l_u and seed; its absolute path (the
+        progress line shows it relative to the repository)."""
         if self.live_record is None:
             raise ValueError("nothing to export yet: press 'Run live' first")
-        r = self.live
-        path = Path(path) if path is not None else self.live_out / (
-            f"live_A_rr{self.controls['r_r'].value:g}_lu{self.controls['l_u'].value}_seed{r.seed}.gif")
+        r_r, l_u = self.live_cell
+        path = Path(path) if path is not None else self.live_out / live_gif_name(r_r, l_u, self.live.seed)
         _check_outside_figures(path)
         start, every = self._tail()
-        written = render.save_gif(self.live_record, path.resolve(), every=every, start=start,
-                                  dpi=LIVE_DPI)
-        self.progress.value = f"GIF written to <code>{written}</code>"
+        path = path.resolve()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+            plain = render.save_gif(self.live_record, Path(tmp) / path.name, every=every, start=start,
+                                    dpi=LIVE_DPI)
+            written = _captioned_gif(plain, path, self.live_caption())
+        self.progress.value = f"GIF written to <code>{html.escape(_shown_path(written))}</code>"
         return written
 
     # ----------------------------------------------------------------- display
@@ -478,6 +521,39 @@ def _legend(fig) -> None:
     ]
     fig.legend(handles=proxies, loc="lower center", ncols=4, fontsize=7.5, frameon=False,
                bbox_to_anchor=(0.5, 0.0))
+
+
+def live_gif_name(r_r: float, l_u: int, seed: int) -> str:
+    """The exported GIF's file name, from the run it shows."""
+    return f"live_A_rr{r_r:g}_lu{l_u}_seed{seed}.gif"
+
+
+_CAPTION_PX = 22  # the caption strip over the GIF: 10 pt at 80 dpi, about 11 px high
+
+
+def _captioned_gif(source: Path, path: Path, caption: str, fps: int = 20) -> Path:
+    """``source`` (a GIF) with a strip holding ``caption`` above every frame, written
+    atomically to ``path`` with one palette for all frames (``render.GifFrames``)."""
+    with PIL.Image.open(source) as gif:
+        width = gif.size[0]
+        fig = Figure(figsize=(width / LIVE_DPI, _CAPTION_PX / LIVE_DPI), dpi=LIVE_DPI)
+        canvas = FigureCanvasAgg(fig)
+        fig.text(0.5, 0.5, caption, ha="center", va="center", fontsize=10)
+        canvas.draw()
+        strip = np.asarray(canvas.buffer_rgba())[..., :3]
+        frames = GifFrames()
+        for frame in PIL.ImageSequence.Iterator(gif):
+            frames.add(np.vstack([strip, np.asarray(frame.convert("RGB"))]))
+    return frames.save(path, fps)
+
+
+def _shown_path(path: Path) -> str:
+    """``path`` relative to the repository when it lies inside it (no machine's absolute path)."""
+    root = runs_folder().parent.parent
+    try:
+        return str(Path(path).resolve().relative_to(root.resolve()))
+    except ValueError:
+        return str(path)
 
 
 def runs_folder() -> Path:

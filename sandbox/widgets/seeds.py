@@ -58,7 +58,7 @@ def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0
             ax.plot([row["lo"], row["hi"]], [k, k], color=INTERVAL_COLOUR, lw=3, solid_capstyle="butt")
         ax.plot(row["diff"], k, "o", color=MARK_COLOUR)
         said = row_statement(row, x_label, y_label)
-        ax.annotate("interval excludes 0" if said.differs else ("one number, no interval" if row["n"] == 1
+        ax.annotate("interval excludes 0" if said.differs else ("one seed cannot tell" if row["n"] == 1
                                                                  else "interval includes 0"),
                     (1.0, k), xycoords=("axes fraction", "data"), xytext=(6, 0),
                     textcoords="offset points", va="center", fontsize=8)
@@ -71,7 +71,9 @@ def seeds_figure(rows: list[dict], x_label: str, y_label: str, figsize=(6.4, 3.0
 
 def row_statement(row: dict, x_label: str, y_label: str) -> voice.Statement:
     """One row of ``compare_by_seeds`` in the one voice (a difference only if its 95 %
-    interval excludes 0)."""
+    interval excludes 0; one seed has no interval: "one seed cannot tell")."""
+    if row["n"] == 1:
+        return voice.cannot_tell(row["diff"], names=(x_label, y_label), what="final r_s", one="one seed")
     return voice.say(diff=(row["diff"], row["lo"], row["hi"]), names=(x_label, y_label),
                      what="final r_s", n=f"first {row['n']} seed{'s' if row['n'] > 1 else ''} each")
 
