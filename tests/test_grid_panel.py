@@ -8,9 +8,9 @@ import numpy as np
 import PIL.Image
 import pytest
 
-from sandbox.slider_grid import Cell, GridScale, SliderGrid
+from sandbox.slider_grid import Cell, GridScale, SliderGrid, compare_cells
 from sandbox.widgets import ExperimentPanel
-from sandbox.widgets.grid import NO_GRID, GridPanel, slider_panel
+from sandbox.widgets.grid import _CAPTION_PX, NO_GRID, GridPanel, slider_panel
 
 SPEC = GridScale("planted", r_r=(0.1, 0.3, 0.5), l_u=(25, 50), seeds=(7, 8), resets=1,
                 steps_per_reset=1600, n_times=11, reference=(0.3, 50))
@@ -131,21 +131,30 @@ def test_without_a_grid_the_live_panel_answers_and_says_so(tmp_path):
     assert panel.widget.children[0].value == f"<b>{NO_GRID.format(folder=tmp_path)}</b>"
 
 
-def test_the_final_panels_title_states_a_difference_only_when_the_intervals_part():
-    """Issue 20: "this cell − Random: +0.009" decided nothing. The title now says what the 95 %
-    intervals of the means say (overlap: no difference), checked on every committed cell."""
+def test_the_final_panels_title_is_decided_by_the_interval_of_the_difference():
+    """Issue 25: the title used to say "no difference" whenever the two intervals overlapped.
+    Now it quotes the 95 % interval of the DIFFERENCE (MOVER from the two stored intervals
+    when the grid keeps no per-seed values), checked on every committed cell against the
+    formula, and at least one committed cell overlaps Random's interval yet differs."""
     from sandbox.notebook import find_repo_root
+    from sandbox.widgets.grid import difference_title
     panel = slider_panel(find_repo_root() / "figures" / "data")
-    grid, told = panel.grid, set()
+    grid, overlapping_but_higher = panel.grid, 0
     for i, r_r in enumerate(grid.spec.r_r):
         for j, l_u in enumerate(grid.spec.l_u):
             panel.select(r_r, l_u)
-            cell, random = grid.a[i][j].final, grid.random.final
-            expected = ("this cell higher" if cell[1] > random[2] else
-                        "this cell lower" if cell[2] < random[1] else "no difference at this size")
-            assert panel.artists["title_f"].get_text() == f"this cell − Random: {cell[0] - random[0]:+.3f}, {expected}"
-            told.add(expected)
-    assert len(told) >= 2  # the committed grid has both kinds of cell
+            (m, lo, hi), (rm, rlo, rhi) = grid.a[i][j].final, grid.random.final
+            d = m - rm
+            low, high = d - np.hypot(m - lo, rhi - rm), d + np.hypot(hi - m, rm - rlo)
+            expected = ("this cell higher" if low > 0 else "this cell lower" if high < 0
+                        else "no difference at this size")
+            title = panel.artists["title_f"].get_text()
+            assert title.endswith(f": {expected}"), title
+            said = compare_cells(grid.a[i][j], grid.random, ("this cell", "Random"))
+            assert (said.low, said.high) == pytest.approx((low, high))
+            assert title == difference_title(said)
+            overlapping_but_higher += lo <= rhi and low > 0
+    assert overlapping_but_higher >= 1  # where the overlap rule said "no difference"
 
 
 def test_the_committed_grid_opens_in_the_panel():
@@ -186,11 +195,12 @@ def test_export_message_shows_the_absolute_path_and_the_live_frames_are_readable
     panel.run_live()
     path = panel.export_gif()
     assert path.is_absolute() and path.parent == tmp_path / "runs"
-    assert f"<code>{path}</code>" in panel.progress.value
+    assert f"<code>{path}</code>" in panel.progress.value  # outside the repository: as it is
     # an 8 pt counter is at least 8 / 72 x LIVE_DPI = 8.9 px high (at the old 55 dpi: 6.1 px)
     assert seen["dpi"] == LIVE_DPI >= 80
-    with PIL.Image.open(path) as im:
-        assert im.size == tuple(round(side * LIVE_DPI) for side in render.FRAME_SIZE_IN)
+    with PIL.Image.open(path) as im:  # the frame, with the caption strip above it
+        width, height = (round(side * LIVE_DPI) for side in render.FRAME_SIZE_IN)
+        assert im.size == (width, height + _CAPTION_PX)
 
 
 def test_no_move_redraws_the_whole_figure(grid, tmp_path, monkeypatch):
