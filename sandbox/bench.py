@@ -15,10 +15,12 @@ Measured in one run on the same world, so the figures can be read as ratios:
                        the MEDIAN of moves through every r_r (what a student waits for)
     grid_l_u_move_s    the same for the l_u slider (median of moves through every l_u)
     grid_first_draw_s  the first draw of a new grid panel, on its own clock (median of 3)
+    grid_open_s        building a new grid panel and its first draw, the wall time from the
+                       constructor's call to the first PNG (median of the same 3)
     grid_worst_move_s  the slowest single move of a walk over every cell and t' (max)
     gif_500_frames_s   render.save_gif of a recorded episode, 500 frames (every 5 steps, 80 dpi)
 Targets on a 2-core machine: ratio <= 1.5, loop_us <= 6, speedup_2_workers >= 1.8,
-slider_response_s about 2, slider_grid_s and the three grid_ figures <= 0.3.
+slider_response_s about 2, slider_grid_s and the grid_ figures of moves and first draw <= 0.3.
 """
 
 from __future__ import annotations
@@ -130,14 +132,16 @@ def _grid_figures(repeats: int) -> dict:
     from .widgets.grid import GridPanel  # ipywidgets is imported only when measured
     from .slider_grid import SliderGrid
     from .notebook import find_repo_root
-    names = ("slider_grid_s", "grid_l_u_move_s", "grid_first_draw_s", "grid_worst_move_s")
+    names = ("slider_grid_s", "grid_l_u_move_s", "grid_first_draw_s", "grid_worst_move_s", "grid_open_s")
     try:
         grid = SliderGrid.load(find_repo_root() / "figures" / "data")
     except FileNotFoundError:
         return dict.fromkeys(names)
-    first = []
+    first, opened = [], []
     for _ in range(3):
+        started = time.perf_counter()
         panel = GridPanel(grid)
+        opened.append(time.perf_counter() - started)
         first.append(panel.last_response_s)
     r_r, l_u = _moves(panel.controls["r_r"], repeats), _moves(panel.controls["l_u"], repeats)
     c, walk = panel.controls, []
@@ -150,7 +154,7 @@ def _grid_figures(repeats: int) -> dict:
                         c[name].value = new
                         walk.append(time.perf_counter() - started)
     return dict(zip(names, (float(np.median(r_r)), float(np.median(l_u)), float(np.median(first)),
-                            max(walk))))
+                            max(walk), float(np.median(opened)))))
 
 
 def _gif_500_frames_s() -> float:

@@ -361,7 +361,8 @@ class GridPanel:
             if artist.get_visible():
                 self.figure.draw_artist(artist)
         buffer = io.BytesIO()
-        PIL.Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buffer, format="PNG", compress_level=1)
+        rgb = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])  # opaque: no alpha to encode
+        PIL.Image.fromarray(rgb).save(buffer, format="PNG", compress_level=1)
         return buffer.getvalue()
 
     def _status_html(self) -> str:
