@@ -222,6 +222,6 @@ def test_no_move_redraws_the_whole_figure(grid, tmp_path, monkeypatch):
 
 def test_the_reference_says_it_is_our_run_not_the_papers_data(grid, tmp_path):
     panel = GridPanel(grid, live_out=tmp_path)
-    legend = [t.get_text() for t in panel.figure.legends[0].get_texts()]
-    assert any("not the paper's data" in t for t in legend)
-    assert not any("paper's setting" in t for t in legend)
+    legend = panel.legend.value  # HTML under the picture (issue 25: a cheaper first draw)
+    assert "not the paper&#x27;s data" in legend and "paper&#x27;s setting" not in legend
+    assert panel.figure.legends == [] and panel.legend in panel.widget.children

@@ -37,10 +37,8 @@ import numpy as np
 import PIL.Image
 import PIL.ImageSequence
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import PowerNorm
+from matplotlib.colors import PowerNorm, to_rgba
 from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 from matplotlib.axes._secondary_axes import SecondaryAxis
 
@@ -56,7 +54,7 @@ from .experiment import ExperimentPanel, _shares
 from .snapshot import show_panel
 
 __all__ = ["GridPanel", "slider_panel", "runs_folder", "LIVE_TAIL_S", "LIVE_DPI", "NO_GRID",
-           "PAPER_VALUES", "difference_title", "live_gif_name"]
+           "PAPER_VALUES", "difference_title", "live_gif_name", "legend_html"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
 LIVE_DPI = 80  # the live animation: 528 x 448 px, its 8-9 pt counters about 11 px high
@@ -120,6 +118,12 @@ class GridPanel:
         self.controls["export_gif"].on_click(lambda _: self.export_gif())
 
         self.figure, self.artists = self._build_figure()
+        spec = grid.spec
+        self.heading = ipywidgets.HTML(
+            f"<b>The grid: A over r<sub>r</sub> × l<sub>u</sub>, {spec.resets} episodes × "
+            f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
+            f"{len(spec.seeds)} seeds per cell</b>")
+        self.legend = ipywidgets.HTML(legend_html())
         self.image = ipywidgets.Image(format="png", layout=ipywidgets.Layout(max_width="100%"))
         self.status, self.progress = ipywidgets.HTML(), ipywidgets.HTML()
         self.provenance = ipywidgets.HTML(f"<small>{grid.provenance_line()}</small>")
@@ -127,7 +131,8 @@ class GridPanel:
         c = self.controls
         buttons = ipywidgets.HBox([c["pin"], c["run_live"], c["export_gif"]])
         self.widget = ipywidgets.VBox([c["r_r"], c["l_u"], c["t_prime"], buttons, self.status,
-                                       self.image, self.provenance, self.progress, self.animation])
+                                       self.heading, self.image, self.legend, self.provenance,
+                                       self.progress, self.animation])
         self.redraw()
 
     # ----------------------------------------------------------------- the chosen cell
@@ -166,10 +171,10 @@ class GridPanel:
         constrained layout cost 0.6 s on the first draw); the y axes whose range follows l_u
         (n(U_I)) or t' (the heat map's |q|) are left out of the background and drawn onto a
         copy of it when their range changes, so no move redraws the whole figure."""
-        fig = Figure(figsize=(10.5, 6.6))
+        fig = Figure(figsize=(10.5, 5.9))
         FigureCanvasAgg(fig)
         grid = fig.add_gridspec(2, 2, width_ratios=[1.35, 1.0], height_ratios=[1.25, 1.0],
-                                left=0.065, right=0.985, top=0.875, bottom=0.165,
+                                left=0.065, right=0.985, top=0.915, bottom=0.1,
                                 wspace=0.2, hspace=0.45)
         ax_r, ax_h = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
         ax_u, ax_f = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
@@ -185,16 +190,11 @@ class GridPanel:
         for axis, n in ((ax_r.yaxis, 4), (ax_u.yaxis, 4), (ax_h.yaxis, 4), (ax_f.xaxis, 5)):
             axis.set_major_locator(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]))
         self._colorbar.set_ticks([0.0, 0.1, 0.4, 1.0])
-        _legend(fig)
-        spec = self.grid.spec
-        a["suptitle"] = fig.suptitle(
-            f"The grid: A over r_r × l_u, {spec.resets} episodes × "
-            f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
-            f"{len(spec.seeds)} seeds per cell", fontsize=10.5)
+        # the heading and the legend are HTML beside the picture (``heading``, ``legend``):
+        # as matplotlib text they were a quarter of the first draw
         self._axes_layer = [ax_u.yaxis, ax_h.yaxis]
         # the guides' lines lie over the moving heat map; their top axis (outside it) stays
-        self._moving = [artist for artist in [*a.values(), *guides] if artist is not a["suptitle"]
-                        and not isinstance(artist, SecondaryAxis)]
+        self._moving = [artist for artist in [*a.values(), *guides] if not isinstance(artist, SecondaryAxis)]
         for artist in self._axes_layer + self._moving:
             artist.set_animated(True)
         self._base = self._background = self._background_key = None
@@ -499,7 +499,8 @@ class GridPanel:
     def _ipython_display_(self):
         """A static picture (for an exported page), then the live panel."""
         show_panel(self.widget, bytes(self.image.value),
-                   f"{self.status.value}<br><small>{self.provenance.value}</small>")
+                   f"{self.heading.value}<br>{self.status.value}<br>{self.legend.value}"
+                   f"<small>{self.provenance.value}</small>")
 
 
 def difference_title(said: voice.Statement) -> str:
@@ -509,19 +510,27 @@ def difference_title(said: voice.Statement) -> str:
             f"(95 % interval of the difference): {said.verdict}")
 
 
-def _legend(fig) -> None:
-    """The figure's legend, from samples of its own: the artists themselves may be hidden."""
-    proxies = [
-        Line2D([], [], color=GRID_PANEL_COLOURS["cell"], lw=2.0, label="this cell: mean"),
-        Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.35, lw=0, label="95 % interval of the mean"),
-        Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.13, lw=0, label="single trials, 2.5-97.5 %"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--", label=PAPER_VALUES),
-        Line2D([], [], color=GRID_PANEL_COLOURS["Random"], lw=1.4, label="Random"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["pinned"], lw=1.4, label="pinned cell"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, label="live run"),
-    ]
-    fig.legend(handles=proxies, loc="lower center", ncols=4, fontsize=7.5, frameon=False,
-               bbox_to_anchor=(0.5, 0.0))
+# the legend's entries: (label, colour key, kind, alpha); kind "line", "dashed" or "band"
+_LEGEND = (("this cell: mean", "cell", "line", 1.0), ("95 % interval of the mean", "cell", "band", 0.35),
+           ("single trials, 2.5-97.5 %", "cell", "band", 0.13), (PAPER_VALUES, "paper", "dashed", 1.0),
+           ("Random", "Random", "line", 1.0), ("pinned cell", "pinned", "line", 1.0),
+           ("live run", "live", "line", 1.0))
+
+
+def legend_html() -> str:
+    """The figure's legend as HTML under the picture (its samples drawn with CSS in the
+    figure's colours, ``style.GRID_PANEL_COLOURS``)."""
+    items = []
+    for label, key, kind, alpha in _LEGEND:
+        r, g, b, _ = (round(255 * v) for v in to_rgba(GRID_PANEL_COLOURS[key]))
+        colour = f"rgba({r},{g},{b},{alpha})"
+        if kind == "band":
+            sample = f"width:16px;height:10px;background:{colour}"
+        else:
+            sample = f"width:22px;height:0;border-top:2px {'dashed' if kind == 'dashed' else 'solid'} {colour}"
+        items.append(f"<span style='white-space:nowrap;margin-right:14px'><span style='display:inline-block;"
+                     f"vertical-align:middle;margin-right:4px;{sample}'></span>{html.escape(label)}</span>")
+    return f"<div style='font-size:85%;line-height:1.8'>{''.join(items)}</div>"
 
 
 def live_gif_name(r_r: float, l_u: int, seed: int) -> str:
