@@ -15,8 +15,11 @@ Rooms (every name below is importable from ``sandbox.widgets`` as well):
                    cover rate (eq 20) and heat map (eq 21)
     grid.py        GridPanel, slider_panel: the r_r / l_u panel answered from the stored
                    grid (``slider_grid.py``)
+    stored.py      StoredTrials: the stored paper-scale trials an ExperimentPanel's one short
+                   run is set beside ("one run of 4 episodes cannot tell", voice.cannot_tell)
     claims.py      ClaimsMapPanel: notebook 09's verdicts of one cell of the claims map
-    downstream.py  DownstreamPanel: notebook 08's live downstream comparison (section 5)
+    downstream.py  DownstreamPanel: notebook 08's live downstream comparison (section 5),
+                   table_html (its results table as HTML)
     seeds.py       the 1/3/10/30-seed lesson (a figure and a table, no widget)
 The notebooks' scale switch and their paper-vs-ours text are in ``sandbox/notebook.py``
 (the notebooks call them as ``notebook.<name>``).

@@ -13,6 +13,9 @@ U_I has held no fragment in the run, r_r changes nothing (eq 17 only chooses bet
 and U_I), and the panel says so (``UI_EMPTY``). The panel builds the paper's parameters
 (``algorithm.preset``), runs ``experiment.run_trial`` and draws what it returns with
 ``analysis`` in the house style (``style``); it decides no physics and no algorithm behaviour.
+One short run is one number against Random: its status says in the one voice that it cannot
+tell, and quotes the stored paper-scale trials at the same length (``stored.py``), so a run
+that contradicts them never stands alone.
 """
 
 from __future__ import annotations

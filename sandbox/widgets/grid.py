@@ -16,11 +16,15 @@ figure's artists to it; nothing is run and nothing is reread. Drawn:
     heat map     the cell's motion vectors (eq 21) at the chosen t', summed over its seeds
     final r_s    mean and 95 % interval of this cell, the pinned one, the paper's, Random
 
+"this cell − Random" (and "this cell − the pinned cell") is decided by the 95 % interval of
+the DIFFERENCE (``slider_grid.compare_cells``), never by whether two intervals overlap.
+
 "Run live" runs one fresh trial of the chosen cell with ``experiment.run_trial`` (a seed no
-grid trial used), draws it on the same time axis, then replays its last episode with
-``experiment.record_episode`` and animates its last 30 s; "Export GIF" writes that
-animation under the repository's ``runs/grid-panel/`` (found from the package's location,
-whatever the kernel's working folder; never into ``figures/``). ``slider_panel()`` falls back to the
+grid trial used), draws it on the same time axis (only while the sliders stand on its cell),
+then replays its last episode with ``experiment.record_episode`` and animates its last 30 s,
+saying each step; "Export GIF" writes that animation, named and captioned after the run
+(r_r, l_u, seed), under the repository's ``runs/grid-panel/`` (found from the package's
+location, whatever the kernel's working folder; never into ``figures/``). ``slider_panel()`` falls back to the
 live ``ExperimentPanel`` (experiment.py) when there is no grid, and says so in one line.
 """
 
@@ -75,8 +79,9 @@ class GridPanel:
         dpi: resolution of the PNG shown in the notebook.
 
     Attributes: ``widget`` (to display), ``figure``, ``artists`` (name -> matplotlib artist),
-    ``controls`` (name -> widget), ``image``, ``status``, ``provenance``, ``progress``,
-    ``animation`` (an Output), ``live`` / ``live_record`` (the last live run),
+    ``controls`` (name -> widget), ``image``, ``heading`` and ``legend`` (HTML above and under
+    the picture), ``status``, ``provenance``, ``progress``, ``animation`` (an Output),
+    ``live`` / ``live_record`` / ``live_cell`` (the last live run and its (r_r, l_u)),
     ``pinned`` ((i, j) or None), ``last_response_s``.
     """
 
@@ -592,7 +597,7 @@ def slider_panel(folder: "str | Path", **kwargs):
     except FileNotFoundError:
         live = {k: v for k, v in kwargs.items() if k not in ("live_out", "live_tail_s")}
         panel = ExperimentPanel(**live)
-        note = ipywidgets.HTML(f"<b>{NO_GRID.format(folder=folder)}</b>")
+        note = ipywidgets.HTML(f"<b>{html.escape(NO_GRID.format(folder=_shown_path(folder)))}</b>")
         panel.widget.children = (note, *panel.widget.children)
         panel.note = note
         return panel
