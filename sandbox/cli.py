@@ -141,7 +141,7 @@ def _build_parser() -> _Parser:
                      help=f"steps of 0.02 s per learning episode, 1-{MAX_STEPS_PER_RESET:,} (default 50,000)")
     gif.add_argument("--every", type=int, default=5, help="steps per frame, 1-1,000 (default 5)")
     gif.add_argument("--fps", type=int, default=20, help="frames per second, 1-100 (default 20)")
-    gif.add_argument("--dpi", type=float, default=70.0, help="resolution, 10-300 (default 70)")
+    gif.add_argument("--dpi", type=float, default=100.0, help="resolution, 10-300 (default 100: 9 px text)")
     gif.add_argument("--base-actions", action="store_true",
                      help="play the fragments kept in U_I one after another instead")
     gif.add_argument("--max-fragments", type=int, default=8,
@@ -153,6 +153,15 @@ def _build_parser() -> _Parser:
     gif.add_argument("--start", type=_gif_start, default=0.0, metavar="SECONDS|discovery",
                      help="where the window starts in the recorded episode, s, or 'discovery': 5 s before "
                           "its first discovery (default 0)")
+    gif.add_argument("--title-card", action="store_true",
+                     help="open the GIF with a card saying what it shows (the committed GIFs have one)")
+    gif.add_argument("--learning", action="store_true",
+                     help="the learning time-lapse: whole episodes of A beside Random (docs/gifs.md)")
+    gif.add_argument("--episodes", type=int, default=4,
+                     help="with --learning: whole episodes shown, after --learned-episodes, 1-10 (default 4)")
+    gif.add_argument("--store", default="figures", type=_path,
+                     help="with --learning: the folder of the stored trials of the closing card, "
+                          "or 'none' (default figures)")
     gif.add_argument("--out", required=True, type=_path, help="the GIF file, *.gif (with --all: a folder)")
     gif.add_argument("--replace", action="store_true",
                      help="replace a GIF that a gif command with other options made (MANIFEST.json)")
@@ -209,9 +218,11 @@ def _build_parser() -> _Parser:
                      help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
     clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default="map",
                      help="the last stage to run (default map: all)")
-    clm.add_argument("--protocol", type=int, choices=(1, 2), default=1,
+    clm.add_argument("--protocol", type=int, choices=(1, 2, 3), default=1,
                      help="1: the first protocol; 2: its addendum (A's reading chosen again, claims "
-                          "on fresh seeds, a new map column), added to protocol 1's claims.json")
+                          "on fresh seeds, a new map column), added to protocol 1's claims.json; "
+                          "3: the confirmatory replication of protocol 2's claims (100 trials per "
+                          "configuration on seeds 9000-9099, the rule's order fixed; --until is not used)")
     clm.add_argument("--out", type=_path, default=None,
                      help="folder for claims.json and the figures "
                           "(default: figures/ for medium, runs/quick-claims/ for quick)")
@@ -332,11 +343,13 @@ def _gif_start(text: str):
 
 def _gif(args):
     from .gifs import EmptyBaseActions, GifRequest, check_out, make_gif, make_gifs
+    if args.learning:
+        return _learning_gif(args)
     request = GifRequest(args.algorithm, seed=args.seed, seconds=args.seconds,
                          learned_episodes=args.learned_episodes, steps_per_reset=args.steps_per_reset,
                          every=args.every, fps=args.fps, dpi=args.dpi, base_actions=args.base_actions,
                          max_fragments=args.max_fragments, side_by_side=args.side_by_side,
-                         start=args.start)
+                         start=args.start, title_card=args.title_card)
     if args.all and args.side_by_side:
         raise ValueError("--side-by-side writes one GIF: use it without --all")
     check_out(args.out, folder=args.all, request=request, replace=args.replace)
@@ -348,6 +361,20 @@ def _gif(args):
         except EmptyBaseActions as error:
             raise _Stopped(error) from None
         print("\n".join(str(p) for p in paths))
+    return work
+
+
+def _learning_gif(args):
+    from .gifs import LearningRequest, check_out, learning_gif
+    if args.all or args.side_by_side or args.base_actions:
+        raise ValueError("--learning writes one GIF: use it without --all, --side-by-side or --base-actions")
+    store = None if str(args.store) == "none" else str(args.store)
+    request = LearningRequest(args.algorithm, seed=args.seed, learned_episodes=args.learned_episodes,
+                              episodes=args.episodes, steps_per_reset=args.steps_per_reset, store=store)
+    check_out(args.out)
+
+    def work():
+        print(learning_gif(request, args.out, args.replace))
     return work
 
 
@@ -382,23 +409,30 @@ def _claims(args):
     from .fidelity import FrozenChoiceError, plan_claims, run_claims
     from .claims import CLAIM_TEXT
     from .protocol2 import plan_protocol2, run_protocol2
-    plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
-                                                                  args.until, args.workers,
-                                                                  args.replace)
+    from .protocol3 import plan_protocol3, run_protocol3
+    if args.protocol == 3:
+        plan = plan_protocol3(args.scale, args.out, args.store, args.workers, args.replace)
+        run = run_protocol3
+    else:
+        plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
+                                                                      args.until, args.workers,
+                                                                      args.replace)
+        run = run_protocol2 if args.protocol == 2 else run_claims
     executor = _executor(args)
 
     def work():
         try:
-            doc = (run_protocol2 if args.protocol == 2 else run_claims)(plan, executor=executor)
+            doc = run(plan, executor=executor)
         except FrozenChoiceError as error:
             raise _Stopped(error) from None
-        first = doc.get("claims", {}).get("verdicts", {})
-        second = doc.get("protocol_2", {}).get("claims", {}).get("verdicts", {})
-        if first or second:
-            print(f"     {'protocol 1':11s}{'protocol 2':11s}")
-        for cid in dict.fromkeys([*first, *second]):
-            one, two = (p.get(cid, {}).get("verdict", {}).get("verdict", "-") for p in (first, second))
-            print(f"{cid}   {one:11s}{two:11s}{CLAIM_TEXT.get(cid, '')}")
+        stages = [doc.get("claims", {}), doc.get("protocol_2", {}).get("claims", {}),
+                  doc.get("protocol_3", {}).get("claims", {})]
+        verdicts = [stage.get("verdicts", {}) for stage in stages]
+        if any(verdicts):
+            print("     " + "".join(f"protocol {i + 1}".ljust(12) for i in range(3)))
+        for cid in dict.fromkeys(c for v in verdicts for c in v):
+            row = "".join(v.get(cid, {}).get("verdict", {}).get("verdict", "-").ljust(12) for v in verdicts)
+            print(f"{cid}   {row}{CLAIM_TEXT.get(cid, '')}")
     return work
 
 

@@ -16,7 +16,7 @@ to per-cell aggregates on a common time grid:
 Two cells are compared by the interval of their DIFFERENCE (``compare_cells``), never by
 whether their intervals overlap: from the per-seed values (the percentile bootstrap of the
 difference of means, ``voice.say``) when the grid stores them, else from the two stored 95 %
-intervals of the means by MOVER (``mover_difference``).
+intervals of the means (``voice.say_between``: each half-width a standard error).
 
 The committed product is ``figures/data/slider_grid.npz`` + ``.json`` (well under 1 MB); the
 trials stay in ``runs/slider-grid/`` (not committed). ``python -m sandbox slider-grid``
@@ -48,7 +48,7 @@ from . import voice
 from .world import WorldParams
 
 __all__ = ["GridScale", "GRID_SCALES", "Cell", "SliderGrid", "grid_plans", "build_grid", "check_grid",
-           "make_grid", "GRID_FILE", "mover_difference", "compare_cells"]
+           "make_grid", "GRID_FILE", "compare_cells"]
 
 GRID_FILE = "slider_grid"  # figures/data/slider_grid.npz + .json
 _FORMAT = "sandbox.SliderGrid/1"
@@ -106,27 +106,15 @@ class Cell:
     final_seeds: np.ndarray | None = None  # (n,) final r_s per seed, in seed order (None: not stored)
 
 
-def mover_difference(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
-    """(d, lo, hi): mean x − mean y and an interval of it from the two means' own intervals,
-    ``x`` and ``y`` each (mean, lo, hi) of independent groups: MOVER (Zou & Donner 2008,
-    the method of variance estimates recovery), lo = d − √((m_x − lo_x)² + (hi_y − m_y)²),
-    hi = d + √((hi_x − m_x)² + (m_y − lo_y)²); the level is the intervals' (95 % here).
-    Two intervals can overlap while this one excludes 0."""
-    (mx, lx, hx), (my, ly, hy) = (tuple(float(v) for v in c) for c in (x, y))
-    d = mx - my
-    return d, d - float(np.hypot(mx - lx, hy - my)), d + float(np.hypot(hx - mx, my - ly))
-
-
 def compare_cells(x: Cell, y: Cell, names: tuple[str, str], what: str = "final r_s") -> voice.Statement:
     """Final r_s of cell ``x`` − cell ``y`` in the one voice, decided by the 95 % interval of
     the difference: the bootstrap of the per-seed values when both cells store them, else
-    ``mover_difference`` of their stored intervals."""
+    ``voice.say_between`` of their stored intervals (a normal approximation)."""
     if x.final_seeds is not None and y.final_seeds is not None:
         return voice.say(x=x.final_seeds, y=y.final_seeds, names=names, what=what)
-    d, lo, hi = mover_difference(x.final, y.final)
-    return voice.say(diff=(d, lo, hi), names=names, what=what,
-                     n=f"{f'{x.n} seeds each' if x.n == y.n else f'{x.n} and {y.n} seeds'}; "
-                       "interval from the two cells' intervals")
+    return voice.say_between((x.final, y.final), names=names, what=what,
+                             n=f"{f'{x.n} seeds each' if x.n == y.n else f'{x.n} and {y.n} seeds'}; "
+                               "interval from the two cells' intervals")
 
 
 def _aggregate(label: str, runs: list[TrialSummary], times: np.ndarray, t_primes: tuple,

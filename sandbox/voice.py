@@ -29,10 +29,11 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .bootstrap import bootstrap_diff, percentile_ci
+from .intervals import normal_quantile, t_interval
 from .style import VERDICT_SYMBOLS as _SYMBOLS
-from .verdicts import TestSpec
+from .verdicts import TestSpec, branch_verdicts
 
-__all__ = ["Statement", "say", "label", "NO_DIFFERENCE", "PLAIN_CLAIMS", "stage_of", "num", "interval"]
+__all__ = ["Statement", "say", "label", "NO_DIFFERENCE", "PLAIN_CLAIMS", "stage_of", "order_note", "num", "interval"]
 
 NO_DIFFERENCE = "no difference at this size"
 # What each claim (and part) asks, in plain words; the x and y of a part labelled without them.
@@ -164,16 +165,41 @@ def _p(value: float) -> str:
 # --------------------------------------------------------------------------- registered verdicts
 
 def stage_of(claims: Mapping, protocol: int | None = None) -> tuple[dict, str]:
-    """The claims stage ``protocol`` (1, 2; None: the current one, protocol 2 if it ran) and
-    its name, e.g. "protocol 2, 30 trials per configuration"."""
-    two = (claims.get("protocol_2") or {}).get("claims")
-    if protocol not in (None, 1, 2):
-        raise ValueError(f"protocol must be 1, 2 or None, got {protocol!r}")
-    if protocol == 2 and not two:
-        raise ValueError("claims.json holds no protocol 2 stage")
-    number = 2 if (protocol == 2 or (protocol is None and two)) else 1
-    stage = two if number == 2 else claims["claims"]
+    """The claims stage ``protocol`` (1, 2, 3; None: the current one, the latest that ran)
+    and its name, e.g. "protocol 2, 30 trials per configuration"."""
+    stages = {1: claims.get("claims"), 2: (claims.get("protocol_2") or {}).get("claims"),
+              3: (claims.get("protocol_3") or {}).get("claims")}
+    if protocol not in (None, 1, 2, 3):
+        raise ValueError(f"protocol must be 1, 2, 3 or None, got {protocol!r}")
+    if protocol is not None and not stages[protocol]:
+        raise ValueError(f"claims.json holds no protocol {protocol} stage")
+    number = protocol or max([n for n, stage in stages.items() if stage] or [1])
+    stage = stages[number]
     return stage, f"protocol {number}, {stage.get('trials', '?')} trials per configuration"
+
+
+def order_note(claims: Mapping, cid: str, protocol: int | None = None) -> str:
+    """'' unless both branches of the rule are met by claim ``cid`` (verdicts.branch_verdicts):
+    then one sentence saying so, which order the reported verdict takes, and what the other
+    order would say (docs/protocol.md, deviation 5 and addendum 3)."""
+    stage, source = stage_of(claims, protocol)
+    item = stage["verdicts"].get(cid)
+    if not item or "description" not in item:
+        return ""
+    alpha = float(claims.get("bootstrap", {}).get("alpha", TestSpec().alpha))
+    both = branch_verdicts(item["description"], item["verdict"], alpha)
+    if not both["both_met"]:
+        return ""
+    number = int(source.split(",")[0].split()[-1])
+    by = ""
+    if item["description"]["kind"] == "combine":
+        subs = zip(item["description"]["arguments"]["verdicts"], item["verdict"]["parts"])
+        by = " by " + _joined([v["claim"] for d, v in subs if branch_verdicts(d, v, alpha)["both_met"]])
+    why = ("the order protocol 3 registered before its runs" if number == 3 else
+           f"the code's order, which protocol {number} never wrote down (docs/protocol.md, deviation 5)")
+    return (f"Both branches of the rule are met{by} (the lead is shown, and an interval lies inside the "
+            f"margin): this verdict takes \"holds\" first, {why}; taken \"fails\" first it reads "
+            f"\"{both['fails_first']}\"")
 
 
 def _margin(description: Mapping | None, rule: str) -> float | None:
@@ -318,6 +344,9 @@ def _registered(claims: Mapping, cid: str, protocol: int | None, sensitivity: bo
     sentence, (effect, low, high, level) = _reason(cid, item["verdict"], item.get("description"), alpha)
     if sensitivity:
         source += "; not pre-registered: " + stage["sensitivity"]["note"]
+    else:
+        note = order_note(claims, cid, protocol)
+        sentence += f". {note}" if note else ""
     return Statement(cid, item["verdict"]["verdict"], sentence, effect, low, high, level,
                      registered=True, source=source)
 
@@ -408,6 +437,54 @@ def say(*, claims: Mapping | None = None, claim: str | None = None, protocol: in
     raise ValueError("say needs claims and claim, or x and y, or diff, or means")
 
 
+# --------------------------------------------------------------------------- few trials
+
+FEW_MIN_N = 3  # trials per group below which ``say_few`` answers "cannot tell" (docs/teaching.md)
+CANNOT_TELL = "cannot tell"
+
+
+def say_few(x, y, *, paired: bool = False, names: Sequence[str] = ("x", "y"), what: str = "r_s",
+            level: float = 0.95, min_n: int = FEW_MIN_N) -> Statement:
+    """A description for few trials, honest at small n: the ``level`` t interval of the
+    difference of means (``t_interval``; Welch unpaired), a difference stated only where it
+    excludes 0; below ``min_n`` trials (seeds) in a group the verdict is "<n> seeds cannot tell"
+    ("one seed cannot tell" for one). A percentile bootstrap of 2 or 3 trials is too narrow (it cannot see how
+    far a trial may scatter); the t interval widens with t's quantile instead (12.7 × the
+    standard error at 1 degree of freedom, 4.30 at 2, 2.78 at 4)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    n = min(len(x), len(y))
+    sx, sy = names
+    subject = f"{what}: {sx} − {sy}"
+    size = f" ({n} paired trials)" if paired else f" ({len(x)} and {len(y)} trials)" if len(x) != len(y) \
+        else f" ({n} trial{'s' if n != 1 else ''} each)"
+    d = float(x.mean() - y.mean()) if n else math.nan
+    if n < min_n:
+        why = ("a single number has no spread, so an effect cannot be told from luck"
+               if n == 1 else f"{n} trials are below the minimum of {min_n} this rule asks before it "
+               "states a difference")
+        verdict = "one seed cannot tell" if n == 1 else f"{n} seeds {CANNOT_TELL}"
+        return Statement(subject, verdict, f"{sx} − {sy} = {num(d)}{size}: {why}", d, level=level)
+    diff, lo, hi, df = t_interval(x, y, paired, level)
+    told = f"{sx} − {sy} = {num(diff)}, {_pct(level)} t interval {interval(lo, hi)}{size}"
+    if lo > 0:
+        return Statement(subject, f"{sx} higher", f"{told}, which excludes 0", diff, lo, hi, level)
+    if hi < 0:
+        return Statement(subject, f"{sx} lower", f"{told}, which excludes 0", diff, lo, hi, level)
+    return Statement(subject, NO_DIFFERENCE, f"{told}, which includes 0", diff, lo, hi, level)
+
+
+def say_between(means, names: Sequence[str] = ("x", "y"), what: str = "r_s", n: str = "",
+                level: float = 0.95) -> Statement:
+    """Two independent means, each with its ``level`` interval ((m, lo, hi), (m, lo, hi)),
+    compared by the interval of their DIFFERENCE, not by whether the two intervals overlap
+    (two intervals can overlap while the difference is clear): each interval's half-width
+    gives its standard error (normal approximation), the difference's interval is
+    d ± z · sqrt(se_x² + se_y²)."""
+    (mx, lx, hx), (my, ly, hy) = [tuple(float(v) for v in m) for m in means]
+    z = normal_quantile((1 + level) / 2)
+    se = math.hypot((hx - lx) / (2 * z), (hy - ly) / (2 * z))
+    d = mx - my
+    return _stated(names, what, d, d - z * se, d + z * se, level, f" ({n})" if n else "")
 
 
 # --------------------------------------------------------------------------- one number, no interval

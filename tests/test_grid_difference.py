@@ -10,7 +10,7 @@ import PIL.ImageSequence
 import pytest
 
 from sandbox import voice
-from sandbox.slider_grid import Cell, GridScale, SliderGrid, compare_cells, mover_difference
+from sandbox.slider_grid import Cell, GridScale, SliderGrid, compare_cells
 from sandbox.widgets.grid import _CAPTION_PX, GridPanel, difference_title, live_gif_name
 
 SPEC = GridScale("planted", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(7, 8), resets=1,
@@ -34,12 +34,16 @@ def _grid(cell_final, random_final=(0.07, 0.05, 0.09)):
                       criterion, {"a_reading": "planted"})
 
 
+Z = 1.959963984540054  # the 97.5 % normal quantile
+
+
 def test_overlapping_intervals_whose_difference_excludes_zero_are_a_difference(tmp_path):
-    """By hand: 0.10 [0.08, 0.12] against 0.07 [0.05, 0.09] overlap (0.08 < 0.09); the
-    difference is +0.030 with MOVER interval 0.030 -/+ sqrt(0.02^2 + 0.02^2) = [+0.0017, +0.0583]:
-    higher. The overlap rule called this "no difference"."""
-    d, lo, hi = mover_difference(np.array([0.10, 0.08, 0.12]), np.array([0.07, 0.05, 0.09]))
-    assert (d, lo, hi) == pytest.approx((0.030, 0.030 - 0.028284271, 0.030 + 0.028284271))
+    """By hand: 0.10 [0.08, 0.12] against 0.07 [0.05, 0.09] overlap (0.08 < 0.09). Each
+    half-width 0.02 is z standard errors, so the difference +0.030 has the interval
+    0.030 -/+ z * sqrt(2) * 0.02 / z = 0.030 -/+ 0.0283 = [+0.0017, +0.0583]: higher. The
+    overlap rule called this "no difference"."""
+    said = compare_cells(_cell("x", (0.10, 0.08, 0.12)), _cell("y", (0.07, 0.05, 0.09)), ("x", "y"))
+    assert (said.effect, said.low, said.high) == pytest.approx((0.030, 0.030 - 0.02 * 2 ** 0.5, 0.030 + 0.02 * 2 ** 0.5))
     panel = GridPanel(_grid((0.10, 0.08, 0.12)), live_out=tmp_path)
     assert panel.artists["title_f"].get_text() == ("this cell − Random = +0.030 [+0.002, +0.058]\n"
                                                    "(95 % interval of the difference): this cell higher")
@@ -48,18 +52,20 @@ def test_overlapping_intervals_whose_difference_excludes_zero_are_a_difference(t
 
 
 def test_a_difference_whose_interval_spans_zero_is_no_difference(tmp_path):
-    # 0.08 [0.06, 0.10] - 0.07 [0.05, 0.09] = +0.010, MOVER [+0.010 - 0.028, +0.010 + 0.028]
+    # 0.08 [0.06, 0.10] - 0.07 [0.05, 0.09] = +0.010, interval +0.010 -/+ 0.028
     panel = GridPanel(_grid((0.08, 0.06, 0.10)), live_out=tmp_path)
     assert panel.artists["title_f"].get_text() == ("this cell − Random = +0.010 [−0.018, +0.038]\n"
                                                    "(95 % interval of the difference): "
                                                    "no difference at this size")
 
 
-def test_asymmetric_intervals_take_the_matching_sides():
-    # lo uses x's lower and y's upper half-width; hi x's upper and y's lower
-    d, lo, hi = mover_difference(np.array([0.5, 0.2, 0.6]), np.array([0.1, 0.05, 0.4]))
-    assert d == pytest.approx(0.4)
-    assert lo == pytest.approx(0.4 - np.hypot(0.3, 0.3)) and hi == pytest.approx(0.4 + np.hypot(0.1, 0.05))
+def test_without_per_seed_values_each_half_width_is_a_standard_error():
+    # (0.5 [0.2, 0.6]) - (0.1 [0.05, 0.4]): se = sqrt((0.4 / 2z)^2 + (0.35 / 2z)^2)
+    said = compare_cells(_cell("x", (0.5, 0.2, 0.6)), _cell("y", (0.1, 0.05, 0.4)), ("x", "y"))
+    half = Z * np.hypot(0.4 / (2 * Z), 0.35 / (2 * Z))
+    assert (said.low, said.high) == pytest.approx((0.4 - half, 0.4 + half))
+    assert said == voice.say_between(((0.5, 0.2, 0.6), (0.1, 0.05, 0.4)), names=("x", "y"), what="final r_s",
+                                     n="2 seeds each; interval from the two cells' intervals")
 
 
 def test_per_seed_values_when_stored_are_bootstrapped_and_survive_a_save(tmp_path):
@@ -80,15 +86,15 @@ def test_per_seed_values_when_stored_are_bootstrapped_and_survive_a_save(tmp_pat
     np.testing.assert_array_equal(back.random.final_seeds, [0.05, 0.06])
 
 
-def test_the_committed_grid_has_no_per_seed_values_and_falls_back_to_mover():
+def test_the_committed_grid_has_no_per_seed_values_and_falls_back_to_the_intervals():
     """Said in the report: figures/data/slider_grid.npz predates final_seeds."""
     from sandbox.notebook import find_repo_root
     grid = SliderGrid.load(find_repo_root() / "figures" / "data")
     assert grid.random.final_seeds is None
     said = compare_cells(grid.reference, grid.random, ("A", "Random"))
-    # the registered per-seed bootstrap gives [+0.053, +0.103]; MOVER from the intervals agrees
+    # the registered per-seed bootstrap gives [+0.053, +0.103]; the intervals' [+0.054, +0.106]
     assert said.low == pytest.approx(grid.criterion["lo"], abs=0.002)
-    assert said.high == pytest.approx(grid.criterion["hi"], abs=0.002)
+    assert said.high == pytest.approx(grid.criterion["hi"], abs=0.004)
 
 
 def test_the_pinned_cell_is_compared_by_the_difference(tmp_path):

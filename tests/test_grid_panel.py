@@ -133,9 +133,10 @@ def test_without_a_grid_the_live_panel_answers_and_says_so(tmp_path):
 
 def test_the_final_panels_title_is_decided_by_the_interval_of_the_difference():
     """Issue 25: the title used to say "no difference" whenever the two intervals overlapped.
-    Now it quotes the 95 % interval of the DIFFERENCE (MOVER from the two stored intervals
-    when the grid keeps no per-seed values), checked on every committed cell against the
-    formula, and at least one committed cell overlaps Random's interval yet differs."""
+    Now it quotes the 95 % interval of the DIFFERENCE (from the two stored intervals, each
+    half-width z standard errors, when the grid keeps no per-seed values), checked on every
+    committed cell against the formula, and at least one committed cell overlaps Random's
+    interval yet differs."""
     from sandbox.notebook import find_repo_root
     from sandbox.widgets.grid import difference_title
     panel = slider_panel(find_repo_root() / "figures" / "data")
@@ -145,7 +146,8 @@ def test_the_final_panels_title_is_decided_by_the_interval_of_the_difference():
             panel.select(r_r, l_u)
             (m, lo, hi), (rm, rlo, rhi) = grid.a[i][j].final, grid.random.final
             d = m - rm
-            low, high = d - np.hypot(m - lo, rhi - rm), d + np.hypot(hi - m, rm - rlo)
+            half = np.hypot(hi - lo, rhi - rlo) / 2  # z x sqrt(se^2 + se^2), se = width / 2z
+            low, high = d - half, d + half
             expected = ("this cell higher" if low > 0 else "this cell lower" if high < 0
                         else "no difference at this size")
             title = panel.artists["title_f"].get_text()

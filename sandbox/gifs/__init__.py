@@ -13,15 +13,17 @@ end of that recording, one after another from the start pose (``fragments_gif``:
 With ``side_by_side`` it records A (or A') and Random, the same seed, episode and window,
 and draws them in one GIF (``render.save_pair_gif``). ``start`` places the window in the
 episode: a time, or "discovery" (5 s before the episode's first discovery). ``make_gifs``
-writes three GIFs of ``figures/``::
+writes three GIFs of ``figures/``; ``learning_gif`` the learning time-lapse (whole episodes of
+A beside Random, with the stored trials' means on its closing card)::
 
-    python -m sandbox gif --all --seed 0 --out figures   # gif_A_learned, gif_A_base_actions, gif_random
+    python -m sandbox gif --all --seed 0 --title-card --out figures   # gif_A_learned, gif_A_base_actions, gif_random
     python -m sandbox gif --side-by-side --seed 0 --learned-episodes 0 --start discovery \
-        --seconds 60 --every 8 --dpi 80 --out figures/gif_A_vs_random.gif
+        --seconds 60 --every 8 --title-card --out figures/gif_A_vs_random.gif
+    python -m sandbox gif --learning --seed 0 --out figures/gif_learning_A_vs_random.gif
 
 Sizes: a frame shows ``every`` steps of 0.02 s; a recording of ``seconds`` has
-ceil(seconds / 0.02 / every) frames. The defaults (every 5, 70 dpi, 20 fps) give a
-30 s recording in 300 frames of 462 x 392 px, played in 15 s.
+ceil(seconds / 0.02 / every) frames (and a title card). The defaults (every 5, 100 dpi, 20
+fps) give a 30 s recording in 300 frames of 660 x 560 px, played in 15 s.
 """
 
 from __future__ import annotations
@@ -33,21 +35,26 @@ from pathlib import Path
 
 import numpy as np
 
-from . import render
-from .actions.effects import effect_of, empty_field, name_effect
-from .params import preset
-from .episodes import play_from_rest
-from .experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
-from .files import check_writable_folder, remove_stale_tmp
-from .limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
+from .. import render
+from ..actions.effects import effect_of, empty_field, name_effect
+from ..params import preset
+from ..episodes import play_from_rest
+from ..experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
+from ..files import check_writable_folder, remove_stale_tmp
+from ..limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
-from .manifest import Producer, configuration, guard, guard_maker
-from .manifest import record as manifest_record
-from .world import WorldParams
+from ..manifest import Producer, configuration, guard, guard_maker
+from ..manifest import record as manifest_record
+from ..world import WorldParams
+from .learning import (LEARNING_GIF, CounterStats, LearningRequest, episode_counts, learning_cards,
+                       learning_gif, learning_records, seed_values, stored_counters)
+from .learning import _fmt  # noqa: F401 (the README test quotes the card's format)
 
 __all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
            "base_action_captions", "weight_text", "fragments_gif", "make_gifs", "share_from_u_i",
-           "FIGURE_GIFS"]
+           "FIGURE_GIFS", "LEARNING_GIF", "LearningRequest", "CounterStats", "episode_counts",
+           "stored_counters", "learning_cards", "learning_records", "seed_values", "learning_gif",
+           "title_card"]
 
 FIGURE_GIFS = ("gif_A_learned.gif", "gif_A_base_actions.gif", "gif_random.gif")
 DISCOVERY_LEAD_S = 5.0  # s: start = "discovery" opens the window this long before the discovery
@@ -67,13 +74,16 @@ class GifRequest:
     seconds: s of the recorded episode (steps = round(seconds / dt)).
     learned_episodes: full episodes of learning, unrecorded, before the recorded one.
     steps_per_reset: steps of dt = 0.02 s in each learning episode (paper: 50,000 = 1000 s).
-    every: steps per frame; fps: frames per second of the GIF; dpi: resolution (70: 462 x 392 px).
+    every: steps per frame; fps: frames per second of the GIF; dpi: resolution (100: 660 x 560
+        px; at dpi >= 100 every digit is at least 9 px high, ``render.text``).
     base_actions: play the fragments kept in U_I instead of the episode.
     max_fragments: at most this many fragments (the most played) in a base-actions GIF.
     side_by_side: A (or A') beside Random, the same seed, episode and window, in one GIF.
     start: where the window begins in the recorded episode, s, or "discovery": 5 s
         (DISCOVERY_LEAD_S) before the episode's first discovery (side by side: the earlier
         of the two explorers'; 0 if there is none).
+    title_card: open the GIF with a card saying what it shows (``title_card``), 5 s; the
+        committed GIFs have one (a base-actions GIF has a card per action anyway).
     """
 
     algorithm: str = "A"
@@ -83,11 +93,12 @@ class GifRequest:
     steps_per_reset: int = 50_000
     every: int = 5
     fps: int = 20
-    dpi: float = 70.0
+    dpi: float = 100.0
     base_actions: bool = False
     max_fragments: int = 8
     side_by_side: bool = False
     start: "float | str" = 0.0
+    title_card: bool = False
 
     def __post_init__(self) -> None:
         preset(self.algorithm)  # ValueError: "algorithm must be one of ..."
@@ -182,6 +193,8 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
         options += f" --base-actions --max-fragments {request.max_fragments}"
     if request.side_by_side:
         options += " --side-by-side"
+    if request.title_card:
+        options += " --title-card"
     if request.start != 0:
         options += f" --start {request.start:g}" if not isinstance(request.start, str) else \
             f" --start {request.start}"
@@ -291,6 +304,37 @@ def _report(request: GifRequest, record, begin: int, stop: int) -> None:
               f"--start discovery", file=sys.stderr)
 
 
+def _found(record, begin: int, stop: int) -> int:
+    """New s(t) found in record steps begin .. stop - 1."""
+    return int(np.count_nonzero((record.discoveries >= begin) & (record.discoveries < stop)))
+
+
+def _where(request: GifRequest, begin: int, stop: int) -> str:
+    return (f"Seed {request.seed}, {begin * _DT:g}-{stop * _DT:g} s of episode "
+            f"{request.learned_episodes + 1} (after {request.learned_episodes} episodes of "
+            f"{request.steps_per_reset * _DT:g} s)")
+
+
+LOOK_FURTHER = (f"One seed and {{seconds}} show chance as much as learning. What learning changes "
+                f"is in {LEARNING_GIF}: whole episodes, and the mean over the stored trials.")
+
+
+def title_card(request: GifRequest, record, begin: int, stop: int) -> "render.Card":
+    """The title card of a one-episode GIF: what is shown, its counters, and where to look
+    for what learning changes."""
+    seconds = f"{(stop - begin) * _DT:g} s"
+    if preset(request.algorithm).extract:
+        played = (f"{share_from_u_i(record, begin, stop):.2f} of its steps are played from the "
+                  f"fragments in U_I (coloured badge), the rest from f_rnd (grey).")
+    else:
+        played = "Random learns nothing: every step is a random piece f_rnd (grey badge)."
+    return render.Card(f"{request.label}, {seconds} of one episode",
+                       f"{_where(request, begin, stop)}.\n{played}\n"
+                       f"New s(t) found in these {seconds}: {_found(record, begin, stop)}.\n"
+                       f"Bars: the wheel commands a_1, a_2 (fractions of the top speed).\n\n"
+                       + LOOK_FURTHER.format(seconds=seconds))
+
+
 def _draw(request: GifRequest, record, path) -> Path:
     begin, stop = window(request, [record])
     if request.base_actions:
@@ -299,7 +343,8 @@ def _draw(request: GifRequest, record, path) -> Path:
                                 max_fragments=request.max_fragments)
     _report(request, record, begin, stop)
     return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi,
-                           start=begin, stop=stop)
+                           start=begin, stop=stop,
+                           title=title_card(request, record, begin, stop) if request.title_card else None)
 
 
 def _draw_pair(request: GifRequest, path) -> Path:
@@ -309,9 +354,22 @@ def _draw_pair(request: GifRequest, path) -> Path:
     begin, stop = window(request, records)
     _report(request, records[0], begin, stop)
     where = f"seed {request.seed}, episode {request.learned_episodes + 1}"
+    seconds = f"{(stop - begin) * _DT:g} s"
+    opening = (f" It opens {DISCOVERY_LEAD_S:g} s before the first discovery of either."
+               if request.start == "discovery" else "")
+    same = (" With the same seed both play the same random pieces until A extracts its first "
+            "fragment." if request.learned_episodes == 0 else "")
+    found = ", ".join(f"{r.config.name} {_found(r, begin, stop)}" for r in records)
+    card = render.Card(f"{request.label} beside Random, the same {seconds}",
+                       f"{_where(request, begin, stop)}.{opening}{same}\n"
+                       f"Each panel's title counts the new s(t) found since the first frame and, "
+                       f"for {request.label}, the share of steps played from U_I.\n"
+                       f"New s(t) found in these {seconds}: {found}.\n\n"
+                       + LOOK_FURTHER.format(seconds=seconds))
     return render.save_pair_gif(records, [f"{request.label}, {where}", f"{random.label}, {where}"],
                                 path, start=begin, stop=stop, every=request.every,
-                                fps=request.fps, dpi=request.dpi)
+                                fps=request.fps, dpi=request.dpi,
+                                card=card if request.title_card else None)
 
 
 def make_gif(request: GifRequest, path, replace: bool = False) -> Path:
