@@ -485,3 +485,21 @@ def say_between(means, names: Sequence[str] = ("x", "y"), what: str = "r_s", n: 
     se = math.hypot((hx - lx) / (2 * z), (hy - ly) / (2 * z))
     d = mx - my
     return _stated(names, what, d, d - z * se, d + z * se, level, f" ({n})" if n else "")
+
+
+# --------------------------------------------------------------------------- one number, no interval
+
+def cannot_tell(d: float, *, names: Sequence[str] = ("x", "y"), what: str = "r_s", one: str = "one run",
+                stored: Statement | None = None, stored_as: str = "the stored trials") -> Statement:
+    """A difference x − y from one seed or one short run: a single number with no interval,
+    so the verdict is "<one> cannot tell", never "no difference". With ``stored`` (a ``say``
+    description of the same comparison on stored trials) the reason quotes it, and says so
+    when this one number points the other way from a stored difference."""
+    x, y = names
+    reason = (f"{x} − {y} = {num(d)} from {one}: a single number with no interval, so it cannot "
+              f"tell a difference from luck")
+    if stored is not None:
+        against = stored.differs and math.isfinite(d) and (d > 0) != (stored.effect > 0)
+        turn = "; it points the other way from " if against else "; "
+        reason += f"{turn}{stored_as}, which say {stored.text}"
+    return Statement(f"{what}: {x} − {y}", f"{one} cannot tell", reason, d)

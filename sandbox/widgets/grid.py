@@ -16,28 +16,34 @@ figure's artists to it; nothing is run and nothing is reread. Drawn:
     heat map     the cell's motion vectors (eq 21) at the chosen t', summed over its seeds
     final r_s    mean and 95 % interval of this cell, the pinned one, the paper's, Random
 
+"this cell − Random" (and "this cell − the pinned cell") is decided by the 95 % interval of
+the DIFFERENCE (``slider_grid.compare_cells``), never by whether two intervals overlap.
+
 "Run live" runs one fresh trial of the chosen cell with ``experiment.run_trial`` (a seed no
-grid trial used), draws it on the same time axis, then replays its last episode with
-``experiment.record_episode`` and animates its last 30 s; "Export GIF" writes that
-animation under the repository's ``runs/grid-panel/`` (found from the package's location,
-whatever the kernel's working folder; never into ``figures/``). ``slider_panel()`` falls back to the
+grid trial used), draws it on the same time axis (only while the sliders stand on its cell),
+then replays its last episode with ``experiment.record_episode`` and animates its last 30 s,
+saying each step; "Export GIF" writes that animation, named and captioned after the run
+(r_r, l_u, seed), under the repository's ``runs/grid-panel/`` (found from the package's
+location, whatever the kernel's working folder; never into ``figures/``). ``slider_panel()`` falls back to the
 live ``ExperimentPanel`` (experiment.py) when there is no grid, and says so in one line.
 """
 
 from __future__ import annotations
 
+import html
 import io
+import tempfile
 import time
 from pathlib import Path
 
 import ipywidgets
 import numpy as np
 import PIL.Image
+import PIL.ImageSequence
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import PowerNorm
+from matplotlib.colors import PowerNorm, to_rgba
 from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
 from matplotlib.axes._secondary_axes import SecondaryAxis
 
 from .. import plots, render, voice
@@ -45,13 +51,14 @@ from ..params import preset
 from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
 from ..notebook import find_repo_root
-from ..slider_grid import Cell, SliderGrid
+from ..render.movie import GifFrames
+from ..slider_grid import Cell, SliderGrid, compare_cells
 from ..style import GRID_PANEL_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, MARK_COLOUR, PI_TICKS
 from .experiment import ExperimentPanel, _shares
 from .snapshot import show_panel
 
 __all__ = ["GridPanel", "slider_panel", "runs_folder", "LIVE_TAIL_S", "LIVE_DPI", "NO_GRID",
-           "PAPER_VALUES"]
+           "PAPER_VALUES", "difference_title", "live_gif_name", "legend_html"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
 LIVE_DPI = 80  # the live animation: 528 x 448 px, its 8-9 pt counters about 11 px high
@@ -72,8 +79,9 @@ class GridPanel:
         dpi: resolution of the PNG shown in the notebook.
 
     Attributes: ``widget`` (to display), ``figure``, ``artists`` (name -> matplotlib artist),
-    ``controls`` (name -> widget), ``image``, ``status``, ``provenance``, ``progress``,
-    ``animation`` (an Output), ``live`` / ``live_record`` (the last live run),
+    ``controls`` (name -> widget), ``image``, ``heading`` and ``legend`` (HTML above and under
+    the picture), ``status``, ``provenance``, ``progress``, ``animation`` (an Output),
+    ``live`` / ``live_record`` / ``live_cell`` (the last live run and its (r_r, l_u)),
     ``pinned`` ((i, j) or None), ``last_response_s``.
     """
 
@@ -86,6 +94,7 @@ class GridPanel:
         self.pinned: tuple[int, int] | None = None
         self.live: TrialResult | None = None
         self.live_record: EpisodeRecord | None = None
+        self.live_cell: tuple[float, int] | None = None  # (r_r, l_u) the live run was run at
         self._live_seed = max(grid.spec.seeds) + 1  # a seed no trial of the grid used
         self.last_response_s = float("nan")
         i, j = grid.snap(r_r, l_u)
@@ -105,7 +114,7 @@ class GridPanel:
             "run_live": ipywidgets.Button(description="Run live", button_style="info",
                                           tooltip="run one fresh trial of this cell, then animate its end"),
             "export_gif": ipywidgets.Button(description="Export GIF", disabled=True,
-                                            tooltip=f"write the live animation under {self.live_out}/"),
+                                            tooltip=f"write the live animation under {_shown_path(self.live_out)}/"),
         }
         for name in ("r_r", "l_u", "t_prime"):
             self.controls[name].observe(self._on_move, names="value")
@@ -114,6 +123,12 @@ class GridPanel:
         self.controls["export_gif"].on_click(lambda _: self.export_gif())
 
         self.figure, self.artists = self._build_figure()
+        spec = grid.spec
+        self.heading = ipywidgets.HTML(
+            f"<b>The grid: A over r<sub>r</sub> × l<sub>u</sub>, {spec.resets} episodes × "
+            f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
+            f"{len(spec.seeds)} seeds per cell</b>")
+        self.legend = ipywidgets.HTML(legend_html())
         self.image = ipywidgets.Image(format="png", layout=ipywidgets.Layout(max_width="100%"))
         self.status, self.progress = ipywidgets.HTML(), ipywidgets.HTML()
         self.provenance = ipywidgets.HTML(f"<small>{grid.provenance_line()}</small>")
@@ -121,7 +136,8 @@ class GridPanel:
         c = self.controls
         buttons = ipywidgets.HBox([c["pin"], c["run_live"], c["export_gif"]])
         self.widget = ipywidgets.VBox([c["r_r"], c["l_u"], c["t_prime"], buttons, self.status,
-                                       self.image, self.provenance, self.progress, self.animation])
+                                       self.heading, self.image, self.legend, self.provenance,
+                                       self.progress, self.animation])
         self.redraw()
 
     # ----------------------------------------------------------------- the chosen cell
@@ -160,10 +176,10 @@ class GridPanel:
         constrained layout cost 0.6 s on the first draw); the y axes whose range follows l_u
         (n(U_I)) or t' (the heat map's |q|) are left out of the background and drawn onto a
         copy of it when their range changes, so no move redraws the whole figure."""
-        fig = Figure(figsize=(10.5, 6.6))
+        fig = Figure(figsize=(10.5, 5.9))
         FigureCanvasAgg(fig)
         grid = fig.add_gridspec(2, 2, width_ratios=[1.35, 1.0], height_ratios=[1.25, 1.0],
-                                left=0.065, right=0.985, top=0.875, bottom=0.165,
+                                left=0.065, right=0.985, top=0.915, bottom=0.1,
                                 wspace=0.2, hspace=0.45)
         ax_r, ax_h = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
         ax_u, ax_f = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
@@ -173,16 +189,17 @@ class GridPanel:
         guides = self._heat_panel(fig, ax_h, a)
         self._final_panel(ax_f, a)
         self._fix_limits(ax_r, ax_u, ax_f)
-        _legend(fig)
-        spec = self.grid.spec
-        a["suptitle"] = fig.suptitle(
-            f"The grid: A over r_r × l_u, {spec.resets} episodes × "
-            f"{spec.steps_per_reset * setting(spec.setting).world().dt:,.0f} s, "
-            f"{len(spec.seeds)} seeds per cell", fontsize=10.5)
+        # few ticks: tick labels are most of the first draw's cost (bench: grid_first_draw_s)
+        for axis in (ax_r.xaxis, ax_u.xaxis):
+            axis.set_major_locator(MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]))
+        for axis, n in ((ax_r.yaxis, 4), (ax_u.yaxis, 4), (ax_h.yaxis, 4), (ax_f.xaxis, 5)):
+            axis.set_major_locator(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]))
+        self._colorbar.set_ticks([0.0, 0.1, 0.4, 1.0])
+        # the heading and the legend are HTML beside the picture (``heading``, ``legend``):
+        # as matplotlib text they were a quarter of the first draw
         self._axes_layer = [ax_u.yaxis, ax_h.yaxis]
         # the guides' lines lie over the moving heat map; their top axis (outside it) stays
-        self._moving = [artist for artist in [*a.values(), *guides] if artist is not a["suptitle"]
-                        and not isinstance(artist, SecondaryAxis)]
+        self._moving = [artist for artist in [*a.values(), *guides] if not isinstance(artist, SecondaryAxis)]
         for artist in self._axes_layer + self._moving:
             artist.set_animated(True)
         self._base = self._background = self._background_key = None
@@ -242,8 +259,8 @@ class GridPanel:
         before = set(ax.get_children())
         plots.heat_map_guides(ax)
         guides = [c for c in ax.get_children() if c not in before]  # drawn over the moving map
-        fig.colorbar(a["heat"], ax=ax, shrink=0.9, pad=0.02).set_label(
-            "vectors per bin / the cell's peak bin (√ scale)", fontsize=8)
+        self._colorbar = fig.colorbar(a["heat"], ax=ax, shrink=0.9, pad=0.02)
+        self._colorbar.set_label("vectors per bin / the cell's peak bin (√ scale)", fontsize=8)
         a["title_h"] = ax.set_title("", fontsize=9.5, y=1.0, pad=17)  # above the guides' top axis
         return guides
 
@@ -262,7 +279,7 @@ class GridPanel:
         ax.set_ylim(len(rows) - 0.4, -0.6)
         ax.set_xlabel("final r_s: mean and 95 % interval")
         ax.grid(axis="x", alpha=0.3, lw=0.6)
-        a["title_f"] = ax.set_title("", fontsize=9, y=1.0)
+        a["title_f"] = ax.set_title("", fontsize=8.5, y=1.0, linespacing=1.15)
 
     def _fix_limits(self, ax_r, ax_u, ax_f) -> None:
         """One scale for every cell (a move shows a change, not a rescaled axis)."""
@@ -319,11 +336,8 @@ class GridPanel:
             a[f"final_{key}_text"].set_position((c.final[0], row - 0.2))
             a[f"final_{key}_text"].set_text(f"{c.final[0]:.3f} [{c.final[1]:.3f}, {c.final[2]:.3f}]")
         r_r, l_u = self.controls["r_r"].value, self.controls["l_u"].value
-        diff = cell.final[0] - grid.random.final[0]
         a["title_r"].set_text(f"A at r_r = {r_r:g}, l_u = {l_u}: {cell.n} seeds")
-        said = voice.say(means=(cell.final, grid.random.final), names=("this cell", "Random"),
-                         what="final r_s")  # 95 % intervals of the means: overlap or not
-        a["title_f"].set_text(f"this cell − Random: {diff:+.3f}, {said.verdict}")
+        a["title_f"].set_text(difference_title(compare_cells(cell, grid.random, ("this cell", "Random"))))
         j = self.index[1]
         a["ui_cell_mean"].axes.set_ylim(0.0, self._ui_top[j])
         self._draw_live()
@@ -352,7 +366,8 @@ class GridPanel:
             if artist.get_visible():
                 self.figure.draw_artist(artist)
         buffer = io.BytesIO()
-        PIL.Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buffer, format="PNG", compress_level=1)
+        rgb = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])  # opaque: no alpha to encode
+        PIL.Image.fromarray(rgb).save(buffer, format="PNG", compress_level=1)
         return buffer.getvalue()
 
     def _status_html(self) -> str:
@@ -367,13 +382,25 @@ class GridPanel:
             line += (f" · pinned r<sub>r</sub> = {grid.spec.r_r[self.pinned[0]]:g}, "
                      f"l<sub>u</sub> = {grid.spec.l_u[self.pinned[1]]}: {p.final[0]:.3f} "
                      f"[{p.final[1]:.3f}, {p.final[2]:.3f}]")
+            if self.pinned != self.index:
+                said = compare_cells(cell, p, ("this cell", "the pinned cell"))
+                line += f"<br><b>{said.verdict}</b>: {said.reason}"
+        if self.live is not None and not self.live_shown():
+            line += (f"<br>the live run (r<sub>r</sub> = {self.live_cell[0]:g}, l<sub>u</sub> = "
+                     f"{self.live_cell[1]}, seed {self.live.seed}) is hidden: it belongs to that cell")
         return line + f" · answered from the grid in {self.last_response_s:.2f} s"
+
+    def live_shown(self) -> bool:
+        """The live run is drawn only over its own cell's bands (a move elsewhere hides it)."""
+        return self.live is not None and self.live_cell == (self.controls["r_r"].value,
+                                                            self.controls["l_u"].value)
 
     def _draw_live(self) -> None:
         a, r = self.artists, self.live
+        shown = self.live_shown()
         for name in ("live", "ui_live", "final_live"):
-            a[name].set_visible(r is not None)
-        if r is None:
+            a[name].set_visible(shown)
+        if not shown:
             return
         t, rs = r.cover_rate_curve()
         a["live"].set_data(t / 1000.0, rs)
@@ -402,23 +429,34 @@ class GridPanel:
             self.progress.value = (f"live run, seed {seed}: episode {episode + 1} of {spec.resets} "
                                    f"done, about {left:.0f} s left")
 
+        cell = (self.controls["r_r"].value, self.controls["l_u"].value)
         self.controls["run_live"].disabled = True
+        self.controls["export_gif"].disabled = True
         try:
-            self.live = run_trial(config, seed, spec.resets, spec.steps_per_reset, on_episode=progress)
+            live = run_trial(config, seed, spec.resets, spec.steps_per_reset, on_episode=progress)
+            self.live, self.live_cell, self.live_record = live, cell, None
             self.redraw()
-            self.progress.value = f"live run, seed {seed}: replaying its last episode for the animation…"
+            run_s = time.perf_counter() - started
+            q_lo, q_hi = self.cell.cover[3][-1], self.cell.cover[4][-1]
+            inside = q_lo <= live.final_cover_rate <= q_hi
+            result = (f"live run, seed {seed}: final r<sub>s</sub> = {live.final_cover_rate:.3f}, "
+                      f"{'inside' if inside else 'outside'} the cell's single-trial range "
+                      f"[{q_lo:.3f}, {q_hi:.3f}] (drawn in red; {run_s:.0f} s)")
+            self.progress.value = (f"{result}<br>step 2 of 3, the animation: replaying episode "
+                                   f"{spec.resets} (its {spec.resets - 1} episodes of learning are "
+                                   f"played again first, about {run_s:.0f} s)…")
             self.live_record = record_episode(config, seed, steps=spec.steps_per_reset,
                                               learned_resets=spec.resets - 1,
                                               steps_per_reset=spec.steps_per_reset)
+            start, every = self._tail()
+            frames = len(range(start, len(self.live_record.actions), every))
+            self.progress.value = (f"{result}<br>step 3 of 3, the animation: drawing its last "
+                                   f"{self.live_tail_s:g} s ({frames} frames)…")
+            self._animate()
         finally:
             self.controls["run_live"].disabled = False
         self.controls["export_gif"].disabled = False
-        q_lo, q_hi = self.cell.cover[3][-1], self.cell.cover[4][-1]
-        inside = q_lo <= self.live.final_cover_rate <= q_hi
-        self.progress.value = (f"live run, seed {seed}: final r<sub>s</sub> = {self.live.final_cover_rate:.3f}, "
-                               f"{'inside' if inside else 'outside'} the cell's single-trial range "
-                               f"[{q_lo:.3f}, {q_hi:.3f}]; {time.perf_counter() - started:.0f} s")
-        self._animate()
+        self.progress.value = f"{result}; animation of its last {self.live_tail_s:g} s below ({time.perf_counter() - started:.0f} s in all)"
         return self.live
 
     def _tail(self) -> tuple[int, int]:
@@ -434,18 +472,29 @@ class GridPanel:
         with self.animation:
             display(HTML(render.to_jshtml(anim)))
 
+    def live_caption(self) -> str:
+        """The caption written into the exported GIF: the run it shows, not the sliders."""
+        (r_r, l_u), r, spec = self.live_cell, self.live, self.grid.spec
+        return (f"live run of A: r_r = {r_r:g}, l_u = {l_u}, seed {r.seed}; last {self.live_tail_s:g} s "
+                f"of episode {spec.resets} of {spec.resets}")
+
     def export_gif(self, path: "str | Path | None" = None) -> Path:
-        """The live run's animated tail as a GIF (default under ``live_out``); its absolute path."""
+        """The live run's animated tail as a GIF (default under ``live_out``, named after the
+        run: ``live_gif_name``), captioned with its r_r, l_u and seed; its absolute path (the
+        progress line shows it relative to the repository)."""
         if self.live_record is None:
             raise ValueError("nothing to export yet: press 'Run live' first")
-        r = self.live
-        path = Path(path) if path is not None else self.live_out / (
-            f"live_A_rr{self.controls['r_r'].value:g}_lu{self.controls['l_u'].value}_seed{r.seed}.gif")
+        r_r, l_u = self.live_cell
+        path = Path(path) if path is not None else self.live_out / live_gif_name(r_r, l_u, self.live.seed)
         _check_outside_figures(path)
         start, every = self._tail()
-        written = render.save_gif(self.live_record, path.resolve(), every=every, start=start,
-                                  dpi=LIVE_DPI)
-        self.progress.value = f"GIF written to <code>{written}</code>"
+        path = path.resolve()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+            plain = render.save_gif(self.live_record, Path(tmp) / path.name, every=every, start=start,
+                                    dpi=LIVE_DPI)
+            written = _captioned_gif(plain, path, self.live_caption())
+        self.progress.value = f"GIF written to <code>{html.escape(_shown_path(written))}</code>"
         return written
 
     # ----------------------------------------------------------------- display
@@ -455,22 +504,71 @@ class GridPanel:
     def _ipython_display_(self):
         """A static picture (for an exported page), then the live panel."""
         show_panel(self.widget, bytes(self.image.value),
-                   f"{self.status.value}<br><small>{self.provenance.value}</small>")
+                   f"{self.heading.value}<br>{self.status.value}<br>{self.legend.value}"
+                   f"<small>{self.provenance.value}</small>")
 
 
-def _legend(fig) -> None:
-    """The figure's legend, from samples of its own: the artists themselves may be hidden."""
-    proxies = [
-        Line2D([], [], color=GRID_PANEL_COLOURS["cell"], lw=2.0, label="this cell: mean"),
-        Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.35, lw=0, label="95 % interval of the mean"),
-        Patch(color=GRID_PANEL_COLOURS["cell"], alpha=0.13, lw=0, label="single trials, 2.5-97.5 %"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["paper"], lw=1.2, ls="--", label=PAPER_VALUES),
-        Line2D([], [], color=GRID_PANEL_COLOURS["Random"], lw=1.4, label="Random"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["pinned"], lw=1.4, label="pinned cell"),
-        Line2D([], [], color=GRID_PANEL_COLOURS["live"], lw=1.0, label="live run"),
-    ]
-    fig.legend(handles=proxies, loc="lower center", ncols=4, fontsize=7.5, frameon=False,
-               bbox_to_anchor=(0.5, 0.0))
+def difference_title(said: voice.Statement) -> str:
+    """The final-r_s panel's title: the difference, its 95 % interval and the verdict the
+    interval of the DIFFERENCE decides (``slider_grid.compare_cells``)."""
+    return (f"this cell − Random = {voice.num(said.effect)} {voice.interval(said.low, said.high)}\n"
+            f"(95 % interval of the difference): {said.verdict}")
+
+
+# the legend's entries: (label, colour key, kind, alpha); kind "line", "dashed" or "band"
+_LEGEND = (("this cell: mean", "cell", "line", 1.0), ("95 % interval of the mean", "cell", "band", 0.35),
+           ("single trials, 2.5-97.5 %", "cell", "band", 0.13), (PAPER_VALUES, "paper", "dashed", 1.0),
+           ("Random", "Random", "line", 1.0), ("pinned cell", "pinned", "line", 1.0),
+           ("live run", "live", "line", 1.0))
+
+
+def legend_html() -> str:
+    """The figure's legend as HTML under the picture (its samples drawn with CSS in the
+    figure's colours, ``style.GRID_PANEL_COLOURS``)."""
+    items = []
+    for label, key, kind, alpha in _LEGEND:
+        r, g, b, _ = (round(255 * v) for v in to_rgba(GRID_PANEL_COLOURS[key]))
+        colour = f"rgba({r},{g},{b},{alpha})"
+        if kind == "band":
+            sample = f"width:16px;height:10px;background:{colour}"
+        else:
+            sample = f"width:22px;height:0;border-top:2px {'dashed' if kind == 'dashed' else 'solid'} {colour}"
+        items.append(f"<span style='white-space:nowrap;margin-right:14px'><span style='display:inline-block;"
+                     f"vertical-align:middle;margin-right:4px;{sample}'></span>{html.escape(label)}</span>")
+    return f"<div style='font-size:85%;line-height:1.8'>{''.join(items)}</div>"
+
+
+def live_gif_name(r_r: float, l_u: int, seed: int) -> str:
+    """The exported GIF's file name, from the run it shows."""
+    return f"live_A_rr{r_r:g}_lu{l_u}_seed{seed}.gif"
+
+
+_CAPTION_PX = 22  # the caption strip over the GIF: 10 pt at 80 dpi, about 11 px high
+
+
+def _captioned_gif(source: Path, path: Path, caption: str, fps: int = 20) -> Path:
+    """``source`` (a GIF) with a strip holding ``caption`` above every frame, written
+    atomically to ``path`` with one palette for all frames (``render.GifFrames``)."""
+    with PIL.Image.open(source) as gif:
+        width = gif.size[0]
+        fig = Figure(figsize=(width / LIVE_DPI, _CAPTION_PX / LIVE_DPI), dpi=LIVE_DPI)
+        canvas = FigureCanvasAgg(fig)
+        fig.text(0.5, 0.5, caption, ha="center", va="center", fontsize=10)
+        canvas.draw()
+        strip = np.asarray(canvas.buffer_rgba())[..., :3]
+        frames = GifFrames()
+        for frame in PIL.ImageSequence.Iterator(gif):
+            frames.add(np.vstack([strip, np.asarray(frame.convert("RGB"))]))
+    return frames.save(path, fps)
+
+
+def _shown_path(path: Path) -> str:
+    """``path`` relative to the repository when it lies inside it (no machine's absolute path)."""
+    root = runs_folder().parent.parent
+    try:
+        return str(Path(path).resolve().relative_to(root.resolve()))
+    except ValueError:
+        return str(path)
 
 
 def runs_folder() -> Path:
@@ -499,7 +597,7 @@ def slider_panel(folder: "str | Path", **kwargs):
     except FileNotFoundError:
         live = {k: v for k, v in kwargs.items() if k not in ("live_out", "live_tail_s")}
         panel = ExperimentPanel(**live)
-        note = ipywidgets.HTML(f"<b>{NO_GRID.format(folder=folder)}</b>")
+        note = ipywidgets.HTML(f"<b>{html.escape(NO_GRID.format(folder=_shown_path(folder)))}</b>")
         panel.widget.children = (note, *panel.widget.children)
         panel.note = note
         return panel
