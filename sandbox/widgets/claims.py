@@ -90,7 +90,9 @@ class ClaimsMapPanel:
             "<p style='font-size:85%'>A map cell's verdict is the registered rule on its 10 trials; "
             "the map keeps no intervals, so its reasons are those of the decisive column. A "
             "\"greater\" claim also fails when its difference is shown to be within the margin "
-            "(±0.03 for r_s): the equivalence rule counts a lead that small as none.</p>")
+            "(±0.03 for r_s) and its lead is not shown: the equivalence rule counts a lead that "
+            "small as none. Where both are shown, the verdict takes \"holds\" and its reason "
+            "says so (docs/protocol.md, deviation 5).</p>")
 
     def _repr_mimebundle_(self, **kwargs):
         """The live widgets, with the chosen cell's table as static HTML for an exported page."""
