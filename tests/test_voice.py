@@ -37,7 +37,7 @@ def test_c1_of_protocol_1_fails_through_the_equivalence_rule_with_0_inside_its_i
 
 
 def test_c1_of_protocol_2_holds_and_names_its_smallest_lead():
-    said = say(claims=CLAIMS, claim="C1")  # the current protocol: 2
+    said = say(claims=CLAIMS, claim="C1", protocol=2)
     assert said.verdict == "holds" and said.source.startswith("protocol 2, 30 trials")
     weakest = parts(2, "C1")["parts"][0]
     assert weakest["label"] == "A - A' at 10e3 s" and weakest["p_greater_holm"] == pytest.approx(0.0331, abs=1e-4)
@@ -46,14 +46,14 @@ def test_c1_of_protocol_2_holds_and_names_its_smallest_lead():
 
 
 def test_the_other_registered_verdicts_by_hand():
-    assert say(claims=CLAIMS, claim="C2").text.startswith("holds: the difference lies above 0")
-    assert "A − Random = +0.165" in say(claims=CLAIMS, claim="C2").text
-    c3 = say(claims=CLAIMS, claim="C3")
+    assert say(claims=CLAIMS, claim="C2", protocol=2).text.startswith("holds: the difference lies above 0")
+    assert "A − Random = +0.165" in say(claims=CLAIMS, claim="C2", protocol=2).text
+    c3 = say(claims=CLAIMS, claim="C3", protocol=2)
     assert c3.verdict == "undecided" and f"std A′ / std A = {math.exp(0.04540617703978489):.2f}" in c3.text
-    c4 = say(claims=CLAIMS, claim="C4")
+    c4 = say(claims=CLAIMS, claim="C4", protocol=2)
     assert c4.verdict == "fails" and "C4a fails: A's right peak κ is not above flat" in c4.text
     assert "C4b fails: Random's share of motion vectors within ±90° is 0.566, below the 0.9 asked" in c4.text
-    c6 = say(claims=CLAIMS, claim="C6")
+    c6 = say(claims=CLAIMS, claim="C6", protocol=2)
     assert c6.verdict == "undecided" and c6.text.startswith("undecided: C6a holds; C6b undecided: A at r_r = 0.1 − A at r_r = 0.3 = −0.065")
     assert say(claims=CLAIMS, claim="C6", protocol=1).verdict == "fails"
 
@@ -127,3 +127,17 @@ def test_the_readme_and_the_decisive_test_page_quote_the_one_voice():
     for protocol in (1, 2):
         for cid in CLAIMS["claims_text"]:
             assert say(claims=CLAIMS, claim=cid, protocol=protocol).markdown(with_subject=False) in page
+
+
+def test_a_verdict_that_meets_both_branches_says_so_and_names_the_other_order():
+    """Protocol 2's C1 and C6 (C6a) meet "holds" and "fails" at once (docs/protocol.md,
+    deviation 5): their sentence says which order the verdict took and what the other says."""
+    c1 = say(claims=CLAIMS, claim="C1", protocol=2).text
+    assert ('Both branches of the rule are met (the lead is shown, and an interval lies inside the '
+            'margin): this verdict takes "holds" first') in c1
+    assert c1.endswith('taken "fails" first it reads "fails"') and "never wrote down" in c1
+    assert 'met by C6a (' in say(claims=CLAIMS, claim="C6", protocol=2).text
+    for protocol in (1, 2):  # no other verdict depends on the order
+        for cid in ("C2", "C3", "C4", "C5", "C7"):
+            assert "Both branches" not in say(claims=CLAIMS, claim=cid, protocol=protocol).text
+    assert "Both branches" not in say(claims=CLAIMS, claim="C1", protocol=1).text
