@@ -11,7 +11,8 @@ import pytest
 
 from sandbox import voice
 from sandbox.slider_grid import Cell, GridScale, SliderGrid, compare_cells
-from sandbox.widgets.grid import _CAPTION_PX, GridPanel, difference_title, live_gif_name
+from sandbox.widgets.grid import GridPanel, difference_title, live_gif_name
+from sandbox.widgets.live_files import _CAPTION_PX
 
 SPEC = GridScale("planted", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(7, 8), resets=1,
                  steps_per_reset=1600, n_times=11, reference=(0.3, 50))

@@ -16,10 +16,13 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 
 from ..files import read_npz
+from ..lessons import Answer
+from ..widgets import DownstreamPanel
 from .table import Values
 
 __all__ = ["load_results", "row", "answer", "ranking", "answer_or_hint", "ranking_markdown",
@@ -127,17 +130,15 @@ def paper_sensor_sets(quick: bool, root: "str | os.PathLike", log=print):
 # ------------------------------------------------------------------ the tasks' answers, collapsed
 
 # "08.<N>": (kind, label or task) of the notebook's three tasks
-TASKS = {"08.1": ("answer", "box1-north: A > random f_rnd"),
+TASKS = MappingProxyType({"08.1": ("answer", "box1-north: A > random f_rnd"),
          "08.2": ("ranking", "box3-corner"),
-         "08.3": ("answer", "novelty: A vs hand-designed")}
+         "08.3": ("answer", "novelty: A vs hand-designed")})
 
 
 def task_answer(task: str, results):
     """The answer of notebook 08's task ``task`` ("08.1" .. "08.3") as a ``lessons.Answer``,
     which shows collapsed ("click to show") as the answers of 06 and 09 do; its ``value`` is
     the verdict (08.1, 08.3) or the sets best first (08.2), None with no committed results."""
-    from ..lessons import Answer
-
     if task not in TASKS:
         raise ValueError(f"task must be one of {', '.join(TASKS)}, got {task!r}")
     kind, what = TASKS[task]
@@ -172,8 +173,6 @@ def live_panel(scale, workers: int | None = None):
     paper-scale source trials first when ``runs/downstream/`` does not cache them, about 2
     min on 2 free cores) and says so in its progress line, with paths relative to the
     repository. Quick scale: two short source trials and a small comparison, run at once."""
-    from ..widgets import DownstreamPanel
-
     root = Path(scale.root)
 
     def sets(log):

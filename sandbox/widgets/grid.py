@@ -6,26 +6,24 @@ Applied Sciences 2019, 9(1), 161: r_r is the random rate of eq 17, l_u the extra
 of sec 2.4, r_s the sensor cover rate of eq 20, the heat map that of eq 21.
 
 A slider move reads one cell of the grid (10 seeds of A at that r_r and l_u) and moves the
-figure's artists to it; nothing is run and nothing is reread. Drawn:
+figure's artists to it (nothing is run or reread). Drawn:
 
-    cover rate   the cell's mean r_s over time, its 95 % interval of the mean (dark band) and
-                 the range where single trials fall (2.5-97.5 %, light band); Random and our
-                 run at the paper's values (r_r = 0.3, l_u = 50; not the paper's data) beside
-                 it; a pinned cell, if any
+    cover rate   the cell's mean r_s over time, its 95 % interval of the mean (dark band), the
+                 range of single trials (2.5-97.5 %, light band); Random, our run at the paper's
+                 values (r_r = 0.3, l_u = 50; not the paper's data) and a pinned cell beside it
     n(U_I)       the fragments in U_I over time: mean and single-trial range
     heat map     the cell's motion vectors (eq 21) at the chosen t', summed over its seeds
     final r_s    mean and 95 % interval of this cell, the pinned one, the paper's, Random
 
 "this cell − Random" (and "this cell − the pinned cell") is decided by the 95 % interval of
-the DIFFERENCE (``slider_grid.compare_cells``), never by whether two intervals overlap.
+the DIFFERENCE (``slider_grid.compare_cells``), never by two intervals' overlap.
 
 "Run live" runs one fresh trial of the chosen cell with ``experiment.run_trial`` (a seed no
 grid trial used), draws it on the same time axis (only while the sliders stand on its cell),
 then replays its last episode with ``experiment.record_episode`` and animates its last 30 s,
-saying each step; "Export GIF" writes that animation, named and captioned after the run
-(r_r, l_u, seed), under the repository's ``runs/grid-panel/`` (found from the package's
-location, whatever the kernel's working folder; never into ``figures/``). ``slider_panel()`` falls back to the
-live ``ExperimentPanel`` (experiment.py) when there is no grid, and says so in one line.
+saying each step; "Export GIF" writes that animation under ``runs/grid-panel/``
+(``live_files.py``). ``slider_panel()`` falls back to the live ``ExperimentPanel``
+(experiment.py) when there is no grid, and says so in one line.
 """
 
 from __future__ import annotations
@@ -39,7 +37,6 @@ from pathlib import Path
 import ipywidgets
 import numpy as np
 import PIL.Image
-import PIL.ImageSequence
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import PowerNorm, to_rgba
 from matplotlib.figure import Figure
@@ -50,18 +47,17 @@ from .. import plots, render, voice
 from ..params import preset
 from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
-from ..notebook import find_repo_root
-from ..render.movie import GifFrames
 from ..slider_grid import Cell, SliderGrid, compare_cells
 from ..style import GRID_PANEL_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, MARK_COLOUR, PI_TICKS
 from .experiment import ExperimentPanel, _shares
+from .live_files import (LIVE_DPI, _captioned_gif, _check_outside_figures, _shown_path, live_gif_name,
+                         runs_folder)
 from .snapshot import show_panel
 
 __all__ = ["GridPanel", "slider_panel", "runs_folder", "LIVE_TAIL_S", "LIVE_DPI", "NO_GRID",
            "PAPER_VALUES", "difference_title", "live_gif_name", "legend_html"]
 
 LIVE_TAIL_S = 30.0  # s of the live run's last episode that are animated
-LIVE_DPI = 80  # the live animation: 528 x 448 px, its 8-9 pt counters about 11 px high
 # The reference curve is our run of A at the paper's parameter values, not the paper's data.
 PAPER_VALUES = "our A at the paper's r_r = 0.3, l_u = 50 (not the paper's data)"
 NO_GRID = "no slider grid in {folder} (make it: python -m sandbox slider-grid): each move runs one small live trial instead"
@@ -536,57 +532,6 @@ def legend_html() -> str:
         items.append(f"<span style='white-space:nowrap;margin-right:14px'><span style='display:inline-block;"
                      f"vertical-align:middle;margin-right:4px;{sample}'></span>{html.escape(label)}</span>")
     return f"<div style='font-size:85%;line-height:1.8'>{''.join(items)}</div>"
-
-
-def live_gif_name(r_r: float, l_u: int, seed: int) -> str:
-    """The exported GIF's file name, from the run it shows."""
-    return f"live_A_rr{r_r:g}_lu{l_u}_seed{seed}.gif"
-
-
-_CAPTION_PX = 22  # the caption strip over the GIF: 10 pt at 80 dpi, about 11 px high
-
-
-def _captioned_gif(source: Path, path: Path, caption: str, fps: int = 20) -> Path:
-    """``source`` (a GIF) with a strip holding ``caption`` above every frame, written
-    atomically to ``path`` with one palette for all frames (``render.GifFrames``)."""
-    with PIL.Image.open(source) as gif:
-        width = gif.size[0]
-        fig = Figure(figsize=(width / LIVE_DPI, _CAPTION_PX / LIVE_DPI), dpi=LIVE_DPI)
-        canvas = FigureCanvasAgg(fig)
-        fig.text(0.5, 0.5, caption, ha="center", va="center", fontsize=10)
-        canvas.draw()
-        strip = np.asarray(canvas.buffer_rgba())[..., :3]
-        frames = GifFrames()
-        for frame in PIL.ImageSequence.Iterator(gif):
-            frames.add(np.vstack([strip, np.asarray(frame.convert("RGB"))]))
-    return frames.save(path, fps)
-
-
-def _shown_path(path: Path) -> str:
-    """``path`` relative to the repository when it lies inside it (no machine's absolute path)."""
-    root = runs_folder().parent.parent
-    try:
-        return str(Path(path).resolve().relative_to(root.resolve()))
-    except ValueError:
-        return str(path)
-
-
-def runs_folder() -> Path:
-    """The repository's runs/grid-panel (absolute; /runs/ is git-ignored): the repository is
-    the folder holding pyproject.toml above this package (an editable install), else above
-    the working folder."""
-    package = Path(__file__).resolve().parent.parent
-    root = find_repo_root(package)
-    if not (root / "pyproject.toml").is_file():
-        root = find_repo_root()
-    return root / "runs" / "grid-panel"
-
-
-def _check_outside_figures(path: Path) -> None:
-    """The repository's figures/ holds the paper-scale results only (figures/MANIFEST.json)."""
-    figures = (find_repo_root() / "figures").resolve()
-    if Path(path).resolve().is_relative_to(figures):
-        raise ValueError(f"live results go under runs/, not into {figures}: got {str(path)!r}")
 
 
 def slider_panel(folder: "str | Path", **kwargs):
