@@ -177,11 +177,13 @@ def _claims(args):
     from .protocol2 import plan_protocol2, run_protocol2
     from .protocol3 import plan_protocol3, run_protocol3
     if args.protocol == 3:
+        if args.until is not None:
+            raise ValueError("--until would do nothing with --protocol 3 (one stage): leave it out")
         plan = plan_protocol3(args.scale, args.out, args.store, args.workers, args.replace)
         run = run_protocol3
     else:
         plan = (plan_protocol2 if args.protocol == 2 else plan_claims)(args.scale, args.out, args.store,
-                                                                      args.until, args.workers,
+                                                                      args.until or "map", args.workers,
                                                                       args.replace)
         run = run_protocol2 if args.protocol == 2 else run_claims
     executor = _executor(args)

@@ -227,7 +227,7 @@ def build_parser() -> _Parser:
                                         "claims map (resumable)")
     clm.add_argument("--scale", choices=("medium", "quick"), default="quick",
                      help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
-    clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default="map",
+    clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default=None,
                      help="the last stage to run (default map: all)")
     clm.add_argument("--protocol", type=int, choices=(1, 2, 3), default=1,
                      help="1: the first protocol; 2: its addendum (A's reading chosen again, claims "

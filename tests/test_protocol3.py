@@ -124,3 +124,10 @@ def test_protocol_3_needs_protocol_2_in_its_folder(tmp_path):
         plan_protocol3("quick", tmp_path, tmp_path / "store")
     with pytest.raises(ValueError, match="--scale"):
         plan_protocol3("paper", tmp_path, tmp_path / "store")
+
+
+def test_until_is_refused_with_protocol_3_in_one_line(capsys):
+    from sandbox.cli import main
+    assert main(["claims", "--protocol", "3", "--scale", "quick", "--until", "select"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "sandbox claims: error: --until would do nothing with --protocol 3 (one stage): leave it out"

@@ -124,7 +124,7 @@ def test_the_readme_and_the_decisive_test_page_quote_the_one_voice():
     for cid in ("C1", "C4", "C6"):
         assert f"- **{cid}** {say(claims=CLAIMS, claim=cid).text}." in readme
     page = (root / "docs" / "decisive-test.md").read_text()
-    for protocol in (1, 2):
+    for protocol in (1, 2, 3) if "protocol_3" in CLAIMS else (1, 2):
         for cid in CLAIMS["claims_text"]:
             assert say(claims=CLAIMS, claim=cid, protocol=protocol).markdown(with_subject=False) in page
 
