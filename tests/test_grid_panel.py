@@ -10,7 +10,8 @@ import pytest
 
 from sandbox.slider_grid import Cell, GridScale, SliderGrid, compare_cells
 from sandbox.widgets import ExperimentPanel
-from sandbox.widgets.grid import _CAPTION_PX, NO_GRID, GridPanel, slider_panel
+from sandbox.widgets.grid import NO_GRID, GridPanel, slider_panel
+from sandbox.widgets.live_files import _CAPTION_PX
 
 SPEC = GridScale("planted", r_r=(0.1, 0.3, 0.5), l_u=(25, 50), seeds=(7, 8), resets=1,
                 steps_per_reset=1600, n_times=11, reference=(0.3, 50))
