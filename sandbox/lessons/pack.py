@@ -181,17 +181,20 @@ def handout_page(figures: Path, root: Path) -> str:
     table = ""
     if claims_path.is_file():
         claims = json.loads(claims_path.read_text())
-        _, source = voice.stage_of(claims)
+        stage, source = voice.stage_of(claims)
+        notes = {cid: voice.order_note(claims, cid) for cid in stage["verdicts"]}
         rows = "".join(f"<tr><td>{cid}</td><td>{html.escape(voice.PLAIN_CLAIMS[cid])}</td><td>"
-                       f"{html.escape(voice.say(claims=claims, claim=cid).label)}</td></tr>"
-                       for cid in voice.stage_of(claims)[0]["verdicts"])
+                       f"{html.escape(voice.say(claims=claims, claim=cid).label)}{'*' if notes[cid] else ''}</td></tr>"
+                       for cid in stage["verdicts"])
+        starred = [f"{cid}: {note}." for cid, note in notes.items() if note]
         table = (f"<h2>The paper's seven claims, tested ({html.escape(source)})</h2><table><tr><th></th>"
-                 f"<th>the paper says</th><th>verdict</th></tr>{rows}</table>")
+                 f"<th>the paper says</th><th>verdict</th></tr>{rows}</table>"
+                 + "".join(f'<p class="small">* {html.escape(line)}</p>' for line in starred))
     body = (f"<h1>Discovering base actions from undiscovered sensor values</h1>"
             f"<p><b>The question.</b> {html.escape(HANDOUT_QUESTION)}</p>"
             f'<div class="pictures">{"".join(pictures)}</div>{table}'
             "<p class=\"small\">Paper: Applied Sciences 2019, 9(1), 161. Verdicts: pre-registered "
-            "rules on 30 fresh trials per configuration (notebook 09).</p>")
+            f"rules on {stage['trials'] if table else 30} fresh trials per configuration (notebook 09).</p>")
     style = (" @page { size: A4; margin: 10mm; } body { max-width: 190mm; margin: 0 auto; font-size: 9.5pt; "
              "line-height: 1.3; } h1 { font-size: 14pt; margin: 0 0 0.3em; } h2 { font-size: 11pt; margin: 0.4em 0 0.2em; } "
              ".pictures { display: grid; grid-template-columns: 1fr 1fr 1fr; gap: 3mm; } "
