@@ -165,15 +165,17 @@ def _p(value: float) -> str:
 # --------------------------------------------------------------------------- registered verdicts
 
 def stage_of(claims: Mapping, protocol: int | None = None) -> tuple[dict, str]:
-    """The claims stage ``protocol`` (1, 2, 3; None: the current one, the latest that ran)
-    and its name, e.g. "protocol 2, 30 trials per configuration"."""
+    """The claims stage ``protocol`` (1, 2, 3) and its name, e.g. "protocol 2, 30 trials per
+    configuration". None: protocol 2 if it ran, else 1 -- the stage the notebooks' texts
+    describe; protocol 3, the confirmatory replication, is asked for by number (the README
+    and docs/decisive-test.md do)."""
     stages = {1: claims.get("claims"), 2: (claims.get("protocol_2") or {}).get("claims"),
               3: (claims.get("protocol_3") or {}).get("claims")}
     if protocol not in (None, 1, 2, 3):
         raise ValueError(f"protocol must be 1, 2, 3 or None, got {protocol!r}")
     if protocol is not None and not stages[protocol]:
         raise ValueError(f"claims.json holds no protocol {protocol} stage")
-    number = protocol or max([n for n, stage in stages.items() if stage] or [1])
+    number = protocol or (2 if stages[2] else 1)
     stage = stages[number]
     return stage, f"protocol {number}, {stage.get('trials', '?')} trials per configuration"
 

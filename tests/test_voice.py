@@ -121,8 +121,9 @@ def test_the_readme_and_the_decisive_test_page_quote_the_one_voice():
     output on the committed claims.json: a change of the data or the words shows here."""
     root = Path(__file__).resolve().parent.parent
     readme = (root / "README.md").read_text()
+    latest = 3 if "protocol_3" in CLAIMS else 2  # the README's headline takes the latest protocol
     for cid in ("C1", "C4", "C6"):
-        assert f"- **{cid}** {say(claims=CLAIMS, claim=cid).text}." in readme
+        assert f"- **{cid}** {say(claims=CLAIMS, claim=cid, protocol=latest).text}." in readme
     page = (root / "docs" / "decisive-test.md").read_text()
     for protocol in (1, 2, 3) if "protocol_3" in CLAIMS else (1, 2):
         for cid in CLAIMS["claims_text"]:
