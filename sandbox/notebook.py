@@ -173,7 +173,8 @@ def _described(lines: Sequence[voice.Statement], size: str) -> list[str]:
 def claim_lines(claims: Mapping | None, ids: Sequence[str], protocol: int | None = None) -> str:
     """Markdown: the registered verdict of each claim in ``ids`` with its one-sentence reason
     (``voice.say``), from the current protocol (2 if it ran); where protocol 1 decided
-    otherwise, its verdict too. ``claims``: claims.json (None: not there)."""
+    otherwise, its verdict too; protocol 3's beside it once it ran. ``claims``: claims.json
+    (None: not there)."""
     if not claims:
         return ("The registered verdicts are in `claims.json`, which is not there yet: "
                 "`python -m sandbox claims --scale medium`.")
@@ -186,6 +187,11 @@ def claim_lines(claims: Mapping | None, ids: Sequence[str], protocol: int | None
             first = voice.say(claims=claims, claim=cid, protocol=1)
             if first.verdict != said.verdict:
                 line += f". Under protocol 1 (A's reading `{claims['claims']['reading']}`): {first.verdict}."
+        if protocol is None and (claims.get("protocol_3") or {}).get("claims"):
+            third = voice.say(claims=claims, claim=cid, protocol=3)  # the confirmatory replication
+            line += (f"{' ' if line.endswith('.') else '. '}**Protocol 3** (the confirmatory replication, "
+                     f"{third.source.split(', ')[1]}): "
+                     f"{third.markdown(with_subject=False)}")
         lines.append(line)
     return "\n".join(lines)
 
