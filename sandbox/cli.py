@@ -134,7 +134,7 @@ def _learning_gif(args):
 
 
 def _actions(args):
-    from .actions import base_action_set, check_out, format_table, load_trials, trial_files
+    from .studies.actions import base_action_set, check_out, format_table, load_trials, trial_files
     files = trial_files(args.source, args.seed, discard=args.discard)
     if args.discard is not None and not _from_store(files):
         raise ValueError("--discard would do nothing for a folder of 'sandbox run --out' (it holds one "
@@ -152,14 +152,14 @@ def _actions(args):
 
 def _from_store(files) -> bool:
     """Are the trials of ``actions --from`` a store's summaries (not ``run --out`` trials)?"""
-    from .actions.trials import _SUMMARY_FORMAT
+    from .studies.actions.trials import _SUMMARY_FORMAT
     from .files import read_json
     meta = read_json(f"{files[0]}.json")
     return isinstance(meta, dict) and meta.get("format") == _SUMMARY_FORMAT
 
 
 def _downstream(args):
-    from .downstream import EmptyActionSet, plan_downstream, run_downstream
+    from .studies.downstream import EmptyActionSet, plan_downstream, run_downstream
     plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds, replace=args.replace,
                            episodes=args.episodes, workers=args.workers)
 
@@ -172,10 +172,10 @@ def _downstream(args):
 
 
 def _claims(args):
-    from .fidelity import FrozenChoiceError, plan_claims, run_claims
+    from .studies.fidelity import FrozenChoiceError, plan_claims, run_claims
     from .claims import CLAIM_TEXT
-    from .protocol2 import plan_protocol2, run_protocol2
-    from .protocol3 import plan_protocol3, run_protocol3
+    from .studies.protocol2 import plan_protocol2, run_protocol2
+    from .studies.protocol3 import plan_protocol3, run_protocol3
     if args.protocol == 3:
         if args.until is not None:
             raise ValueError("--until would do nothing with --protocol 3 (one stage): leave it out")
@@ -205,7 +205,7 @@ def _claims(args):
 
 
 def _transfer(args):
-    from .transfer import plan_transfer, run_transfer, stored_status
+    from .studies.transfer import plan_transfer, run_transfer, stored_status
     if args.status:
         given = [name for name, on in (("--scheduler", args.scheduler is not None),
                                        ("--worker-timeout", args.worker_timeout is not None),

@@ -1,4 +1,4 @@
-"""The base action set (sandbox/actions/): effects measured right, grouped, named, stored exactly."""
+"""The base action set (sandbox/studies/actions/): effects measured right, grouped, named, stored exactly."""
 
 import json
 import math
@@ -9,7 +9,7 @@ import numpy as np
 import pymunk
 import pytest
 
-from sandbox.actions import (ActionSetParams, BaseAction, BaseActionSet, Effect, FragmentSet,
+from sandbox.studies.actions import (ActionSetParams, BaseAction, BaseActionSet, Effect, FragmentSet,
                              action_set_gif, base_action_set, empty_field, format_table,
                              group_effects, load_trials, measure_effect, measure_effects,
                              name_effect, trial_files)

@@ -109,7 +109,7 @@ def test_help_shows_the_bounds_and_defaults(command, shown):
 
 
 def test_the_gym_env_bounds_its_picture():
-    from sandbox.gym import BoxPushEnv
+    from sandbox.studies.gym import BoxPushEnv
     with pytest.raises(ValueError, match=r"render_size must be an integer in \[16, 4,096\], got 20000"):
         BoxPushEnv(render_mode="rgb_array", render_size=20_000)
 

@@ -10,9 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from sandbox import fidelity
+from sandbox.studies import fidelity
 from sandbox.claims import contrast, evaluate_claims
-from sandbox.fidelity import CRITERIA, choose_reading, choose_setting, plan_claims, run_claims
+from sandbox.studies.fidelity import CRITERIA, choose_reading, choose_setting, plan_claims, run_claims
 from sandbox.motion import MAG_BINS, THETA_BINS, share_within
 
 

@@ -56,7 +56,7 @@ def test_base_actions_plays_the_fragments_in_U_I(tmp_path):
 
 
 def _replays(*actions):
-    from sandbox.actions.effects import empty_field
+    from sandbox.effects import empty_field
     from sandbox.episodes import play_from_rest
     world = empty_field()
     return world, play_from_rest([np.asarray(a, float) for a in actions], world)
@@ -85,7 +85,7 @@ def test_base_actions_are_replayed_in_the_empty_field(monkeypatch, tmp_path):
     """The replay's world has no box near the robot, so no caption claims a push that the
     picture (which draws no boxes) does not show."""
     from sandbox import render
-    from sandbox.actions.effects import empty_field
+    from sandbox.effects import empty_field
     seen = {}
 
     def capture(played, fragments, path, *, params, labels, **kwargs):

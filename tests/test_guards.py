@@ -235,13 +235,13 @@ def test_a_run_folder_holds_one_run(clean):
 def test_every_documented_full_scale_command_may_still_write_figures(monkeypatch, tmp_path):
     """The guard lets each file's own maker through (MANIFEST's command at full scale, into
     its default folders), from any working folder; it creates nothing."""
-    from sandbox.downstream import plan_downstream
+    from sandbox.studies.downstream import plan_downstream
     from sandbox.gifs import GifRequest, check_out
     from sandbox.manifest import COMMITTED, read
-    from sandbox.protocol2 import plan_protocol2
+    from sandbox.studies.protocol2 import plan_protocol2
     from sandbox.reproduce import check_reproduce
     from sandbox.slider_grid import check_grid
-    from sandbox.transfer.study import FOLDERS, SCALES, producer
+    from sandbox.studies.transfer.study import FOLDERS, SCALES, producer
     monkeypatch.chdir(tmp_path)
     assert check_reproduce("paper", None, None) == COMMITTED
     assert plan_downstream("paper").out == COMMITTED

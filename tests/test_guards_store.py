@@ -1,6 +1,6 @@
 """Issue 28, the stores: the learning-run store locks its entries as the trial store does, a
 status query moves nothing, damaged/ never leads outside its store, and downstream deletes
-only the base-action GIFs a downstream run made (sandbox/transfer/records.py, store.py,
+only the base-action GIFs a downstream run made (sandbox/studies/transfer/records.py, store.py,
 files.py, downstream/run.py, manifest.py)."""
 
 import json
@@ -17,7 +17,7 @@ import pytest
 
 from sandbox import manifest
 from sandbox.files import WriteError, move_aside, sha256_of
-from sandbox.transfer import BOX_TASKS, BudgetParams, LearnJob, RunStore, TransferRun, hand_set
+from sandbox.studies.transfer import BOX_TASKS, BudgetParams, LearnJob, RunStore, TransferRun, hand_set
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,7 +40,7 @@ def test_a_job_another_process_holds_is_waited_for_and_read_back(tmp_path):
         from pathlib import Path
         import numpy as np
         from sandbox.locks import EntryLocks
-        from sandbox.transfer import BOX_TASKS, BudgetParams, LearnJob, RunStore, TransferRun, hand_set
+        from sandbox.studies.transfer import BOX_TASKS, BudgetParams, LearnJob, RunStore, TransferRun, hand_set
         job = LearnJob("tabular", BOX_TASKS[0], hand_set(), 0, -1, BudgetParams())
         folder = Path({str(tmp_path)!r})
         with EntryLocks(folder) as locks:
@@ -103,9 +103,9 @@ def test_damaged_as_a_link_is_refused_and_nothing_moves(tmp_path):
 def test_downstream_deletes_only_the_base_action_gifs_a_downstream_run_made(tmp_path):
     """It deleted every gif_base_action_<k>.gif with k above its set's size, another
     command's and the user's own among them."""
-    from sandbox.downstream import DOWNSTREAM_SCALES, _producer
-    from sandbox.downstream.run import _base_action_gifs
-    from sandbox.downstream.task import TaskParams
+    from sandbox.studies.downstream import DOWNSTREAM_SCALES, _producer
+    from sandbox.studies.downstream.run import _base_action_gifs
+    from sandbox.studies.downstream.task import TaskParams
     names = [f"gif_base_action_{k}.gif" for k in (1, 2, 3)]
     for name in names:
         (tmp_path / name).write_bytes(b"GIF89a")

@@ -1,4 +1,4 @@
-"""Tests of ``sandbox/gym.py``: the Gymnasium face of the world (optional extra).
+"""Tests of ``sandbox/studies/gym.py``: the Gymnasium face of the world (optional extra).
 
 Skipped when gymnasium is not installed, so the core suite runs without it. Expected values
 are computed here from ``WorldParams`` or read from ``World`` itself, never copied from a run.
@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # so plain `pytest
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from sandbox import gym as sgym  # noqa: E402
+from sandbox.studies import gym as sgym  # noqa: E402
 from sandbox.fragments import ActionFragment  # noqa: E402
 from sandbox.render import render_rgb  # noqa: E402
 from sandbox.world import World, WorldParams, region_of  # noqa: E402
@@ -92,7 +92,7 @@ def test_registered_once_and_reimport_is_silent():
 
 
 def test_the_core_package_never_imports_gymnasium():
-    """The floors: only sandbox/gym.py imports gymnasium."""
+    """The floors: only sandbox/studies/gym.py imports gymnasium."""
     code = ("import sys, sandbox.cli, sandbox.reproduce, sandbox.plots, sandbox.render, "
             "sandbox.experiment, sandbox.analysis, sandbox.store, sandbox.widgets, sandbox.bench, "
             "sandbox.gifs; "
@@ -376,8 +376,8 @@ def test_fragment_actions_accept_fragment_objects_and_action_sets():
 
 
 def test_fragment_actions_take_the_fragment_set_downstream_learns_with():
-    from sandbox.actions import FragmentSet
-    from sandbox.downstream import random_set
+    from sandbox.studies.actions import FragmentSet
+    from sandbox.studies.downstream import random_set
 
     assert type(random_set(2, np.random.default_rng(0))) is FragmentSet  # one type for gym and downstream
     fs = FragmentSet("two", ("short", "long"), fragments((7, 12)))

@@ -1,9 +1,9 @@
-"""Issue 28: the Gymnasium env's inputs are bounded and typed (sandbox/gym.py)."""
+"""Issue 28: the Gymnasium env's inputs are bounded and typed (sandbox/studies/gym.py)."""
 
 import numpy as np
 import pytest
 
-gym = pytest.importorskip("sandbox.gym")
+gym = pytest.importorskip("sandbox.studies.gym")
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -39,14 +39,18 @@ PACKAGE = ROOT / "sandbox"
 
 # --------------------------------------------------------------------------- floors
 
-# sandbox/__init__.py, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/downstream/)
+# sandbox/__init__.py, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/studies/downstream/)
 # is on the floor of its name; its modules may import each other.
 FLOORS = (
     ("world", "algorithm", "files"),
     ("experiment", "episodes"),
-    ("analysis", "store", "render", "actions", "tasks"),
-    ("style", "plots", "gym", "downstream"),
+    ("analysis", "store", "render", "effects"),
+    ("style", "plots"),
     ("reproduce", "sweep", "gifs", "widgets", "notebook"),
+    # the studies shelf (sandbox/studies/): above the whole paper's wing, below the front doors
+    ("studies", "studies.actions", "studies.tasks", "studies.fidelity"),
+    ("studies.gym", "studies.downstream", "studies.protocol2", "studies.protocol3"),
+    ("studies.transfer",),
     ("bench",),
     ("cli", "parser"),
 )
@@ -69,14 +73,12 @@ PLACED = {
     "voice": 3,           # the one voice of every verdict in words: verdicts, bootstrap and style's symbols
     "claims_tables": 4,   # the claims' Markdown tables for notebook 09: reads voice, with notebook
     "lessons": 4,         # the answers of the notebooks' student tasks: with notebook, reads voice
-    "fidelity": 4,        # the claims protocol (which trials, which verdicts): with reproduce
-    "protocol2": 4,       # protocol 2, the addendum: builds on fidelity's stages
-    "protocol3": 4,       # protocol 3, the replication: builds on fidelity's claims stage
     "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
-    "export": 5,          # the course pack: runs the notebooks (reads notebook's repo root); under cli
-    "transfer": 4,        # the transfer study (docs/transfer.md): uses store, verdicts, downstream, gym
-    "__main__": 6,        # ``python -m sandbox``: with cli
+    "export": 8,          # the course pack: runs the notebooks (reads notebook's repo root); under cli
+    "__main__": 9,        # ``python -m sandbox``: with cli
 }
+# The paper's wing: every floor below the studies shelf.
+WING_TOP = 4
 FLOOR_OF = {name: level for level, names in enumerate(FLOORS) for name in names} | PLACED
 
 # Same-floor imports that are forbidden anyway (the house: "world.py never imports algorithm.py;
@@ -99,8 +101,12 @@ def rel(path: Path) -> str:
 
 
 def room(path: Path, package: Path = PACKAGE) -> str:
-    """The floor-map name of a module: ``sandbox/plots/cover.py`` -> ``plots``."""
-    return path.relative_to(package).with_suffix("").parts[0]
+    """The floor-map name of a module: ``sandbox/plots/cover.py`` -> ``plots``; on the studies
+    shelf one level deeper: ``sandbox/studies/transfer/env.py`` -> ``studies.transfer``."""
+    parts = path.relative_to(package).with_suffix("").parts
+    if parts[0] == "studies" and len(parts) > 1 and parts[1] != "__init__":
+        return f"studies.{parts[1]}"
+    return parts[0]
 
 
 def module_name(path: Path, package: Path = PACKAGE) -> str:
@@ -168,6 +174,8 @@ def room_of(target: str) -> str:
     """The room of a dotted sandbox module: ``sandbox.plots.cover`` -> ``plots``; ``sandbox``
     itself is the room ``__init__``."""
     parts = target.split(".")
+    if len(parts) > 2 and parts[1] == "studies":
+        return f"studies.{parts[2]}"
     return parts[1] if len(parts) > 1 else "__init__"
 
 
@@ -228,6 +236,18 @@ def test_nothing_imports_upward():
     assert not gone, f"no longer imported upward, delete from UPWARD_ALLOWED: {gone}"
 
 
+def test_the_paper_wing_imports_nothing_of_the_studies_shelf():
+    """The paper's wing (every floor up to ``WING_TOP``: world, algorithm, trial loop, eqs
+    20-21, plots, render, panels, notebook helpers) reads without the studies shelf: no
+    import of ``sandbox.studies``, deferred ones included."""
+    found = [f"{rel(path)}:{site.line} imports {site.target}"
+             for path in modules() if FLOOR_OF.get(room(path), WING_TOP + 1) <= WING_TOP
+             for site in import_sites(path) if room_of(site.target).startswith("studies")]
+    assert not found, "the paper's wing imports the studies shelf:\n" + "\n".join(found)
+    wing = [room(p) for p in modules() if FLOOR_OF.get(room(p), WING_TOP + 1) <= WING_TOP]
+    assert {"world", "algorithm", "episodes", "analysis", "plots", "widgets"} <= set(wing)
+
+
 def test_the_package_init_imports_no_floor():
     """``import sandbox.algorithm`` runs ``sandbox/__init__.py`` first: it must pull in nothing
     (not even the bottom floor: ``world`` would bring pymunk to every user of the algorithm)."""
@@ -242,10 +262,7 @@ def test_the_package_init_imports_no_floor():
 # panels), so it goes down a floor; a deferred import on its own floor is how a cycle hides
 # (issue 17: episodes <-> experiment and downstream.comparison <-> plots.learning).
 # (importer room, imported room) -> reason.
-DEFERRED_SAME_FLOOR_ALLOWED = {
-    ("actions", "render"): "matplotlib and PIL load only when a GIF is asked for "
-                           "(actions.action_set_gif); render imports nothing of actions",
-}
+DEFERRED_SAME_FLOOR_ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def import_graph(package: Path = PACKAGE) -> dict[str, dict[str, Import]]:

@@ -8,8 +8,8 @@ import pytest
 
 from sandbox import manifest
 from sandbox.cli import main
-from sandbox.downstream import DOWNSTREAM_SCALES, _producer, plan_downstream
-from sandbox.fidelity import plan_claims
+from sandbox.studies.downstream import DOWNSTREAM_SCALES, _producer, plan_downstream
+from sandbox.studies.fidelity import plan_claims
 from sandbox.gifs import GifRequest, check_out
 from sandbox.manifest import Producer
 from sandbox.reproduce import check_reproduce

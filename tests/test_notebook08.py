@@ -10,11 +10,11 @@ import nbformat
 import numpy as np
 import pytest
 
-from sandbox import downstream
+from sandbox.studies import downstream
 from sandbox.notebook import NOTEBOOK_SCALES, NotebookScale, find_repo_root
-from sandbox.transfer import notebook as transfer_nb
-from sandbox.widgets import DownstreamPanel
-from sandbox.widgets.downstream import table_html
+from sandbox.studies.transfer import notebook as transfer_nb
+from sandbox.studies.downstream.panel import DownstreamPanel
+from sandbox.studies.downstream.panel import table_html
 
 ROOT = find_repo_root()
 NB = nbformat.read(ROOT / "notebooks" / "08_downstream_learning.ipynb", as_version=4)

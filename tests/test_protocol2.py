@@ -10,7 +10,7 @@ import pytest
 
 from sandbox.experiment import CoverRate
 from sandbox.plots.lineage import ui_life
-from sandbox.protocol2 import PROTOCOL2_SCALES, choose_reading, plan_protocol2, reading_row
+from sandbox.studies.protocol2 import PROTOCOL2_SCALES, choose_reading, plan_protocol2, reading_row
 
 
 def row(reading, keeping, mean, n=10):
@@ -99,7 +99,7 @@ def test_protocol_2_needs_protocol_1s_claims_json(tmp_path):
 
 
 def test_rerunning_protocol_1_keeps_protocol_2(quick_protocol2):
-    from sandbox.fidelity import plan_claims, run_claims
+    from sandbox.studies.fidelity import plan_claims, run_claims
     out, _, doc = quick_protocol2
     again = run_claims(plan_claims("quick", out, None, workers=1))
     assert again["protocol_2"] == json.loads((out / "claims.json").read_text())["protocol_2"]

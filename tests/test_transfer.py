@@ -1,4 +1,4 @@
-"""The transfer study (sandbox/transfer/, docs/transfer.md): the learner on a hand-computed
+"""The transfer study (sandbox/studies/transfer/, docs/transfer.md): the learner on a hand-computed
 SMDP, the pose discretisation, task success against physics, determinism, the store, and the
 verdict table recomputed from stored per-seed values."""
 
@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 from sandbox.cli import main
-from sandbox.downstream import Outcome
-from sandbox.transfer import (BOX_TASKS, NOVELTY, BudgetParams, LearnJob, PoseGrid, PoseTask,
+from sandbox.studies.downstream import Outcome
+from sandbox.studies.transfer import (BOX_TASKS, NOVELTY, BudgetParams, LearnJob, PoseGrid, PoseTask,
                               RunStore, TransferRun, Values, hand_set, random_set_for,
                               read_part, recompute, tabular_run, verdict_doc)
-from sandbox.transfer.learner import auc_of, run_episode
-from sandbox.transfer.notebook import answer, ranking, row
-from sandbox.transfer.sets import a_set
-from sandbox.transfer.table import MARGINS
+from sandbox.studies.transfer.learner import auc_of, run_episode
+from sandbox.studies.transfer.notebook import answer, ranking, row
+from sandbox.studies.transfer.sets import a_set
+from sandbox.studies.transfer.table import MARGINS
 from sandbox.verdicts import TestSpec
 from sandbox.world import WorldParams, region_of
 
@@ -115,7 +115,7 @@ def test_two_runs_with_one_seed_are_identical():
 
 
 def test_the_sets_have_eight_members_and_the_hand_designed_turns_are_calibrated():
-    from sandbox.actions import measure_effect
+    from sandbox.studies.actions import measure_effect
     hand = hand_set()
     assert len(hand) == 8 and set(hand.lengths) == {50}
     turn = hand.fragments[hand.labels.index("turn left 90°")]
@@ -219,7 +219,7 @@ class _nothing:
 def test_sb3_check_env_passes_on_the_wrapped_environments():
     pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.env_checker import check_env
-    from sandbox.transfer.deep import deep_run, make_env
+    from sandbox.studies.transfer.deep import deep_run, make_env
     check_env(make_env(BOX_TASKS[0], hand_set()), warn=True)
     check_env(make_env(BOX_TASKS[0], None), warn=True)
     job = LearnJob("dqn", BOX_TASKS[0], hand_set(), 0, -1, BudgetParams(budget_s=120.0, eval_every_s=60.0))
@@ -229,7 +229,7 @@ def test_sb3_check_env_passes_on_the_wrapped_environments():
 
 
 def test_the_notebook_answers_come_from_the_stored_files(tmp_path):
-    from sandbox.transfer.notebook import (HINT, answer_or_hint, load_results, ranking_markdown,
+    from sandbox.studies.transfer.notebook import (HINT, answer_or_hint, load_results, ranking_markdown,
                                            sets_markdown)
     assert load_results(tmp_path) is None and answer_or_hint(None, "x") == HINT
     values = _values(np.random.default_rng(0))

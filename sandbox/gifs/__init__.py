@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import render
-from ..actions.effects import effect_of, empty_field, name_effect
+from ..effects import effect_of, empty_field, name_effect
 from ..params import preset
 from ..episodes import play_from_rest
 from ..experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting

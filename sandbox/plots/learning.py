@@ -1,11 +1,11 @@
 """The learning curves of the downstream comparison (section 5 of the paper leaves reusing the
-base action set to future work; ``sandbox.downstream`` builds that step).
+base action set to future work; ``sandbox.studies.downstream`` builds that step).
 
 ``learning_figure`` draws what ``downstream.compare`` returned (a ``Comparison``): per action
 set, the success rate and the time to the goal of the training episodes in blocks, and the
 success of the greedy policy at its evaluations, mean ± 1 sample std over seeds.
 ``SET_COLOURS``: one colour per action set (A's and A''s as in every other figure).
-It reads a ``Comparison``'s fields and imports nothing of ``sandbox.downstream``, which draws
+It reads a ``Comparison``'s fields and imports nothing of ``sandbox.studies.downstream``, which draws
 with it (``downstream.run``): the two rooms share a floor, and the import goes one way.
 """
 

@@ -18,8 +18,6 @@ Rooms (every name below is importable from ``sandbox.widgets`` as well):
     stored.py      StoredTrials: the stored paper-scale trials an ExperimentPanel's one short
                    run is set beside ("one run of 4 episodes cannot tell", voice.cannot_tell)
     claims.py      ClaimsMapPanel: notebook 09's verdicts of one cell of the claims map
-    downstream.py  DownstreamPanel: notebook 08's live downstream comparison (section 5),
-                   table_html (its results table as HTML)
     seeds.py       the 1/3/10/30-seed lesson (a figure and a table, no widget)
 The notebooks' scale switch and their paper-vs-ours text are in ``sandbox/notebook.py``
 (the notebooks call them as ``notebook.<name>``).
@@ -28,10 +26,9 @@ The notebooks' scale switch and their paper-vs-ours text are in ``sandbox/notebo
 from __future__ import annotations
 
 from .claims import ClaimsMapPanel
-from .downstream import DownstreamPanel
 from .experiment import CONTROLS, UI_EMPTY, ExperimentPanel
 from .grid import GridPanel, slider_panel
 from .snapshot import figure_png, show_panel, snapshot_bundle
 
 __all__ = ["ExperimentPanel", "CONTROLS", "UI_EMPTY", "figure_png", "snapshot_bundle", "show_panel",
-           "ClaimsMapPanel", "DownstreamPanel", "GridPanel", "slider_panel"]
+           "ClaimsMapPanel", "GridPanel", "slider_panel"]

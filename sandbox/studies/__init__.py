@@ -1,0 +1,18 @@
+"""The studies shelf: everything this sandbox does beyond the paper.
+
+Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
+Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
+
+The paper's wing (``sandbox/`` above this package: the world, the algorithm, the trial loop,
+eqs 20-21, plots, render, panels, notebook helpers) never imports from here; the studies
+import the wing. The command line, the benchmark and the course pack (``cli``, ``parser``,
+``bench``, ``export``) sit above both.
+
+    fidelity, protocol2, protocol3  the pre-registered claims protocols (docs/protocol.md,
+                                    docs/decisive-test.md)
+    actions/                        the discovered base action set as a product: groups,
+                                    names, its JSON (docs/actions.md)
+    tasks, gym                      box tasks and the Gymnasium environment (docs/gym.md)
+    downstream/                     the discovered set reused by a Q-learner (docs/downstream.md)
+    transfer/                       the transfer study (docs/transfer.md)
+"""
