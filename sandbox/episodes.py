@@ -1,11 +1,10 @@
-"""The one loop that plays an explorer's pieces through the world (docs/decisions.md, "The
-algorithm's open points": eqs 15-16).
+"""Where the explorer meets the world: its episodes played through ``World.run``.
 
-Paper: section 2.4, eq 16: each piece g(j), a random fragment f_rnd (eq 14) or an extracted
-fragment I_i, is played whole; the explorer looks at its sensor values s(t) at once and
-chooses the next piece when it ends; the reset at the end of an episode cuts the last piece.
+Paper: section 2.4, eqs 15-16 are ``algorithm.Explorer.play_episode`` (each piece g(j), a
+random fragment f_rnd or an extracted fragment I_i, is played whole, the explorer looks at its
+sensor values s(t) at once and draws the next when it ends; the reset cuts the last piece).
 
-``play`` is that loop for one episode, with a hook after each piece for whoever records
+``play`` runs that step on a world for one episode, with a hook after each piece for whoever records
 (``experiment.run_trial`` keeps discoveries and n(U_I), ``record_episode`` every step);
 ``learn`` plays whole episodes unrecorded; ``from_rest`` plays one given actuator array from
 a fresh reset (the effect of a base action, its GIF). ``play_until`` plays one fragment and
@@ -24,41 +23,28 @@ from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from .algorithm import Explorer
-from .fragments import Piece
+from .algorithm import Explorer, PieceHook
 
 from .params import ExplorerParams
 from .world import World, WorldParams
 
-__all__ = ["cut_at_limit", "play", "learn", "from_rest", "play_from_rest", "FromRest", "PieceHook", "TOUCH_M", "play_until",
+__all__ = ["cut_at_limit", "play", "learn", "from_rest", "play_from_rest", "FromRest", "TOUCH_M", "play_until",
            "play_fragments", "record_fragments", "Policy", "Goal", "FragmentHook", "StartState",
            "start_state", "first_pieces", "EpisodeRecord"]
 
 TOUCH_M = 0.01  # m: a box moved this much was touched (a fragment played from rest)
 
-# called after each piece: (piece, actions played (k, n), sensors (k, m), indices into
-# the piece of the undiscovered values, episode step at which the piece began)
-PieceHook = Callable[[Piece, np.ndarray, np.ndarray, np.ndarray, int], None]
-
-
 def cut_at_limit(actions: np.ndarray, played: int, limit: int) -> np.ndarray:
-    """The rows of a piece ``actions`` (k, n) that fit in an episode of ``limit`` steps of
-    which ``played`` are played: the reset (or a time limit) cuts the last piece (eq 16);
-    none are left once the limit is reached."""
+    """The rows of a fragment ``actions`` (k, n) that fit in an episode of ``limit`` steps of
+    which ``played`` are played: a time limit cuts the last fragment, as the reset cuts the
+    explorer's last piece (eq 16); none are left once the limit is reached."""
     return actions[: max(0, limit - played)]
 
 
 def play(explorer: Explorer, world: World, steps: int, on_piece: PieceHook | None = None) -> None:
-    """Play pieces from the world's current state until the episode has ``steps`` steps
-    (the explorer's ``episode_step``; call ``explorer.start_episode`` after the reset)."""
-    while explorer.episode_step < steps:
-        piece = explorer.next_piece()
-        start = explorer.episode_step
-        actions = cut_at_limit(piece.actions, start, steps)
-        sensors = world.run(actions)
-        found = explorer.observe(sensors)
-        if on_piece is not None:
-            on_piece(piece, actions, sensors, found, start)
+    """Eqs 15-16 on ``world`` (``Explorer.play_episode``): pieces from the world's current
+    state until the episode has ``steps`` steps (call ``explorer.start_episode`` after the reset)."""
+    explorer.play_episode(world.run, steps, on_piece)
 
 
 def learn(explorer: Explorer, world: World, episodes: int, steps_per_episode: int) -> None:

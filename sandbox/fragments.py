@@ -138,7 +138,7 @@ class ExtractedFragment:
     mark: tuple = (0, 0, 0, 0)
 
     @property
-    def w(self) -> float:
+    def w_i(self) -> float:
         """w_i = v_i / u_i (eqs 18-19), an estimate of P(discovery | I_i); nan if u_i = 0."""
         return self.v / self.u if self.u else math.nan
 

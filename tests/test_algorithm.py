@@ -283,7 +283,7 @@ def test_extraction_takes_the_last_l_u_actions_clipped_at_the_reset():
     assert (i1.id, i1.born_step, len(i1.actions)) == (1, 3, 3)
     np.testing.assert_array_equal(i1.actions, p1.actions[1:4])
     assert not i1.actions.flags.writeable
-    assert (i0.u, i0.v, i0.plays) == (0, 0, 0) and math.isnan(i0.w)
+    assert (i0.u, i0.v, i0.plays) == (0, 0, 0) and math.isnan(i0.w_i)
 
 
 def test_new_episode_buffers_restart_and_old_bins_stay_known():
@@ -351,7 +351,7 @@ def test_credit_u_v_and_each_step_credited_once():
     # step 7: window 5..7, all three are I_0 steps -> v = 3
     # step 8: window 6..8, steps 6 and 7 already credited -> only step 8 -> v = 4
     assert (i0.u, i0.v, i0.plays) == (6, 4, 2)
-    assert i0.w == pytest.approx(4 / 6)
+    assert i0.w_i == pytest.approx(4 / 6)
     a = i0.actions
     np.testing.assert_array_equal(i1.actions, a[[1, 2, 0]])      # steps 5..7
     np.testing.assert_array_equal(i2.actions, a[[2, 0, 1]])      # steps 6..8
@@ -412,7 +412,7 @@ def test_literal_reading_judges_at_once():
     # with w > 0 it judges a play before a later discovery can credit it
     ex = discard_scenario("literal", w=0.6)
     p2, _ = play(ex, [2, 2])
-    assert p2.source == 0 and ex.n_fragments == 0 and ex.discarded[0].w == 0.0
+    assert p2.source == 0 and ex.n_fragments == 0 and ex.discarded[0].w_i == 0.0
     assert ex.next_piece().source == -1
 
 
@@ -476,16 +476,16 @@ def test_base_rate_keeps_a_fragment_above_p_a_and_drops_one_below():
         play(ex, [4, 4])
     assert ex.total_steps == 50 and ex.p_a("trial") == pytest.approx(0.1)
     (kept,) = ex.fragments
-    assert (kept.id, kept.u, kept.v) == (0, 16, 2) and kept.w >= ex.p_a("trial")
+    assert (kept.id, kept.u, kept.v) == (0, 16, 2) and kept.w_i >= ex.p_a("trial")
     assert [f.id for f in ex.discarded] == [1, 2]
-    assert ex.discarded[0].w < 0.139
+    assert ex.discarded[0].w_i < 0.139
     assert [f.parent for f in ex.all_fragments] == [-1, 0, 1]  # I_1 cut from I_0's copy ...
 
 
 def test_birth_credit_starts_with_u_equal_v():
     ex = discard_scenario("birth_credit", w=0.3)
     i0 = ex.fragments[0]
-    assert (i0.u, i0.v, i0.w) == (2, 2, 1.0)
+    assert (i0.u, i0.v, i0.w_i) == (2, 2, 1.0)
     play(ex, [2, 2])                           # u = 4, v = 2
     play(ex, [2, 2])                           # u = 6; play 1 judged: 2/6 >= 0.3, kept
     assert ex.n_fragments == 1 and ex.fragments[0].judged == 1
@@ -641,3 +641,35 @@ def test_algorithm_a_replays_extracted_fragments():
     assert replayed and max(replayed) < len(ex.fragments)
     ids = [f.id for f in ex.fragments]
     assert ids == list(range(len(ids)))        # increasing, none reused
+
+
+# --------------------------------------------------------------------------- eqs 15-16
+def test_play_episode_strings_the_pieces_into_f_p_and_the_reset_cuts_the_last():
+    """Eq 15: F'_p is the pieces in the order drawn; eq 16: F_p = F'_p[0 : l]. Pieces of 4
+    steps into an episode of l = 10: 4 + 4 + the first 2 of the third; the hook sees each."""
+    ex = scripted(discard="never", length=4)
+    ex.start_episode(np.array([1]))
+    played, seen = [], []
+
+    def run(actions):
+        played.append(np.array(actions))
+        return np.ones((len(actions), 1), dtype=np.int64)
+
+    ex.play_episode(run, 10, lambda piece, actions, sensors, found, start:
+                    seen.append((len(piece), len(actions), start)))
+    assert [len(a) for a in played] == [4, 4, 2] and ex.episode_step == 10
+    assert seen == [(4, 4, 0), (4, 4, 4), (4, 2, 8)]
+    ex.play_episode(run, 10)                       # the episode is full: nothing more is drawn
+    assert len(played) == 3
+
+
+def test_the_boundary_refuses_bad_input_before_any_state_changes():
+    ex = scripted()
+    with pytest.raises(RuntimeError, match="call start_episode"):
+        ex.next_piece()
+    ex.start_episode(np.array([1]))
+    ex.next_piece()
+    with pytest.raises(ValueError, match=r"sensor values must be integers in \[1, 5\]"):
+        ex.observe(np.array([[6]]))
+    assert ex.episode_step == 0 and ex.n_discovered == 1      # nothing was taken
+    assert ex.observe(np.array([[2]])).tolist() == [0]        # the piece is still there

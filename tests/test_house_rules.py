@@ -9,7 +9,7 @@ code's layout"), checked on the source with ``ast``.
   between rooms; a deferred import goes down a floor, never along its own.
 - ``algorithm.py`` never imports pymunk, matplotlib or ``world.py``: it is imported, and
   ``tests/test_algorithm.py`` is run, in a fresh process where both libraries cannot be imported.
-- Sizes: no module over 550 lines (``algorithm.py``: 400, the paper's section 2 to read), no function over 70 lines (argument
+- Sizes: no module over 550 lines (``algorithm.py``: 480, the whole of section 2 with its input checks, to read), no function over 70 lines (argument
   parsers aside), no module docstring over 30 lines.
 - The time step 0.02 s is written only in ``limits.py`` (``DT``, read by world and algorithm).
 
@@ -505,7 +505,7 @@ def test_the_algorithm_tests_import_only_numpy_pytest_and_the_algorithm():
 
 # --------------------------------------------------------------------------- sizes
 
-MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 400, 70, 30
+MODULE_LINES, ALGORITHM_LINES, FUNCTION_LINES, DOCSTRING_LINES = 550, 480, 70, 30  # algorithm.py: eqs 14-19, A's readings in place, its checks
 # argument parsers are one add_argument per option: long by nature, flat to read
 PARSERS = {"parser.build_parser"}
 

@@ -1,12 +1,14 @@
-"""The discard readings of readings.py, by hand: the rule, the P(A) spans, and protocol 2's gate
-("A keeps judging": a fragment that stops paying off leaves U_I, docs/protocol.md addendum)."""
+"""The discard readings, by hand: A's own rule (in algorithm.py) and the alternatives of
+readings.py, the P(A) spans, and protocol 2's gate ("A keeps judging": a fragment that stops
+paying off leaves U_I, docs/protocol.md addendum)."""
 
 import numpy as np
 import pytest
 
 from sandbox.algorithm import Explorer
 from sandbox.params import ExplorerParams
-from sandbox.readings import DISCARDS, SPANS, Rate
+from sandbox.readings import (COEFFICIENTS, DISCARD_READINGS, DISCARDS, OWN_COEFFICIENTS,
+                               OWN_DISCARD, OWN_TIME_BASE, SPANS, TIME_AXES, TIME_BASES, Own, Rate)
 
 RATE_READINGS = ("base_rate", "lifetime_rate", "window_rate", "noise_rate")
 
@@ -25,16 +27,42 @@ class Seen:
 def test_a_rate_reading_drops_below_p_a_once_the_evidence_reaches_k(span):
     rates = {s: 0.9 for s in SPANS} | {span: 0.1}  # only its own span counts
     rule = Rate(span)
-    assert rule.drops(Seen(0.05, 30, rates), w=0, grace_plays=3, k=3)        # 30 * 0.1 = 3 >= 3
-    assert not rule.drops(Seen(0.05, 29, rates), w=0, grace_plays=3, k=3)    # 2.9 < 3: too early
-    assert not rule.drops(Seen(0.10, 100, rates), w=0, grace_plays=3, k=3)   # w_i = P(A): kept
-    assert not rule.drops(Seen(0.0, 10**6, {s: 0.0 for s in SPANS}), w=0, grace_plays=3, k=3)
+    assert rule.drops(Seen(0.05, 30, rates), threshold=0, grace_plays=3, k=3)        # 30 * 0.1 = 3 >= 3
+    assert not rule.drops(Seen(0.05, 29, rates), threshold=0, grace_plays=3, k=3)    # 2.9 < 3: too early
+    assert not rule.drops(Seen(0.10, 100, rates), threshold=0, grace_plays=3, k=3)   # w_i = P(A): kept
+    assert not rule.drops(Seen(0.0, 10**6, {s: 0.0 for s in SPANS}), threshold=0, grace_plays=3, k=3)
 
 
 def test_the_readings_table_names_each_span_once():
-    assert {name: DISCARDS[name].span for name in RATE_READINGS} == dict(zip(RATE_READINGS, SPANS))
+    """The alternatives' spans; A's own (lifetime) is named by an entry that holds no rule."""
+    alternatives = [name for name in RATE_READINGS if name != OWN_DISCARD]
+    assert {name: DISCARDS[name].span for name in alternatives} == {
+        "base_rate": "trial", "window_rate": "window", "noise_rate": "noise"}
+    assert isinstance(DISCARDS["lifetime_rate"], Own) and DISCARD_READINGS == tuple(DISCARDS)
+    with pytest.raises(NotImplementedError, match="algorithm.Explorer._judge"):
+        DISCARDS[OWN_DISCARD].drops(Seen(0.0, 10, {"lifetime": 0.5}), 0.0, 3, 3.0)
     assert DISCARDS["never"].when == "never" and DISCARDS["literal"].when == "play"
-    assert DISCARDS["birth_credit"].birth_credit and not DISCARDS["lifetime_rate"].birth_credit
+    assert DISCARDS["birth_credit"].birth_credit
+
+
+def test_a_s_own_readings_are_the_defaults_and_the_menus_hold_them_once():
+    p = ExplorerParams()
+    assert (p.discard, p.time_base, p.coefficients) == (OWN_DISCARD, OWN_TIME_BASE, OWN_COEFFICIENTS)
+    assert TIME_BASES == ("periods", "seconds", "steps") and COEFFICIENTS == ("symmetric", "positive")
+    assert OWN_TIME_BASE not in TIME_AXES                     # written in f_rnd, not here
+
+
+@pytest.mark.parametrize("k", [0.3, 3.0])
+def test_a_s_rule_in_place_is_the_rate_rule_over_the_lifetime_bit_for_bit(k):
+    """_judge's in-place rule decides as Rate("lifetime") would, on every judged play."""
+    own, _ = run_scripted("lifetime_rate", pays_for=20, k=k)
+    ex = scripted("lifetime_rate", r_r=0.5, base_rate_k=k)
+    as_rate, _ = run_scripted(None, pays_for=20, k=k, explorer=Explorer(
+        ex.params, n_sensors=1, n_values=2000, rng=np.random.default_rng(0),
+        max_episode_steps=10_000, discard=Rate("lifetime")))
+    assert len(own.discarded) > 10
+    assert [(f.id, f.discarded_step, f.judged) for f in own.all_fragments] == \
+        [(f.id, f.discarded_step, f.judged) for f in as_rate.all_fragments]
 
 
 def scripted(discard, r_r=0.0, **kw):
@@ -70,11 +98,11 @@ def test_p_a_over_each_span_by_hand():
     assert ex.p_a("window") == 0.0 and ex.p_a("trial") == pytest.approx(4 / 7)
 
 
-def run_scripted(discard, pays_for, steps=6000, k=0.3):
+def run_scripted(discard, pays_for, steps=6000, k=0.3, explorer=None):
     """r_r = 0.5, k = 0.3. Every third f_rnd piece finds a new value at its last step (so
     U_I stays small); I_0 finds one at its last step on its first ``pays_for`` plays, then
     never; every other fragment never does. Returns the explorer and I_0's plays."""
-    ex = scripted(discard, r_r=0.5, base_rate_k=k)
+    ex = explorer or scripted(discard, r_r=0.5, base_rate_k=k)
     ex.start_episode(np.array([1]))
     fresh = iter(range(2, 2000))
     observe(ex, [1, 1, next(fresh)])           # I_0: the steps 1..2 before value 2
@@ -97,7 +125,7 @@ def test_a_fragment_that_stops_paying_off_leaves_u_i(discard):
     i0 = ex.all_fragments[0]
     assert plays > 20 and i0.v == 2 * 20 and i0.discarded_step > 0
     # it left only after it stopped paying: more steps than its 20 credited plays' 40
-    assert i0.u > 40 and i0.w < 1.0
+    assert i0.u > 40 and i0.w_i < 1.0
 
 
 @pytest.mark.parametrize("discard", RATE_READINGS)
@@ -106,7 +134,7 @@ def test_a_fragment_that_keeps_paying_off_stays(discard):
     the fragments that never pay leave."""
     ex, plays = run_scripted(discard, pays_for=10**9)
     i0 = ex.all_fragments[0]
-    assert plays > 100 and i0.w == 1.0 and i0.discarded_step == -1 and i0 in ex.fragments
+    assert plays > 100 and i0.w_i == 1.0 and i0.discarded_step == -1 and i0 in ex.fragments
     assert len(ex.discarded) > 100
     assert all(f.v == 0 for f in ex.discarded)
 
@@ -130,5 +158,6 @@ def test_a_reading_object_in_place_of_its_name_gives_the_same_trial_bit_for_bit(
     assert np.array_equal(named.poses, given.poses) and len(named.fragments) == len(given.fragments)
     never = run_trial(config, 3, resets=2, steps_per_reset=3_000, discard=DISCARDS["never"])
     assert never.n_discarded == 0
+    assert isinstance(DISCARDS[config.discard], Own)           # A's own, named by its entry
     with pytest.raises(TypeError, match="discard must be a readings.Discard"):
         run_trial(config, 3, resets=1, steps_per_reset=100, discard="lifetime_rate")
