@@ -20,6 +20,7 @@ import numpy as np
 
 from .analysis import TrialSummary
 from .motion import share_within
+from .params import T_PRIME
 from .verdicts import TestSpec, Verdict, describe, evaluate
 
 __all__ = ["DELTA_RS", "DELTA_SD", "DELTA_KAPPA", "THETA_SHARE", "CENTRES", "CLAIM_GROUPS",
@@ -61,7 +62,7 @@ def cover_rates(group: list[TrialSummary], times: np.ndarray) -> np.ndarray:
     return np.array([s.cover_rate_at(times) for s in group])
 
 
-def _kappas(group: list[TrialSummary], t_prime: int = 50) -> dict[str, np.ndarray]:
+def _kappas(group: list[TrialSummary], t_prime: int = T_PRIME) -> dict[str, np.ndarray]:
     return {name: np.array([contrast(s.heatmaps[t_prime], c) for s in group])
             for name, c in CENTRES.items()}
 

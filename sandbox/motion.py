@@ -24,13 +24,14 @@ from typing import Iterable, Mapping
 import numpy as np
 
 from .limits import check_int, is_int, is_real
+from .params import T_PRIME
 
 __all__ = ["T_PRIMES", "QUARTER_T_PRIME", "THETA_BINS", "MAG_BINS", "motion_vectors",
            "heatmap_counts", "theta_edges", "mag_edges", "mag_max_for", "peak_mass",
            "share_within", "check_stride", "episode_vectors", "grid_counts"]
 
-T_PRIMES = (20, 50, 100, 150)  # steps, the intervals t' of Fig 13; Table 1's t' = 50
-QUARTER_T_PRIME = 50  # steps, t' of the quarter heat maps (Fig 10)
+T_PRIMES = (20, T_PRIME, 100, 150)  # steps, the intervals t' of Fig 13; Table 1's t'
+QUARTER_T_PRIME = T_PRIME  # steps, t' of the quarter heat maps (Fig 10)
 THETA_BINS = 72  # columns of a heat map: 5 degrees each over (-pi, pi]
 MAG_BINS = 40  # rows of a heat map: [0, mag_max] in 40 equal parts
 

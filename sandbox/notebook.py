@@ -27,7 +27,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from . import analysis, motion, voice
-from .params import A_READING
+from .params import A_READING, T_PRIME
 from .limits import check_choice
 from .style import PAPER, PAPER_SCALE
 from .world import WorldParams
@@ -240,7 +240,7 @@ def peak_table(heatmaps: Mapping[str, np.ndarray]) -> str:
     return "\n".join(rows)
 
 
-def _shares(runs, t_prime: int = 50) -> dict[str, np.ndarray]:
+def _shares(runs, t_prime: int = T_PRIME) -> dict[str, np.ndarray]:
     """Per trial: the share of its motion vectors (eq 21, t' steps) within ±15° of each of the
     four directions, and of all four ("all four")."""
     per = [list(motion.peak_mass(s.heatmaps[t_prime]).values()) for s in runs]
@@ -257,7 +257,7 @@ def compare_heatmaps(summary: Mapping, runs: Mapping | None = None,
     −π/2 .. π/2) beside our peak shares at t' = 50 (summary.json); A's shares against
     Random's per trial in the one voice (``runs``); the registered verdict C4 (``claims``)."""
     peaks = {name: _peaks(summary, name) for name in ("A", "A'", "Random")}
-    rows = ["| t' = 50 | forward | turn left | turn right | backward | all four |",
+    rows = [f"| t' = {T_PRIME} | forward | turn left | turn right | backward | all four |",
             "|---|---:|---:|---:|---:|---:|"]
     for name, p in peaks.items():
         rows.append(f"| {name} | " + " | ".join(f"{100 * v:.1f} %" for v in p.values())
@@ -269,7 +269,7 @@ def compare_heatmaps(summary: Mapping, runs: Mapping | None = None,
         a, r = _shares(runs["A"]), _shares(runs["Random"])
         said = [voice.say(x=a[k], y=r[k], names=("A", "Random"), what=f"share {k}")
                 for k in ("forward", "backward", "turns", "all four")]
-        out += ["", *_described(said, f"{len(runs['A'])} trials each, t′ = 50")]
+        out += ["", *_described(said, f"{len(runs['A'])} trials each, t′ = {T_PRIME}")]
     return "\n".join(out + ["", claim_lines(claims, ("C4",))])
 
 

@@ -1,4 +1,4 @@
-"""Table 1 of the paper as a frozen dataclass, and the three algorithms of section 3.1.
+"""Table 1 of the paper (a frozen dataclass and t'), and the three algorithms of section 3.1.
 
 ``ExplorerParams()`` is Algorithm A as the committed runs use it: Table 1, A's discard reading
 (chosen by docs/protocol.md) and eq 14 as the frozen setting reads it
@@ -17,9 +17,13 @@ from .limits import (DT, MAX_FOURIER_TERMS, MAX_FRAGMENT_STEPS, MAX_GRACE_PLAYS,
                      check_choice, check_int, check_real)
 from .readings import COEFFICIENTS, DISCARD_READINGS, TIME_BASES
 
-__all__ = ["ExplorerParams", "LEGACY", "A_READING", "PRESETS", "preset"]
+__all__ = ["ExplorerParams", "T_PRIME", "LEGACY", "A_READING", "PRESETS", "preset"]
 
 PRESETS = ("random", "A", "A'")
+# Table 1's t' = 50, steps: the time offset of eq 21's motion vectors, q(t) = p(t) - p(t - t'),
+# and of the angle between q(t) and q(t - t') (sec 3.2, Figs 6-12). Not the explorer's: the
+# analysis of its trials (motion.py) and the figures read it.
+T_PRIME = 50
 
 
 @dataclass(frozen=True)
@@ -30,7 +34,8 @@ class ExplorerParams:
 
     l_u: action fragment extraction length, steps (I_i = last l_u actions, sec 2.4).
     r_r: action generation random rate, probability of f_rnd in eq 17, in [0, 1].
-    w: discard criterion threshold of eq 18, in [0, 1].
+    w: the discard criterion threshold w of sec 2.5, in [0, 1] (I_i leaves when w_i < w, w_i
+        = v_i / u_i of eq 18; the stored key keeps the paper's name).
     l_min, l_max: shortest / longest random fragment f_rnd(l_g), steps, inclusive (eq 17).
     n_k: number of Fourier terms in eq 14.
     extract: False switches extraction off: Algorithm Random.

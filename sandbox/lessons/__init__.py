@@ -31,6 +31,7 @@ import numpy as np
 
 from .. import motion, voice
 from ..notebook import NotebookScale
+from ..params import T_PRIME
 from ..reproduce import load_results
 from ..slider_grid import SliderGrid
 from .common import Answer, _grid, peak_shares, stage_rates, trials_until_clear
@@ -152,8 +153,8 @@ def _near_wall(task, scale, results):
 
 
 def _theta_band(task, scale, results):
-    share = np.array([motion.share_within(s.heatmaps[50]) for s in results.main["Random"]])
-    lines = [f"Random's share of motion vectors with |θ| < π/2 at t′ = 50: {share.mean():.3f} "
+    share = np.array([motion.share_within(s.heatmaps[T_PRIME]) for s in results.main["Random"]])
+    lines = [f"Random's share of motion vectors with |θ| < π/2 at t′ = {T_PRIME}: {share.mean():.3f} "
              f"(trials {share.min():.3f}-{share.max():.3f}); a θ spread evenly over the circle gives 0.5, "
              "the paper's Random nearly 1."]
     claims = scale.claims()
@@ -237,7 +238,7 @@ def _largest_direction(task, scale, results):
     said = voice.say(x=per[:, order[0]], y=per[:, order[1]], paired=True, names=(first, second),
                      what="A's share within ±15°")
     return Answer(task, {"largest": first, "verdict": said.verdict},
-                  (f"A's largest share at t′ = 50 is {first} ({100 * per[:, order[0]].mean():.1f} %), then "
+                  (f"A's largest share at t′ = {T_PRIME} is {first} ({100 * per[:, order[0]].mean():.1f} %), then "
                    f"{second} ({100 * per[:, order[1]].mean():.1f} %).", f"Trial by trial: {said.text}."))
 
 
@@ -433,7 +434,7 @@ def _time_bases(task, scale, results):
 def _new_seed_peaks(task, scale, results):
     per = {k: peak_shares(results.main[k]).mean(axis=0) for k in ("A", "Random")}
     return Answer(task, {k: round(float(v[0]), 3) for k, v in per.items()},
-                  ("Stored trials at t′ = 50, share within ±15° of forward / turn left / turn right / "
+                  (f"Stored trials at t′ = {T_PRIME}, share within ±15° of forward / turn left / turn right / "
                    "backward: " + "; ".join(f"{k} " + " / ".join(f"{100 * x:.1f} %" for x in v)
                                             for k, v in per.items()) + ".",
                    "A run of 5 episodes on one seed scatters around these; compare directions within "

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import motion, voice
 from ..notebook import NotebookScale
+from ..params import T_PRIME
 from ..slider_grid import SliderGrid
 
 __all__ = ["Answer", "stage_rates", "trials_until_clear", "peak_shares"]
@@ -68,7 +69,7 @@ def trials_until_clear(x: np.ndarray, y: np.ndarray, names: tuple[str, str]
     return clear, said
 
 
-def peak_shares(runs, t_prime: int = 50, heat: str = "heatmaps") -> np.ndarray:
+def peak_shares(runs, t_prime: int = T_PRIME, heat: str = "heatmaps") -> np.ndarray:
     """(trials, 4): per trial the share of its motion vectors (eq 21) within ±15° of forward,
     turn left, turn right, backward (``motion.peak_mass``); ``heat="quarter:k"`` reads the
     heat map of quarter k (t' = 50) instead."""

@@ -20,6 +20,7 @@ from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
 from .. import analysis, motion
+from ..params import T_PRIME
 from ..analysis import TrialSummary
 from ..style import (ALGORITHM_COLOURS, HEAT_GAMMA, HEATMAP_CMAP, ON_DARK_COLOUR, PI_TICKS,
                      REFERENCE_COLOUR)
@@ -129,7 +130,7 @@ def _heat_panels(fig: Figure, panels: Sequence[tuple[str, np.ndarray, float]], n
     return axes[:len(panels)], images
 
 
-def fig08_heatmaps(groups, t_prime: int = 50) -> Figure:
+def fig08_heatmaps(groups, t_prime: int = T_PRIME) -> Figure:
     """Fig 8: one motion-vector heat map per algorithm, all vectors of all its trials.
 
     Each image is the share of the group's vectors per bin, each panel on its own colour
@@ -150,7 +151,7 @@ def fig08_heatmaps(groups, t_prime: int = 50) -> Figure:
     return fig
 
 
-def fig09_heatmaps_per_trial(groups, t_prime: int = 50) -> Figure:
+def fig09_heatmaps_per_trial(groups, t_prime: int = T_PRIME) -> Figure:
     """Fig 9: one heat map per trial; one row per algorithm, one column per trial."""
     groups = _as_groups(groups)
     ncols = max(len(v) for v in groups.values())
@@ -201,7 +202,7 @@ def fig10_quarters(summaries) -> Figure:
     return fig
 
 
-def fig12_heatmaps_rr(groups_by_rr, t_prime: int = 50) -> Figure:
+def fig12_heatmaps_rr(groups_by_rr, t_prime: int = T_PRIME) -> Figure:
     """Fig 12: heat maps of Algorithm A for several r_r (r_r = 1.0 is Algorithm Random)."""
     groups = _as_rr_groups(groups_by_rr)
     panels = [(f"$r_r$ = {rr:g}" + (" (Random)" if rr == 1.0 else ""),

@@ -24,7 +24,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Arc, FancyArrowPatch, FancyBboxPatch, Polygon, Rectangle
 
 from .. import analysis, motion
-from ..params import A_READING, ExplorerParams
+from ..params import A_READING, T_PRIME, ExplorerParams
 from ..analysis import TrialSummary
 from ..episodes import first_pieces
 from ..experiment import DEFAULT_SETTING, TrialResult, setting
@@ -400,7 +400,7 @@ def _pick_triple(p: np.ndarray) -> int | None:
     return int(np.argmax(score)) + 2
 
 
-def fig06_motion_vectors(xy, t_prime: int = 50, sample_every: int = 10, *,
+def fig06_motion_vectors(xy, t_prime: int = T_PRIME, sample_every: int = 10, *,
                          index: int | None = None, dt: float = WorldParams.dt) -> Figure:
     """Fig 6 / eq 21: a real trajectory with p(t - 2t'), p(t - t'), p(t), the vectors
     q(t - t') and q(t) and the angle theta between them; the trajectory faint.

@@ -33,7 +33,7 @@ from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
 from .. import motion, voice
-from ..params import ExplorerParams, preset
+from ..params import T_PRIME, ExplorerParams, preset
 from ..experiment import (DEFAULT_SETTING, PRESET_LABELS, SAMPLE_EVERY, Config, TrialResult,
                           run_trial, setting, validate_run_size)
 from ..notebook import PANEL_EPISODES
@@ -88,7 +88,7 @@ class ExperimentPanel:
 
     def __init__(self, algorithm: str = "A", *, r_r: float = 0.3, l_u: int = 50, w: float = 0.0,
                  seed: int = 0, episodes: int = PANEL_EPISODES, steps_per_reset: int = 50_000,
-                 t_prime: int = 50, discard: str | None = None, controls: Sequence[str] = CONTROLS,
+                 t_prime: int = T_PRIME, discard: str | None = None, controls: Sequence[str] = CONTROLS,
                  baseline: bool = True, autorun: bool = True, dpi: float = 80,
                  stored: "str | Path | None | bool" = None):
         names = {v for _, v in _ALGORITHMS}

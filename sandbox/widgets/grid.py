@@ -44,7 +44,7 @@ from matplotlib.ticker import MaxNLocator
 from matplotlib.axes._secondary_axes import SecondaryAxis
 
 from .. import plots, render, voice
-from ..params import preset
+from ..params import T_PRIME, preset
 from ..episodes import EpisodeRecord
 from ..experiment import TrialResult, record_episode, run_trial, setting
 from ..slider_grid import Cell, SliderGrid, compare_cells
@@ -81,7 +81,7 @@ class GridPanel:
     ``pinned`` ((i, j) or None), ``last_response_s``.
     """
 
-    def __init__(self, grid: SliderGrid, *, r_r: float = 0.3, l_u: int = 50, t_prime: int = 50,
+    def __init__(self, grid: SliderGrid, *, r_r: float = 0.3, l_u: int = 50, t_prime: int = T_PRIME,
                  live_out: "str | Path | None" = None, live_tail_s: float = LIVE_TAIL_S,
                  dpi: float = 80):
         live_out = runs_folder() if live_out is None else Path(live_out)
