@@ -12,7 +12,7 @@ check returns the value as a plain Python int / float / bool (numpy scalars woul
 ``json.dumps``).
 
 ``DT`` is the one definition of the paper's physics step (section 3.1); ``world.WorldParams``
-and ``algorithm.ExplorerParams`` both read it from here (they may not import each other).
+and ``params.ExplorerParams`` both read it from here (they may not import each other).
 """
 
 from __future__ import annotations

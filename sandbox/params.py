@@ -2,9 +2,11 @@
 
 ``ExplorerParams()`` is Algorithm A as the committed runs use it: Table 1, A's discard reading
 (chosen by docs/protocol.md) and eq 14 as the frozen setting reads it
-(``experiment.DEFAULT_SETTING``). ``preset`` names Random, A and A'. Every other reading of
-the open points is reached by name (``readings.py``). ``LEGACY`` keeps the keys of trials
-stored before a field existed valid.
+(``experiment.DEFAULT_SETTING``); those readings are written in place in ``algorithm.py``.
+``preset`` names Random, A and A'. Every other reading of the open points is reached by name
+(``readings.py``, the alternatives). ``T_PRIME`` is Table 1's t' (eq 21, read by the
+analysis and the figures). ``LEGACY`` keeps the keys of trials stored before a field existed
+valid.
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ class ExplorerParams:
     l_min, l_max: shortest / longest random fragment f_rnd(l_g), steps, inclusive (eq 17).
     n_k: number of Fourier terms in eq 14.
     extract: False switches extraction off: Algorithm Random.
-    discard: reading of the discard rule, a key of readings.DISCARDS ("never" = Algorithm A').
+    discard: reading of the discard rule, a key of readings.DISCARDS: A's own "lifetime_rate"
+        (written in algorithm.Explorer._judge) or an alternative ("never" = Algorithm A').
     grace_plays: judged plays before a fragment may be discarded ("after_plays" only).
     base_rate_k: u_i P(A), the discoveries I_i's plays would make by chance, before a
         fragment may be discarded (the rate readings).
