@@ -37,7 +37,7 @@ from .params import ExplorerParams
 from .readings import (ALTERNATIVE_LOW, COEFFICIENTS, DISCARDS, OWN_COEFFICIENTS, OWN_TIME_BASE,
                        TIME_AXES, TIME_BASES, Discard, Own)
 
-__all__ = ["Explorer", "bin_index", "f_rnd"]
+__all__ = ["Explorer", "PieceHook", "bin_index", "f_rnd"]
 
 _MAX_BINS = 100_000_000
 # called after each piece: (piece, actions played (k, n), sensors (k, m), offsets in the piece
