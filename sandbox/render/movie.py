@@ -35,7 +35,8 @@ from .view import FRAME_SIZE_IN, _EpisodeFrames, _frame_layout
 __all__ = ["animate", "to_jshtml", "gif_html", "save_gif", "GifFrames"]
 
 class GifFrames:
-    """Collects RGB frames as palette images and writes them as one looping GIF.
+    """Collects RGB frames as palette images and writes them as one looping GIF: the one GIF
+    writer of the package (every GIF, the studies' too, is written here).
 
     One palette for all frames, so colours do not flicker: a median cut of the first frame
     plus a swatch of the palette constants blended with the floor and with white (so colours
@@ -44,11 +45,15 @@ class GifFrames:
     neighbouring frames into one longer frame, so callers make every frame differ.
     """
 
-    def __init__(self, palette_frame: "np.ndarray | None" = None):
+    def __init__(self, palette_frame: "np.ndarray | None" = None, *, colours: int = 256,
+                 swatch: bool = True):
         """``palette_frame``: the (H, W, 3) frame the palette is cut from (default: the first
-        frame added; give a typical frame when the first is a plain title card)."""
+        frame added; give a typical frame when the first is a plain title card, or a stack of
+        sampled frames). ``colours``: the palette's size (<= 256); ``swatch``: add the swatch
+        of the palette constants (off for pictures drawn in other colours)."""
         self.images: list[Image.Image] = []
         self.durations: list = []  # ms per frame; None: 1000 / fps
+        self._cut = (int(colours), bool(swatch))
         self._palette = None if palette_frame is None else self._make_palette(palette_frame)
 
     def add(self, rgb: np.ndarray, duration_ms: "int | None" = None) -> None:
@@ -59,8 +64,10 @@ class GifFrames:
                                                          dither=Image.Dither.NONE))
         self.durations.append(duration_ms)
 
-    @staticmethod
-    def _make_palette(first: np.ndarray) -> Image.Image:
+    def _make_palette(self, first: np.ndarray) -> Image.Image:
+        n_colours, swatch = self._cut
+        if not swatch:
+            return Image.fromarray(first).quantize(n_colours, method=Image.Quantize.MEDIANCUT)
         colours = np.array([FIELD_COLOUR, LIT_COLOUR, GRID_COLOUR, NUMBER_COLOUR, LIT_NUMBER_COLOUR,
                             WALL_COLOUR, ROBOT_COLOUR, ROBOT_EDGE, WHEEL_COLOUR, TEXT_COLOUR,
                             RANDOM_PIECE_COLOUR, *BOX_COLOURS, *FRAGMENT_COLOURS])
@@ -72,7 +79,7 @@ class GifFrames:
         sample = np.full((h + swatch.shape[0], max(w, swatch.shape[1]), 3), 255, np.uint8)
         sample[:h, :w] = first
         sample[h:, :swatch.shape[1]] = swatch
-        return Image.fromarray(sample).quantize(256, method=Image.Quantize.MEDIANCUT)
+        return Image.fromarray(sample).quantize(n_colours, method=Image.Quantize.MEDIANCUT)
 
     def save(self, path, fps: float) -> Path:
         """Write the GIF atomically (a temp file in the same folder, then os.replace)."""

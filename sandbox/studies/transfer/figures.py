@@ -15,12 +15,11 @@ from types import MappingProxyType
 
 import numpy as np
 from matplotlib.figure import Figure
-from PIL import Image
 
-from ...files import atomic_write
 from ...plots.learning import SET_COLOURS
 from ...render import WorldView
 from ...render.canvas import new_figure
+from ...render.movie import GifFrames
 from ...render.palette import TEXT_COLOUR
 from ...style import NOTE_COLOUR, OKABE_ITO
 
@@ -97,11 +96,9 @@ def policy_gif(record, played: list[int], labels, title: str, path, *, frames_ma
         playing.set_text(f"playing: {labels[played[step]]}")
         fig.canvas.draw()
         frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
-    palette = Image.fromarray(np.concatenate(frames[:: max(1, len(frames) // 8)], axis=0)).quantize(255)
-    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    images[-1].info["duration"] = 2000
-
-    def write(f):
-        images[0].save(f, format="GIF", save_all=True, append_images=images[1:], loop=0,
-                       duration=[int(1000 / fps)] * (len(images) - 1) + [1500])
-    return atomic_write(path, write)
+    # one palette of 255 colours cut from eight frames spread over the episode (its colours
+    # are the study's, not only the palette constants'); the last frame is held 1.5 s
+    gif = GifFrames(np.concatenate(frames[:: max(1, len(frames) // 8)], axis=0), colours=255, swatch=False)
+    for k, rgb in enumerate(frames, 1):
+        gif.add(rgb, 1500 if k == len(frames) else int(1000 / fps))
+    return gif.save(path, fps)
