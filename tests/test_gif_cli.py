@@ -94,10 +94,41 @@ def test_base_actions_are_replayed_in_the_empty_field(monkeypatch, tmp_path):
 
     monkeypatch.setattr(render, "fragment_gif", capture)
     kept = [{"id": k, "u": 100, "v": 1, "plays": 2, "actions": np.full((50, 2), 1.0)} for k in range(3)]
-    gifs.base_actions_gif(kept, tmp_path / "b.gif")
+    gifs.fragments_gif(kept, tmp_path / "b.gif")
     assert seen["params"] == empty_field()
     assert not any(p.touched_a_box for p in seen["played"])
     assert not any("box" in label for label in seen["labels"])
+
+
+def test_the_front_door_plays_U_I_most_played_first_and_arrays_as_given(monkeypatch, tmp_path):
+    """gifs.fragments_gif, the one door for GIFs of fragments: U_I entries are sorted by u_i
+    (ties by id), cut to max_fragments and replayed in the empty field; actuator arrays keep
+    their order, their world and their labels."""
+    from sandbox import render
+    from sandbox.effects import empty_field
+    from sandbox.world import WorldParams
+    seen = {}
+
+    def capture(played, fragments, path, *, params, labels, cards, **kwargs):
+        seen.update(params=params, fragments=fragments, labels=labels, cards=cards, **kwargs)
+        return path
+
+    monkeypatch.setattr(render, "fragment_gif", capture)
+    kept = [{"id": k, "u": u, "v": 1, "plays": 2, "actions": np.full((5 + k, 2), 0.5)}
+            for k, u in enumerate((10, 30, 30, 20))]
+    gifs.fragments_gif(kept, tmp_path / "u.gif", max_fragments=3, every=2, pause=4)
+    assert [len(a) for a in seen["fragments"]] == [6, 7, 8]  # ids 1, 2 (u 30), then 3 (u 20)
+    assert seen["params"] == empty_field() and seen["every"] == 2 and seen["pause"] == 4
+    assert [label.split(":")[0] for label in seen["labels"]] == [f"base action {k}/3" for k in (1, 2, 3)]
+    world = WorldParams(field_size=8.0)
+    arrays = [np.full((4, 2), -0.5), np.full((3, 2), 0.5)]
+    gifs.fragments_gif(arrays, tmp_path / "a.gif", params=world, labels=["x", "y"])
+    assert seen["params"] == world and seen["labels"] == ["x", "y"] and seen["cards"] is None
+    assert [len(a) for a in seen["fragments"]] == [4, 3]
+    with pytest.raises(gifs.EmptyBaseActions):
+        gifs.fragments_gif([], tmp_path / "e.gif")
+    with pytest.raises(ValueError, match="max_fragments"):
+        gifs.fragments_gif(arrays, tmp_path / "e.gif", max_fragments=0)
 
 
 def test_side_by_side_records_A_and_Random_in_the_same_window(tmp_path, capsys):

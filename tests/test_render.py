@@ -340,6 +340,30 @@ def test_fragment_gif_draws_only_what_was_played(tmp_path, monkeypatch):
     assert (tmp_path / "drawn.gif").read_bytes() == (tmp_path / "played.gif").read_bytes()
 
 
+def test_the_transfer_policy_gif_is_written_by_the_one_writer(tmp_path, monkeypatch):
+    """studies.transfer.figures.policy_gif goes through render.movie.GifFrames: one frame per
+    ``every`` steps ending on the last step, int(1000 / fps) ms each, the last held 1.5 s."""
+    from PIL import Image
+
+    from sandbox.experiment import record_episode
+    from sandbox.render.movie import GifFrames
+    from sandbox.studies.transfer.figures import policy_gif
+
+    saved = []
+    save = GifFrames.save
+    monkeypatch.setattr(GifFrames, "save", lambda self, path, fps: saved.append(fps) or save(self, path, fps))
+    record = record_episode("A", 3, steps=60)
+    path = policy_gif(record, [0] * 60, ["forward"], "a title", tmp_path / "p.gif", dpi=30)
+    assert saved == [15]
+    with Image.open(path) as gif:
+        durations = []
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            durations.append(gif.info["duration"])
+    # 60 steps, every 5: steps 4, 9, ..., 59; a GIF keeps centiseconds (int(1000 / 15) = 66 ms: 6 cs)
+    assert durations == [60] * 11 + [1500]
+
+
 def test_fragment_gif_validates_its_input(tmp_path):
     from sandbox import gifs
 

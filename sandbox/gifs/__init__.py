@@ -8,8 +8,9 @@ parameter). ``make_gif`` lets the explorer learn for ``learned_episodes`` full e
 unrecorded, records the next episode for ``seconds`` (``experiment.record_episode``, which
 continues exactly the trial ``run_trial`` would run) and draws it with ``render.save_gif``;
 with ``base_actions`` it plays instead the fragments I_i that the explorer kept in U_I at the
-end of that recording, one after another from the start pose (``fragments_gif``: played with
-``episodes.from_rest``, drawn by ``render.fragment_gif``), the most played first.
+end of that recording, one after another from the start pose, the most played first
+(``fragments_gif``, the one front door for GIFs of fragments: played with
+``episodes.play_from_rest``, drawn by ``render.fragment_gif``).
 With ``side_by_side`` it records A (or A') and Random, the same seed, episode and window,
 and draws them in one GIF (``render.save_pair_gif``). ``start`` places the window in the
 episode: a time, or "discovery" (5 s before the episode's first discovery). ``make_gifs``
@@ -50,7 +51,7 @@ from .learning import (LEARNING_GIF, CounterStats, LearningRequest, episode_coun
                        learning_gif, learning_records, seed_values, stored_counters)
 from .learning import _fmt  # noqa: F401 (the README test quotes the card's format)
 
-__all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif", "base_actions_gif",
+__all__ = ["GifRequest", "EmptyBaseActions", "check_out", "make_gif",
            "base_action_captions", "weight_text", "fragments_gif", "make_gifs", "share_from_u_i",
            "FIGURE_GIFS", "LEARNING_GIF", "LearningRequest", "CounterStats", "episode_counts",
            "stored_counters", "learning_cards", "learning_records", "seed_values", "learning_gif",
@@ -204,34 +205,41 @@ def _producer(request: GifRequest, every_gif: bool = False) -> Producer:
                     configuration(DEFAULT_SETTING, "gif", request))
 
 
-def fragments_gif(fragments, path, *, params: WorldParams = WorldParams(), fps: int = 20,
-                  dpi: float = 80, labels=None, every: int = 1, pause: int = 10) -> Path:
-    """Play each actuator array (l, 2) from the reset pose (``play_from_rest``) and draw the
-    GIF (``render.fragment_gif``: its frames, labels, ``every`` and ``pause``)."""
-    fragments = [np.asarray(a, dtype=float).reshape(-1, 2) for a in fragments]
-    return render.fragment_gif(play_from_rest(fragments, params), fragments, path, params=params,
-                               fps=fps, dpi=dpi, labels=labels, every=every, pause=pause)
+def fragments_gif(fragments, path, *, params: "WorldParams | None" = None, labels=None, cards=None,
+                  max_fragments: int | None = None, every: int = 1, fps: int = 20, dpi: float = 80,
+                  pause: int = 10) -> Path:
+    """The one front door for a GIF of base actions: play each fragment from the reset pose,
+    one after another (``episodes.play_from_rest``), and draw them (``render.fragment_gif``:
+    its frames, ``every``, ``pause``, ``fps``, ``dpi``); return the GIF's path.
 
-
-def base_actions_gif(fragments, path, *, params=None, every: int = 1, fps: int = 20,
-                     dpi: float = 70.0, max_fragments: int = 8) -> Path:
-    """Play the extracted fragments I_i (dicts with "id", "actions", "u", "v", "plays", as in
-    ``EpisodeRecord.fragments``) one after another from the start pose, the most played
-    first, at most ``max_fragments``; raises EmptyBaseActions if there is none.
-
-    They are played in ``actions.effects.empty_field(params)`` (the boxes at the field's
-    edge, where the base action set is measured), and each is captioned with its effect
-    measured on that very replay (``base_action_captions``)."""
+    ``fragments`` is either
+      - actuator arrays (l, 2), a_1, a_2 in [-1, 1]: played in ``params`` (default
+        ``WorldParams()``), captioned by ``labels`` and ``cards`` (default "fragment k/n"); or
+      - the fragments I_i kept in U_I (dicts with "id", "actions", "u", "v", "plays", as in
+        ``EpisodeRecord.fragments``): the most played first, played in
+        ``effects.empty_field(params)`` (the boxes at the field's edge, where the base action
+        set is measured), each captioned with its effect measured on that very replay
+        (``base_action_captions``).
+    At most ``max_fragments`` (default all) are played; EmptyBaseActions if there is none.
+    """
+    if max_fragments is not None:
+        check_int("max_fragments", max_fragments, 1, MAX_GIF_FRAGMENTS)
+    fragments = list(fragments)
     if not fragments:
         raise EmptyBaseActions("U_I is empty: no base action to play "
                                "(more learned episodes, or algorithm A', may help)")
-    chosen = sorted(fragments, key=lambda f: (-int(f["u"]), int(f["id"])))[:max_fragments]
-    world = empty_field(WorldParams() if params is None else params)
-    actions = [np.asarray(f["actions"], dtype=float).reshape(-1, 2) for f in chosen]
+    world = WorldParams() if params is None else params
+    kept = isinstance(fragments[0], dict)
+    if kept:  # U_I: the most played first, replayed where base actions are measured
+        fragments = sorted(fragments, key=lambda f: (-int(f["u"]), int(f["id"])))
+        world = empty_field(world)
+    chosen = fragments[:max_fragments]
+    actions = [np.asarray(f["actions"] if kept else f, dtype=float).reshape(-1, 2) for f in chosen]
     played = play_from_rest(actions, world)
-    labels, cards = base_action_captions(chosen, played, world)
+    if kept:
+        labels, cards = base_action_captions(chosen, played, world)
     return render.fragment_gif(played, actions, path, params=world, fps=fps, dpi=dpi,
-                               labels=labels, cards=cards, every=every)
+                               labels=labels, cards=cards, every=every, pause=pause)
 
 
 def weight_text(fragment: dict) -> str:
@@ -338,9 +346,9 @@ def title_card(request: GifRequest, record, begin: int, stop: int) -> "render.Ca
 def _draw(request: GifRequest, record, path) -> Path:
     begin, stop = window(request, [record])
     if request.base_actions:
-        return base_actions_gif(record.fragments, path, params=record.config.world,
-                                every=request.every, fps=request.fps, dpi=request.dpi,
-                                max_fragments=request.max_fragments)
+        return fragments_gif(record.fragments, path, params=record.config.world,
+                             every=request.every, fps=request.fps, dpi=request.dpi,
+                             max_fragments=request.max_fragments)
     _report(request, record, begin, stop)
     return render.save_gif(record, path, every=request.every, fps=request.fps, dpi=request.dpi,
                            start=begin, stop=stop,

@@ -4,8 +4,9 @@ actions, zoomed to the robot, each behind a title card and followed by a pause.
 Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
-It only draws what was played (``episodes.from_rest``); ``gifs.base_actions_gif`` and
-``actions.trials.action_set_gif`` play the fragments and write the captions.
+It only draws what was played (``episodes.play_from_rest``); the one front door that plays
+the fragments and writes the captions is ``gifs.fragments_gif`` (``studies.actions.gif``
+calls it for a base action set).
 """
 
 from __future__ import annotations

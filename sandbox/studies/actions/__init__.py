@@ -21,7 +21,7 @@ per step the left and right wheel command a_1, a_2 in [-1, 1]) with their use u_
 result (``BaseActionSet``) saves to and loads from JSON exactly, actuator arrays included.
 ``FragmentSet`` is the one fragment-set type (named actuator arrays) that gym.py and
 downstream/ play; ``BaseActionSet.fragment_set()`` and ``FragmentSet.of`` make one.
-``trials.py``: the trials read by ``python -m sandbox actions``, its output path, the GIF::
+``trials.py``: the trials read by ``python -m sandbox actions``, its output path; ``gif.py``: the GIF::
 
     python -m sandbox run --algorithm A --resets 20 --out runs/A
     python -m sandbox actions --from runs/A --out runs/A/actions.json
@@ -30,7 +30,8 @@ downstream/ play; ``BaseActionSet.fragment_set()`` and ``FragmentSet.of`` make o
 from ...effects import (ActionSetParams, Effect, empty_field, group_effects, measure_effect,
                       measure_effects, name_effect)
 from .sets import BaseAction, BaseActionSet, FragmentSet, base_action_set, format_table
-from .trials import action_set_gif, check_out, load_trials, trial_files
+from .gif import action_set_gif
+from .trials import check_out, load_trials, trial_files
 
 __all__ = ["ActionSetParams", "Effect", "BaseAction", "BaseActionSet", "FragmentSet", "empty_field",
            "measure_effect", "measure_effects", "group_effects", "name_effect",

@@ -1,6 +1,6 @@
 """The trials a base action set is made from and what ``python -m sandbox actions`` writes:
-``trial_files`` (find them in a folder), ``load_trials`` (load and check them), ``check_out``
-(a writable output path) and ``action_set_gif`` (a GIF of a set's base actions)."""
+``trial_files`` (find them in a folder), ``load_trials`` (load and check them) and ``check_out``
+(a writable output path); the GIF of a set's base actions is ``gif.py``."""
 
 from __future__ import annotations
 
@@ -9,17 +9,11 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
-
 from ...analysis import TrialSummary
-from ...episodes import play_from_rest
 from ...experiment import TrialResult
 from ...files import DamagedFile, read_json, sha256_of, why_unwritable
 from ...manifest import guard_maker, refuse_guarded
 from ...params import A_READING
-from ...world import WorldParams
-from ...effects import empty_field
-from .sets import BaseActionSet
 
 _TRIAL_FORMAT = "sandbox.TrialResult/1"  # what TrialResult.save writes into its .json
 _SUMMARY_FORMAT = "sandbox.TrialSummary/2"  # a stored summary that keeps its final U_I
@@ -134,21 +128,3 @@ def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
     refuse_guarded(path, option)  # and no new file beside them
     return path
 
-
-def action_set_gif(action_set: BaseActionSet, path, *, max_actions: int | None = None,
-                   every: int = 1, fps: int = 20, dpi: float = 70.0) -> Path:
-    """A GIF playing each base action's representative from the start pose, labelled with
-    its name, in the first source's measuring world: played here (``episodes.play_from_rest``),
-    drawn by ``render.fragment_gif``."""
-    from ...render import fragment_gif  # matplotlib only when a GIF is asked for
-
-    chosen = list(action_set)[:max_actions]
-    if not chosen:
-        raise ValueError("the base action set is empty: nothing to play")
-    world = (WorldParams.from_dict(action_set.sources[0]["measured_in"]) if action_set.sources
-             else empty_field())
-    labels = [f"base action {k}/{len(chosen)}: {b.name} "
-              f"({100 * b.credit_share:.0f}% of credit, {b.plays} plays)" for k, b in enumerate(chosen, 1)]
-    fragments = [np.asarray(b.actions, dtype=float).reshape(-1, 2) for b in chosen]
-    return fragment_gif(play_from_rest(fragments, world), fragments, path, params=world, labels=labels,
-                        every=every, fps=fps, dpi=dpi)
