@@ -223,7 +223,7 @@ def _transfer(args):
 
 
 def _slider_grid(args):
-    from .slider_grid import check_grid, make_grid
+    from .studies.slider_grid_maker import check_grid, make_grid
     check_workers(args.workers, "--workers")
     check_grid(args.scale, args.out, args.store, args.replace)
     executor = _executor(args)

@@ -48,7 +48,7 @@ FLOORS = (
     ("style", "plots"),
     ("reproduce", "sweep", "gifs", "widgets", "notebook"),
     # the studies shelf (sandbox/studies/): above the whole paper's wing, below the front doors
-    ("studies", "studies.actions", "studies.tasks", "studies.fidelity"),
+    ("studies", "studies.actions", "studies.tasks", "studies.fidelity", "studies.slider_grid_maker"),
     ("studies.gym", "studies.downstream", "studies.protocol2", "studies.protocol3"),
     ("studies.transfer",),
     ("bench",),
@@ -73,7 +73,7 @@ PLACED = {
     "voice": 3,           # the one voice of every verdict in words: verdicts, bootstrap and style's symbols
     "claims_tables": 4,   # the claims' Markdown tables for notebook 09: reads voice, with notebook
     "lessons": 4,         # the answers of the notebooks' student tasks: with notebook, reads voice
-    "slider_grid": 4,     # the pre-registered r_r x l_u grid, run through sweep: with sweep/reproduce
+    "slider_grid": 3,     # the stored r_r x l_u grid, read (the panels' half): voice, files, experiment; no sweep
     "export": 8,          # the course pack: runs the notebooks (reads notebook's repo root); under cli
     "__main__": 9,        # ``python -m sandbox``: with cli
 }

@@ -13,7 +13,7 @@ import pytest
 from sandbox.studies import fidelity, protocol2
 from sandbox.studies.protocol3 import (CLAIM3_SEED0, PROTOCOL3_SCALES, plan_protocol3, power,
                                run_protocol3, verdicts_in_both_orders)
-from sandbox.slider_grid import GRID_SCALES
+from sandbox.studies.slider_grid_maker import GRID_SCALES
 from sandbox.studies.transfer.study import SCALES as TRANSFER_SCALES
 from sandbox.studies.transfer.tasks import REACH_SEEDS
 from sandbox.verdicts import branch_verdicts, greater_family

@@ -1,13 +1,19 @@
 """The stored grid behind the slider panel: aggregates equal what the trials say, the file
 round-trips, a rerun recomputes nothing, and the sliders snap to the grid."""
 
+import ast
 import json
+import subprocess
+import sys
+
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from sandbox.cli import main
-from sandbox.slider_grid import GRID_FILE, GRID_SCALES, SliderGrid, grid_plans, make_grid
+from sandbox.slider_grid import GRID_FILE, SliderGrid
+from sandbox.studies.slider_grid_maker import GRID_SCALES, grid_plans, make_grid
 from sandbox.store import TrialStore
 from sandbox.sweep import parse_grid, plan_sweep, trial_seeds
 
@@ -15,7 +21,7 @@ from sandbox.sweep import parse_grid, plan_sweep, trial_seeds
 @pytest.fixture(scope="module")
 def quick_grid(tmp_path_factory):
     out = tmp_path_factory.mktemp("grid")
-    return make_grid("quick", out, workers=2), out
+    return make_grid("quick", out, workers=1), out
 
 
 def _cell_summaries(out, r_r, l_u):
@@ -103,3 +109,18 @@ def test_the_command_line_refuses_a_quick_grid_over_a_paper_one(tmp_path, quick_
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "--out" in err and "paper scale" in err
     assert not (paper / "store").exists()
+
+
+def test_the_reader_loads_no_sweep_store_or_dask_code():
+    """The panels' half of the grid (``slider_grid``) is the format and a cell only: imported in
+    a fresh process it brings no sweep, trial store, run folder, Dask or studies module; the
+    grid panel's own imports name the reader and never the maker."""
+    code = ("import sys, sandbox.slider_grid; print(' '.join(sorted(m for m in sys.modules if "
+            "m.split('.')[0] in ('dask', 'distributed') or m in ('sandbox.sweep', 'sandbox.store', "
+            "'sandbox.run_folder', 'sandbox.locks') or m.startswith('sandbox.studies'))))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert loaded.stdout.split() == []
+    panel = ast.parse((Path(__file__).parent.parent / "sandbox" / "widgets" / "grid.py").read_text())
+    modules = {node.module for node in ast.walk(panel) if isinstance(node, ast.ImportFrom)}
+    assert "slider_grid" in modules
+    assert not modules & {"sweep", "store", "studies.slider_grid_maker", "studies"}
