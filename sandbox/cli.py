@@ -172,9 +172,8 @@ def _downstream(args):
 
 
 def _claims(args):
-    from .studies.fidelity import FrozenChoiceError, plan_claims, run_claims
+    from .studies.protocols import FrozenChoiceError, plan_claims, plan_protocol2, run_claims, run_protocol2
     from .claims import CLAIM_TEXT
-    from .studies.protocol2 import plan_protocol2, run_protocol2
     from .studies.protocol3 import plan_protocol3, run_protocol3
     if args.protocol == 3:
         if args.until is not None:

@@ -16,8 +16,7 @@ def quick_reproduction(tmp_path_factory):
     figures/); ``protocol1_claims``: claims.json as protocol 1 left it."""
     import json
 
-    from sandbox.studies.fidelity import plan_claims, run_claims
-    from sandbox.studies.protocol2 import plan_protocol2, run_protocol2
+    from sandbox.studies.protocols import plan_claims, plan_protocol2, run_claims, run_protocol2
     from sandbox.reproduce import reproduce
 
     out = tmp_path_factory.mktemp("quick-figures")

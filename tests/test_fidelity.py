@@ -10,9 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from sandbox.studies import fidelity
+from sandbox.studies import protocols
 from sandbox.claims import contrast, evaluate_claims
-from sandbox.studies.fidelity import CRITERIA, choose_reading, choose_setting, plan_claims, run_claims
+from sandbox.studies.protocols import CRITERIA, choose_reading, choose_setting, plan_claims, run_claims
 from sandbox.motion import MAG_BINS, THETA_BINS, share_within
 
 
@@ -100,10 +100,10 @@ def test_quick_claims_write_every_stage_and_field(quick_claims):
     out, doc = quick_claims
     stored = json.loads((out / "claims.json").read_text())
     assert stored["stages_done"] == ["calibrate", "select", "claims", "map"]
-    assert {r["setting"] for r in stored["calibration"]["rows"]} == {"original", *fidelity.CANDIDATES}
+    assert {r["setting"] for r in stored["calibration"]["rows"]} == {"original", *protocols.CANDIDATES}
     assert stored["setting"] == stored["calibration"]["choice"]["setting"]
     assert stored["reading"] == stored["selection"]["choice"]["reading"]
-    assert {r["reading"] for r in stored["selection"]["rows"]} == set(fidelity.READINGS)
+    assert {r["reading"] for r in stored["selection"]["rows"]} == set(protocols.READINGS)
     verdicts = stored["claims"]["verdicts"]
     assert sorted(verdicts) == [f"C{i}" for i in range(1, 8)]
     for item in verdicts.values():

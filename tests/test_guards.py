@@ -238,9 +238,9 @@ def test_every_documented_full_scale_command_may_still_write_figures(monkeypatch
     from sandbox.studies.downstream import plan_downstream
     from sandbox.gifs import GifRequest, check_out
     from sandbox.manifest import COMMITTED, read
-    from sandbox.studies.protocol2 import plan_protocol2
+    from sandbox.studies.protocols import plan_protocol2
     from sandbox.reproduce import check_reproduce
-    from sandbox.slider_grid import check_grid
+    from sandbox.studies.slider_grid_maker import check_grid
     from sandbox.studies.transfer.study import FOLDERS, SCALES, producer
     monkeypatch.chdir(tmp_path)
     assert check_reproduce("paper", None, None) == COMMITTED

@@ -48,8 +48,8 @@ FLOORS = (
     ("style", "plots"),
     ("reproduce", "sweep", "gifs", "widgets", "notebook"),
     # the studies shelf (sandbox/studies/): above the whole paper's wing, below the front doors
-    ("studies", "studies.actions", "studies.tasks", "studies.fidelity", "studies.slider_grid_maker"),
-    ("studies.gym", "studies.downstream", "studies.protocol2", "studies.protocol3"),
+    ("studies", "studies.actions", "studies.tasks", "studies.protocols", "studies.slider_grid_maker"),
+    ("studies.gym", "studies.downstream", "studies.protocol3"),
     ("studies.transfer",),
     ("bench",),
     ("cli", "parser"),
@@ -511,7 +511,10 @@ PARSERS = {"parser.build_parser"}
 
 # Allowlists, "what" -> reason: each test fails on a breach not listed here, and on an entry
 # whose breach is gone. All empty since the redesign (issue 11); a new entry needs a reason.
-LONG_MODULES: dict[str, str] = {}
+LONG_MODULES: dict[str, str] = {
+    "sandbox/studies/protocols.py": "protocols 1 and 2 as one table of stages (issue 27): the "
+    "registered rules of calibration, two selections, claims and map, read in one place",
+}
 # "room.qualname" (the room, not the file: a function keeps its key when its room is split)
 LONG_FUNCTIONS: dict[str, str] = {}
 LONG_DOCSTRINGS: dict[str, str] = {}

@@ -10,7 +10,7 @@ import pytest
 
 from sandbox.experiment import CoverRate
 from sandbox.plots.lineage import ui_life
-from sandbox.studies.protocol2 import PROTOCOL2_SCALES, choose_reading, plan_protocol2, reading_row
+from sandbox.studies.protocols import PROTOCOL2_SCALES, choose_reading, plan_protocol2, reading_row
 
 
 def row(reading, keeping, mean, n=10):
@@ -21,14 +21,14 @@ def row(reading, keeping, mean, n=10):
 def test_the_rule_takes_the_most_seeds_keeping_then_the_best_mean_with_a_tie_margin():
     rows = [row("lifetime_rate", 10, 0.700), row("window_rate", 6, 0.90),
             row("noise_rate", 10, 0.676), row("base_rate k=3", 3, 0.95)]
-    choice = choose_reading(rows)
+    choice = choose_reading(rows, protocol=2)
     assert choice["reading"] == "lifetime_rate" and choice["keeps_on_every_seed"]
     rows[2]["final_cover_rate_mean"] = 0.704  # within 0.005 of the best: the first listed
-    assert choose_reading(rows)["reading"] == "lifetime_rate"
+    assert choose_reading(rows, protocol=2)["reading"] == "lifetime_rate"
     rows[2]["final_cover_rate_mean"] = 0.706
-    assert choose_reading(rows)["reading"] == "noise_rate"
+    assert choose_reading(rows, protocol=2)["reading"] == "noise_rate"
     short = [row("lifetime_rate", 8, 0.5), row("noise_rate", 9, 0.4), row("base_rate k=3", 9, 0.45)]
-    choice = choose_reading(short)  # none keeps on every seed: the most seeds, then the mean
+    choice = choose_reading(short, protocol=2)  # none keeps on every seed: the most seeds, then the mean
     assert choice["reading"] == "base_rate k=3" and not choice["keeps_on_every_seed"]
     assert "on 9 of 10 seeds" in choice["reason"]
 
@@ -60,7 +60,7 @@ def test_a_seed_keeps_a_set_only_if_u_i_is_never_empty_at_an_episode_end_from_10
     rows = [(50, 1)], [(50, 1), (1050, 0), (1150, 1)]
     lineage = [[0, -1, 5, 10, 0, 50, -1]], [[0, -1, 5, 10, 0, 50, 1050], [1, -1, 1, 2, 2, 1150, -1]]
     trials = [Trial(s, [(0, 0), *r], l) for s, (r, l) in enumerate(zip(rows, lineage))]
-    r = reading_row("lifetime_rate", trials)
+    r = reading_row("lifetime_rate", trials, protocol=2)
     assert r["keeps_a_set"] == [True, False] and r["seeds_keeping"] == 1
     assert r["n_fragments_at_episode_end"]["10"] == {"min": 1, "median": 1.0, "max": 1}
     assert r["max_held"] == [1, 1] and r["discards_in_second_half"] == [0, 1]
@@ -99,7 +99,7 @@ def test_protocol_2_needs_protocol_1s_claims_json(tmp_path):
 
 
 def test_rerunning_protocol_1_keeps_protocol_2(quick_protocol2):
-    from sandbox.studies.fidelity import plan_claims, run_claims
+    from sandbox.studies.protocols import plan_claims, run_claims
     out, _, doc = quick_protocol2
     again = run_claims(plan_claims("quick", out, None, workers=1))
     assert again["protocol_2"] == json.loads((out / "claims.json").read_text())["protocol_2"]

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sandbox.studies import fidelity, protocol2
+from sandbox.studies import protocols
 from sandbox.studies.protocol3 import (CLAIM3_SEED0, PROTOCOL3_SCALES, plan_protocol3, power,
                                run_protocol3, verdicts_in_both_orders)
 from sandbox.studies.slider_grid_maker import GRID_SCALES
@@ -96,9 +96,9 @@ def test_protocol_3_seeds_are_fresh():
     seeds = set(range(CLAIM3_SEED0, CLAIM3_SEED0 + scale.claim_trials))
     assert len(seeds) == 100 and scale.claim_resets == 50
     used = set(range(10)) | set(REACH_SEEDS) | set(GRID_SCALES["paper"].seeds)
-    for seed0, n in ((fidelity.CALIBRATION_SEED0, 10), (fidelity.SELECTION_SEED0, 10),
-                     (fidelity.CLAIM_SEED0, 30), (protocol2.SELECTION_SEED0, 10),
-                     (protocol2.CLAIM2_SEED0, 30)):
+    for seed0, n in ((protocols.CALIBRATION_SEED0, 10), (protocols.SELECTION_SEED0, 10),
+                     (protocols.CLAIM_SEED0, 30), (protocols.SELECTION2_SEED0, 10),
+                     (protocols.CLAIM2_SEED0, 30)):
         used |= set(range(seed0, seed0 + n))
     used |= set(TRANSFER_SCALES["paper"].source_seeds)
     assert not seeds & used

@@ -27,8 +27,8 @@ import numpy as np
 
 from ..claims import evaluate_claims
 from ..files import atomic_write_text, provenance, read_json, remove_stale_tmp
-from .fidelity import FIDELITY_SCALES, FrozenChoiceError, claims_stage, draw_claims_figures
-from .fidelity import maker as claims_maker
+from .protocols import FIDELITY_SCALES, FrozenChoiceError, claims_stage, draw_claims_figures
+from .protocols import maker as claims_maker
 from ..limits import check_choice, check_workers
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
