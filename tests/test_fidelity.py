@@ -138,3 +138,20 @@ def test_a_rerun_recomputes_nothing_and_gives_the_same_verdicts(quick_claims):
     assert before == after
     assert again["claims"]["verdicts"] == doc["claims"]["verdicts"]
     assert again["map"]["cells"] == doc["map"]["cells"]
+
+
+def test_the_table_of_stages_and_the_one_selection():
+    """Both protocols' stages come from one table, in the registered order; one selection_jobs
+    serves both, each with its own readings (in order: the tie-break) and seeds."""
+    assert protocols.stage_names(1) == ("calibrate", "select", "claims", "map")
+    assert protocols.stage_names(2) == ("select", "claims", "map")
+    assert [s.key for s in protocols.STAGE_TABLE if s.protocol == 1] == [
+        "calibration", "selection", "claims", "map"]
+    for protocol, readings, seed0 in ((1, protocols.READINGS, 2000), (2, protocols.READINGS_2, 5000)):
+        scale = protocols.SCALES[protocol]["quick"]
+        jobs = protocols.selection_jobs(scale, "seconds-symmetric-speed", protocol)
+        assert list(jobs) == list(readings)
+        for reading, js in jobs.items():
+            assert [j.seed for j in js] == list(range(seed0, seed0 + scale.selection_trials))
+            assert {j.resets for j in js} == {scale.selection_resets}
+            assert all(j.config.explorer.discard == readings[reading]["discard"] for j in js)

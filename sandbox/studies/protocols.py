@@ -337,7 +337,8 @@ def select(scale, store: TrialStore, setting_name: str, *, protocol: int = 1,
            workers: int | None = None, executor: Executor | None = None) -> dict:
     """Stage select: A with every candidate reading of ``protocol``; the chosen reading."""
     jobs = selection_jobs(scale, setting_name, protocol)
-    print(f"{_PREFIX[protocol]}select: A with {len(jobs)} readings on {setting_name}", file=sys.stderr, flush=True)
+    print(f"{_PREFIX[protocol]}select: A with {len(jobs)} readings on {setting_name}", file=sys.stderr,
+          flush=True)
     store.run_missing([j for js in jobs.values() for j in js], workers=workers, executor=executor)
     rows = [reading_row(r, store.load_all(js), protocol) for r, js in jobs.items()]
     return {"scale": scale.name, "setting": setting_name, "rows": rows,
@@ -397,6 +398,7 @@ def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, rea
                 for g, v in groups.items()}}
 
 
+# --------------------------------------------------------------------------- map
 MAP_READINGS = ("after_plays", "after_window")  # + the new reading (base_rate, k as chosen)
 _CHOICES = ("time_base", "coefficients", "motor")
 
@@ -514,7 +516,8 @@ def _map_2(plan, store, doc, part, kw):
     settings, reading = doc.get("map", {}).get("settings") or [part["setting"]], part["reading"]
     cells_jobs = {(s, reading): claim_jobs(plan.scale, claim_configs(s, reading), plan.scale.map_trials)
                   for s in settings}
-    print(f"protocol 2 map: {len(settings)} settings, {_trials(cells_jobs)} trials", file=sys.stderr, flush=True)
+    print(f"protocol 2 map: {len(settings)} settings, {_trials(cells_jobs)} trials", file=sys.stderr,
+          flush=True)
     return {"trials": plan.scale.map_trials, "column": reading, "settings": settings,
             "cells": _map_cells(plan.scale, store, cells_jobs, kw)}
 
