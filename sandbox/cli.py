@@ -172,9 +172,8 @@ def _downstream(args):
 
 
 def _claims(args):
-    from .studies.fidelity import FrozenChoiceError, plan_claims, run_claims
+    from .studies.protocols import FrozenChoiceError, plan_claims, plan_protocol2, run_claims, run_protocol2
     from .claims import CLAIM_TEXT
-    from .studies.protocol2 import plan_protocol2, run_protocol2
     from .studies.protocol3 import plan_protocol3, run_protocol3
     if args.protocol == 3:
         if args.until is not None:
@@ -223,7 +222,7 @@ def _transfer(args):
 
 
 def _slider_grid(args):
-    from .slider_grid import check_grid, make_grid
+    from .studies.slider_grid_maker import check_grid, make_grid
     check_workers(args.workers, "--workers")
     check_grid(args.scale, args.out, args.store, args.replace)
     executor = _executor(args)
