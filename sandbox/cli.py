@@ -50,7 +50,7 @@ def _demo(args):
 
 def _run(args):
     from .reproduce import execute_run, plan_run
-    from .run_folder import FolderBusy
+    from .store import FolderBusy
     plan = plan_run(args.algorithm, _explorer_overrides(args), resets=args.resets,
                     steps_per_reset=args.steps_per_reset, trials=args.trials, seed=args.seed,
                     workers=args.workers, out=args.out, setting_name=_setting(args))

@@ -31,8 +31,7 @@ from .manifest import Destinations, Producer, configuration, refuse_guarded
 from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
-from .run_folder import RunFolder
-from .store import Job, TrialStore
+from .records import RUN_TRIALS, Job, Reader
 from .world import WorldParams
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "REPRODUCE_SCALES",
@@ -52,8 +51,12 @@ class RunPlan:
     out: Path
 
     @property
-    def folder(self) -> RunFolder:
-        return RunFolder(self.out, self.config, self.resets, self.steps_per_reset)
+    def folder(self) -> "Store":
+        from .store import Store  # the writer only when a run writes: a panel reads this module
+        return Store(self.out, RUN_TRIALS, option="--out")
+
+    def jobs(self) -> list[Job]:
+        return [Job(self.config, seed, self.resets, self.steps_per_reset) for seed in self.seeds]
 
 
 def _label(algorithm: str, overrides: dict) -> str:
@@ -77,7 +80,7 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     world = chosen.world()
     plan = RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))
-    plan.folder.check(plan.seeds)
+    plan.folder.check_one_run(plan.jobs())
     return plan
 
 
@@ -104,10 +107,10 @@ def execute_run(plan: RunPlan, executor: Executor | None = None) -> list[TrialRe
     ``executor`` (e.g. ``sandbox.sweep.connect(address)`` for a Dask cluster) wins over
     ``plan.workers``."""
     folder = plan.folder
-    with folder.lock():
-        folder.check(plan.seeds)  # again: another run may have written since the plan
+    with folder.hold():
+        folder.check_one_run(plan.jobs())  # again: another run may have written since the plan
         remove_stale_tmp(plan.out)  # left by a run killed mid-write
-        stored = {s: r for s in plan.seeds if (r := folder.finished(s)) is not None}
+        stored = {j.seed: r for j in plan.jobs() if (r := folder.load(j)) is not None}
         missing = [s for s in plan.seeds if s not in stored]
         if stored:
             print(f"  {len(stored)} of {len(plan.seeds)} trials already in {plan.out}/, "
@@ -115,7 +118,7 @@ def execute_run(plan: RunPlan, executor: Executor | None = None) -> list[TrialRe
         progress = _Progress(len(missing), plan.resets * plan.steps_per_reset)
 
         def store(result: TrialResult) -> None:
-            folder.save(result)
+            folder.save(plan.jobs()[plan.seeds.index(result.seed)], result)
             stored[result.seed] = result
             progress(result)
 
@@ -315,7 +318,8 @@ def reproduce(scale: str = "quick", out: "str | Path | None" = None, *, workers:
     choices = Choices(setting_name)
     sc = REPRODUCE_SCALES[scale]
     started = time.perf_counter()
-    store = TrialStore(out / "data" / "trials")
+    from .store import Store  # the writer only when a run writes: a panel reads this module
+    store = Store(out / "data" / "trials", documented=FOLDERS.documented(scale, out, None))
     main_jobs, study_jobs, earlier_jobs = _jobs(sc, choices)
     jobs = list({j.key: j for j in main_jobs + study_jobs + earlier_jobs}.values())
     print(f"reproduce --scale {scale}: {len(jobs)} trials", file=sys.stderr, flush=True)
@@ -362,10 +366,10 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
         raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
     summary = json.loads(summary_path.read_text())
     scale = scale or summary["scale"]
-    return _stored(REPRODUCE_SCALES[scale], TrialStore(out / "data" / "trials"), Choices.from_summary(summary))
+    return _stored(REPRODUCE_SCALES[scale], Reader(out / "data" / "trials"), Choices.from_summary(summary))
 
 
-def _stored(sc: ReproduceScale, store: TrialStore, choices: Choices) -> StoredResults:
+def _stored(sc: ReproduceScale, store: Reader, choices: Choices) -> StoredResults:
     """Every trial of the scale's protocol from the store, grouped by config name."""
     main_jobs, study_jobs, earlier_jobs = _jobs(sc, choices)
     hint = f"run `python -m sandbox reproduce --scale {sc.name}`"

@@ -1,32 +1,25 @@
-"""A folder of finished trials, keyed by everything that decides their result.
+"""The one results store: finished entries kept the moment they finish, resumable, shared.
 
-A trial is fully determined by its config, its seed and its size; the key is a hash of exactly
-those, and the job is written beside it and checked again on load. Each trial is stored the
-moment it finishes (atomic writes), so an interrupted run resumes and recomputes nothing.
+It serves every folder of results: the trials (``records.TRIALS``: a TrialSummary keyed by
+everything that decides it), ``run --out`` (``records.RUN_TRIALS``: full TrialResults, one run
+per folder), the transfer study's learning runs and the downstream comparisons (their kinds
+live in their study). The record format and its reader are ``sandbox/records.py``; this
+module adds what writes:
 
-Record format
--------------
-An entry is ``<key>.npz`` + ``<key>.json`` (one TrialSummary), then the job record
-``<key>.job.json``, written last, which makes the entry count as finished::
+- ``save`` writes the data files, then the record (the job and the sha256 of each file),
+  each atomically: only an entry with its record counts as finished;
+- ``load`` moves a damaged entry into ``<folder>/damaged/`` (timestamped; nothing is deleted)
+  with ONE line on stderr naming its files, and gives None, so it is computed again; a record
+  without checksums is trusted if its data decode (``add_checksums`` upgrades it on request);
+- ``run_missing`` computes what is not stored, in parallel, one lock per entry being computed
+  (``locks.EntryLocks``): several processes share a folder, a job another holds is waited for
+  and read back; ``hold`` takes the folder's one ``run.lock`` for a folder that holds one run;
+- before its first write the store asks ``manifest.may_write``: no store writes into the
+  committed figures/ unless its caller says the run is the documented one (``documented``),
+  nor through a link into them.
 
-    {"format": 1, "config": {...}, "seed": 0, "resets": 200, "steps_per_reset": 50000,
-     "sample_every": 10,                               <- the job: what the key hashes
-     "sha256": {"npz": "<hex>", "json": "<hex>"}}      <- content checksums of the two files
-
-The key hashes the job alone. A record without "sha256" (written before checksums existed) is
-trusted if its summary loads; reading never rewrites it, ``add_checksums`` does on request.
-
-Damage policy: nothing lost, nothing silently wrong
----------------------------------------------------
-An entry whose record is unreadable or names another job, whose .npz or .json is missing,
-fails its checksum or cannot be decoded is moved into ``<store>/damaged/`` (timestamped;
-nothing is deleted), reported in ONE line on stderr naming its files, and counts as
-missing, so ``run_missing`` computes it again. A failed write (a full disk) raises
-``files.WriteError`` (one line naming the file) and leaves every finished entry as it was.
-``run_missing`` first removes the temporary files of writers killed long ago
-(``files.remove_stale_tmp``).
-
-Several processes may share one store (a lock per entry): docs/decisions.md, "The trial store".
+A failed write (a full disk) raises ``files.WriteError`` (one line naming the file) and leaves
+every finished entry as it was. docs/results.md says more.
 """
 
 from __future__ import annotations
@@ -37,202 +30,224 @@ import os
 import sys
 import time
 from concurrent.futures import Executor, as_completed
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
 from .analysis import TrialSummary, summarize
-from .experiment import SAMPLE_EVERY, Config, run_trial
-from .files import (DamagedFile, atomic_write_text, make_folder, move_aside, read_json, remove_stale_tmp,
-                    sha256_of)
+from .experiment import run_trial
+from .files import DamagedFile, atomic_write, atomic_write_text, make_folder, move_aside, read_json, remove_stale_tmp, sha256_of
 from .locks import EntryLocks
+from .manifest import Producer, may_write
+from .records import RECORD, TRIALS, Job, Kind, Reader
 from .workers import pool_for
 
-__all__ = ["Job", "TrialStore"]
+__all__ = ["Store", "FolderBusy"]
 
-_FORMAT = 1  # bump when the stored summary changes meaning
-
-
-@dataclass(frozen=True)
-class Job:
-    """One trial to run: its config, seed and size."""
-
-    config: Config
-    seed: int
-    resets: int
-    steps_per_reset: int
-    sample_every: int = SAMPLE_EVERY
-
-    def identity(self) -> dict:
-        """Everything that decides the result (the name is a label, but kept: it names files)."""
-        return {"format": _FORMAT, "config": self.config.to_dict(), "seed": self.seed,
-                "resets": self.resets, "steps_per_reset": self.steps_per_reset,
-                "sample_every": self.sample_every}
-
-    @property
-    def key(self) -> str:
-        text = json.dumps(self.identity(), sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+_RUN_LOCK = "run"  # run.lock: held while a run writes into a folder that holds one run
+_MAKER = Producer("store", "a results store", "any", 0.0)  # a store holds no MANIFEST files
 
 
-class TrialStore:
-    """``folder/<key>.npz`` + ``.json``: one TrialSummary per finished job."""
+class FolderBusy(RuntimeError):
+    """Another process is writing into the folder."""
 
-    def __init__(self, folder: "str | Path"):
-        self.folder = Path(folder)
 
-    def _path(self, job: Job) -> Path:
-        return self.folder / job.key
+class Store(Reader):
+    """``folder``'s entries of ``kind`` (records.Kind; default: trials), read and written.
 
-    def _files(self, job: Job) -> tuple[Path, Path, Path]:
-        """The entry's job record, .npz and .json (the record first: it is moved first)."""
-        path = self._path(job)
-        return (path.with_name(path.name + ".job.json"), path.with_name(path.name + ".npz"),
-                path.with_name(path.name + ".json"))
+    option: the command-line option naming the folder (in refusals); documented: the caller's
+    run is the documented full-scale one, the only writer of the committed figures/."""
 
-    def load(self, job: Job, read_only: bool = False) -> TrialSummary | None:
-        """The stored summary of this job, or None if it is not stored.
+    def __init__(self, folder: "str | os.PathLike", kind: Kind = TRIALS, *, option: str = "--store",
+                 documented: bool = False):
+        super().__init__(folder, kind)
+        self.option, self.documented, self._allowed = option, documented, False
 
-        A damaged entry is moved aside with one line on stderr and is None too (module
-        docstring); with ``read_only`` (a status query) it is left where it is.
-        """
-        record_path, npz, js = self._files(job)
-        if not record_path.exists():
-            return None  # not stored (or interrupted before its record: it will be rewritten)
+    # ------------------------------------------------------------------ reading
+    def load(self, job, read_only: bool = False):
+        """The stored object of ``job``, or None if it is not stored. A damaged entry is moved
+        aside with one line on stderr and is None too; with ``read_only`` (a status query) it
+        is left where it is, and an unreadable one is None."""
         try:
-            record = read_json(record_path)
-            summary = self._verified(job, record)
-        except ValueError as damage:  # files.DamagedFile, or a summary of an unknown format
+            return self.read(job)
+        except ValueError as damage:  # DamagedFile, or data of an unknown format
             if not read_only:
-                move_aside([record_path, npz, js], damage, what="damaged stored trial")
+                move_aside(self.files(job), damage, what=f"damaged {self.kind.what}")
             return None
         except OSError:  # unreadable (permissions): not stored, as far as we can tell
             if read_only:
                 return None
             raise
-        return summary
 
-    def _verified(self, job: Job, record) -> TrialSummary:
-        """The summary of an entry whose record is ``record``, checked against the job and
-        the checksums; DamagedFile naming the file that fails."""
-        record_path, npz, js = self._files(job)
-        identity = {k: v for k, v in record.items() if k != "sha256"} if isinstance(record, dict) else record
-        if identity != json.loads(json.dumps(job.identity())):
-            raise DamagedFile(record_path, "the record does not describe the job of its key")
-        for path in (npz, js):
-            if not path.is_file():
-                raise DamagedFile(path, "missing" if not path.exists() else "a folder where a file belongs")
-        checksums = record.get("sha256")
-        if checksums is not None:
-            for kind, path in (("npz", npz), ("json", js)):
-                if not isinstance(checksums, dict) or sha256_of(path) != checksums.get(kind):
-                    raise DamagedFile(path, "its sha256 differs from the one in the job record")
-        return TrialSummary.load(npz)
+    # ------------------------------------------------------------------ writing
+    def _guard(self) -> None:
+        """``manifest.may_write`` on the folder, once (ValueError naming ``option``)."""
+        if not self._allowed:
+            may_write(self.folder, option=self.option, producer=_MAKER, documented=self.documented,
+                      within=self.folder, guard_files=False,
+                      hint="only the documented full-scale command keeps its store there")
+            self._allowed = True
 
-    def add_checksums(self, jobs: Iterable[Job]) -> list[str]:
+    def save(self, job, stored) -> None:
+        """Write the data files, then the record that makes the entry count as finished."""
+        self._guard()
+        make_folder(self.folder)
+        stem = self.folder / self.kind.stem(job)
+        written = self.kind.save(stored, stem)
+        record_path, *data = self.files(job)
+        if isinstance(written, dict):  # bytes to write: the checksum is of the very bytes written
+            for part, path in zip(self.kind.parts, data):
+                atomic_write(path, lambda f, b=written[part]: f.write(b))
+            sums = {part: hashlib.sha256(written[part]).hexdigest() for part in self.kind.parts}
+        else:
+            sums = {part: sha256_of(path) for part, path in zip(self.kind.parts, data)}
+        checksum = sums[self.kind.parts[0]] if self.kind.one_sum else sums
+        atomic_write_text(record_path, json.dumps({**job.identity(), "sha256": checksum}, indent=1,
+                                                  sort_keys=True))
+
+    def add_checksums(self, jobs: Iterable) -> list[str]:
         """Add the sha256 of the stored files to each of ``jobs``' records written before
         checksums existed (an explicit upgrade: nothing else rewrites a record); their keys."""
         upgraded = []
         for job in jobs:
-            record_path = self._files(job)[0]
+            record_path, *data = self.files(job)
             if record_path.exists() and "sha256" not in read_json(record_path) and self.load(job) is not None:
-                self._write_record(job)
+                self._guard()
+                sums = {part: sha256_of(path) for part, path in zip(self.kind.parts, data)}
+                atomic_write_text(record_path, json.dumps(
+                    {**job.identity(), "sha256": sums[self.kind.parts[0]] if self.kind.one_sum else sums},
+                    indent=1, sort_keys=True))
                 upgraded.append(job.key)
         return upgraded
 
-    def _write_record(self, job: Job) -> None:
-        """The job record: the job and the sha256 of the stored .npz and .json (atomic)."""
-        record_path, npz, js = self._files(job)
-        record = {**job.identity(), "sha256": {"npz": sha256_of(npz), "json": sha256_of(js)}}
-        atomic_write_text(record_path, json.dumps(record, indent=1, sort_keys=True))
+    def hold(self) -> EntryLocks:
+        """Hold the folder's ``run.lock`` (``with store.hold():``) for a folder that holds one
+        run; FolderBusy if another process holds it. Clears lock files a killed run left."""
+        locks = EntryLocks(self.folder)
+        locks.clear_stale()
+        if not locks.take(_RUN_LOCK, wait=False):
+            raise FolderBusy(f"another run is writing into {self.folder}/ (it holds "
+                             f"{_RUN_LOCK}.lock): wait for it or choose another --out")
+        return locks
 
-    def save(self, job: Job, summary: TrialSummary) -> None:
-        """Store the summary first, then the job record that makes it count as finished."""
-        make_folder(self.folder)
-        summary.save(self._path(job))
-        self._write_record(job)
+    def check_one_run(self, jobs: list[Job]) -> None:
+        """ValueError naming the file if the folder holds a trial of another run than
+        ``jobs`` (one config and size, one job per seed: ``run --out``): an entry of their
+        seeds that holds another job, or any entry of another configuration or size (another
+        algorithm, --rr, --setting, resets x steps), whatever its seed, so that ``actions
+        --from`` never pools two runs. More seeds of this run are welcome; a damaged entry is
+        left to ``load``. Creates nothing."""
+        wanted = {job.seed: job.identity() for job in jobs}
+        by_seed = {job.seed: job for job in jobs}
+        sources = {self.files(job)[0]: job.seed for job in jobs}
+        if self.folder.is_dir():
+            for path in sorted(self.folder.glob(f"*_seed*{RECORD}")):
+                sources.setdefault(path, None)
+        for seed, job in by_seed.items():
+            record, _, js = self.files(job)
+            if not record.exists() and js.exists():
+                sources[js] = seed  # a trial stored before records existed
+        some = next(iter(wanted.values()))
+        for source, seed in sources.items():
+            if not source.is_file():
+                continue  # absent, or a folder where the file belongs: moved aside when reached
+            try:
+                stored = read_json(source)
+                stored = ({k: v for k, v in stored.items() if k != "sha256"} if source.name.endswith(RECORD)
+                          else {**wanted[seed], **{k: stored[k] for k in
+                                ("config", "resets", "steps_per_reset", "seed", "sample_every")}})
+            except (DamagedFile, KeyError, TypeError, AttributeError, OSError):
+                continue  # damaged: moved aside and computed again when the run reaches it
+            mine = wanted[seed] if seed is not None else {**some, "seed": stored.get("seed")}
+            why = _difference(stored, mine)
+            if why:
+                raise ValueError(f"--out already holds {str(source)!r}, a trial of another run "
+                                 f"({why}): a folder holds one run; choose another --out or move "
+                                 f"that trial away")
 
-    def load_all(self, jobs: list[Job], hint: str = "") -> list[TrialSummary]:
-        """The stored summary of every job, in order; FileNotFoundError naming the first one
-        missing (and ``hint``: the command that would run it)."""
-        out = []
-        for job in jobs:
-            summary = self.load(job)
-            if summary is None:
-                raise FileNotFoundError(f"trial {job.config.name!r} seed {job.seed} is not stored in "
-                                        f"{self.folder}{': ' + hint if hint else ''}")
-            out.append(summary)
-        return out
+    # ------------------------------------------------------------------ computing
+    def run_missing(self, jobs: list, compute: Callable | None = None, *, workers: int | None = None,
+                    executor: Executor | None = None, on_trial: Callable | None = None,
+                    label: str = "trials") -> list[str]:
+        """Compute the jobs not stored yet, in parallel; store each the moment it arrives.
 
-    def __contains__(self, job: Job) -> bool:
-        return self.load(job) is not None
+        ``compute(job)`` (default: run the trial and summarize it) runs on ``executor`` (any
+        concurrent.futures.Executor, e.g. a Dask cluster's) or on ``workers`` local processes.
+        Progress on stderr (``label``: what the entries are; the kind's ``describe`` and
+        ``steps``); ``on_trial(job, stored)`` after each store. Returns the keys computed.
 
-    def run_missing(self, jobs: list[Job], *, workers: int | None = None,
-                    executor: Executor | None = None,
-                    on_trial: Callable[[Job, TrialSummary], None] | None = None) -> list[str]:
-        """Run the jobs not stored yet, in parallel; store each summary the moment it arrives.
-
-        Runs on ``executor`` (any concurrent.futures.Executor, e.g. a Dask cluster's) or on
-        ``workers`` local processes. Prints progress to stderr; calls ``on_trial`` after each
-        store. Returns the keys of the jobs it computed.
-
-        Damaged entries count as missing; old records get their checksums. Each job is locked
-        while it runs: a job another process is computing is waited for and loaded, after
-        this process's own jobs (module docstring).
-        """
+        Damaged entries count as missing. Each job is locked while it runs: a job another
+        process is computing is waited for and loaded, after this process's own jobs."""
+        compute = compute or _run_job
         remove_stale_tmp(self.folder)
-        jobs = [j for j in {j.key: j for j in jobs}.values() if self.load(j) is None]
+        jobs = list({j.key: j for j in jobs}.values())
+        todo = [j for j in jobs if self.load(j) is None]
+        print(f"  {label}: {len(jobs) - len(todo)} of {len(jobs)} stored, {len(todo)} to run",
+              file=sys.stderr, flush=True)
+        if not todo:
+            return []
+        self._guard()
+        run = (compute, workers, executor, on_trial, label)
         with EntryLocks(self.folder) as locks:
             locks.clear_stale()  # left by a run killed with kill -9
-            mine, theirs = self._claim(jobs, locks)
-            computed = self._compute(mine, workers, executor, on_trial)
+            mine, theirs = self._claim(todo, locks)
+            computed = self._compute(mine, *run)
             if theirs:
-                print(f"  waiting for {len(theirs)} trial(s) another process is computing in "
+                print(f"  {label}: waiting for {len(theirs)} another process is computing in "
                       f"{self.folder}", file=sys.stderr, flush=True)
             while theirs:
                 locks.release_all()  # hold no lock while waiting: two processes never wait on each other
                 locks.wait(theirs[0].key)
                 mine, theirs = self._claim(theirs, locks)  # mine: a holder stopped before storing
-                computed += self._compute(mine, workers, executor, on_trial) if mine else []
+                computed += self._compute(mine, *run) if mine else []
         return computed
 
-    def _claim(self, jobs: list[Job], locks: "EntryLocks") -> tuple[list[Job], list[Job]]:
-        """Lock what no other process holds: (the jobs locked and still missing, the jobs
-        another process holds)."""
+    def _claim(self, jobs: list, locks: EntryLocks) -> tuple[list, list]:
+        """(the jobs locked here and still not stored, the jobs another process holds)."""
         mine, theirs = [], []
         for job in jobs:
             if not locks.take(job.key, wait=False):
                 theirs.append(job)
-            elif not self._files(job)[0].exists():  # still no record (run_missing just looked)
+            elif not self.files(job)[0].exists():  # still no record
                 mine.append(job)
             else:  # another process stored it since we looked
                 locks.release(job.key)
         return mine, theirs
 
-    def _compute(self, jobs: list[Job], workers: int | None, executor: Executor | None,
-                 on_trial: Callable[[Job, TrialSummary], None] | None) -> list[str]:
+    def _compute(self, jobs: list, compute, workers, executor, on_trial, label) -> list[str]:
         """Run ``jobs`` (none of them stored) and store each; the keys computed."""
-        print(f"  {len(jobs)} trials to run", file=sys.stderr, flush=True)
         if not jobs:
             return []
-        steps = [j.resets * j.steps_per_reset for j in jobs]
-        total, done_steps, computed = sum(steps), 0, []
+        steps = self.kind.steps
+        weights = [steps(j) if steps else 1 for j in jobs]
+        total, done_weight, computed = sum(weights), 0, []
         started = time.perf_counter()
         with pool_for(executor, min(workers or os.cpu_count() or 1, len(jobs))) as pool:
-            futures = {pool.submit(_run_job, j): (j, n) for j, n in zip(jobs, steps)}
+            futures = {pool.submit(compute, j): (j, w) for j, w in zip(jobs, weights)}
             for future in as_completed(futures):
-                job, n = futures[future]
-                summary = future.result()
-                self.save(job, summary)
+                job, w = futures[future]
+                stored = future.result()
+                self.save(job, stored)
                 computed.append(job.key)
-                done_steps += n
-                rate = done_steps / (time.perf_counter() - started)
-                print(f"  trials {len(computed)}/{len(jobs)}  {rate:,.0f} steps/s  "
-                      f"{(total - done_steps) / rate:,.0f} s left  ({job.config.name}, seed {job.seed})",
-                      file=sys.stderr, flush=True)
+                done_weight += w
+                rate = done_weight / (time.perf_counter() - started)
+                per = f"  {rate:,.0f} steps/s" if steps else ""
+                print(f"  {label} {len(computed)}/{len(jobs)}{per}  {(total - done_weight) / rate:,.0f} s left  "
+                      f"({self.kind.describe(job)})", file=sys.stderr, flush=True)
                 if on_trial is not None:
-                    on_trial(job, summary)
+                    on_trial(job, stored)
         return computed
+
+
+def _difference(stored: dict, wanted: dict) -> str:
+    """What differs between two trial identities, in words ('' if nothing)."""
+    if (stored.get("resets"), stored.get("steps_per_reset")) != (wanted["resets"], wanted["steps_per_reset"]):
+        return (f"{stored.get('resets')} x {stored.get('steps_per_reset')} steps (resets x "
+                f"steps_per_reset); this run is {wanted['resets']} x {wanted['steps_per_reset']}")
+    if json.dumps(stored.get("config"), sort_keys=True) != json.dumps(wanted["config"], sort_keys=True):
+        return "another configuration: world or explorer parameters differ, e.g. another --setting"
+    if stored != wanted:
+        return "another seed or sampling"
+    return ""
 
 
 def _run_job(job: Job) -> TrialSummary:

@@ -10,7 +10,7 @@ as one call::
 
 Every combination of the grid's values (a cell) runs with every seed. Every config is built
 (and so validated by ExplorerParams) before anything runs. Each trial is stored in
-``out/trials`` (a ``TrialStore``) the moment it finishes, so an interrupted sweep resumes
+``out/trials`` (a ``store.Store``) the moment it finishes, so an interrupted sweep resumes
 where it stopped and recomputes nothing finished; the tables are then written atomically:
 
     out/sweep.csv        one row per (cell, seed): name, the parameters, seed,
@@ -58,7 +58,8 @@ from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_ru
 from .files import atomic_write_text
 from .files import check_writable_folder, remove_stale_tmp
 from .limits import MAX_SEED, MAX_SWEEP_CELLS, MAX_TRIALS, check_int, check_seed, check_workers, is_int, is_real
-from .store import Job, TrialStore
+from .records import Job
+from .store import Store
 from .workers import WORKER_TIMEOUT_S, ClusterError
 
 __all__ = ["SweepPlan", "SweepResult", "plan_sweep", "run_sweep", "sweep", "parse_grid",
@@ -240,7 +241,7 @@ def run_sweep(plan: SweepPlan, *, executor: Executor | None = None,
     trial is stored.
     """
     remove_stale_tmp(plan.out)  # the tables' .tmp files of a run killed while writing them
-    store = TrialStore(plan.out / "trials")
+    store = Store(plan.out / "trials")
     jobs = plan.jobs
     print(f"sweep {plan.algorithm} over {', '.join(plan.grid)}: {len(plan.cells)} cells x "
           f"{len(plan.seeds)} seeds = {len(jobs)} trials", file=sys.stderr, flush=True)

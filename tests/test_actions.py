@@ -346,8 +346,9 @@ def test_a_store_of_summaries_rebuilds_the_same_set_as_the_trials(tmp_path):
     gives the set the full results give; only config "A" of A's reading is pooled from a store."""
     from sandbox.analysis import summarize
     from sandbox.experiment import run_trial, setting
-    from sandbox.store import Job, TrialStore
-    store = TrialStore(tmp_path / "trials")
+    from sandbox.records import Job
+    from sandbox.store import Store
+    store = Store(tmp_path / "trials")
     configs = [setting("original").config("A", name="A"), setting("original").config("random")]
     results = {}
     for config in configs:
@@ -369,8 +370,9 @@ def test_a_store_never_pools_a_trials_of_two_readings(tmp_path):
     takes A's reading unless ``--discard`` names another, and names a reading it lacks."""
     from sandbox.analysis import summarize
     from sandbox.experiment import run_trial, setting
-    from sandbox.store import Job, TrialStore
-    store = TrialStore(tmp_path / "trials")
+    from sandbox.records import Job
+    from sandbox.store import Store
+    store = Store(tmp_path / "trials")
     for discard in ("lifetime_rate", "base_rate"):
         config = setting("original").config("A", name="A", discard=discard)
         store.save(Job(config, 3, 1, 3000), summarize(run_trial(config, 3, resets=1, steps_per_reset=3000)))
@@ -420,8 +422,9 @@ def test_cli_a_damaged_trial_is_one_line_naming_the_file(tiny_run, tmp_path, cap
 def test_cli_an_edited_stored_summary_is_caught_by_its_checksum(tmp_path, capsys):
     from sandbox.analysis import summarize
     from sandbox.experiment import run_trial, setting
-    from sandbox.store import Job, TrialStore
-    store = TrialStore(tmp_path / "trials")
+    from sandbox.records import Job
+    from sandbox.store import Store
+    store = Store(tmp_path / "trials")
     config = setting("original").config("A", name="A")
     job = Job(config, 3, 1, 3000)
     store.save(job, summarize(run_trial(config, 3, resets=1, steps_per_reset=3000)))

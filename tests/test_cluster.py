@@ -18,7 +18,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from sandbox.store import TrialStore  # noqa: E402
+from sandbox.store import Store  # noqa: E402
 from sandbox.sweep import ClusterError, connect, plan_sweep, run_sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,7 +91,7 @@ def _sweep_until_killed(plan, executor, victim: subprocess.Popen) -> tuple[BaseE
 
 
 def _stored(plan) -> int:
-    store = TrialStore(plan.out / "trials")
+    store = Store(plan.out / "trials")
     return sum(job in store for job in plan.jobs)
 
 

@@ -17,7 +17,8 @@ import pytest
 
 from sandbox import manifest
 from sandbox.files import WriteError, move_aside, sha256_of
-from sandbox.studies.transfer import BOX_TASKS, BudgetParams, LearnJob, RunStore, TransferRun, hand_set
+from sandbox.store import Store
+from sandbox.studies.transfer import LEARNING_RUNS, BOX_TASKS, BudgetParams, LearnJob, TransferRun, hand_set
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,14 +41,15 @@ def test_a_job_another_process_holds_is_waited_for_and_read_back(tmp_path):
         from pathlib import Path
         import numpy as np
         from sandbox.locks import EntryLocks
-        from sandbox.studies.transfer import BOX_TASKS, BudgetParams, LearnJob, RunStore, TransferRun, hand_set
+        from sandbox.store import Store
+        from sandbox.studies.transfer import LEARNING_RUNS, BOX_TASKS, BudgetParams, LearnJob, TransferRun, hand_set
         job = LearnJob("tabular", BOX_TASKS[0], hand_set(), 0, -1, BudgetParams())
         folder = Path({str(tmp_path)!r})
         with EntryLocks(folder) as locks:
             assert locks.take(job.key, wait=False)
             (folder / "held").write_text("")
             time.sleep(1.0)
-            RunStore(folder).save(job, TransferRun(np.zeros(2), np.zeros(2), np.array([0.0, 7.0]), 3, 9.0))
+            Store(folder, LEARNING_RUNS).save(job, TransferRun(np.zeros(2), np.zeros(2), np.array([0.0, 7.0]), 3, 9.0))
         """)], env={**os.environ, "PYTHONPATH": str(ROOT)})
     deadline = time.monotonic() + 120
     while not (tmp_path / "held").exists():
@@ -57,14 +59,14 @@ def test_a_job_another_process_holds_is_waited_for_and_read_back(tmp_path):
     def never(job):  # the job is the holder's: it must not be computed here
         raise AssertionError("computed twice")
 
-    assert RunStore(tmp_path).run_missing([job], never, workers=1) == []
+    assert Store(tmp_path, LEARNING_RUNS).run_missing([job], never, workers=1) == []
     assert holder.wait(timeout=60) == 0
-    assert RunStore(tmp_path).load(job).scores.tolist() == [0.0, 7.0]
+    assert Store(tmp_path, LEARNING_RUNS).load(job).scores.tolist() == [0.0, 7.0]
     assert not (tmp_path / "damaged").exists() and not list(tmp_path.glob("*.lock"))
 
 
 def test_the_record_holds_the_checksum_of_the_bytes_written(tmp_path):
-    store, job = RunStore(tmp_path), _job()
+    store, job = Store(tmp_path, LEARNING_RUNS), _job()
     store.save(job, _run())
     record = json.loads((tmp_path / f"{job.key}.job.json").read_text())
     assert record["sha256"] == sha256_of(tmp_path / f"{job.key}.npz")  # the format it always had
@@ -74,7 +76,7 @@ def test_the_record_holds_the_checksum_of_the_bytes_written(tmp_path):
 @pytest.mark.parametrize("damage", ["garbage", "folder"])
 def test_a_status_query_moves_nothing_and_counts_only_real_runs(tmp_path, damage, capsys):
     """transfer --status counted garbage and folders as stored runs."""
-    store, job = RunStore(tmp_path), _job()
+    store, job = Store(tmp_path, LEARNING_RUNS), _job()
     record = tmp_path / f"{job.key}.job.json"
     if damage == "garbage":
         record.write_text("garbage")

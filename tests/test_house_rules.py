@@ -69,7 +69,7 @@ PLACED = {
     "intervals": 2,       # t intervals for few trials and the normal quantile: numpy only
     "motion": 2,          # eq 21 and the heat-map grid, under analysis: numpy only
     "claims": 2,          # the seven claims as tests: reads analysis, motion and verdicts
-    "run_folder": 2,      # ``run --out``: full trials with the store's records and locks
+    "records": 2,         # the one record format of the stores and its read-only reader: no lock, no worker
     "voice": 3,           # the one voice of every verdict in words: verdicts, bootstrap and style's symbols
     "claims_tables": 4,   # the claims' Markdown tables for notebook 09: reads voice, with notebook
     "lessons": 4,         # the answers of the notebooks' student tasks: with notebook, reads voice

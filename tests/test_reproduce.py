@@ -9,7 +9,8 @@ from sandbox.params import A_READING, preset
 from sandbox.analysis import summarize
 from sandbox.experiment import DEFAULT_SETTING, Config, run_trial
 from sandbox.reproduce import REPRODUCE_SCALES, paper_configs, reproduce, study_configs
-from sandbox.store import Job, TrialStore
+from sandbox.records import Job
+from sandbox.store import Store
 
 PAPER_ITEMS = [
     "fig01_random_motion.png", "fig02a_extraction.png", "fig02b_generation.png", "fig03_flowchart.png",
@@ -92,7 +93,7 @@ def test_interrupted_run_resumes_without_recomputing(tmp_path, uninterrupted):
 
 
 def test_a_stored_trial_is_reused_only_for_the_same_job(tmp_path):
-    store = TrialStore(tmp_path)
+    store = Store(tmp_path)
     job = Job(Config(preset("A"), name="A"), seed=1, resets=1, steps_per_reset=2_000)
     store.save(job, summarize(run_trial(job.config, job.seed, job.resets, job.steps_per_reset)))
     assert job in store

@@ -8,7 +8,7 @@ import pytest
 
 from sandbox.cli import main
 from sandbox.slider_grid import GRID_FILE, GRID_SCALES, SliderGrid, grid_plans, make_grid
-from sandbox.store import TrialStore
+from sandbox.store import Store
 from sandbox.sweep import parse_grid, plan_sweep, trial_seeds
 
 
@@ -21,9 +21,9 @@ def quick_grid(tmp_path_factory):
 def _cell_summaries(out, r_r, l_u):
     spec = GRID_SCALES["quick"]
     a, random = grid_plans(spec, out / "store")
-    store = TrialStore(out / "store" / "A" / "trials")
+    store = Store(out / "store" / "A" / "trials")
     jobs = [j for j in a.jobs if (j.config.explorer.r_r, j.config.explorer.l_u) == (r_r, l_u)]
-    return store.load_all(jobs), TrialStore(out / "store" / "random" / "trials").load_all(random.jobs)
+    return store.load_all(jobs), Store(out / "store" / "random" / "trials").load_all(random.jobs)
 
 
 def test_each_cell_is_the_aggregate_of_its_own_trials(quick_grid):

@@ -19,7 +19,8 @@ from sandbox.analysis import TrialSummary
 from sandbox.experiment import Config, as_config
 from sandbox.files import (DamagedFile, WriteError, atomic_write_text, remove_stale_tmp,
                            sha256_of)
-from sandbox.store import Job, TrialStore
+from sandbox.records import Job
+from sandbox.store import Store
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = ROOT / "figures" / "data" / "trials"
@@ -32,7 +33,7 @@ def tiny_jobs(n=2):
 
 @pytest.fixture
 def store(tmp_path):
-    store = TrialStore(tmp_path / "trials")
+    store = Store(tmp_path / "trials")
     assert len(store.run_missing(tiny_jobs(), workers=1)) == 2
     return store
 
@@ -132,7 +133,7 @@ def test_records_written_before_checksums_stay_as_they_are_until_upgraded_on_pur
         assert job.key == key  # the committed store keeps being found
         jobs.append(job)
         summaries[key] = (folder / f"{key}.npz").read_bytes(), (folder / f"{key}.json").read_bytes()
-    store = TrialStore(folder)
+    store = Store(folder)
     old = {p.name: p.read_bytes() for p in folder.glob("*.job.json")}
     assert all(store.load(j) is not None for j in jobs)  # reading alone changes nothing
     assert {p.name: p.read_bytes() for p in folder.glob("*.job.json")} == old
@@ -207,7 +208,7 @@ def test_stale_temporary_files_are_removed_and_nothing_else(tmp_path):
     long_ago = time.time() - 3600
     for p in [old, *others]:
         os.utime(p, (long_ago, long_ago))
-    TrialStore(folder).run_missing([], workers=1)
+    Store(folder).run_missing([], workers=1)
     assert not old.exists() and fresh.exists() and all(p.exists() for p in others)
     assert remove_stale_tmp(folder, min_age_s=0) == [fresh]
 
@@ -217,13 +218,14 @@ RUNNER = textwrap.dedent("""
     import json, sys, time
     from pathlib import Path
     from sandbox.experiment import as_config
-    from sandbox.store import Job, TrialStore
+    from sandbox.records import Job
+    from sandbox.store import Store
     folder, me = Path(sys.argv[1]), sys.argv[2]
     jobs = [Job(as_config("random"), seed, resets=1, steps_per_reset=200) for seed in range(4)]
     (folder.parent / f"ready_{me}").touch()
     while not (folder.parent / "go").exists():  # both start together
         time.sleep(0.005)
-    print(json.dumps(TrialStore(folder).run_missing(jobs, workers=1)))
+    print(json.dumps(Store(folder).run_missing(jobs, workers=1)))
 """)
 
 
@@ -243,7 +245,7 @@ def test_two_processes_on_one_store_compute_each_entry_once(tmp_path):
     computed = [key for out, _ in outs for key in json.loads(out.strip().splitlines()[-1])]
     jobs = [Job(as_config("random"), seed, 1, 200) for seed in range(4)]
     assert sorted(computed) == sorted(j.key for j in jobs)  # every entry, each exactly once
-    assert all(TrialStore(folder).load(j) is not None for j in jobs)
+    assert all(Store(folder).load(j) is not None for j in jobs)
     assert not list(folder.glob("*.lock"))  # a lock file lives only while it is held
 
 
@@ -259,7 +261,7 @@ def test_a_damaged_downstream_source_trial_is_moved_aside_and_run_again(tmp_path
     again = source_trial("A", scale, tmp_path)
     lines = err_lines(capsys)
     assert len(lines) == 1 and str(npz) in lines[0], lines
-    assert len(list((tmp_path / "damaged").iterdir())) == 2
+    assert len(list((tmp_path / "damaged").iterdir())) == 3  # the record, .npz and .json of the entry
     np.testing.assert_array_equal(again.discoveries, first.discoveries)
     assert npz.exists() and source_trial("A", scale, tmp_path).final_cover_rate == first.final_cover_rate
 

@@ -12,8 +12,9 @@ import pytest
 
 from sandbox.cli import main
 from sandbox.studies.downstream import Outcome
-from sandbox.studies.transfer import (BOX_TASKS, NOVELTY, BudgetParams, LearnJob, PoseGrid, PoseTask,
-                              RunStore, TransferRun, Values, hand_set, random_set_for,
+from sandbox.store import Store
+from sandbox.studies.transfer import (LEARNING_RUNS, BOX_TASKS, NOVELTY, BudgetParams, LearnJob, PoseGrid, PoseTask,
+                              TransferRun, Values, hand_set, random_set_for,
                               read_part, recompute, tabular_run, verdict_doc)
 from sandbox.studies.transfer.learner import auc_of, run_episode
 from sandbox.studies.transfer.notebook import answer, ranking, row
@@ -186,7 +187,7 @@ def test_a_comparison_is_read_from_its_holm_p_values_and_its_margin():
 def test_the_store_keeps_a_run_and_moves_a_damaged_one_aside(tmp_path, capsys):
     job = LearnJob("tabular", BOX_TASKS[0], hand_set(), 0, -1, BudgetParams())
     run = TransferRun(np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.array([0.0, 1.0]), 3, 1.5)
-    store = RunStore(tmp_path)
+    store = Store(tmp_path, LEARNING_RUNS)
     store.save(job, run)
     back = store.load(job)
     assert back.scores.tolist() == [0.0, 1.0] and back.episodes == 3

@@ -1,6 +1,6 @@
 """The pre-registered fidelity protocol (docs/protocol.md) behind ``python -m sandbox claims``.
 
-Stages, in the protocol's order, each resumable (trials live in a ``TrialStore``):
+Stages, in the protocol's order, each resumable (trials live in a ``store.Store``):
 
 calibrate   Random alone on every candidate setting; the world is frozen by criteria R1-R3.
 select      A with each candidate discard reading on selection seeds; the reading is frozen
@@ -36,7 +36,8 @@ from ..limits import check_choice, check_workers
 from ..manifest import Destinations, Producer, configuration
 from ..manifest import record as manifest_record
 from ..motion import share_within
-from ..store import Job, TrialStore
+from ..records import Job
+from ..store import Store
 from ..world import WorldParams
 
 __all__ = ["FidelityScale", "FIDELITY_SCALES", "CANDIDATES", "CRITERIA", "READINGS", "STAGES",
@@ -150,7 +151,7 @@ def choose_setting(rows: list[dict]) -> dict:
     raise ValueError("no calibration rows")
 
 
-def calibrate(scale: FidelityScale, store: TrialStore, *, workers: int | None = None,
+def calibrate(scale: FidelityScale, store: Store, *, workers: int | None = None,
               executor: Executor | None = None) -> dict:
     """Stage 1: run (or resume) Random on every setting; the table and the frozen setting."""
     jobs = calibration_jobs(scale)
@@ -232,7 +233,7 @@ def choose_reading(rows: list[dict]) -> dict:
             "reason": "no reading keeps a median of 5 fragments; the highest median n(U_I)"}
 
 
-def select(scale: FidelityScale, store: TrialStore, setting_name: str, *,
+def select(scale: FidelityScale, store: Store, setting_name: str, *,
            workers: int | None = None, executor: Executor | None = None) -> dict:
     """Stage 2: A with every candidate reading on the selection seeds; the frozen reading."""
     jobs = selection_jobs(scale, setting_name)
@@ -266,7 +267,7 @@ def claim_jobs(scale: FidelityScale, configs: dict[str, Config], trials: int,
             for group, c in configs.items()}
 
 
-def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, reading: str, *,
+def claims_stage(scale: FidelityScale, store: Store, setting_name: str, reading: str, *,
                  workers: int | None = None, executor: Executor | None = None,
                  seed0: int = CLAIM_SEED0) -> dict:
     """Stage 3: the five groups on fresh seeds; the seven verdicts with their descriptions."""
@@ -319,7 +320,7 @@ def map_columns(reading: str) -> list[str]:
     return [*MAP_READINGS, new, "A'"]
 
 
-def map_stage(scale: FidelityScale, store: TrialStore, chosen_setting: str, reading: str, *,
+def map_stage(scale: FidelityScale, store: Store, chosen_setting: str, reading: str, *,
               workers: int | None = None, executor: Executor | None = None,
               settings: list[str] | None = None) -> dict:
     """Stage 4: the seven verdicts per (setting, column) cell, ``map_trials`` trials each."""
@@ -397,7 +398,7 @@ def run_claims(plan: ClaimsPlan, executor: Executor | None = None) -> dict:
     from ..experiment import DEFAULT_SETTING
     started = time.perf_counter()
     remove_stale_tmp(plan.out)  # left by a run killed while writing
-    store = TrialStore(plan.store / "trials")
+    store = Store(plan.store / "trials")
     path = plan.out / "claims.json"
     doc = {"format": "sandbox.Claims/1", "scale": plan.scale.name, "protocol": "docs/protocol.md",
            "claims_text": dict(CLAIM_TEXT), "bootstrap": {"B": 10_000, "seed": 20261216, "alpha": 0.05}}

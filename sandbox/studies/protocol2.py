@@ -1,6 +1,6 @@
 """Protocol 2 (docs/protocol.md, addendum): A's discard reading chosen again, so A keeps a set.
 
-Stages, each resumable (trials live in a ``TrialStore``), added to protocol 1's claims.json
+Stages, each resumable (trials live in a ``store.Store``), added to protocol 1's claims.json
 without touching what protocol 1 wrote:
 
 select   A with each candidate reading, 10 seeds x 200 episodes; the criterion: a set kept
@@ -33,7 +33,8 @@ from ..limits import check_choice, check_workers
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
 from ..params import A_READING
-from ..store import Job, TrialStore
+from ..records import Job
+from ..store import Store
 
 __all__ = ["Protocol2Scale", "PROTOCOL2_SCALES", "KEEP_FROM_EPISODE", "selection_jobs",
            "claim_jobs_2", "reading_row", "choose_reading", "select", "claims", "map_column",
@@ -108,7 +109,7 @@ def choose_reading(rows: list[dict]) -> dict:
                       f"mean final r_s (ties within {TIE_MARGIN}: the first listed)"}
 
 
-def select(scale: Protocol2Scale, store: TrialStore, setting_name: str, *,
+def select(scale: Protocol2Scale, store: Store, setting_name: str, *,
            workers: int | None = None, executor: Executor | None = None) -> dict:
     """Stage select: A with every candidate reading on the new seeds; the chosen reading."""
     jobs = selection_jobs(scale, setting_name)
@@ -124,14 +125,14 @@ def claim_jobs_2(scale: Protocol2Scale, setting_name: str, reading: str) -> dict
     return claim_jobs(scale, claim_configs(setting_name, reading), scale.claim_trials, CLAIM2_SEED0)
 
 
-def claims(scale: Protocol2Scale, store: TrialStore, setting_name: str, reading: str, *,
+def claims(scale: Protocol2Scale, store: Store, setting_name: str, reading: str, *,
            workers: int | None = None, executor: Executor | None = None) -> dict:
     """Stage claims: protocol 1's claims stage, on seeds 6000-6029."""
     return claims_stage(scale, store, setting_name, reading, workers=workers, executor=executor,
                         seed0=CLAIM2_SEED0)
 
 
-def map_column(scale: Protocol2Scale, store: TrialStore, settings: list[str], reading: str, *,
+def map_column(scale: Protocol2Scale, store: Store, settings: list[str], reading: str, *,
                workers: int | None = None, executor: Executor | None = None) -> list[dict]:
     """Stage map: one cell per setting for ``reading``, on protocol 1's map seeds."""
     cells_jobs = {s: claim_jobs(scale, claim_configs(s, reading), scale.map_trials, CLAIM_SEED0)
@@ -197,7 +198,7 @@ def run_protocol2(plan: Protocol2Plan, executor: Executor | None = None) -> dict
     remove_stale_tmp(plan.out)
     path = plan.out / "claims.json"
     doc = read_json(path)
-    store = TrialStore(plan.store / "trials")
+    store = Store(plan.store / "trials")
     p2 = {"protocol": "docs/protocol.md, addendum 'Protocol 2'", "scale": plan.scale.name}
     kw = dict(workers=plan.workers, executor=executor)
 

@@ -1,6 +1,6 @@
 """Protocol 3 (docs/protocol.md, addendum 3): a confirmatory replication of protocol 2's claims.
 
-One stage, resumable (trials live in a ``TrialStore``): protocol 2's five configurations
+One stage, resumable (trials live in a ``store.Store``): protocol 2's five configurations
 (Random, A', A, A r_r = 0.1, A r_r = 0.7; the frozen world, ``lifetime_rate``) on fresh
 seeds, with more trials, added to claims.json as ``protocol_3`` beside protocols 1 and 2.
 Nothing else changes: readings, world, checkpoints (episodes 10, 20, ..., 50) and metrics
@@ -33,7 +33,7 @@ from ..limits import check_choice, check_workers
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
 from ..params import A_READING
-from ..store import TrialStore
+from ..store import Store
 from ..verdicts import ORDERS, TestSpec, branch_verdicts, evaluate
 
 __all__ = ["Protocol3Scale", "PROTOCOL3_SCALES", "CLAIM3_SEED0", "REGISTERED_ORDER", "power",
@@ -171,7 +171,7 @@ def run_protocol3(plan: Protocol3Plan, executor: Executor | None = None) -> dict
     started = time.perf_counter()
     remove_stale_tmp(plan.out)
     path = plan.out / "claims.json"
-    store = TrialStore(plan.store / "trials")
+    store = Store(plan.store / "trials")
     p3 = {"protocol": "docs/protocol.md, addendum 'Protocol 3'", "scale": plan.scale.name,
           "order": REGISTERED_ORDER}
     p3["claims"] = claims_stage(plan.scale, store, SETTING, READING, workers=plan.workers,

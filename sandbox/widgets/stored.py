@@ -25,7 +25,7 @@ from .. import voice
 from ..experiment import Config
 from ..notebook import find_repo_root
 from ..reproduce import REPRODUCE_SCALES, Choices, paper_configs
-from ..store import Job, TrialStore
+from ..records import Job, Reader
 
 __all__ = ["StoredTrials", "repository_figures"]
 
@@ -50,7 +50,7 @@ class StoredTrials:
         self.folder = Path(folder)
         self.scale = REPRODUCE_SCALES[summary["scale"]]
         self.configs = {c.name: c for c in paper_configs(Choices.from_summary(summary))}
-        self._store = TrialStore(self.folder / "data" / "trials")
+        self._store = Reader(self.folder / "data" / "trials")
         self._runs: dict[str, list] = {}
 
     @classmethod

@@ -14,9 +14,10 @@ import numpy as np
 from ...analysis import TrialSummary
 from ...episodes import play_from_rest
 from ...experiment import TrialResult
-from ...files import DamagedFile, read_json, sha256_of, why_unwritable
+from ...files import DamagedFile, read_json, why_unwritable
 from ...manifest import guard_maker, refuse_guarded
 from ...params import A_READING
+from ...records import RECORD, TRIALS, check_checksums
 from ...world import WorldParams
 from ...effects import empty_field
 from .sets import BaseActionSet
@@ -109,16 +110,12 @@ def load_trials(files: Sequence) -> list:
 
 
 def _check_store_record(stem: Path) -> None:
-    """A trial store entry (``<key>.job.json`` beside it) must match the sha256 its record
-    holds for its .npz and .json (sandbox/store.py); DamagedFile naming the file if not."""
-    record = stem.with_name(stem.name + ".job.json")
-    if not record.exists():
-        return
-    checksums = read_json(record).get("sha256") or {}
-    for kind, expected in checksums.items():
-        path = stem.with_name(f"{stem.name}.{kind}")
-        if sha256_of(path) != expected:
-            raise DamagedFile(path, "its sha256 differs from the one in its job record")
+    """A store's entry (its record ``<stem>.job.json`` beside it) must match the sha256 its
+    record holds for its .npz and .json (the one record format, sandbox/records.py);
+    DamagedFile naming the file if not."""
+    record = stem.with_name(stem.name + RECORD)
+    if record.exists():
+        check_checksums(read_json(record), {p: stem.with_name(f"{stem.name}.{p}") for p in TRIALS.parts})
 
 
 def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:

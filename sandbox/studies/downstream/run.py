@@ -23,14 +23,15 @@ from ..actions import FragmentSet, empty_field
 from ...params import preset
 from ...episodes import EpisodeRecord, play_from_rest, record_fragments
 from ...experiment import DEFAULT_SETTING, Config, TrialResult, as_config, run_trial
-from ...files import (DamagedFile, atomic_write, atomic_write_text, move_aside,
-                     remove_stale_tmp)
+from ...files import atomic_write, atomic_write_text, remove_stale_tmp
 from ...limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
                       check_choice, check_int, check_real, check_workers)
 from ...manifest import Destinations, Producer, configuration
 from ...manifest import read as manifest_read
 from ...manifest import record as manifest_record
 from ...plots.learning import learning_figure
+from ...records import RUN_TRIALS, Entry, Job, Kind
+from ...store import Store
 from ...workers import local_pool
 from .comparison import Comparison, compare, comparison_key, results_table
 from .learner import LearnerParams, greedy_action
@@ -120,29 +121,27 @@ def source_trial(algorithm: str, scale: DownstreamScale, cache: "str | os.PathLi
     if algorithm not in ("A", "A'"):
         raise ValueError(f"algorithm must be 'A' or \"A'\", got {algorithm!r}")
     label = "Aprime" if algorithm == "A'" else "A"
-    stem = Path(cache) / f"{label}_seed{scale.source_seed}_{scale.source_resets}x{scale.source_steps}"
-    cached = _cached(stem, TrialResult.load, "trial")
+    stem = f"{label}_seed{scale.source_seed}_{scale.source_resets}x{scale.source_steps}"
+    entry = Entry(stem, Job(as_config(algorithm), scale.source_seed, scale.source_resets,
+                            scale.source_steps).identity())
+    store = Store(cache, _CACHED_TRIALS, option="--cache")
+    cached = store.load(entry)
     if cached is not None and cached.config.to_dict() == as_config(algorithm).to_dict():
         return cached  # else absent, damaged, or the parameters changed since it was stored
     if log:
         log(f"running the source trial {algorithm} seed {scale.source_seed}: {scale.source_resets} x "
-            f"{scale.source_steps} steps (cached in {stem}.json/.npz) ...")
+            f"{scale.source_steps} steps (cached in {Path(cache) / stem}.json/.npz) ...")
     result = run_trial(algorithm, scale.source_seed, scale.source_resets, scale.source_steps)
-    result.save(stem)
+    store.save(entry, result)
     return result
 
 
-def _cached(stem: Path, load, what: str):
-    """What ``load`` reads from ``stem`` (.json + .npz: a TrialResult or a Comparison), or
-    None if absent or damaged (then moved aside, with one line on stderr naming the ``what``)."""
-    files = [stem.with_name(stem.name + ".json"), stem.with_name(stem.name + ".npz")]
-    if not all(f.exists() for f in files):
-        return None
-    try:
-        return load(stem)
-    except DamagedFile as damage:
-        move_aside(files, damage, what=f"damaged cached {what}")
-        return None
+# The cache's entries (the one store's record format): named, and read back also when they
+# were written before records existed (then checked by what they hold, as before).
+_CACHED_TRIALS = dataclasses.replace(RUN_TRIALS, what="cached trial", stem=lambda e: e.key,
+                                     unrecorded=True, replaced=True)
+_COMPARISONS = Kind("cached comparison", ("npz", "json"), lambda stem: Comparison.load(stem),
+                    lambda c, stem: c.save(stem), unrecorded=True, replaced=True)
 
 
 @dataclass(frozen=True)
@@ -218,10 +217,13 @@ def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet], tasks: list[Task
     comparisons, stems = [], []
     for task in tasks:
         stem = plan.cache / f"comparison_{sc.name}_{'last_action' if task.last_action else 'sensor'}"
-        c = _cached(stem, Comparison.load, "comparison")
-        if c is None or c.key != comparison_key(sets, task, sc.learner, range(sc.seeds)):
+        key = comparison_key(sets, task, sc.learner, range(sc.seeds))
+        entry = Entry(stem.name, {"format": "sandbox.studies.downstream.Comparison/1", "key": key})
+        store = Store(plan.cache, _COMPARISONS, option="--cache")
+        c = store.load(entry)
+        if c is None or c.key != key:
             c = compare(sets, task, sc.learner, range(sc.seeds), plan.workers)
-            c.save(stem)
+            store.save(entry, c)
         elif log:
             log(f"learning runs of state {task.state_label}: read from {stem}.json/.npz "
                 f"(the same sets, task, learner and seeds)")

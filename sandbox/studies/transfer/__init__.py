@@ -10,7 +10,7 @@ test to future work. The pre-registration, committed before any run: docs/transf
     env.py      PoseGrid, PoseTask: the state sees the robot's cell and heading and the box regions
     learner.py  BudgetParams, tabular SMDP Q-learning on a physics-time budget, TransferRun
     deep.py     SB3 DQN over FragmentActions and PPO on raw wheel control (extra "deep")
-    records.py  LearnJob, RunStore: learning runs stored with checksums, resumable
+    records.py  LearnJob, LEARNING_RUNS: learning runs as entries of the one store (store.Store)
     table.py    Values, the families of comparisons, the verdict table (verdicts.greater_family)
     figures.py  learning curves per task, the greedy policy's GIF
     outputs.py  what the command writes; study.py  scales, plan, jobs, run_transfer
@@ -23,12 +23,12 @@ from .tasks import BOX_TASKS, NOVELTY, TASKS, TransferTask, reachability
 from .sets import K, SET_NAMES, a_set, aprime_set, hand_set, random_set_for, source_jobs
 from .env import PoseGrid, PoseTask
 from .learner import BudgetParams, TransferRun, auc_of, tabular_run
-from .records import LearnJob, RunStore
+from .records import LEARNING_RUNS, LearnJob
 from .table import Values, markdown, read_part, recompute, verdict_doc
 from .study import SCALES, TransferScale, plan_transfer, run_transfer, stored_status
 
 __all__ = ["TransferTask", "TASKS", "BOX_TASKS", "NOVELTY", "reachability", "K", "SET_NAMES",
            "a_set", "aprime_set", "hand_set", "random_set_for", "source_jobs", "PoseGrid",
            "PoseTask", "BudgetParams", "TransferRun", "auc_of", "tabular_run", "LearnJob",
-           "RunStore", "Values", "markdown", "read_part", "recompute", "verdict_doc", "SCALES",
+           "LEARNING_RUNS", "Values", "markdown", "read_part", "recompute", "verdict_doc", "SCALES",
            "TransferScale", "plan_transfer", "run_transfer", "stored_status"]

@@ -17,7 +17,7 @@ from ..actions import FragmentSet, base_action_set
 from ..downstream import kept_set, random_set, turn_command
 from ...experiment import as_config
 from ...limits import check_int
-from ...store import Job
+from ...records import Job
 from ...world import WorldParams
 
 __all__ = ["K", "SET_NAMES", "RANDOM_TAG", "source_jobs", "a_set", "aprime_set",

@@ -22,11 +22,11 @@ from ...files import check_writable_folder, remove_stale_tmp
 from ...limits import check_choice, check_workers
 from ...manifest import Destinations, Producer, configuration
 from ...manifest import record as manifest_record
-from ...store import TrialStore
+from ...store import Store
 from ...verdicts import TestSpec
 from .env import PoseTask
 from .learner import BudgetParams, TransferRun, tabular_run
-from .records import LearnJob, RunStore
+from .records import LEARNING_RUNS, LearnJob
 from .sets import SET_NAMES, a_set, aprime_set, hand_set, random_set_for, source_jobs
 from .tasks import BOX_TASKS, NOVELTY, TASKS, TransferTask
 
@@ -153,7 +153,7 @@ def source_summaries(plan: TransferPlan, executor: Executor | None = None) -> di
     """The A and A' source trials, run into ``plan.store/trials`` if missing."""
     sc = plan.scale
     jobs = source_jobs(sc.source_seeds, sc.source_resets, sc.source_steps)
-    trials = TrialStore(plan.store / "trials")
+    trials = Store(plan.store / "trials")
     trials.run_missing(jobs["A"] + jobs["A'"], workers=plan.workers, executor=executor)
     return {name: trials.load_all(js) for name, js in jobs.items()}
 
@@ -170,7 +170,7 @@ def run_transfer(plan: TransferPlan, executor: Executor | None = None, log=print
     log("action sets: " + "; ".join(f"{n} (source {s}): K = {0 if fs is None else len(fs)}"
                                     for (n, s), fs in sets.items()))
     jobs = tabular_jobs(sc, sets) + (deep_jobs(sc, sets) if plan.deep else [])
-    runs = RunStore(plan.store / "runs")
+    runs = Store(plan.store / "runs", LEARNING_RUNS)
     runs.run_missing(jobs, compute, workers=plan.workers, executor=executor, label="learning runs")
     results = [(job, runs.load(job)) for job in jobs]
     files, doc = write_outputs(plan, sets, results, log)
@@ -184,13 +184,13 @@ def stored_status(plan: TransferPlan) -> list[str]:
     stored of those planned (lines of text). The source trials must be stored first."""
     sc = plan.scale
     jobs = source_jobs(sc.source_seeds, sc.source_resets, sc.source_steps)
-    trials = TrialStore(plan.store / "trials")
+    trials = Store(plan.store / "trials")
     missing = [j for js in jobs.values() for j in js if trials.load(j, read_only=True) is None]
     if missing:
         return [f"source trials: {len(missing)} of {sum(map(len, jobs.values()))} not stored yet in "
                 f"{plan.store / 'trials'}"]
     sets = study_sets(sc, {name: [trials.load(j, read_only=True) for j in js] for name, js in jobs.items()})
-    runs = RunStore(plan.store / "runs")
+    runs = Store(plan.store / "runs", LEARNING_RUNS)
     lines = ["source trials: all stored"]
     for label, group in (("tabular", tabular_jobs(sc, sets)), ("deep", deep_jobs(sc, sets))):
         for task in sc.tasks:
