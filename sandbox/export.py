@@ -20,7 +20,7 @@ index / back / next links; ``docs/*.md`` become pages of the pack (``docs/``) an
 ``worksheet.html`` (a printable worksheet) are written beside the index. Nothing in the pack
 names a folder of the exporting machine.
 
-The scale: ``paper`` runs the notebooks as a class does (``SANDBOX_SCALE=full``, figures read
+The scale: ``paper`` runs the notebooks as a class does (``SANDBOX_SCALE=paper``, figures read
 from the committed ``figures/``); ``quick`` makes every heavy cell small (the tests).
 """
 
@@ -39,7 +39,6 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 from typing import Callable, Sequence
 
 import nbformat
@@ -56,7 +55,7 @@ from .lessons.pack import (add_nav, clean, data_uri, handout_page, nav_bar, page
                            student_copy, teacher_copy)
 from .limits import check_choice
 from .manifest import may_write
-from .notebook import find_repo_root
+from .notebook import NOTEBOOK_SCALES, find_repo_root
 
 __all__ = ["EXPORT_SCALES", "CELL_TIMEOUT_S", "ExportPlan", "PageResult", "plan_export",
            "run_export", "tex_to_mathml", "markdown_to_html", "CoursePageExporter",
@@ -64,8 +63,7 @@ __all__ = ["EXPORT_SCALES", "CELL_TIMEOUT_S", "ExportPlan", "PageResult", "plan_
            "STUDENT_NOTEBOOKS", "rewrite_doc_links", "nav_bar", "handout_page", "worksheet_page",
            "doc_page"]
 
-# export --scale -> the notebooks' SANDBOX_SCALE (sandbox.notebook.NOTEBOOK_SCALES)
-EXPORT_SCALES = MappingProxyType({"paper": "full", "quick": "quick"})
+EXPORT_SCALES = tuple(NOTEBOOK_SCALES)  # export --scale: the notebooks' SANDBOX_SCALE, by the same names
 CELL_TIMEOUT_S = 3600  # s a single cell may run before the notebook counts as failed
 INDEX = "index.html"
 TEACHER = "teacher"              # the teacher copies' folder inside the pack
@@ -234,7 +232,7 @@ def plan_export(scale: str = "paper", out: "str | Path | None" = None,
                 figures: "str | Path | None" = None) -> ExportPlan:
     """Check the options (ValueError naming the option; nothing is created). ``out`` defaults to
     ``<repo>/runs/course-pack`` and may not lie inside ``figures/``; ``names`` picks notebooks."""
-    check_choice("--scale", scale, tuple(EXPORT_SCALES))
+    check_choice("--scale", scale, EXPORT_SCALES)
     root = find_repo_root(root)
     found = sorted((root / "notebooks").glob("*.ipynb"))
     if names is not None:
@@ -292,7 +290,7 @@ def execute(path: Path, plan: ExportPlan) -> tuple[object, str | None]:
         why = " ".join(str(error).split())[:160] or type(error).__name__
         return nbformat.v4.new_notebook(), f"{path.name}: not a readable notebook ({why}); skipped"
     started: list[int] = []
-    env = {**os.environ, "SANDBOX_SCALE": EXPORT_SCALES[plan.scale],
+    env = {**os.environ, "SANDBOX_SCALE": plan.scale,
            "SANDBOX_FIGURES": str(plan.figures)}
     client = NotebookClient(nb, timeout=plan.cell_timeout_s, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}},

@@ -48,7 +48,7 @@ PANEL_EPISODES = 4  # of 50,000 steps: a live panel's move answers in 1-2 s (ben
 class NotebookScale:
     """How big the heavy cells of a notebook are.
 
-    name: "full" (the classroom) or "quick" (the tests; ``SANDBOX_SCALE=quick``).
+    name: "paper" (the classroom: the paper's scale) or "quick" (the tests; ``SANDBOX_SCALE=quick``).
     root: the repository (the folder holding pyproject.toml).
     figures: the reproduction folder whose data/ and summary.json the figures are read from.
     panel_episodes, panel_steps: size of the ExperimentPanel's trial (episodes x steps).
@@ -99,17 +99,16 @@ class NotebookScale:
         root = Path(__file__).resolve().parent.parent  # the repository: shown relative to it
         shown = (self.figures.resolve().relative_to(root) if root in self.figures.resolve().parents
                  else f"…/{self.figures.name}")  # no folder of this machine in a page that is handed out
-        called = "paper" if self.name == "full" else self.name  # the tables' word for the full scale
-        return (f"**scale `{called}`** — figures from `{shown}`; live panel: "
+        return (f"**scale `{self.name}`** — figures from `{shown}`; live panel: "
                 f"{self.panel_episodes} episode(s) × {self.panel_steps * dt:g} s; recorded "
                 f"episode: {self.record_steps * dt:g} s after {self.record_learned} episode(s) "
                 f"of learning. Set `SANDBOX_SCALE=quick` for a small run.")
 
 
 NOTEBOOK_SCALES = MappingProxyType({
-    "full": MappingProxyType(dict(panel_episodes=PANEL_EPISODES, panel_steps=50_000,
-                                  record_steps=1500, record_learned=10,
-                                  record_steps_per_reset=50_000, anim_every=6, anim_dpi=60)),
+    "paper": MappingProxyType(dict(panel_episodes=PANEL_EPISODES, panel_steps=50_000,
+                                   record_steps=1500, record_learned=10,
+                                   record_steps_per_reset=50_000, anim_every=6, anim_dpi=60)),
     "quick": MappingProxyType(dict(panel_episodes=1, panel_steps=1000, record_steps=200,
                                    record_learned=1, record_steps_per_reset=2000, anim_every=20,
                                    anim_dpi=40)),
@@ -128,10 +127,10 @@ def find_repo_root(start: "str | Path | None" = None) -> Path:
 
 def notebook_scale(environ: Mapping[str, str] | None = None,
                    start: "str | Path | None" = None) -> NotebookScale:
-    """The notebooks' scale from ``SANDBOX_SCALE`` ("full", the default, or "quick") and
+    """The notebooks' scale from ``SANDBOX_SCALE`` ("paper", the default, or "quick") and
     ``SANDBOX_FIGURES`` (default: ``<repo>/figures``). ``environ`` defaults to os.environ."""
     env = os.environ if environ is None else environ
-    name = env.get("SANDBOX_SCALE", "").strip() or "full"
+    name = env.get("SANDBOX_SCALE", "").strip() or "paper"
     check_choice("SANDBOX_SCALE", name, tuple(NOTEBOOK_SCALES))
     root = find_repo_root(start)
     figures = env.get("SANDBOX_FIGURES", "").strip()

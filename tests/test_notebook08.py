@@ -21,7 +21,7 @@ NB = nbformat.read(ROOT / "notebooks" / "08_downstream_learning.ipynb", as_versi
 
 
 def _full_scale() -> NotebookScale:
-    return NotebookScale(name="full", root=ROOT, figures=ROOT / "figures", **NOTEBOOK_SCALES["full"])
+    return NotebookScale(name="paper", root=ROOT, figures=ROOT / "figures", **NOTEBOOK_SCALES["paper"])
 
 
 def test_every_answer_cell_shows_a_collapsed_answer():

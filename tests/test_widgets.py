@@ -149,12 +149,12 @@ def test_bad_parameters_name_themselves(kwargs, names):
 
 # --------------------------------------------------------------------------- scale switch
 
-def test_scale_defaults_to_full_and_the_repo_figures(tmp_path):
+def test_scale_defaults_to_paper_and_the_repo_figures(tmp_path):
     (tmp_path / "pyproject.toml").write_text("")
     deep = tmp_path / "notebooks" / "sub"
     deep.mkdir(parents=True)
     s = notebook_scale({}, start=deep)
-    assert s.name == "full" and not s.quick
+    assert s.name == "paper" and not s.quick
     assert s.root == tmp_path.resolve() and s.figures == tmp_path.resolve() / "figures"
     assert s.panel()["steps_per_reset"] == 50_000
 
@@ -172,9 +172,10 @@ def test_quick_scale_and_figures_folder_from_the_environment(tmp_path):
                                "seed": 3}
 
 
-def test_bad_scale_names_the_variable():
-    with pytest.raises(ValueError, match="SANDBOX_SCALE must be one of full, quick"):
-        notebook_scale({"SANDBOX_SCALE": "huge"})
+@pytest.mark.parametrize("name", ["huge", "full"])  # "full": the old name of the paper scale
+def test_bad_scale_names_the_variable(name):
+    with pytest.raises(ValueError, match=f"SANDBOX_SCALE must be one of paper, quick, got '?{name}"):
+        notebook_scale({"SANDBOX_SCALE": name})
 
 
 def test_repo_root_without_pyproject_falls_back_to_the_package(tmp_path):
