@@ -73,9 +73,9 @@ def _reproduce(args):
 
 
 def _sweep(args):
-    from .manifest import refuse_guarded
+    from .manifest import may_write
     from .sweep import format_cells, parse_grid, plan_sweep, run_sweep, trial_seeds
-    refuse_guarded(args.out)  # the CLI's sweep records nothing in a MANIFEST folder
+    may_write(args.out)  # the CLI's sweep records nothing in a MANIFEST folder
     plan = plan_sweep(parse_grid(args.grid), trial_seeds(args.trials, args.seed),
                       algorithm=args.algorithm, resets=args.resets, steps_per_reset=args.steps_per_reset,
                       workers=args.workers, out=args.out, setting_name=_setting(args))

@@ -50,7 +50,7 @@ from nbclient.exceptions import CellTimeoutError
 from nbconvert import HTMLExporter
 from nbconvert.filters.markdown_mistune import IPythonRenderer, MarkdownWithMath, MathInlineParser
 
-from .files import atomic_write_text, check_writable_folder, make_folder, provenance
+from .files import atomic_write_text, make_folder, provenance
 from .lessons.pack import (add_nav, clean, data_uri, handout_page, nav_bar, page, rewrite_doc_links,
                            student_copy, teacher_copy)
 from .limits import check_choice
@@ -248,8 +248,7 @@ def plan_export(scale: str = "paper", out: "str | Path | None" = None,
     if out.resolve() == committed or committed in out.resolve().parents:
         raise ValueError(f"--out must not lie inside {committed} (figures/ holds only what its "
                          f"documented commands make), got {str(out)!r}")
-    check_writable_folder(out)
-    may_write(out)  # nor in the package's figures/ or a folder a MANIFEST.json guards (resolved)
+    may_write(out)  # writable, and not in the package's figures/ or a folder a MANIFEST.json guards (resolved)
     figures = root / "figures" if figures is None else Path(figures)
     return ExportPlan(root=root, notebooks=tuple(found), out=out.resolve(), scale=scale,
                       figures=figures.resolve())

@@ -31,7 +31,7 @@ from typing import BinaryIO, Callable, Iterable, Iterator
 
 import numpy as np
 
-__all__ = ["atomic_write", "atomic_write_text", "make_folder", "save_png", "check_writable_folder", "check_path", "why_unwritable",
+__all__ = ["atomic_write", "atomic_write_text", "make_folder", "save_png", "check_path", "why_unwritable",
            "provenance", "WriteError", "DamagedFile", "reading", "read_json", "read_json_or_aside",
            "read_npz", "sha256_of", "move_aside", "remove_stale_tmp", "STALE_TMP_AGE_S"]
 
@@ -129,21 +129,10 @@ def check_path(path: "str | os.PathLike", option: str = "--out") -> Path:
     return Path(text)
 
 
-def check_writable_folder(folder: "str | os.PathLike", option: str = "--out") -> Path:
-    """Check that ``folder`` exists and is writable, or could be created: ValueError naming
-    ``option`` if not. Creates nothing (a command checks all its inputs before it writes)."""
-    if not str(folder).strip():  # Path("") would be the current folder
-        raise ValueError(f"{option} must be a folder, got an empty path")
-    check_path(folder, option)
-    why = why_unwritable(folder)
-    if why is None:
-        return Path(folder)
-    raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} ({why})")
-
-
 def why_unwritable(folder: "str | os.PathLike") -> str | None:
     """Why ``folder`` could neither be written nor created (a file in the way, a folder that
-    is not writable), or None if it can. Creates nothing."""
+    is not writable), or None if it can. Creates nothing. Commands ask ``manifest.may_write``,
+    the one "may I write here" check, which asks this first."""
     existing = Path(folder)
     try:
         while not existing.exists() and existing != existing.parent:

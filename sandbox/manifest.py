@@ -21,12 +21,12 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable
 
-from .files import atomic_write_text, check_path, check_writable_folder
+from .files import atomic_write_text, check_path, why_unwritable
 from .limits import DT
 from .params import A_READING
 
-__all__ = ["guard_maker", "MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "configuration", "guard",
-           "refuse_guarded", "record", "read", "may_write", "resolved", "REPOSITORY", "COMMITTED"]
+__all__ = ["MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "configuration", "guard",
+           "record", "read", "may_write", "resolved", "REPOSITORY", "COMMITTED", "STORE"]
 
 MANIFEST = "MANIFEST.json"
 REPOSITORY = Path(__file__).resolve().parent.parent  # default folders are relative to it
@@ -59,6 +59,9 @@ class Producer:
             return ""
         return ", ".join(f"{key} ({_short(old)}; this run: {_short(new)})"
                          for key, old, new in _differences(made.config, self.config))
+
+
+STORE = Producer("store", "a results store (sandbox/store.py)", "any", 0.0)  # may_write: a store's folder
 
 
 def _differences(old: dict, new: dict, prefix: str = "") -> list[tuple[str, object, object]]:
@@ -156,9 +159,9 @@ class Destinations:
             check_path(store, self.store_option)
         if read_only:
             return out, store
-        check_writable_folder(out)
+        _writable(out, "--out")
         if store is not None:
-            check_writable_folder(store, self.store_option)
+            _writable(store, self.store_option)
         documented = self.documented(scale, out, store)
         maker = producer or self.producer(scale)
         hint = f"`python -m sandbox {self.kind} --scale {self.full}`, into its default folders"
@@ -269,11 +272,13 @@ def _governing(target: Path) -> Path | None:
 def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Producer | None = None,
               names: Iterable[str] | None = None, replace: bool = False,
               documented: bool | None = None, within: "str | os.PathLike | None" = None,
-              guard_files: bool = True, hint: str = "") -> Path:
+              guard_files: bool = True, hint: str = "", file: bool = False) -> Path:
     """The one "may I write here" check of every command; ValueError naming ``option`` if not.
     Creates nothing. Paths are compared RESOLVED (``..``, symlinks), so no spelling reaches
-    around it.
+    around it. ``path`` is a folder (``file``: the path of one file to write).
 
+    - The folder must exist and be writable, or could be created (``files.why_unwritable``).
+    - ``producer`` ``STORE``: a results store's folder (no MANIFEST files; ``within`` itself).
     - Inside the repository's committed ``figures/`` a file comes only from its documented
       command at full scale: ``documented`` True (the caller knows: the full scale into its
       default folders), or None: every one of ``names`` is already in the folder's MANIFEST,
@@ -284,9 +289,18 @@ def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Pro
       itself, or below it only into its own ``within`` folder (a store inside its out).
     ``hint`` names, in a refusal inside figures/, who may write there.
     - Into a MANIFEST folder, ``guard`` then refuses to replace a file a larger run made, or
-      (unless ``replace``) one of another configuration; ``guard_files`` False skips it (a
-      store holds no MANIFEST files).
+      (unless ``replace``) one of another configuration, and a file of ``names`` another
+      command made (``_made_by_another``); ``guard_files`` False skips both.
     Returns ``path`` as given."""
+    if file:
+        _file_writable(Path(path), option)
+        _made_by_another(path, producer, option, replace)
+        may_write(Path(path).parent, option=option, producer=producer, names=[Path(path).name],
+                  replace=replace, documented=documented, within=within, guard_files=guard_files, hint=hint)
+        return Path(path)
+    if producer is STORE:
+        within, guard_files = path if within is None else within, False
+    _writable(path, option)
     target = resolved(path, option)
     committed = Path(os.path.realpath(COMMITTED))
     if _inside(target, committed):
@@ -300,7 +314,7 @@ def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Pro
                              f"whose files come only from the commands its {MANIFEST} names, at full "
                              f"scale{only}: choose another {option}")
         if guard_files:
-            guard(target, producer, wanted, option, replace, shown=path)
+            _guard_names(target, producer, wanted, option, replace, path)
         return Path(path)
     link = _link_into(target, committed)
     if link is not None:
@@ -320,8 +334,34 @@ def may_write(path: "str | os.PathLike", *, option: str = "--out", producer: Pro
                              f"the commands its {MANIFEST} names: choose another {option}")
         return Path(path)
     if guard_files:
-        guard(target, producer, names, option, replace, shown=path)
+        _guard_names(target, producer, names, option, replace, path)
     return Path(path)
+
+
+def _guard_names(target: Path, producer: Producer, names, option: str, replace: bool, shown) -> None:
+    """``guard``, then ``_made_by_another`` on each of ``names``."""
+    names = None if names is None else list(names)
+    guard(target, producer, names, option, replace, shown=shown)
+    for name in names or ():
+        _made_by_another(Path(shown) / name, producer, option, replace)
+
+
+def _file_writable(path: Path, option: str) -> None:
+    """ValueError naming ``option`` unless a file can be written at ``path`` (creates nothing)."""
+    if path.is_dir():
+        raise ValueError(f"{option} must be a file path, got the folder {str(path)!r}")
+    why = why_unwritable(path.parent)
+    if why is not None:
+        raise ValueError(f"{option} must be a writable file path, got {str(path)!r} ({why})")
+
+
+def _writable(folder: "str | os.PathLike", option: str) -> None:
+    """ValueError naming ``option`` unless ``folder`` exists and is writable, or could be
+    created (creates nothing)."""
+    check_path(folder, option)
+    why = why_unwritable(folder)
+    if why is not None:
+        raise ValueError(f"{option} must be a writable folder, got {str(folder)!r} ({why})")
 
 
 def _recorded(target: Path, producer: Producer, names: list[str] | None, option: str, shown) -> bool:
@@ -415,8 +455,8 @@ def guard(folder: "str | os.PathLike", producer: Producer, names: Iterable[str] 
                              f"{option}, or add --replace to regenerate it on purpose")
 
 
-def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: str = "--out",
-                replace: bool = False) -> None:
+def _made_by_another(path: "str | os.PathLike", producer: Producer | None, option: str = "--out",
+                     replace: bool = False) -> None:
     """ValueError naming ``option`` if the file at ``path`` is in its folder's MANIFEST and was
     made by another command: another kind, or the same kind with other options (``producer``
     None: a command that never writes MANIFEST files, such as ``actions``). ``replace`` lets a
@@ -433,14 +473,6 @@ def guard_maker(path: "str | os.PathLike", producer: Producer | None, option: st
     hint = " or add --replace" if producer is not None and made.kind == producer.kind else ""
     raise ValueError(f"{option} {str(path)!r} was made by `{made.command}` ({made.scale}); this "
                      f"command would replace it: choose another {option}{hint}")
-
-
-def refuse_guarded(folder: "str | os.PathLike", option: str = "--out") -> None:
-    """ValueError naming ``option`` if ``folder`` (resolved) lies in the repository's committed
-    ``figures/`` or at or below a folder holding a MANIFEST.json: their files come only from
-    the commands MANIFEST names, so a command that records nothing there (run, sweep,
-    actions) writes elsewhere (``may_write`` with no producer). Creates nothing."""
-    may_write(folder, option=option)
 
 
 def record(folder: "str | os.PathLike", producer: Producer, paths: Iterable["str | os.PathLike"]) -> Path:

@@ -24,10 +24,10 @@ from .analysis import TrialSummary, cover_rate_band, group
 from .claims import claim_descriptions, evaluate_claims
 from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, record_episode,
                          run_trials, setting, validate_run_size)
-from .files import (atomic_write_text, check_writable_folder, provenance,
+from .files import (atomic_write_text, provenance,
                     read_json_or_aside, remove_stale_tmp, save_png)
 from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
-from .manifest import Destinations, Producer, configuration, refuse_guarded
+from .manifest import Destinations, Producer, configuration, may_write
 from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
@@ -75,8 +75,7 @@ def plan_run(algorithm: str, overrides: dict, *, resets: int, steps_per_reset: i
     check_int("trials", trials, 1, MAX_TRIALS)
     check_seed(seed, trials)
     check_workers(workers)
-    check_writable_folder(out)
-    refuse_guarded(out)
+    may_write(out)  # writable, and no MANIFEST folder: run records nothing there
     world = chosen.world()
     plan = RunPlan(Config(chosen.explorer(params, world), world, _label(algorithm, overrides)),
                    tuple(range(seed, seed + trials)), resets, steps_per_reset, workers, Path(out))

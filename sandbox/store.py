@@ -37,14 +37,13 @@ from .analysis import TrialSummary, summarize
 from .experiment import run_trial
 from .files import DamagedFile, atomic_write, atomic_write_text, make_folder, move_aside, read_json, remove_stale_tmp, sha256_of
 from .locks import EntryLocks
-from .manifest import Producer, may_write
+from .manifest import STORE, may_write
 from .records import RECORD, TRIALS, Job, Kind, Reader
 from .workers import pool_for
 
 __all__ = ["Store", "FolderBusy"]
 
 _RUN_LOCK = "run"  # run.lock: held while a run writes into a folder that holds one run
-_MAKER = Producer("store", "a results store", "any", 0.0)  # a store holds no MANIFEST files
 
 
 class FolderBusy(RuntimeError):
@@ -82,8 +81,7 @@ class Store(Reader):
     def _guard(self) -> None:
         """``manifest.may_write`` on the folder, once (ValueError naming ``option``)."""
         if not self._allowed:
-            may_write(self.folder, option=self.option, producer=_MAKER, documented=self.documented,
-                      within=self.folder, guard_files=False,
+            may_write(self.folder, option=self.option, producer=STORE, documented=self.documented,
                       hint="only the documented full-scale command keeps its store there")
             self._allowed = True
 

@@ -56,8 +56,9 @@ from .params import ExplorerParams, preset
 from .analysis import TrialSummary
 from .experiment import DEFAULT_SETTING, Config, as_config, setting, validate_run_size
 from .files import atomic_write_text
-from .files import check_writable_folder, remove_stale_tmp
+from .files import remove_stale_tmp
 from .limits import MAX_SEED, MAX_SWEEP_CELLS, MAX_TRIALS, check_int, check_seed, check_workers, is_int, is_real
+from .manifest import STORE, may_write
 from .records import Job
 from .store import Store
 from .workers import WORKER_TIMEOUT_S, ClusterError
@@ -167,7 +168,7 @@ def plan_sweep(grid: Mapping[str, Sequence], seeds: Iterable[int], *, algorithm:
     validate_run_size(resets, steps_per_reset)
     check_workers(workers)
     out = Path(out)
-    check_writable_folder(out)
+    may_write(out, producer=STORE)  # a store: writable, never through a link into figures/
     return SweepPlan(label, normalized, tuple(cells), seeds, int(resets), int(steps_per_reset),
                      workers, out)
 

@@ -820,3 +820,53 @@ def test_the_colour_finder(tmp_path):
     assert literal_colours(path) == [(1, "#abc"), (3, "0.3"), (4, "white"), (5, "k"),
                                      (6, "#8a4b00"), (7, "C0"), (9, "black"), (9, "tab:blue"),
                                      (9, "white"), (10, "#AABBCC")]
+
+
+# --------------------------------------------------------------------------- panels read only
+
+PANEL_FORBIDDEN = ("sandbox.store", "sandbox.sweep", "sandbox.locks")  # the store's writer and the sweeps
+PANEL_FORBIDDEN_PACKAGES = ("dask", "distributed")
+
+
+def _top_imports(path: Path) -> set[str]:
+    """Top-level names of the packages ``path`` imports when it is imported (not in functions)."""
+    found = set()
+
+    def visit(node, deferred: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if not deferred and isinstance(child, ast.Import):
+                found.update(a.name.split(".")[0] for a in child.names)
+            elif not deferred and isinstance(child, ast.ImportFrom) and not child.level and child.module:
+                found.add(child.module.split(".")[0])
+            visit(child, deferred or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)))
+
+    visit(_parse(path), False)
+    return found
+
+
+def test_the_panels_import_no_store_writer_sweep_or_dask():
+    """Importing any module of sandbox/widgets/ runs no module of the store's writer (store,
+    locks), no sweep and no Dask, however deep (imports inside functions are not run)."""
+    graph = import_graph()
+    paths = {module_name(p): p for p in modules()}
+    found = []
+    for start in sorted(n for n in graph if n == "sandbox.widgets" or n.startswith("sandbox.widgets.")):
+        seen, todo, via = {start}, [start], {start: None}
+        while todo:
+            here = todo.pop()
+            for there, site in graph[here].items():
+                if not site.deferred and there not in seen:
+                    seen.add(there)
+                    via[there] = here
+                    todo.append(there)
+        bad = [m for m in seen if m in PANEL_FORBIDDEN]
+        bad += [f"{m} (imports {pkg})" for m in seen for pkg in PANEL_FORBIDDEN_PACKAGES
+                if pkg in _top_imports(paths[m])]
+        for name in sorted(bad):
+            chain, at = [], name.split(" ")[0]
+            while at is not None:
+                chain.append(at)
+                at = via[at]
+            found.append(f"{start} reaches {name}: {' <- '.join(chain)}")
+    assert not found, ("a panel imports the machine that writes results (read them through "
+                       "sandbox/records.py, the store's reader):\n" + "\n".join(found))

@@ -40,10 +40,10 @@ from ..effects import effect_of, empty_field, name_effect
 from ..params import preset
 from ..episodes import play_from_rest
 from ..experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
-from ..files import check_writable_folder, remove_stale_tmp
+from ..files import remove_stale_tmp
 from ..limits import (MAX_GIF_FRAGMENTS, MAX_GIF_PIXELS, MAX_GIF_SECONDS, MAX_RESETS, MAX_SEED,
                      MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real)
-from ..manifest import Producer, configuration, guard_maker, may_write
+from ..manifest import Producer, configuration, may_write
 from ..manifest import record as manifest_record
 from ..world import WorldParams
 from .learning import (LEARNING_GIF, CounterStats, LearningRequest, episode_counts, learning_cards,
@@ -173,13 +173,9 @@ def check_out(out, folder: bool = False, request: "GifRequest | None" = None,
         raise ValueError(f"--out must be a GIF file, got the folder {str(out)!r}")
     if not folder and out.suffix.lower() != ".gif":
         raise ValueError(f"--out must be a file ending in .gif, got {str(out)!r}")
-    target = check_writable_folder(out if folder else out.parent)
-    if request is not None:
-        producer = _producer(request, folder)
-        names = FIGURE_GIFS if folder else [out.name]
-        may_write(target, producer=producer, names=names, replace=replace)
-        for name in names:
-            guard_maker(target / name, producer, replace=replace)
+    if request is not None:  # without one, the command that writes asks may_write before it runs
+        may_write(out if folder else out.parent, producer=_producer(request, folder),
+                  names=FIGURE_GIFS if folder else [out.name], replace=replace)
     return out
 
 

@@ -25,7 +25,7 @@ from ..bootstrap import bootstrap_stat, percentile_ci
 from ..experiment import DEFAULT_SETTING, PRESET_LABELS, record_episode, setting
 from ..files import remove_stale_tmp
 from ..limits import MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_int, check_real
-from ..manifest import Producer, configuration, guard_maker, may_write
+from ..manifest import Producer, configuration, may_write
 from ..manifest import record as manifest_record
 from ..reproduce import load_results
 from ..verdicts import TestSpec
@@ -245,7 +245,6 @@ def learning_gif(request: LearningRequest, path, replace: bool = False) -> Path:
     path = Path(path)
     producer = _learning_producer(request)
     may_write(path.parent, producer=producer, names=[path.name], replace=replace)
-    guard_maker(path, producer, replace=replace)
     remove_stale_tmp(path.parent)
     chosen, random = learning_records(request)
     label = PRESET_LABELS.get(request.algorithm, request.algorithm)

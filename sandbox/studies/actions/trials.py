@@ -14,8 +14,8 @@ import numpy as np
 from ...analysis import TrialSummary
 from ...episodes import play_from_rest
 from ...experiment import TrialResult
-from ...files import DamagedFile, read_json, why_unwritable
-from ...manifest import guard_maker, refuse_guarded
+from ...files import DamagedFile, read_json
+from ...manifest import may_write
 from ...params import A_READING
 from ...records import RECORD, TRIALS, check_checksums
 from ...world import WorldParams
@@ -121,15 +121,7 @@ def _check_store_record(stem: Path) -> None:
 def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
     """Make sure a file can be written at ``path`` (its folder exists and is writable, or could
     be created: the write creates it); ValueError otherwise. Creates nothing."""
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{option} must be a file path, got the folder {str(path)!r}")
-    why = why_unwritable(path.parent)
-    if why is not None:
-        raise ValueError(f"{option} must be a writable file path, got {str(path)!r} ({why})")
-    guard_maker(path, None, option)  # a file another command made (figures/summary.json) stays
-    refuse_guarded(path, option)  # and no new file beside them
-    return path
+    return may_write(path, option=option, file=True)  # nor into a MANIFEST folder (run records nothing there)
 
 
 def action_set_gif(action_set: BaseActionSet, path, *, max_actions: int | None = None,

@@ -18,9 +18,9 @@ from types import MappingProxyType
 import numpy as np
 
 from ...experiment import DEFAULT_SETTING
-from ...files import check_writable_folder, remove_stale_tmp
+from ...files import remove_stale_tmp
 from ...limits import check_choice, check_workers
-from ...manifest import Destinations, Producer, configuration
+from ...manifest import STORE, Destinations, Producer, configuration, may_write
 from ...manifest import record as manifest_record
 from ...store import Store
 from ...verdicts import TestSpec
@@ -101,7 +101,7 @@ def plan_transfer(scale: str = "paper", out=None, store=None, *, deep: bool = Fa
     out, store = FOLDERS.resolve(scale, out, store, producer(sc, deep), replace, read_only=status)
     if not status:  # a file where a store's folder belongs: refused now, not after a computation
         for part in ("trials", "runs"):
-            check_writable_folder(store / part, "--store")
+            may_write(store / part, option="--store", producer=STORE)
     return TransferPlan(sc, out, store, bool(deep), workers)
 
 
