@@ -14,7 +14,7 @@ from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -33,6 +33,9 @@ from .manifest import record as manifest_record
 from .motion import peak_mass
 from .records import RUN_TRIALS, Job, Reader
 from .world import WorldParams
+
+if TYPE_CHECKING:
+    from .store import Store
 
 __all__ = ["RunPlan", "plan_run", "execute_run", "demo", "format_summary", "REPRODUCE_SCALES",
            "ReproduceScale", "paper_configs", "study_configs", "check_reproduce", "reproduce", "Reproduction",
@@ -55,8 +58,11 @@ class RunPlan:
         from .store import Store  # the writer only when a run writes: a panel reads this module
         return Store(self.out, RUN_TRIALS, option="--out")
 
+    def job(self, seed: int) -> Job:
+        return Job(self.config, seed, self.resets, self.steps_per_reset)
+
     def jobs(self) -> list[Job]:
-        return [Job(self.config, seed, self.resets, self.steps_per_reset) for seed in self.seeds]
+        return [self.job(seed) for seed in self.seeds]
 
 
 def _label(algorithm: str, overrides: dict) -> str:
@@ -117,7 +123,7 @@ def execute_run(plan: RunPlan, executor: Executor | None = None) -> list[TrialRe
         progress = _Progress(len(missing), plan.resets * plan.steps_per_reset)
 
         def store(result: TrialResult) -> None:
-            folder.save(plan.jobs()[plan.seeds.index(result.seed)], result)
+            folder.save(plan.job(result.seed), result)
             stored[result.seed] = result
             progress(result)
 

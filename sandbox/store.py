@@ -30,7 +30,6 @@ import os
 import sys
 import time
 from concurrent.futures import Executor, as_completed
-from pathlib import Path
 from typing import Callable, Iterable
 
 from .analysis import TrialSummary, summarize
