@@ -10,7 +10,7 @@ cycle). The paper's wing:
                         alternative readings and the fragment types, atomic writes, bounds
                         and DT, MANIFEST.json, worker pools, lock files
     experiment, episodes                    trials and their results; the one play loop
-    analysis, motion, effects, verdicts, bootstrap, intervals, claims, store, run_folder, render/
+    analysis, motion, effects, verdicts, bootstrap, intervals, claims, records, store, render/
                         eqs 20-21 and summaries, what a fragment does to the robot,
                         statistics and the seven claims, the trial store and run --out,
                         drawing the world and GIFs

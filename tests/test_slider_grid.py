@@ -14,7 +14,7 @@ import pytest
 from sandbox.cli import main
 from sandbox.slider_grid import GRID_FILE, SliderGrid
 from sandbox.studies.slider_grid_maker import GRID_SCALES, grid_plans, make_grid
-from sandbox.store import TrialStore
+from sandbox.store import Store
 from sandbox.sweep import parse_grid, plan_sweep, trial_seeds
 
 
@@ -27,9 +27,9 @@ def quick_grid(tmp_path_factory):
 def _cell_summaries(out, r_r, l_u):
     spec = GRID_SCALES["quick"]
     a, random = grid_plans(spec, out / "store")
-    store = TrialStore(out / "store" / "A" / "trials")
+    store = Store(out / "store" / "A" / "trials")
     jobs = [j for j in a.jobs if (j.config.explorer.r_r, j.config.explorer.l_u) == (r_r, l_u)]
-    return store.load_all(jobs), TrialStore(out / "store" / "random" / "trials").load_all(random.jobs)
+    return store.load_all(jobs), Store(out / "store" / "random" / "trials").load_all(random.jobs)
 
 
 def test_each_cell_is_the_aggregate_of_its_own_trials(quick_grid):
@@ -117,7 +117,7 @@ def test_the_reader_loads_no_sweep_store_or_dask_code():
     grid panel's own imports name the reader and never the maker."""
     code = ("import sys, sandbox.slider_grid; print(' '.join(sorted(m for m in sys.modules if "
             "m.split('.')[0] in ('dask', 'distributed') or m in ('sandbox.sweep', 'sandbox.store', "
-            "'sandbox.run_folder', 'sandbox.locks') or m.startswith('sandbox.studies'))))")
+            "'sandbox.records', 'sandbox.locks') or m.startswith('sandbox.studies'))))")
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert loaded.stdout.split() == []
     panel = ast.parse((Path(__file__).parent.parent / "sandbox" / "widgets" / "grid.py").read_text())

@@ -1,7 +1,7 @@
 """The pre-registered protocols 1 and 2 (docs/protocol.md and its addendum) behind
 ``python -m sandbox claims [--protocol 2]``, as one table of stages (``STAGE_TABLE``).
 
-Protocol 1, each stage resumable (trials live in a ``TrialStore``):
+Protocol 1, each stage resumable (trials live in a ``store.Store``):
 calibrate  Random alone on every candidate setting; the world is frozen by criteria R1-R3.
 select     A with each candidate discard reading (``READINGS``) on selection seeds; the
            reading is frozen by a criterion on A's own runs (median n(U_I) >= 5, then the
@@ -47,7 +47,8 @@ from ..manifest import Destinations, Producer, configuration
 from ..manifest import record as manifest_record
 from ..motion import share_within
 from ..params import A_READING
-from ..store import Job, TrialStore
+from ..records import Job
+from ..store import Store
 from ..world import WorldParams
 
 __all__ = ["FidelityScale", "Protocol2Scale", "FIDELITY_SCALES", "PROTOCOL2_SCALES", "SCALES",
@@ -185,7 +186,7 @@ def choose_setting(rows: list[dict]) -> dict:
     raise ValueError("no calibration rows")
 
 
-def calibrate(scale: FidelityScale, store: TrialStore, *, workers: int | None = None,
+def calibrate(scale: FidelityScale, store: Store, *, workers: int | None = None,
               executor: Executor | None = None) -> dict:
     """Stage 1: run (or resume) Random on every setting; the table and the frozen setting."""
     jobs = calibration_jobs(scale)
@@ -333,7 +334,7 @@ def choose_reading(rows: list[dict], protocol: int = 1) -> dict:
     return SELECTIONS[protocol].choose(rows)
 
 
-def select(scale, store: TrialStore, setting_name: str, *, protocol: int = 1,
+def select(scale, store: Store, setting_name: str, *, protocol: int = 1,
            workers: int | None = None, executor: Executor | None = None) -> dict:
     """Stage select: A with every candidate reading of ``protocol``; the chosen reading."""
     jobs = selection_jobs(scale, setting_name, protocol)
@@ -368,7 +369,7 @@ def claim_jobs(scale: FidelityScale, configs: dict[str, Config], trials: int,
             for group, c in configs.items()}
 
 
-def claims_stage(scale: FidelityScale, store: TrialStore, setting_name: str, reading: str, *,
+def claims_stage(scale: FidelityScale, store: Store, setting_name: str, reading: str, *,
                  workers: int | None = None, executor: Executor | None = None,
                  seed0: int = CLAIM_SEED0) -> dict:
     """Stage 3: the five groups on fresh seeds; the seven verdicts with their descriptions."""
@@ -421,7 +422,7 @@ def map_columns(reading: str) -> list[str]:
     return [*MAP_READINGS, new, "A'"]
 
 
-def _map_cells(scale, store: TrialStore, cells_jobs: dict, kw: dict) -> list[dict]:
+def _map_cells(scale, store: Store, cells_jobs: dict, kw: dict) -> list[dict]:
     """Run the jobs of every map cell {(setting, column): {group: jobs}}; each cell's verdicts."""
     store.run_missing([j for cell in cells_jobs.values() for js in cell.values() for j in js], **kw)
     times = checkpoints_s(scale)
@@ -439,7 +440,7 @@ def _trials(cells_jobs: dict) -> int:
     return len({j.key for cell in cells_jobs.values() for js in cell.values() for j in js})
 
 
-def map_stage(scale: FidelityScale, store: TrialStore, chosen_setting: str, reading: str, *,
+def map_stage(scale: FidelityScale, store: Store, chosen_setting: str, reading: str, *,
               workers: int | None = None, executor: Executor | None = None,
               settings: list[str] | None = None) -> dict:
     """Protocol 1's map: the seven verdicts per (setting, column) cell, ``map_trials`` each."""
@@ -606,7 +607,7 @@ def _run(plan: ClaimsPlan, doc: dict, part: dict, executor: Executor | None) -> 
     """Run (or resume) ``plan.protocol``'s stages up to ``plan.until``; write claims.json
     (with ``part`` in it) and its figures after each stage."""
     started = time.perf_counter()
-    store, path = TrialStore(plan.store / "trials"), plan.out / "claims.json"
+    store, path = Store(plan.store / "trials"), plan.out / "claims.json"
     kw = dict(workers=plan.workers, executor=executor)
     names = stage_names(plan.protocol)
     for stage in (s for s in STAGE_TABLE if s.protocol == plan.protocol):

@@ -11,9 +11,10 @@ from typing import Sequence
 
 from ...analysis import TrialSummary
 from ...experiment import TrialResult
-from ...files import DamagedFile, read_json, sha256_of, why_unwritable
-from ...manifest import guard_maker, refuse_guarded
+from ...files import DamagedFile, read_json
+from ...manifest import may_write
 from ...params import A_READING
+from ...records import RECORD, TRIALS, check_checksums
 
 _TRIAL_FORMAT = "sandbox.TrialResult/1"  # what TrialResult.save writes into its .json
 _SUMMARY_FORMAT = "sandbox.TrialSummary/2"  # a stored summary that keeps its final U_I
@@ -103,28 +104,16 @@ def load_trials(files: Sequence) -> list:
 
 
 def _check_store_record(stem: Path) -> None:
-    """A trial store entry (``<key>.job.json`` beside it) must match the sha256 its record
-    holds for its .npz and .json (sandbox/store.py); DamagedFile naming the file if not."""
-    record = stem.with_name(stem.name + ".job.json")
-    if not record.exists():
-        return
-    checksums = read_json(record).get("sha256") or {}
-    for kind, expected in checksums.items():
-        path = stem.with_name(f"{stem.name}.{kind}")
-        if sha256_of(path) != expected:
-            raise DamagedFile(path, "its sha256 differs from the one in its job record")
+    """A store's entry (its record ``<stem>.job.json`` beside it) must match the sha256 its
+    record holds for its .npz and .json (the one record format, sandbox/records.py);
+    DamagedFile naming the file if not."""
+    record = stem.with_name(stem.name + RECORD)
+    if record.exists():
+        check_checksums(read_json(record), {p: stem.with_name(f"{stem.name}.{p}") for p in TRIALS.parts})
 
 
 def check_out(path: "str | os.PathLike", option: str = "--out") -> Path:
     """Make sure a file can be written at ``path`` (its folder exists and is writable, or could
     be created: the write creates it); ValueError otherwise. Creates nothing."""
-    path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{option} must be a file path, got the folder {str(path)!r}")
-    why = why_unwritable(path.parent)
-    if why is not None:
-        raise ValueError(f"{option} must be a writable file path, got {str(path)!r} ({why})")
-    guard_maker(path, None, option)  # a file another command made (figures/summary.json) stays
-    refuse_guarded(path, option)  # and no new file beside them
-    return path
+    return may_write(path, option=option, file=True)  # nor into a MANIFEST folder (run records nothing there)
 
