@@ -21,7 +21,7 @@ import numpy as np
 
 from ..actions import FragmentSet, empty_field
 from ...params import preset
-from ...episodes import EpisodeRecord, play_from_rest, record_fragments
+from ...episodes import EpisodeRecord, record_fragments
 from ...experiment import DEFAULT_SETTING, Config, TrialResult, as_config, run_trial
 from ...files import atomic_write, atomic_write_text, remove_stale_tmp
 from ...limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
@@ -236,16 +236,15 @@ def _base_action_gifs(plan: DownstreamPlan, a_set) -> list[Path]:
     """gif_base_action_<k>.gif, one per base action of A's set; those a downstream run made
     for a larger set go (MANIFEST.json says who made each; another command's or the user's
     own file stays)."""
-    from ...render import fragment_gif
+    from ...gifs import fragments_gif  # matplotlib only when a GIF is asked for
 
     sc, field = plan.scale, empty_field(plan.task.world)
     gifs = []
     for k, b in enumerate(a_set, 1):
         label = f"base action {k}/{len(a_set)} of A: {b.name} ({100 * b.credit_share:.0f}% credit)"
         actions = np.asarray(b.actions, dtype=float).reshape(-1, 2)
-        gifs.append(fragment_gif(play_from_rest([actions], field), [actions],
-                                 plan.out / f"gif_base_action_{k}.gif", params=field,
-                                 labels=[label], every=2, fps=20, dpi=sc.gif_dpi))
+        gifs.append(fragments_gif([actions], plan.out / f"gif_base_action_{k}.gif", params=field,
+                                  labels=[label], every=2, fps=20, dpi=sc.gif_dpi))
     made = manifest_read(plan.out)  # only what a downstream run made goes, never another's file
     for stale in plan.out.glob("gif_base_action_*.gif"):  # left by a run with a larger set
         tail = stale.stem.rsplit("_", 1)[-1]
