@@ -39,7 +39,7 @@ from pymunk._chipmunk_cffi import lib as _cp
 
 from .limits import DT, check_choice, check_int, check_real
 
-__all__ = ["WorldParams", "World", "region_of", "MOTORS"]
+__all__ = ["WorldParams", "World", "region_of", "MOTORS", "StartPose"]
 
 # Collision filter categories: solid bodies collide with solid bodies; region sensors only
 # with box-centre points.
@@ -183,6 +183,16 @@ def region_of(xy: np.ndarray, params: WorldParams = WorldParams()) -> np.ndarray
     return 1 + col + n * row
 
 
+@dataclass(frozen=True)
+class StartPose:
+    """A start state other than the built one: robot (x, y, heading) in m, m, rad and each
+    box's centre (x, y) in m (boxes unrotated, everything at rest)."""
+
+    robot: tuple[float, float, float]
+    boxes: tuple[tuple[float, float], ...]
+
+
+
 class World:
     """The pymunk world. ``reset()`` rebuilds it at the start; ``run(actions)`` plays a piece.
 
@@ -219,6 +229,53 @@ class World:
         self._samples: list[list[float]] = []
         self._sampled_bodies = [b._body for b in (self.robot, *self.boxes)]
         self._region = [int(r) for r in region_of(self.box_positions(), p)]
+        self._built_start = StartPose(self.robot_pose(), tuple(map(tuple, self.box_positions())))
+        return np.array(self._region, dtype=np.int64)
+
+    def reset_in_place(self, start: StartPose | None = None) -> np.ndarray:
+        """A cheap reset: the same space, its bodies put back at rest at ``start`` (a
+        StartPose; None: the start ``reset()`` builds). Returns s(0), shape (n_boxes,).
+
+        Every joint is replaced by a new one (a joint keeps its accumulated impulse, which
+        Chipmunk warm-starts from), added in the build order (the solver's order). What stays
+        is the space: its broad-phase tree and its cached contacts. **Not bit-identical to
+        ``reset()``**: the tree of the last episode orders later contacts differently, so an
+        episode with several contacts at once can end elsewhere (29 of 100 random 60 s
+        episodes differ; tests/test_world_reset.py). A run of episodes that uses it only is
+        still reproducible bit for bit (same seed, same results). docs/transfer.md,
+        "Protocol 2", names the reset each study uses.
+        """
+        p, space = self.params, self.space
+        if start is None:
+            start = self._built_start
+        for joint in reversed(self._joints):
+            space.remove(joint)
+        fresh = []
+        for old in self._joints:
+            if isinstance(old, pymunk.GearJoint):
+                new = pymunk.GearJoint(old.a, old.b, old.phase, old.ratio)
+            else:
+                new = pymunk.PivotJoint(old.a, old.b, old.anchor_a, old.anchor_b)
+                new.collide_bodies = old.collide_bodies
+            new.max_bias, new.max_force = old.max_bias, old.max_force
+            space.add(new)
+            fresh.append(new)
+        self._joints = fresh
+        x, y, heading = start.robot
+        for body, xy, angle in [(self.robot, (x, y), heading)] + [
+                (b, xy, 0.0) for b, xy in zip(self.boxes, start.boxes)]:
+            body.position, body.angle = tuple(xy), angle
+            body.velocity, body.angular_velocity = (0.0, 0.0), 0.0
+            body.force, body.torque = (0.0, 0.0), 0.0
+        for side, track in zip((+1, -1), self._tracks):
+            track.position = self.robot.local_to_world((0.0, side * p.wheel_track / 2))
+            track.velocity, track.angular_velocity, track.angle = (0.0, 0.0), 0.0, 0.0
+        for body in (self.robot, *self.boxes):
+            space.reindex_shapes_for_body(body)
+        self.steps = 0
+        self._samples = []
+        self._events.clear()
+        self._region[:] = [int(r) for r in region_of(self.box_positions(), p)]
         return np.array(self._region, dtype=np.int64)
 
     def _solid(self, shape: pymunk.Shape, friction: float) -> None:
@@ -256,6 +313,7 @@ class World:
             wheel.collide_bodies = False
             self.space.add(track, wheel)
             self._tracks.append(track)
+        self._joints = [c for c in self.space.constraints]  # build order: wheels, then boxes
 
     def _add_boxes(self) -> None:
         p, static = self.params, self.space.static_body
@@ -277,6 +335,7 @@ class World:
                 joint.max_bias = 0.0
                 joint.max_force = limit
                 self.space.add(joint)
+                self._joints.append(joint)
             point = pymunk.Circle(box, 0.0)
             point.sensor = True
             point.collision_type = _POINT_TYPE0 + i
@@ -450,3 +509,4 @@ class World:
 
     def _sample_array(self) -> np.ndarray:
         return np.array(self._samples, dtype=float).reshape(-1, 1 + self.params.n_boxes, 3)
+
