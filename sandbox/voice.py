@@ -505,3 +505,35 @@ def cannot_tell(d: float, *, names: Sequence[str] = ("x", "y"), what: str = "r_s
         turn = "; it points the other way from " if against else "; "
         reason += f"{turn}{stored_as}, which say {stored.text}"
     return Statement(f"{what}: {x} − {y}", f"{one} cannot tell", reason, d)
+
+
+# --------------------------------------------------------------------------- transfer, protocol 2
+
+def say_transfer2(part: Mapping, n_sources: int) -> Statement:
+    """One registered comparison of the transfer study's protocol 2 (docs/transfer.md):
+    ``part`` a comparison of ``studies.transfer.study2.decide`` (label "A − X", effect,
+    ci_low / ci_high at ``level`` = 1 − alpha, Holm-adjusted one-sided p-values, verdict). The effect is
+    the mean over source seeds of the pooled AUC difference (mean AUC over the box tasks)."""
+    label_, verdict = str(part["label"]), str(part["verdict"])
+    x, y = (s.strip() for s in label_.split("−", 1))
+    lo, hi, d = float(part["ci_low"]), float(part["ci_high"]), float(part["effect"])
+    level = float(part["level"])
+    told = (f"{x} − {y} = {num(d)} AUC, {_pct(level)} interval {interval(lo, hi)} over {n_sources} "
+            f"source seeds (Holm-adjusted one-sided {_p(part['p_greater_holm'])} for ahead, "
+            f"{_p(part['p_less_holm'])} for behind)")
+    if verdict == "holds":
+        reason = f"{x}'s set transfers better than {y}'s: {told}"
+    elif verdict == "fails":
+        reason = f"{x}'s set does not transfer better than {y}'s: {told}"
+    else:
+        reason = f"this size cannot tell whether {x}'s set transfers better than {y}'s: {told}"
+    return Statement(f"transfer (protocol 2): {label_}", verdict, reason, d, lo, hi, level,
+                     registered=True, source="docs/transfer.md, Protocol 2")
+
+
+def say_transfer2_status(done: int, total: int) -> str:
+    """Protocol 2 before its verdict: how far it got, and that interim numbers decide nothing."""
+    if done >= total:
+        return f"protocol 2: all {total} source seeds done; the verdict is in verdict.json"
+    return (f"protocol 2 running: {done} of {total} source seeds done; no verdict until all "
+            f"{total} are (interim numbers decide nothing)")

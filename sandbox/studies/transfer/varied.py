@@ -1,0 +1,161 @@
+"""Protocol 2's tasks (docs/transfer.md, "Protocol 2"): starts that vary, a cheap reset.
+
+Paper: section 3.1's world (robot at (5, 5) m facing east, boxes 1 m from it at 90°, 210°,
+330°); the abstract's promise of a set "usable universally" is tested from many starts, so a
+policy must generalise over the pose instead of replaying one sequence.
+
+``StartDistribution``  the registered start distribution: the robot's position and every box's
+                       centre uniform in a square around the built start, the heading uniform
+                       over the full circle, overlapping draws rejected.
+``VariedPoseTask``     ``env.PoseTask`` whose every episode starts from a drawn start
+                       (``World.reset_in_place``); the greedy evaluations use fixed starts.
+``varied_run``         tabular SMDP Q-learning on it (``learner.tabular_run``'s schedule).
+``reachability``       the share of Algorithm Random episodes from drawn starts reaching each
+                       box task (the check made before the protocol was registered).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ...algorithm import Explorer
+from ...episodes import play
+from ...experiment import DEFAULT_SETTING, as_config, setting
+from ...limits import DT, check_int, check_real
+from ...world import StartPose, World, WorldParams
+from .env import PoseGrid, PoseTask
+from .learner import BudgetParams, TransferRun, run_episode
+from .tasks import TransferTask
+
+__all__ = ["StartDistribution", "VariedPoseTask", "varied_run", "reachability", "START_TAG",
+           "REACH_SEEDS_2", "start_streams"]
+
+START_TAG = 29  # the start generators: default_rng([29, stream, learning seed]) (issue 29)
+REACH_SEEDS_2 = range(8100, 8300)  # protocol 2's reachability check: used nowhere else
+
+
+@dataclass(frozen=True)
+class StartDistribution:
+    """robot_m: half side of the square (m) around (L/2, L/2) the robot's centre is drawn in;
+    heading: uniform in [0, 2 pi) rad if full_heading, else 0 (east); box_m: half side of the
+    square (m) around each box's built start (section 3.1) its centre is drawn in; gap_m: the
+    least clearance between bounding circles (m); a draw that overlaps is drawn again."""
+
+    robot_m: float = 0.25
+    full_heading: bool = True
+    box_m: float = 0.25
+    gap_m: float = 0.05
+
+    def __post_init__(self):
+        check_real("robot_m", self.robot_m, 0.0, 1.0)
+        check_real("box_m", self.box_m, 0.0, 0.5)
+        check_real("gap_m", self.gap_m, 0.0, 0.5)
+
+    def draw(self, rng: np.random.Generator, params: WorldParams) -> StartPose:
+        """One start (uses only ``rng``): robot x, y, then heading, then each box's x, y."""
+        c = params.field_size / 2
+        r_robot = math.hypot(params.robot_length, params.robot_width) / 2
+        r_box = params.box_size * math.sqrt(0.5)
+        built = [(c + params.box_start_radius * math.cos(math.radians(d)),
+                  c + params.box_start_radius * math.sin(math.radians(d)))
+                 for d in params.box_start_angles_deg]
+        while True:
+            x, y = c + rng.uniform(-self.robot_m, self.robot_m, 2)
+            heading = float(rng.uniform(0.0, 2 * math.pi)) if self.full_heading else 0.0
+            boxes = [tuple(float(v) for v in np.asarray(b) + rng.uniform(-self.box_m, self.box_m, 2))
+                     for b in built]
+            centres = [(x, y)] + boxes
+            radii = [r_robot] + [r_box] * len(boxes)
+            if all(math.dist(centres[i], centres[j]) >= radii[i] + radii[j] + self.gap_m
+                   for i in range(len(centres)) for j in range(i)):
+                return StartPose((float(x), float(y), heading), tuple(boxes))
+
+    def to_dict(self) -> dict:
+        return {"robot_m": self.robot_m, "full_heading": self.full_heading, "box_m": self.box_m,
+                "gap_m": self.gap_m}
+
+
+def start_streams(learning_seed: int) -> tuple[np.random.Generator, np.random.Generator]:
+    """(training starts, evaluation starts) of a learning seed: default_rng([29, 1, seed]) and
+    default_rng([29, 2, seed]); the same for every set (paired)."""
+    return (np.random.default_rng([START_TAG, 1, int(learning_seed)]),
+            np.random.default_rng([START_TAG, 2, int(learning_seed)]))
+
+
+class VariedPoseTask(PoseTask):
+    """A PoseTask whose training episodes start from ``starts.draw(train_rng)`` and whose
+    evaluation episodes (``evaluating = True``) cycle through ``eval_starts`` in order."""
+
+    def __init__(self, task: TransferTask, fragment_set, starts: StartDistribution,
+                 train_rng: np.random.Generator, eval_starts: Sequence[StartPose],
+                 grid: PoseGrid = PoseGrid(), params: WorldParams | None = None):
+        super().__init__(task, fragment_set, grid, params)
+        self.starts, self.train_rng, self.eval_starts = starts, train_rng, tuple(eval_starts)
+        self.evaluating, self._next_eval = False, 0
+
+    def reset(self, limit_steps: int | None = None) -> int:
+        self.steps = 0
+        self.limit = self.task.time_limit_steps if limit_steps is None else min(
+            self.task.time_limit_steps, check_int("limit_steps", limit_steps, 1))
+        if self.evaluating:
+            start = self.eval_starts[self._next_eval % len(self.eval_starts)]
+            self._next_eval += 1
+        else:
+            start = self.starts.draw(self.train_rng, self.params)
+        s0 = self.world.reset_in_place(start)
+        self.novelty.forget()
+        self.novelty.see(s0)
+        return self.state(s0)
+
+
+def varied_run(env: VariedPoseTask, params: BudgetParams, rng: np.random.Generator) -> TransferRun:
+    """``learner.tabular_run``'s schedule on a VariedPoseTask: train for ``budget_s`` of physics
+    time; at each point play the greedy policy once from each of the env's evaluation starts
+    (the score: their mean). All the learner's randomness from ``rng``."""
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
+    q = np.zeros((env.n_states, env.n_actions))
+    points = params.eval_points_s
+    marks = np.rint(points / DT).astype(np.int64)
+    at, scores = np.zeros(len(points)), np.zeros(len(points))
+    played, episodes, j = 0, 0, 0
+    while j < len(points):
+        if played >= marks[j]:
+            env.evaluating, env._next_eval = True, 0
+            runs = [run_episode(env, q, rng, 0.0, None, params.gamma)[0] for _ in env.eval_starts]
+            env.evaluating = False
+            at[j], scores[j] = played * DT, float(np.mean(runs))
+            j += 1
+            continue
+        _, n = run_episode(env, q, rng, params.epsilon, params.alpha, params.gamma,
+                           limit_steps=min(env.task.time_limit_steps, params.budget_steps - played))
+        played += n
+        episodes += 1
+    return TransferRun(points, at, scores, episodes)
+
+
+def reachability(tasks: Sequence[TransferTask], starts: StartDistribution,
+                 seeds: Sequence[int] = REACH_SEEDS_2, steps: int = 3000) -> dict[str, float]:
+    """Share of Algorithm Random episodes (``preset("Random")``, the frozen world, explorer
+    rng ``default_rng(seed)``) from a drawn start (``starts.draw(default_rng([29, 3, seed]))``)
+    in which each box task's goal is reached within ``steps`` physics steps. No learner, no set."""
+    config = as_config("Random")
+    p = config.world
+    hits = {t.name: 0 for t in tasks if t.kind == "box"}
+    for seed in seeds:
+        world = World(p)
+        explorer = Explorer(config.explorer, n_sensors=p.n_boxes, n_values=p.n_regions,
+                            rng=np.random.default_rng(int(seed)), max_episode_steps=steps)
+        s0 = world.reset_in_place(starts.draw(np.random.default_rng([START_TAG, 3, int(seed)]), p))
+        explorer.start_episode(s0)
+        seen = []
+        play(explorer, world, steps, lambda piece, a, s, new, start: seen.append(s))
+        sensors = np.concatenate(seen)
+        for t in tasks:
+            if t.kind == "box":
+                hits[t.name] += bool(np.any(t.goal.reached(sensors)))
+    return {name: n / len(seeds) for name, n in hits.items()}
