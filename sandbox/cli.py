@@ -206,6 +206,10 @@ def _claims(args):
 
 def _transfer(args):
     from .studies.transfer import plan_transfer, run_transfer, stored_status
+    if args.protocol == 2:
+        return _transfer2(args)
+    if args.pilot:
+        raise ValueError("--pilot belongs to --protocol 2: leave it out or add --protocol 2")
     if args.status:
         given = [name for name, on in (("--scheduler", args.scheduler is not None),
                                        ("--worker-timeout", args.worker_timeout is not None),
@@ -220,6 +224,23 @@ def _transfer(args):
         return lambda: print("\n".join(stored_status(plan)))
     executor = _executor(args)
     return lambda: run_transfer(plan, executor=executor)
+
+
+def _transfer2(args):
+    from .studies.transfer.study2 import plan2, run2, status2
+    given = [name for name, on in (("--scale", args.scale != "paper"), ("--deep", args.deep),
+                                   ("--out", args.out is not None), ("--replace", args.replace),
+                                   ("--scheduler", args.scheduler is not None),
+                                   ("--worker-timeout", args.worker_timeout is not None)) if on]
+    if args.status and args.workers is not None:
+        given.append("--workers")
+    if given:
+        raise ValueError(f"{', '.join(given)} would do nothing with --protocol 2"
+                         f"{' --status' if args.status else ''}: leave {'them' if len(given) > 1 else 'it'} out")
+    plan = plan2(args.store, workers=args.workers, pilot=args.pilot, status=args.status)
+    if args.status:
+        return lambda: print("\n".join(status2(plan)))
+    return lambda: run2(plan)
 
 
 def _slider_grid(args):

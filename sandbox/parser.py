@@ -206,6 +206,11 @@ def build_parser() -> _Parser:
 
     tr = _command(sub, "transfer", help="does the discovered set transfer? the pre-registered study "
                                          "of docs/transfer.md (resumable)")
+    tr.add_argument("--protocol", type=int, choices=(1, 2), default=1,
+                    help="1: the first study (docs/transfer.md, sections 1-7); 2: protocol 2 (the source "
+                         "seed as the unit, starts that vary; docs/transfer.md, \"Protocol 2\"; resumable)")
+    tr.add_argument("--pilot", action="store_true",
+                    help="with --protocol 2: the pilot's source seeds (never the study's) into STORE/pilot/")
     tr.add_argument("--scale", choices=("paper", "quick"), default="paper",
                     help="paper: 5 tasks x 25 sets x 10 seeds (tabular; about 40 min on 2 free cores); "
                          "quick: a smoke test")
