@@ -537,3 +537,18 @@ def say_transfer2_status(done: int, total: int) -> str:
         return f"protocol 2: all {total} source seeds done; the verdict is in verdict.json"
     return (f"protocol 2 running: {done} of {total} source seeds done; no verdict until all "
             f"{total} are (interim numbers decide nothing)")
+
+
+def say_transfer(row: Mapping, label_: str, learner: str = "tabular", metric: str = "auc") -> Statement:
+    """One registered comparison of the transfer study's first protocol (docs/transfer.md,
+    section 6): ``row`` a row of ``figures/transfer_verdicts.json`` (effect, ci_low / ci_high
+    at 95 %, verdict) with its family's ``margin`` and ``holm_over``."""
+    verdict = str(row["verdict"])
+    meaning = {"holds": "A's set is ahead",
+               "fails": f"A's set is not ahead (behind, or within ±{float(row['margin']):g})",
+               "undecided": "the interval cannot tell"}[verdict]
+    d, lo, hi = float(row["effect"]), float(row["ci_low"]), float(row["ci_high"])
+    reason = (f"A − other = {num(d)}, 95 % interval {interval(lo, hi)}, Holm over "
+              f"{int(row['holm_over'])}: {meaning}")
+    return Statement(f"{label_} ({learner}, {metric})", verdict, reason, d, lo, hi, 0.95,
+                     registered=True, source="figures/transfer_verdicts.json")

@@ -98,3 +98,31 @@ def test_the_notebook_shows_no_absolute_path_and_links_existing_docs():
     assert 'include=["text/markdown"]' in setup  # the scale line only, relative to the repository
     assert transfer_nb.relative(ROOT / "figures" / "x.png", ROOT) == "figures/x.png"
     assert transfer_nb.relative("/elsewhere/x.png", ROOT) == "/elsewhere/x.png"
+
+
+def test_protocol2_status_is_honest_until_its_verdict(tmp_path):
+    """Notebook 08's protocol-2 cell: nothing stored, then "running: n of N", then the
+    registered verdicts, each sentence from the one voice (voice.say_transfer2)."""
+    import json
+
+    from sandbox.studies.transfer.study2 import PROTOCOL2, SETS2, decide
+    from sandbox.voice import say_transfer2
+
+    cell = next(c for c in NB.cells if "protocol2_markdown" in c.source)
+    assert cell.cell_type == "code"
+    total = len(PROTOCOL2.source_seeds)
+    assert f"N = {total} source seeds" in transfer_nb.protocol2_markdown(ROOT, tmp_path)
+    (tmp_path / "study").mkdir()
+    running = {"state": "running", "n_sources": 3, "of": total, "values": {k: [0.9, 0.9, 0.9] for k in SETS2}}
+    (tmp_path / "study" / "verdict.json").write_text(json.dumps(running))
+    shown = transfer_nb.protocol2_markdown(ROOT, tmp_path)
+    assert f"running: 3 of {total} source seeds done" in shown and "holds" not in shown
+    rng = np.random.default_rng(0)
+    a = rng.uniform(0.3, 0.7, 30)
+    values = {"sources": list(range(30)), SETS2[0]: list(a), SETS2[1]: list(a - 0.3), SETS2[2]: list(a + rng.normal(0, 0.2, 30))}
+    done = {**decide(values), "state": "done"}
+    (tmp_path / "study" / "verdict.json").write_text(json.dumps(done))
+    shown = transfer_nb.protocol2_markdown(ROOT, tmp_path)
+    for part in done["comparisons"]:
+        assert say_transfer2(part, 30).reason in shown
+    assert "✓ holds" in shown  # A − A′ = +0.3 on every seed

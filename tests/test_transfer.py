@@ -171,7 +171,7 @@ def test_the_verdict_table_is_recomputed_from_the_stored_per_seed_values():
     assert first["effect"] == pytest.approx(np.mean(x) - np.mean(y))
     assert first["verdict"] == "holds"  # A's 0.3 above random's 0.0 on every source seed
     assert row(doc, "box1-north: A vs hand-designed")["verdict"] == "fails"  # 0.35 vs 0.55
-    assert "**holds**" in answer(doc, "box1-north: A > random f_rnd")
+    assert "**✓ holds**: A − other = +0.294" in answer(doc, "box1-north: A > random f_rnd")
     assert ranking(values, "box1-north")[0][0] == "hand-designed"
 
 

@@ -22,10 +22,11 @@ import numpy as np
 
 from ...files import read_npz
 from ...lessons import Answer
+from ...voice import say_transfer, say_transfer2, say_transfer2_status
 from ..downstream.panel import DownstreamPanel
 from .table import Values
 
-__all__ = ["load_results", "row", "answer", "ranking", "answer_or_hint", "ranking_markdown",
+__all__ = ["load_results", "row", "answer", "protocol2_markdown", "ranking", "answer_or_hint", "ranking_markdown",
            "sets_markdown", "status", "paper_sensor_sets", "HINT", "TASKS", "task_answer",
            "live_panel", "relative"]
 
@@ -52,13 +53,26 @@ def row(doc: dict, label: str, learner: str = "tabular", metric: str = "auc") ->
 
 
 def answer(doc: dict, label: str, learner: str = "tabular", metric: str = "auc") -> str:
-    """One plain sentence: the difference, its 95 % interval and the verdict."""
-    r = row(doc, label, learner, metric)
-    meaning = {"holds": "A's set is ahead", "fails": "A's set is not ahead (behind, or within "
-               f"±{r['margin']:g})", "undecided": "the interval cannot tell"}[r["verdict"]]
-    return (f"{label} ({learner}, {metric}): A − other = {r['effect']:+.3f}, 95 % interval "
-            f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}], Holm over {r['holm_over']}: "
-            f"**{r['verdict']}**, {meaning}.")
+    """One plain sentence, the one voice's (``voice.say_transfer``): the verdict, the
+    difference and its 95 % interval, in Markdown."""
+    return say_transfer(row(doc, label, learner, metric), label, learner, metric).markdown() + "."
+
+
+def protocol2_markdown(root: "str | os.PathLike", store: "str | os.PathLike | None" = None) -> str:
+    """Protocol 2 (docs/transfer.md, "Protocol 2") as it stands, in the one voice: its verdicts
+    once every registered source seed is stored, else "running: n of N source seeds" (the
+    store's ``study/verdict.json``; default ``root/runs/transfer2``), else that it has not run
+    on this machine. Interim values decide nothing and are not shown as verdicts."""
+    from .study2 import PROTOCOL2
+    total = len(PROTOCOL2.source_seeds)
+    path = Path(store if store is not None else Path(root) / "runs" / "transfer2") / "study" / "verdict.json"
+    if not path.exists():
+        return (f"Protocol 2 is registered (N = {total} source seeds) but no run of it is stored here "
+                f"(`{relative(path, root)}`): `python -m sandbox transfer --protocol 2` runs or resumes it.")
+    doc = json.loads(path.read_text())
+    if doc.get("state") != "done":
+        return say_transfer2_status(int(doc["n_sources"]), total) + "."
+    return "\n\n".join("- " + say_transfer2(part, doc["n_sources"]).markdown() for part in doc["comparisons"])
 
 
 def ranking(values: Values, task: str, learner: str = "tabular", metric: str = "auc") -> list[tuple[str, float]]:
