@@ -228,10 +228,10 @@ def pilot_summary(values: dict) -> dict:
     out = {"n_sources": len(values["sources"]), "sources": list(values["sources"]), "comparisons": []}
     for label, i, j in COMPARISONS:
         d = np.asarray(values[SETS2[i]]) - np.asarray(values[SETS2[j]])
-        sd = float(d.std(ddof=1)) if len(d) > 1 else float("nan")
-        out["comparisons"].append({"label": label, "mean": float(d.mean()) if len(d) else float("nan"),
-                                   "sd": sd, "n_for_power": sources_needed(sd) if sd == sd else None,
-                                   "n_for_equivalence": equivalence_sources(sd) if sd == sd else None})
+        sd = float(d.std(ddof=1)) if len(d) > 1 else None  # None: JSON has no nan
+        out["comparisons"].append({"label": label, "mean": float(d.mean()) if len(d) else None,
+                                   "sd": sd, "n_for_power": sources_needed(sd) if sd is not None else None,
+                                   "n_for_equivalence": equivalence_sources(sd) if sd is not None else None})
     return out
 
 

@@ -32,7 +32,7 @@ from .learner import BudgetParams, TransferRun, run_episode
 from .tasks import TransferTask
 
 __all__ = ["StartDistribution", "VariedPoseTask", "varied_run", "reachability", "START_TAG",
-           "REACH_SEEDS_2", "start_streams"]
+           "REACH_SEEDS_2", "start_streams", "reset_bench"]
 
 START_TAG = 29  # the start generators: default_rng([29, stream, learning seed]) (issue 29)
 REACH_SEEDS_2 = range(8100, 8300)  # protocol 2's reachability check: used nowhere else
@@ -159,3 +159,29 @@ def reachability(tasks: Sequence[TransferTask], starts: StartDistribution,
             if t.kind == "box":
                 hits[t.name] += bool(np.any(t.goal.reached(sensors)))
     return {name: n / len(seeds) for name, n in hits.items()}
+
+
+def reset_bench(blocks: int = 20, per_block: int = 50) -> dict:
+    """Bench-style, one run: ``World.reset()`` against ``World.reset_in_place()``, alone and
+    with a 2 s episode (100 steps driving straight; a solved box task takes 1.6-3.3 s), in
+    interleaved blocks so both meet the same load. Returns ms per reset / episode and the ratios
+    (fresh / in place). ``python -c "from sandbox.studies.transfer.varied import reset_bench;
+    print(reset_bench())"``."""
+    import time
+    world = World(setting(DEFAULT_SETTING).world())
+    drive = np.tile([0.5, 0.5], (100, 1))
+    spent = {"fresh": 0.0, "in_place": 0.0, "fresh_episode": 0.0, "in_place_episode": 0.0}
+    for _ in range(blocks):
+        for key, reset, run in (("fresh", world.reset, False), ("in_place", world.reset_in_place, False),
+                                ("fresh_episode", world.reset, True), ("in_place_episode", world.reset_in_place, True)):
+            started = time.perf_counter()
+            for _ in range(per_block):
+                reset()
+                if run:
+                    world.run(drive)
+            spent[key] += time.perf_counter() - started
+    n = blocks * per_block
+    out = {f"{k}_ms": 1e3 * v / n for k, v in spent.items()}
+    out["reset_ratio"] = spent["fresh"] / spent["in_place"]
+    out["episode_ratio"] = spent["fresh_episode"] / spent["in_place_episode"]
+    return out
