@@ -169,3 +169,19 @@ def test_status_runs_nothing(tmp_path, capsys):
     out = capsys.readouterr().out
     assert f"0 of {len(PROTOCOL2.source_seeds)} source seeds done" in out
     assert not any(tmp_path.iterdir())
+
+
+def test_a_smoke_study_runs_stores_and_resumes(tmp_path, capsys):
+    from sandbox.studies.transfer.study2 import Plan2, run2, status2
+    plan = Plan2(SMOKE2, tmp_path, 1, False)
+    doc = run2(plan, log=lambda *_: None)
+    assert doc["state"] == "done" and doc["n_sources"] == 1  # one source seed: no verdict from 1 value
+    assert "comparisons" not in doc
+    stored = sorted(p.name for p in (tmp_path / "study" / "runs").glob("*.npz"))
+    assert len(stored) == 3 * len(SMOKE2.tasks) * len(SMOKE2.learning_seeds)
+    assert json.loads((tmp_path / "study" / "verdict.json").read_text())["values"] == doc["values"]
+    capsys.readouterr()
+    run2(plan, log=lambda *_: None)  # resumes: nothing left to compute
+    err = capsys.readouterr().err
+    assert "0 trials to run" in err and "6 of 6 stored, 0 to run" in err
+    assert status2(plan)[0].startswith("source trials: 2 of 2 stored")

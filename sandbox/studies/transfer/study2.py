@@ -17,8 +17,8 @@ the box tasks (each task's AUC the mean over the learning seeds).
 from __future__ import annotations
 
 import json
-import sys
 import time
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -268,10 +268,11 @@ def plan2(store=None, *, workers: int | None = None, pilot: bool = False, smoke:
     return Plan2(SMOKE2 if smoke else PROTOCOL2, store, workers, bool(pilot))
 
 
-def run2(plan: Plan2, log=print) -> dict:
-    """Source seed by source seed: its A and A' trials, then its learning runs; after each
-    seed the verdict file ``<store>/<pilot|study>/verdict.json`` is rewritten from every
-    finished seed. Stop it at any time: the same command resumes."""
+def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
+    """Source seed by source seed: its A and A' trials, then its learning runs (on ``executor``,
+    e.g. a Dask cluster's, else ``plan.workers`` local processes); after each seed the verdict
+    file ``<store>/<pilot|study>/verdict.json`` is rewritten from every finished seed. Stop it
+    at any time: the same command resumes."""
     p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
     trials, runs = TrialStore(folder / "trials"), RunStore(folder / "runs")
     for part in (folder / "trials", folder / "runs"):
@@ -280,9 +281,10 @@ def run2(plan: Plan2, log=print) -> dict:
     for s in plan.seeds:
         started = time.perf_counter()
         jobs = source_jobs([s], p.source_resets, p.source_steps)
-        trials.run_missing(jobs["A"] + jobs["A'"], workers=plan.workers)
+        trials.run_missing(jobs["A"] + jobs["A'"], workers=plan.workers, executor=executor)
         sets = _source_sets(p, trials, [s])
-        runs.run_missing(learning_jobs(p, sets, plan.learning_seeds), compute2, workers=plan.workers, label=f"source {s}")
+        runs.run_missing(learning_jobs(p, sets, plan.learning_seeds), compute2, workers=plan.workers,
+                         executor=executor, label=f"source {s}")
         doc = write_verdict(plan)
         log(f"source seed {s}: {time.perf_counter() - started:,.0f} s; {doc['n_sources']} of "
             f"{len(plan.seeds)} source seeds done")
