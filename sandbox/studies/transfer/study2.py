@@ -148,32 +148,54 @@ def _source_sets(p: Protocol2, trials: TrialStore, seeds, read_only: bool = Fals
 
 
 def pooled_values(p: Protocol2, sets: dict, runs: RunStore, learning_seeds) -> dict:
-    """{"sources": [...], set name: [pooled endpoint per source]} over the source seeds whose
-    every run is stored: per task the mean AUC over the learning seeds, then the mean over the
-    tasks. A set that is None (nothing kept) counts 0."""
+    """{"sources": [...], set name: [pooled endpoint per source], "secondary": {...}} over the
+    source seeds whose every run is stored: per task the mean AUC over the learning seeds, then
+    the mean over the tasks. A set that is None (nothing kept) counts 0. "secondary" holds, per
+    set, each task's AUC ("auc <task>") and the pooled final greedy score ("final"), per source."""
     out = {"sources": []} | {name: [] for name in SETS2}
+    keys = [f"auc {t.name}" for t in p.tasks] + ["final"]
+    secondary = {name: {k: [] for k in keys} for name in SETS2}
     for s in sorted({s for _, s in sets}):
-        row = {}
+        row, extra = {}, {}
         for name in SETS2:
             fs = sets[(name, s)]
             if fs is None:
-                row[name] = 0.0
+                row[name], extra[name] = 0.0, {k: 0.0 for k in keys}
                 continue
-            per_task = []
+            per_task, finals = [], []
             for task in p.tasks:
                 loaded = [runs.load(VariedJob("tabular", task, fs, seed, s, p.budget, starts=p.starts,
                                               n_eval=p.n_eval), read_only=True) for seed in learning_seeds]
                 if any(r is None for r in loaded):
                     break
-                per_task.append(np.mean([r.auc for r in loaded]))
-            else:
-                row[name] = float(np.mean(per_task))
-                continue
-            break
+                per_task.append(float(np.mean([r.auc for r in loaded])))
+                finals.append(float(np.mean([r.final for r in loaded])))
+            if len(per_task) < len(p.tasks):
+                break
+            row[name] = float(np.mean(per_task))
+            extra[name] = dict(zip(keys, per_task + [float(np.mean(finals))]))
         if len(row) == len(SETS2):
             out["sources"].append(s)
             for name in SETS2:
                 out[name].append(row[name])
+                for k in keys:
+                    secondary[name][k].append(extra[name][k])
+    out["secondary"] = secondary
+    return out
+
+
+def secondary_sentences(values: dict) -> list[str]:
+    """P2.7's secondary analyses in the one voice (``voice.say``, paired description, 95 %
+    percentile bootstrap): per task and for the pooled final score, A − random f_rnd and A − A′."""
+    from ...voice import say
+    out = []
+    sec = values["secondary"]
+    for key in sec[SETS2[0]]:
+        for label, i, j in COMPARISONS:
+            x, y = sec[SETS2[i]][key], sec[SETS2[j]][key]
+            if len(x) >= 2:
+                out.append(say(x=x, y=y, paired=True, names=tuple(s.strip() for s in label.split("−")),
+                               what=key).text)
     return out
 
 
@@ -199,6 +221,9 @@ def decide(values: dict, spec: TestSpec = TestSpec(alpha=0.025), margin: float |
            "spec": {"alpha": spec.alpha, "n_boot": spec.n_boot, "seed": spec.seed}, "margin": margin,
            "test": family.test, "comparisons": parts}
     doc["sentences"] = [say_transfer2(part, doc["n_sources"]).text for part in parts]
+    if "secondary" in values:
+        doc["secondary"] = values["secondary"]
+        doc["secondary_sentences"] = secondary_sentences(values)
     return doc
 
 
