@@ -13,7 +13,7 @@ import pytest
 
 from sandbox.cli import main
 from sandbox.experiment import DEFAULT_SETTING, setting
-from sandbox.studies.transfer.study2 import (PROTOCOL2, SETS2, SMOKE2, Plan2, compute2, decide,
+from sandbox.studies.transfer.study2 import (MIN_SOURCES, registered_size, sd_upper, PROTOCOL2, SETS2, SMOKE2, Plan2, compute2, decide,
                                              learning_jobs, pilot_summary, sets_for,
                                              sources_needed, status_doc)
 from sandbox.studies.transfer.varied import StartDistribution, start_streams
@@ -82,6 +82,10 @@ def test_pilot_sizes():
     d = rng.normal(0.1, sd, (4000, n))
     t = d.mean(1) / (d.std(1, ddof=1) / math.sqrt(n))
     assert 0.77 < np.mean(t > t_crit) < 0.85
+    # the pilot's sd at its 80 % upper bound: chi2_0.20(3) = 1.005; the floor of 40
+    assert sd_upper(0.1, 4) == pytest.approx(0.1 * math.sqrt(3 / 1.005))
+    assert registered_size([0.05, 0.06], 4) == MIN_SOURCES == 40
+    assert registered_size([0.2, 0.1], 4) == sources_needed(0.2 * math.sqrt(3 / 1.005)) == 117
     summary = pilot_summary({"sources": [1, 2, 3], SETS2[0]: [0.5, 0.4, 0.6], SETS2[1]: [0.3, 0.4, 0.2],
                              SETS2[2]: [0.5, 0.5, 0.5]})
     assert summary["comparisons"][0]["sd"] == pytest.approx(0.1)

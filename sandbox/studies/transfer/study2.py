@@ -38,7 +38,7 @@ from .sets import K, source_jobs
 from .tasks import BOX_TASKS, TransferTask
 from .varied import START_TAG, StartDistribution, VariedPoseTask, start_streams, varied_run
 
-__all__ = ["Protocol2", "PROTOCOL2", "SMOKE2", "SETS2", "sets_for", "VariedJob", "learning_jobs",
+__all__ = ["sd_upper", "registered_size", "MIN_SOURCES", "Protocol2", "PROTOCOL2", "SMOKE2", "SETS2", "sets_for", "VariedJob", "learning_jobs",
            "compute2", "pooled_values", "decide", "plan2", "run2", "status2", "Plan2"]
 
 SETS2 = ("A (most played)", "A' (most played)", "random f_rnd (A's lengths)")
@@ -248,15 +248,38 @@ def equivalence_sources(sd: float, margin: float = 0.1, alpha: float = 0.025, k:
     return int(np.ceil(((za + zb) * sd / margin) ** 2 + za ** 2 / 2))
 
 
+# chi-square 20 % quantiles, df 1..9 (standard tables): the pilot sd's 80 % upper bound
+_CHI2_20 = (0.0642, 0.446, 1.005, 1.649, 2.343, 3.070, 3.822, 4.594, 5.380)
+MIN_SOURCES = 40  # the study's floor, whatever the pilot says
+
+
+def sd_upper(sd: float, n: int) -> float:
+    """The one-sided 80 % upper confidence bound of an sd estimated from n values (Browne
+    1995's rule for sizing from a small pilot): sd sqrt((n - 1) / chi2_0.20(n - 1))."""
+    if not 2 <= n <= len(_CHI2_20) + 1:
+        raise ValueError(f"n must be in 2..{len(_CHI2_20) + 1} pilot values, got {n!r}")
+    return float(sd * np.sqrt((n - 1) / _CHI2_20[n - 2]))
+
+
+def registered_size(sds, n: int) -> int:
+    """N: the largest ``sources_needed`` over the comparisons' pilot sds taken at their 80 %
+    upper bound (``sd_upper``), and at least MIN_SOURCES."""
+    return max([MIN_SOURCES] + [sources_needed(sd_upper(sd, n)) for sd in sds])
+
+
 def pilot_summary(values: dict) -> dict:
     """The pilot's sd (ddof 1) of each comparison's per-source-seed difference, and the sizes."""
     out = {"n_sources": len(values["sources"]), "sources": list(values["sources"]), "comparisons": []}
     for label, i, j in COMPARISONS:
         d = np.asarray(values[SETS2[i]]) - np.asarray(values[SETS2[j]])
         sd = float(d.std(ddof=1)) if len(d) > 1 else None  # None: JSON has no nan
+        upper = sd_upper(sd, len(d)) if sd is not None else None
         out["comparisons"].append({"label": label, "mean": float(d.mean()) if len(d) else None,
-                                   "sd": sd, "n_for_power": sources_needed(sd) if sd is not None else None,
-                                   "n_for_equivalence": equivalence_sources(sd) if sd is not None else None})
+                                   "sd": sd, "sd_upper80": upper,
+                                   "n_for_power": sources_needed(upper) if upper is not None else None,
+                                   "n_for_equivalence": equivalence_sources(upper) if upper is not None else None})
+    if all(c["sd"] is not None for c in out["comparisons"]):
+        out["registered_size"] = registered_size([c["sd"] for c in out["comparisons"]], len(values["sources"]))
     return out
 
 
