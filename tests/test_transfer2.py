@@ -189,3 +189,16 @@ def test_a_smoke_study_runs_stores_and_resumes(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "0 trials to run" in err and "6 of 6 stored, 0 to run" in err
     assert status2(plan)[0].startswith("source trials: 2 of 2 stored")
+
+
+def test_the_equivalence_branch_reads_the_97_5_percent_interval():
+    rng = np.random.default_rng(2)
+    n = 60
+    a = rng.uniform(0.3, 0.6, n)
+    values = {"sources": list(range(n)), SETS2[0]: list(a), SETS2[1]: list(a + rng.normal(0, 0.05, n)),
+              SETS2[2]: list(a + rng.normal(0, 0.3, n))}
+    without, with_margin = decide(values), decide(values, margin=0.1)
+    assert [p["verdict"] for p in without["comparisons"]] == ["undecided", "undecided"]
+    near, far = with_margin["comparisons"][1], with_margin["comparisons"][0]
+    assert -0.1 < near["ci_low"] and near["ci_high"] < 0.1 and near["verdict"] == "fails"
+    assert far["verdict"] == "undecided" and (far["ci_low"] < -0.1 or far["ci_high"] > 0.1)

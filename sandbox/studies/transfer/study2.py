@@ -203,16 +203,18 @@ def decide(values: dict, spec: TestSpec = TestSpec(alpha=0.025), margin: float |
     """The registered decision: A − random f_rnd and A − A′ on the pooled endpoint, paired over
     source seeds, one-sided centred bootstrap (``verdicts.greater_family``), Holm over 2. Each
     comparison: holds if its Holm-adjusted p_greater <= alpha; fails if its Holm-adjusted
-    p_less <= alpha (or, with a margin, its (1 - 2 alpha) interval lies inside ±margin);
+    p_less <= alpha (or, with a margin, its (1 - alpha) interval lies inside ±margin: two
+    one-sided tests at alpha / 2 each, Bonferroni over the 2 comparisons);
     else undecided. Words from ``voice.say_transfer2``."""
     from ...voice import say_transfer2
     pairs = [(label, np.asarray(values[SETS2[i]]), np.asarray(values[SETS2[j]]), True)
              for label, i, j in COMPARISONS]
-    family = greater_family("protocol 2: A's set ahead", pairs, margin=margin,
+    family = greater_family("protocol 2: A's set ahead", pairs, margin=None,
                             statistic="mean AUC over the box tasks", spec=spec)
     parts = []
     for part in family.parts:
-        inside = margin is not None and -margin < part["equiv_ci_low"] and part["equiv_ci_high"] < margin
+        # equivalence: the (1 - alpha) = 97.5 % interval, i.e. two one-sided tests at alpha / 2 (Bonferroni over 2)
+        inside = margin is not None and -margin < part["ci_low"] and part["ci_high"] < margin
         verdict = ("holds" if part["p_greater_holm"] <= spec.alpha else
                    "fails" if part["p_less_holm"] <= spec.alpha or inside else "undecided")
         parts.append({**part, "level": 1 - spec.alpha, "verdict": verdict})
