@@ -15,6 +15,10 @@ test to future work. The pre-registration, committed before any run: docs/transf
     figures.py  learning curves per task, the greedy policy's GIF
     outputs.py  what the command writes; study.py  scales, plan, jobs, run_transfer
     notebook.py the answers of notebook 08's tasks, from the committed results
+    varied.py   protocol 2's starts that vary (StartDistribution), VariedPoseTask on the cheap
+                reset (World.reset_in_place), its learner schedule, its reachability check
+    study2.py   protocol 2 (docs/transfer.md, "Protocol 2"): sets by one rule, jobs, the pooled
+                endpoint per source seed, the pilot's sizes, the decision, run / status
 
 Floor: with reproduce and sweep (it uses store, verdicts, downstream, plots, render, gym).
 """
