@@ -507,27 +507,23 @@ def cannot_tell(d: float, *, names: Sequence[str] = ("x", "y"), what: str = "r_s
     return Statement(f"{what}: {x} − {y}", f"{one} cannot tell", reason, d)
 
 
-# --------------------------------------------------------------------------- transfer, protocol 2
+# --------------------------------------------------------------------------- transfer study
 
 def say_transfer2(part: Mapping, n_sources: int) -> Statement:
     """One registered comparison of the transfer study's protocol 2 (docs/transfer.md):
-    ``part`` a comparison of ``studies.transfer.study2.decide`` (label "A − X", effect,
-    ci_low / ci_high at ``level`` = 1 − alpha, Holm-adjusted one-sided p-values, verdict). The effect is
-    the mean over source seeds of the pooled AUC difference (mean AUC over the box tasks)."""
-    label_, verdict = str(part["label"]), str(part["verdict"])
+    ``part`` one of ``studies.transfer.study2.decide``'s (label "A − X", effect, ci_low /
+    ci_high at ``level`` = 1 − alpha, Holm-adjusted one-sided p-values, verdict); the effect
+    is the mean over source seeds of the pooled AUC difference (mean AUC over the box tasks)."""
+    label_, verdict, level = str(part["label"]), str(part["verdict"]), float(part["level"])
     x, y = (s.strip() for s in label_.split("−", 1))
     lo, hi, d = float(part["ci_low"]), float(part["ci_high"]), float(part["effect"])
-    level = float(part["level"])
     told = (f"{x} − {y} = {num(d)} AUC, {_pct(level)} interval {interval(lo, hi)} over {n_sources} "
             f"source seeds (Holm-adjusted one-sided {_p(part['p_greater_holm'])} for ahead, "
             f"{_p(part['p_less_holm'])} for behind)")
-    if verdict == "holds":
-        reason = f"{x}'s set transfers better than {y}'s: {told}"
-    elif verdict == "fails":
-        reason = f"{x}'s set does not transfer better than {y}'s: {told}"
-    else:
-        reason = f"this size cannot tell whether {x}'s set transfers better than {y}'s: {told}"
-    return Statement(f"transfer (protocol 2): {label_}", verdict, reason, d, lo, hi, level,
+    head = {"holds": f"{x}'s set transfers better than {y}'s",
+            "fails": f"{x}'s set does not transfer better than {y}'s"}.get(
+        verdict, f"this size cannot tell whether {x}'s set transfers better than {y}'s")
+    return Statement(f"transfer (protocol 2): {label_}", verdict, f"{head}: {told}", d, lo, hi, level,
                      registered=True, source="docs/transfer.md, Protocol 2")
 
 
@@ -540,15 +536,12 @@ def say_transfer2_status(done: int, total: int) -> str:
 
 
 def say_transfer(row: Mapping, label_: str, learner: str = "tabular", metric: str = "auc") -> Statement:
-    """One registered comparison of the transfer study's first protocol (docs/transfer.md,
-    section 6): ``row`` a row of ``figures/transfer_verdicts.json`` (effect, ci_low / ci_high
-    at 95 %, verdict) with its family's ``margin`` and ``holm_over``."""
-    verdict = str(row["verdict"])
-    meaning = {"holds": "A's set is ahead",
-               "fails": f"A's set is not ahead (behind, or within ±{float(row['margin']):g})",
-               "undecided": "the interval cannot tell"}[verdict]
-    d, lo, hi = float(row["effect"]), float(row["ci_low"]), float(row["ci_high"])
-    reason = (f"A − other = {num(d)}, 95 % interval {interval(lo, hi)}, Holm over "
-              f"{int(row['holm_over'])}: {meaning}")
+    """One registered comparison of the first transfer study (docs/transfer.md, section 6):
+    ``row`` a row of ``figures/transfer_verdicts.json`` (effect, 95 % ci_low / ci_high,
+    verdict) with its family's ``margin`` and ``holm_over``."""
+    verdict, d, lo, hi = str(row["verdict"]), float(row["effect"]), float(row["ci_low"]), float(row["ci_high"])
+    meaning = {"holds": "A's set is ahead", "undecided": "the interval cannot tell",
+               "fails": f"A's set is not ahead (behind, or within ±{float(row['margin']):g})"}[verdict]
+    reason = f"A − other = {num(d)}, 95 % interval {interval(lo, hi)}, Holm over {int(row['holm_over'])}: {meaning}"
     return Statement(f"{label_} ({learner}, {metric})", verdict, reason, d, lo, hi, 0.95,
                      registered=True, source="figures/transfer_verdicts.json")

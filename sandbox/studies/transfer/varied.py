@@ -22,8 +22,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ...algorithm import Explorer
-from ...episodes import play
+from ...algorithm import f_rnd
 from ...experiment import DEFAULT_SETTING, as_config, setting
 from ...limits import DT, check_int, check_real
 from ...world import StartPose, World, WorldParams
@@ -140,20 +139,23 @@ def varied_run(env: VariedPoseTask, params: BudgetParams, rng: np.random.Generat
 
 def reachability(tasks: Sequence[TransferTask], starts: StartDistribution,
                  seeds: Sequence[int] = REACH_SEEDS_2, steps: int = 3000) -> dict[str, float]:
-    """Share of Algorithm Random episodes (``preset("Random")``, the frozen world, explorer
-    rng ``default_rng(seed)``) from a drawn start (``starts.draw(default_rng([29, 3, seed]))``)
-    in which each box task's goal is reached within ``steps`` physics steps. No learner, no set."""
+    """Share of Random episodes from a drawn start (``starts.draw(default_rng([29, 3, seed]))``)
+    in which each box task's goal is reached within ``steps`` physics steps. Random is played as
+    Algorithm Random behaves (r_r = 1, eq 17): f_rnd(l) pieces (eq 14) back to back, l uniform in
+    [l_min, l_max] of ``preset("Random")``, from ``default_rng(seed)``; no learner, no set."""
     config = as_config("Random")
-    p = config.world
+    p, e = config.world, config.explorer
     hits = {t.name: 0 for t in tasks if t.kind == "box"}
+    world = World(p)
     for seed in seeds:
-        world = World(p)
-        explorer = Explorer(config.explorer, n_sensors=p.n_boxes, n_values=p.n_regions,
-                            rng=np.random.default_rng(int(seed)), max_episode_steps=steps)
-        s0 = world.reset_in_place(starts.draw(np.random.default_rng([START_TAG, 3, int(seed)]), p))
-        explorer.start_episode(s0)
-        seen = []
-        play(explorer, world, steps, lambda piece, a, s, new, start: seen.append(s))
+        rng = np.random.default_rng(int(seed))
+        seen = [world.reset_in_place(starts.draw(np.random.default_rng([START_TAG, 3, int(seed)]), p))[None]]
+        played = 0
+        while played < steps:
+            n = min(int(rng.integers(e.l_min, e.l_max + 1)), steps - played)
+            seen.append(world.run(f_rnd(n, rng, n_k=e.n_k, time_base=e.time_base,
+                                        coefficients=e.coefficients, step_s=e.step_s)))
+            played += n
         sensors = np.concatenate(seen)
         for t in tasks:
             if t.kind == "box":
