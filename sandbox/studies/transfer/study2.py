@@ -73,8 +73,9 @@ class Protocol2:
             raise ValueError("pilot_seeds and source_seeds must be disjoint")
 
 
-# The registered protocol (docs/transfer.md, "Protocol 2"): 7100-7109 pilot, study from 7200.
-PROTOCOL2 = Protocol2("registered", tuple(range(7100, 7110)), tuple(range(7200, 7290)))
+# The registered protocol (docs/transfer.md, "Protocol 2"): pilot 7100-7109 (of which 6 ran),
+# study 7200-7239 (N = 40: study2.registered_size of the pilot).
+PROTOCOL2 = Protocol2("registered", tuple(range(7100, 7110)), tuple(range(7200, 7240)))
 SMOKE2 = Protocol2("smoke", (2,), (15,), 4, 10_000, learning_seeds=(0, 1), pilot_learning_seeds=(0,),
                    tasks=BOX_TASKS[:1], budget=BudgetParams(budget_s=120.0, eval_every_s=60.0), n_eval=2,
                    spec=TestSpec(alpha=0.025, n_boot=1000))
