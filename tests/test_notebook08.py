@@ -112,7 +112,8 @@ def test_protocol2_status_is_honest_until_its_verdict(tmp_path):
     assert cell.cell_type == "code"
     total = len(PROTOCOL2.source_seeds)
     assert f"N = {total} source seeds" in transfer_nb.protocol2_markdown(ROOT, tmp_path)
-    (tmp_path / "study").mkdir()
+    (tmp_path / "study" / "trials").mkdir(parents=True)
+    assert f"running: 0 of {total} source seeds done" in transfer_nb.protocol2_markdown(ROOT, tmp_path)
     running = {"state": "running", "n_sources": 3, "of": total, "values": {k: [0.9, 0.9, 0.9] for k in SETS2}}
     (tmp_path / "study" / "verdict.json").write_text(json.dumps(running))
     shown = transfer_nb.protocol2_markdown(ROOT, tmp_path)

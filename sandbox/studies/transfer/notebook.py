@@ -66,6 +66,8 @@ def protocol2_markdown(root: "str | os.PathLike", store: "str | os.PathLike | No
     from .study2 import PROTOCOL2
     total = len(PROTOCOL2.source_seeds)
     path = Path(store if store is not None else Path(root) / "runs" / "transfer2") / "study" / "verdict.json"
+    if not path.exists() and (path.parent / "trials").is_dir():  # started, no source seed finished yet
+        return say_transfer2_status(0, total) + "."
     if not path.exists():
         return (f"Protocol 2 is registered (N = {total} source seeds) but no run of it is stored here "
                 f"(`{relative(path, root)}`): `python -m sandbox transfer --protocol 2` runs or resumes it.")
