@@ -187,7 +187,7 @@ def test_a_smoke_study_runs_stores_and_resumes(tmp_path, capsys):
     capsys.readouterr()
     run2(plan, log=lambda *_: None)  # resumes: nothing left to compute
     err = capsys.readouterr().err
-    assert "0 trials to run" in err and "6 of 6 stored, 0 to run" in err
+    assert "trials: 2 of 2 stored, 0 to run" in err and "6 of 6 stored, 0 to run" in err
     assert status2(plan)[0].startswith("source trials: 2 of 2 stored")
 
 

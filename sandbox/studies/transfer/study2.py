@@ -25,15 +25,16 @@ from pathlib import Path
 import numpy as np
 
 from ...algorithm import f_rnd
-from ...files import atomic_write_text, check_writable_folder, remove_stale_tmp
+from ...files import atomic_write_text, remove_stale_tmp
 from ...limits import check_workers
+from ...manifest import STORE, may_write
 from ...params import ExplorerParams
-from ...store import TrialStore
+from ...store import Store
 from ...verdicts import TestSpec, greater_family
 from ..actions import FragmentSet
 from ..downstream import kept_set
 from .learner import BudgetParams, TransferRun
-from .records import LearnJob, RunStore
+from .records import LEARNING_RUNS, LearnJob
 from .sets import K, source_jobs
 from .tasks import BOX_TASKS, TransferTask
 from .varied import START_TAG, StartDistribution, VariedPoseTask, start_streams, varied_run
@@ -136,7 +137,7 @@ def compute2(job: VariedJob) -> TransferRun:
     return run
 
 
-def _source_sets(p: Protocol2, trials: TrialStore, seeds, read_only: bool = False) -> dict | None:
+def _source_sets(p: Protocol2, trials: Store, seeds, read_only: bool = False) -> dict | None:
     jobs = source_jobs(seeds, p.source_resets, p.source_steps)
     sets = {}
     for ja, jap in zip(jobs["A"], jobs["A'"]):
@@ -148,7 +149,7 @@ def _source_sets(p: Protocol2, trials: TrialStore, seeds, read_only: bool = Fals
     return sets
 
 
-def pooled_values(p: Protocol2, sets: dict, runs: RunStore, learning_seeds) -> dict:
+def pooled_values(p: Protocol2, sets: dict, runs: Store, learning_seeds) -> dict:
     """{"sources": [...], set name: [pooled endpoint per source], "secondary": {...}} over the
     source seeds whose every run is stored: per task the mean AUC over the learning seeds, then
     the mean over the tasks. A set that is None (nothing kept) counts 0. "secondary" holds, per
@@ -315,7 +316,7 @@ def plan2(store=None, *, workers: int | None = None, pilot: bool = False, smoke:
     store = Path(store) if store is not None else Path("runs/transfer2")
     if not status:
         for part in ("trials", "runs"):
-            check_writable_folder(store / ("pilot" if pilot else "study") / part, "--store")
+            may_write(store / ("pilot" if pilot else "study") / part, option="--store", producer=STORE)
     return Plan2(SMOKE2 if smoke else PROTOCOL2, store, workers, bool(pilot))
 
 
@@ -325,7 +326,7 @@ def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
     file ``<store>/<pilot|study>/verdict.json`` is rewritten from every finished seed. Stop it
     at any time: the same command resumes."""
     p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
-    trials, runs = TrialStore(folder / "trials"), RunStore(folder / "runs")
+    trials, runs = Store(folder / "trials"), Store(folder / "runs", LEARNING_RUNS)
     for part in (folder / "trials", folder / "runs"):
         remove_stale_tmp(part)
     doc = {}
@@ -344,8 +345,8 @@ def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
 
 def write_verdict(plan: Plan2) -> dict:
     p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
-    sets = _source_sets(p, TrialStore(folder / "trials"), plan.seeds, read_only=True)
-    values = pooled_values(p, sets, RunStore(folder / "runs"), plan.learning_seeds)
+    sets = _source_sets(p, Store(folder / "trials"), plan.seeds, read_only=True)
+    values = pooled_values(p, sets, Store(folder / "runs", LEARNING_RUNS), plan.learning_seeds)
     doc = status_doc(plan, values)
     if plan.pilot:
         doc["pilot"] = pilot_summary(values)
@@ -367,11 +368,11 @@ def status_doc(plan: Plan2, values: dict) -> dict:
 
 def status2(plan: Plan2) -> list[str]:
     p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
-    trials = TrialStore(folder / "trials")
+    trials = Store(folder / "trials")
     jobs = source_jobs(plan.seeds, p.source_resets, p.source_steps)
     stored = sum(trials.load(j, read_only=True) is not None for js in jobs.values() for j in js)
     sets = _source_sets(p, trials, plan.seeds, read_only=True)
-    values = pooled_values(p, sets, RunStore(folder / "runs"), plan.learning_seeds)
+    values = pooled_values(p, sets, Store(folder / "runs", LEARNING_RUNS), plan.learning_seeds)
     from ...voice import say_transfer2_status
     return [f"source trials: {stored} of {2 * len(plan.seeds)} stored in {folder / 'trials'}",
             say_transfer2_status(len(values["sources"]), len(plan.seeds))]
