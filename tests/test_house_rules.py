@@ -873,3 +873,43 @@ def test_the_panels_import_no_store_writer_sweep_or_dask():
             found.append(f"{start} reaches {name}: {' <- '.join(chain)}")
     assert not found, ("a panel imports the machine that writes results (read them through "
                        "sandbox/records.py, the store's reader):\n" + "\n".join(found))
+
+
+# --------------------------------------------------------------------------- the layer list
+
+
+def test_the_layer_list_names_every_module_and_package():
+    """``sandbox/__init__.py``'s docstring lists the layers: each line indented four spaces
+    names modules (``world, algorithm``) and packages (``render/``), separated by commas or
+    semicolons, before any description (two spaces or more); the lines after "studies shelf"
+    name what is in ``sandbox/studies/``, the others what is in ``sandbox/``. Every module and
+    package of both folders is named once, and nothing else is."""
+    def listed(doc: str) -> dict[str, list[str]]:
+        found, where = {"sandbox": [], "studies": []}, "sandbox"
+        for line in doc.splitlines():
+            if not line.startswith(" "):
+                if line.strip():  # a heading: "The paper's wing:", "The studies shelf ...", ...
+                    where = "studies" if "studies shelf" in line else "sandbox"
+                continue
+            if line.startswith("    ") and not line.startswith("     "):
+                names = re.split(r"\s{2,}", line.strip())[0]
+                found[where] += [n.strip() for n in re.split(r"[,;]", names) if n.strip()]
+        return found
+
+    def present(folder: Path, skip: set[str]) -> list[str]:
+        return sorted([p.stem for p in folder.glob("*.py") if p.name != "__init__.py"]
+                      + [f"{p.name}/" for p in folder.iterdir() if (p / "__init__.py").exists()
+                         and p.name not in skip])
+
+    doc = ast.get_docstring(_parse(PACKAGE / "__init__.py"))
+    layers = listed(doc)
+    for where, folder, skip in (("sandbox", PACKAGE, {"studies"}), ("studies", PACKAGE / "studies", set())):
+        names = layers[where]
+        twice = sorted(n for n, k in Counter(names).items() if k > 1)
+        missing = sorted(set(present(folder, skip)) - set(names))
+        stale = sorted(set(names) - set(present(folder, skip)))
+        assert not (twice or missing or stale), (
+            f"sandbox/__init__.py's layer list for {rel(folder)}/: not named {missing} (add each to "
+            f"its layer's line, a package with a trailing '/'), no such module {stale}, named twice {twice}")
+    fake = "Layers:\n    world, render/;  a\n        drawing\nThe studies shelf:\n    gym, transfer/\n"
+    assert listed(fake) == {"sandbox": ["world", "render/"], "studies": ["gym", "transfer/"]}

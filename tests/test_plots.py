@@ -180,12 +180,8 @@ def test_fig03_flowchart_shows_the_reading_of_the_discard_rule():
     ("fig05_frame", "frame_figure", ("record", 7)),
 ])
 def test_figs_4_and_5_call_through_to_render(monkeypatch, fig_name, render_name, args):
-    try:
-        from sandbox import render
-    except ImportError:
-        pytest.skip("sandbox.render is not there yet")
-    if not hasattr(render, render_name):
-        pytest.skip(f"render.{render_name} is not there yet")
+    from sandbox import render
+
     sentinel = Figure()
     seen = []
     monkeypatch.setattr(render, render_name, lambda *a: seen.append(a) or sentinel)
@@ -194,13 +190,10 @@ def test_figs_4_and_5_call_through_to_render(monkeypatch, fig_name, render_name,
 
 
 def test_figs_4_and_5_with_the_real_render(record):
-    try:
-        from sandbox import render
-    except ImportError:
-        pytest.skip("sandbox.render is not there yet")
+    from sandbox import render
+
     for name in ("environment_figure", "regions_figure", "frame_figure"):
-        if not hasattr(render, name):
-            pytest.skip(f"render.{name} is not there yet")
+        assert callable(getattr(render, name)), f"sandbox.render has no {name}"
     from sandbox.world import WorldParams
     for fig in (plots.fig04a_environment(), plots.fig04b_regions(WorldParams()),
                 plots.fig05_frame(record, 100)):
