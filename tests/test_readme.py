@@ -62,3 +62,10 @@ def test_at_the_papers_size_the_readme_example_is_a_stored_trial():
             stored.append(Config.from_dict(job["config"]))
     assert any((c.explorer, c.world) == (example.explorer, example.world) for c in stored), \
         [c.explorer.discard for c in stored]
+
+
+def test_the_readme_test_command_is_what_ci_runs():
+    """The README's second command is ``.ci/run``'s, which prints the 25 slowest tests."""
+    ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if "pytest" in line]
+    assert len(ci) == 1 and ci[0].endswith("python -m pytest -q --durations=25")
+    assert f"```bash\n{ci[0]}\n```" in (ROOT / "README.md").read_text()
