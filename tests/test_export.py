@@ -7,9 +7,9 @@ animation with its frames and its control icons (inline SVG, no Font Awesome fro
 static picture of each slider panel (its widget stays blank offline). Its maths, require.js
 and widget-embed script still load from CDNs (a test below shows the checker finds them).
 
-The run is tests/test_notebooks.py's: ``SANDBOX_SCALE=quick``, ``SANDBOX_FIGURES`` at the
-session's quick reproduction (tests/conftest.py), nbclient with its defaults, which store the
-widget state in the notebook (as ``jupyter nbconvert --execute`` does); the page is exported
+The run is tests/test_notebooks.py's, the same run (``notebook_runs``, tests/conftest.py):
+``SANDBOX_SCALE=quick``, ``SANDBOX_FIGURES`` at the session's quick reproduction, nbclient with
+its defaults, which store the widget state in the notebook (as ``jupyter nbconvert --execute`` does); the page is exported
 with that state and without it (JupyterLab saves none by default).
 
 Part 2, the course pack (``python -m sandbox export``, sandbox/export.py): pages that load
@@ -27,7 +27,6 @@ from pathlib import Path
 import nbformat
 import pytest
 from bs4 import BeautifulSoup
-from nbclient import NotebookClient
 from nbconvert import HTMLExporter
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
@@ -38,21 +37,14 @@ EXPORTED = ("01_world_and_sensor.ipynb", "03_fragments_extraction_discard.ipynb"
 
 
 @pytest.fixture(scope="module")
-def executed(quick_reproduction):
-    """{name: the notebook run top to bottom at quick scale, outputs kept}."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("SANDBOX_SCALE", "quick")
-    mp.setenv("SANDBOX_FIGURES", str(quick_reproduction.out))
-    try:
-        runs = {}
-        for name in EXPORTED:
-            nb = nbformat.read(NOTEBOOKS / name, as_version=4)
-            NotebookClient(nb, timeout=300, kernel_name="python3",
-                           resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
-            runs[name] = nb
-        return runs
-    finally:
-        mp.undo()
+def executed(notebook_runs):
+    """{name: the notebook run top to bottom at quick scale, outputs kept}: the session's runs
+    (tests/conftest.py), the ones tests/test_notebooks.py checks; none may have raised."""
+    runs = {name: notebook_runs[name] for name in EXPORTED}
+    for name, nb in runs.items():
+        raised = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
+        assert not raised, f"{name}: {[f'{o.ename}: {o.evalue}' for o in raised]}"
+    return runs
 
 
 def export(nb, widget_state: bool) -> BeautifulSoup:
@@ -195,12 +187,35 @@ def visible_text(soup: BeautifulSoup) -> str:
 
 
 @pytest.fixture(scope="module")
-def pack(quick_reproduction, tmp_path_factory):
-    """(plan, results, {name: page}) of ``run_export`` on PACKED at quick scale."""
+def pack(quick_reproduction, notebook_runs, tmp_path_factory):
+    """(plan, results, {name: page}) of ``run_export`` on PACKED at quick scale. Each notebook's
+    run is the session's (tests/conftest.py runs it as ``export.execute`` would: the same scale,
+    figures and folder, checked here); what the export does with it is the export's own.
+    ``export.execute`` itself, on real kernels, is checked below (a failing notebook) and in
+    tests/test_interrupts.py (a stopped export, unreadable notebooks)."""
+    from sandbox import export
+
     out = tmp_path_factory.mktemp("course-pack")
     plan = plan_export("quick", out, names=PACKED, figures=quick_reproduction.out)
-    lines = []
-    results = run_export(plan, report=lines.append)
+    asked = []
+
+    def shared_run(path, asked_plan):
+        assert asked_plan is plan and path.parent.resolve() == NOTEBOOKS
+        assert notebook_runs.env["SANDBOX_SCALE"] == export.EXPORT_SCALES[plan.scale]
+        assert Path(notebook_runs.env["SANDBOX_FIGURES"]).resolve() == plan.figures
+        asked.append(path.name)
+        nb = notebook_runs[path.name]
+        raised = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
+        return nb, (f"{path.name}: {raised[0].ename}" if raised else None)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(export, "execute", shared_run)
+    try:
+        lines = []
+        results = run_export(plan, report=lines.append)
+    finally:
+        mp.undo()
+    assert asked == list(PACKED)
     pages = {p.name: BeautifulSoup(p.read_text(encoding="utf-8"), "html.parser") for p in sorted(out.glob("*.html"))}
     return plan, results, pages, lines
 

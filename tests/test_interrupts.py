@@ -5,6 +5,7 @@ Each case runs the CLI as a real process, as a user would meet it."""
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -111,14 +112,23 @@ def test_a_damaged_trial_is_moved_aside_and_computed_again(tmp_path):
     assert _sandbox("actions", "--from", str(out), "--out", str(tmp_path / "set.json")).returncode == 0
 
 
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory) -> Path:
+    """The folder of ``SMALL_RUN``, finished (a real process), for the tests that only read it."""
+    out = tmp_path_factory.mktemp("small-run") / "out"
+    done = _sandbox(*SMALL_RUN, "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    return out
+
+
 @pytest.mark.parametrize("second, why", [
     (["run", "--algorithm", "A", "--resets", "3", "--steps-per-reset", "500"],
      "2 x 500 steps (resets x steps_per_reset); this run is 3 x 500"),
     ([*SMALL_RUN, "--setting", "original"], "another configuration"),
 ], ids=["size", "setting"])
-def test_a_folder_holds_one_run(tmp_path, second, why):
+def test_a_folder_holds_one_run(tmp_path, second, why, small_run):
     out = tmp_path / "out"
-    assert _sandbox(*SMALL_RUN, "--out", str(out)).returncode == 0
+    shutil.copytree(small_run, out)  # the folder of one finished run, made once for both cases
     before = _stamps(out)
     refused = _sandbox(*second, "--out", str(out))
     assert refused.returncode == 2

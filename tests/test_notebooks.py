@@ -1,7 +1,9 @@
 """Every notebook runs top to bottom on a fresh kernel at small scale, and is committed clean.
 
 The run: ``SANDBOX_SCALE=quick`` (every heavy cell small) and ``SANDBOX_FIGURES`` pointing at a
-quick reproduction made once per session, executed with nbclient like a reader's "Run all".
+quick reproduction made once per session, executed with nbclient like a reader's "Run all",
+once per session for every test that reads it (``notebook_runs``, tests/conftest.py). The
+notebooks are found by glob: a new one is run and checked without editing this file.
 
 "Committed clean" is checked on the notebook as committed (``git show HEAD:notebooks/X``), not
 on the working file: JupyterLab's autosave writes outputs into the working file of whoever ran
@@ -9,12 +11,12 @@ it, a teacher included (docs/notebooks.md says what to do with them). Outside a 
 the check is skipped; a notebook not committed yet is checked as it is on disk.
 """
 
+import re
 import subprocess
 from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
@@ -31,16 +33,6 @@ def outputs(nb):
     return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
 
 
-def execute(nb, timeout=300):
-    """Run every cell on a fresh kernel, like a reader's "Run all". ``allow_errors=True``: a cell
-    that raises leaves its error output and the run goes on, so ``errors`` below is the check and
-    names every failing cell at once (with ``allow_errors=False`` nbclient would raise at the
-    first one, and a check of the outputs afterwards could never fail)."""
-    NotebookClient(nb, timeout=timeout, kernel_name="python3", allow_errors=True,
-                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
-    return nb
-
-
 def errors(nb):
     """One line per error output: the cell's index, the exception and the cell's first line."""
     return [f"cell {i}: {o.ename}: {o.evalue} [{c.source.splitlines()[0] if c.source else ''}]"
@@ -48,11 +40,15 @@ def errors(nb):
             for o in c.outputs if o.output_type == "error"]
 
 
-def test_the_notebooks_are_there():
-    assert NAMES == ["00_overview.ipynb", "01_world_and_sensor.ipynb", "02_random_motion.ipynb",
-                     "03_fragments_extraction_discard.ipynb", "04_cover_rate.ipynb",
-                     "05_motion_vectors.ipynb", "06_random_rate.ipynb", "07_time_interval.ipynb",
-                     "08_downstream_learning.ipynb", "09_which_choices_carry_the_claims.ipynb"]
+def test_the_notebooks_are_found_and_numbered_in_order():
+    """NAMES is every notebooks/*.ipynb (a new one is run below without editing this file),
+    each named ``NN_words.ipynb``, numbered 00, 01, ... with no gap or double."""
+    assert len(NAMES) >= 10 and NAMES[0] == "00_overview.ipynb"
+    for name in NAMES:
+        assert re.fullmatch(r"\d\d_[a-z0-9_]+\.ipynb", name), (
+            f"{name}: a notebook is named NN_words.ipynb, lower case (docs/adding.md)")
+    assert [int(n[:2]) for n in NAMES] == list(range(len(NAMES))), (
+        f"notebooks/ numbered with a gap or a double: {NAMES}")
 
 
 def committed(path: Path):
@@ -120,12 +116,12 @@ def test_overview_names_every_notebook():
         assert name in text, f"00_overview does not mention {name}"
 
 
-def test_an_error_in_a_cell_is_caught_and_the_run_goes_on():
+def test_an_error_in_a_cell_is_caught_and_the_run_goes_on(run_notebook):
     """The check of the notebook runs can fail: a cell that raises is named, later cells ran."""
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s)
                                          for s in ("x = 1", "1 / 0  # breaks", "y = 2")])
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    execute(nb, timeout=60)
+    run_notebook(nb, timeout=60)
     assert errors(nb) == ["cell 1: ZeroDivisionError: division by zero [1 / 0  # breaks]"]
     assert nb.cells[2].execution_count is not None
 
@@ -191,10 +187,9 @@ def test_the_scale_is_called_paper_as_in_the_tables():
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_runs_top_to_bottom_at_small_scale(name, quick_figures, monkeypatch, tmp_path):
-    monkeypatch.setenv("SANDBOX_SCALE", "quick")
-    monkeypatch.setenv("SANDBOX_FIGURES", str(quick_figures))
-    nb = execute(nbformat.read(NOTEBOOKS / name, as_version=4))
+def test_runs_top_to_bottom_at_small_scale(name, quick_figures, notebook_runs):
+    assert notebook_runs.env == {"SANDBOX_SCALE": "quick", "SANDBOX_FIGURES": str(quick_figures)}
+    nb = notebook_runs[name]  # run once per session (tests/conftest.py), on a fresh kernel
     assert not errors(nb), f"{name}: cells raised:\n" + "\n".join(errors(nb))
     out = outputs(nb)
     assert any(WIDGET in o.get("data", {}) for o in out), f"{name}: no live panel shown"

@@ -31,9 +31,11 @@ from sandbox.reproduce import load_results
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
 FIGURES = ROOT / "figures"
-OWNED = ["00_overview", "01_world_and_sensor", "02_random_motion", "03_fragments_extraction_discard",
-         "04_cover_rate", "05_motion_vectors", "06_random_rate", "07_time_interval",
-         "09_which_choices_carry_the_claims"]
+# Notebooks whose tasks lessons.answer does not answer, with where they are checked instead.
+ANSWERED_ELSEWHERE = {"08_downstream_learning": "the transfer study answers its tasks "
+                                                "(transfer_nb.task_answer; tests/test_notebook08.py)"}
+# Every other notebook, found on disk: a new one is checked here without editing this file.
+OWNED = sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb") if p.stem not in ANSWERED_ELSEWHERE)
 B, SEED = 10_000, 20261216
 
 
@@ -59,7 +61,10 @@ def tasks_of(name):
 @pytest.mark.parametrize("name", OWNED)
 def test_three_levels_each_task_with_a_prediction_and_a_hidden_answer(name):
     found, cells = tasks_of(name)
-    assert 3 <= len(found) <= 4, f"{name}: {len(found)} task cells"
+    assert 3 <= len(found) <= 4, (
+        f"{name}: {len(found)} task cells; a notebook poses 3-4 tasks answered in sandbox/lessons/ "
+        "(docs/adding.md), or is named in ANSWERED_ELSEWHERE in tests/test_tasks.py with the file "
+        "that checks its tasks")
     assert [n for n, *_ in found] == list(range(1, len(found) + 1))
     levels = [level for _, level, *_ in found]
     assert levels[0] == "warm-up" and levels[-1] == "extension" and "core" in levels
@@ -106,6 +111,16 @@ def test_every_answer_function_has_its_task_cell():
             for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"
             for m in re.finditer(r'lessons\.answer\("([\d.]+)"', c.source)]
     assert sorted(used) == sorted(lessons.TASKS)
+
+
+def test_the_notebooks_answered_elsewhere_exist_and_call_no_lessons_answer():
+    """ANSWERED_ELSEWHERE is no stale list: each is a notebook on disk none of whose cells asks
+    lessons.answer (else it belongs in OWNED)."""
+    for name in ANSWERED_ELSEWHERE:
+        cells = nbformat.read(NOTEBOOKS / f"{name}.ipynb", as_version=4).cells
+        assert not any("lessons.answer(" in c.source for c in cells), (
+            f"{name} asks lessons.answer: drop it from ANSWERED_ELSEWHERE")
+    assert len(OWNED) + len(ANSWERED_ELSEWHERE) == len(list(NOTEBOOKS.glob("*.ipynb"))) >= 10
 
 
 def test_a_task_that_does_not_exist_is_named():
