@@ -201,7 +201,7 @@ def pack(quick_reproduction, notebook_runs, tmp_path_factory):
 
     def shared_run(path, asked_plan):
         assert asked_plan is plan and path.parent.resolve() == NOTEBOOKS
-        assert notebook_runs.env["SANDBOX_SCALE"] == export.EXPORT_SCALES[plan.scale]
+        assert notebook_runs.env["SANDBOX_SCALE"] == plan.scale  # export.execute's SANDBOX_SCALE
         assert Path(notebook_runs.env["SANDBOX_FIGURES"]).resolve() == plan.figures
         asked.append(path.name)
         nb = notebook_runs[path.name]
