@@ -12,14 +12,15 @@ cycle). The paper's wing:
     experiment, episodes                    trials and their results; the one play loop
     analysis, motion, effects, verdicts, bootstrap, intervals, claims, records, store, render/
                         eqs 20-21 and summaries, what a fragment does to the robot,
-                        statistics and the seven claims, the trial store and run --out,
+                        statistics and the seven claims, the one results store (records: its
+                        format and reader),
                         drawing the world and GIFs
-    style, voice, plots/                    palette and labels, every verdict in words,
-                                            paper figures
-    reproduce, sweep, slider_grid, gifs/, widgets/, notebook, claims_tables, lessons/
+    style, voice, plots/, slider_grid       palette and labels, every verdict in words,
+                                            paper figures, the stored r_r x l_u grid (read)
+    reproduce, sweep, gifs/, widgets/, notebook, claims_tables, lessons/
                                             section 3, grids, GIFs, panels, notebook helpers
 The studies shelf, ``studies/`` (beyond the paper; it imports the wing, never the reverse):
-    actions/, tasks, fidelity; gym, downstream/, protocol2, protocol3; transfer/
+    actions/, tasks, protocols, slider_grid_maker; gym, downstream/, protocol3; transfer/
 The front doors, above both:
     bench, export; cli, parser, __main__
 """
