@@ -1,4 +1,4 @@
-"""The house style of the drawing floors, one definition each: the palette (a colour per role),
+"""The house style of the drawing modules, one definition each: the palette (a colour per role),
 the labels, the paper's reported numbers and the scales of the figures and panels.
 
 Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor Values*,
@@ -8,7 +8,7 @@ Palette (Okabe-Ito where a role has a hue, colour-blind safe; ``OKABE_ITO`` name
     ALGORITHM_COLOURS   A blue, A' orange, Random grey: every figure, panel and table
     RANDOM_PIECE_COLOUR, FRAGMENT_COLOURS, piece_colour
                         the pieces of eqs 15-17, f_rnd grey and I_i by id, in Fig 2b and the
-                        GIFs alike; defined in ``render/palette.py`` (render is a floor below
+                        GIFs alike; defined in ``render/palette.py`` (render is a layer below
                         style and draws them too) and re-exported here
     DISCARD_COLOURS     the discard readings of eq 18 ("lifetime_rate", A's, is A's blue)
     VERDICT_COLOURS     holds / fails / undecided (claims map); VERDICT_TINTS their light
@@ -20,7 +20,7 @@ Palette (Okabe-Ito where a role has a hue, colour-blind safe; ``OKABE_ITO`` name
 Scales: HEATMAP_CMAP with HEAT_GAMMA (square-root colour scale), RR_CMAP (r_r), and the θ axis
 of every heat map, PI_TICKS (positions, labels).
 Labels: VERDICT_SYMBOLS ✓ ✗ ? of a claim's verdict (a preset's label, "random" -> "Random", is
-``experiment.PRESET_LABELS``: the floor that names trials).
+``experiment.PRESET_LABELS``: the layer that names trials).
 The paper: PAPER (section 4, Fig 7, Table 2), PAPER_TABLE2, PAPER_SCALE.
 Everything here is immutable (tuples, strings, MappingProxyType).
 """

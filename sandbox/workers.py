@@ -14,7 +14,7 @@ only outside pymunk's cffi callbacks and finalizers, where it would be printed a
 ignored ..." and lost. ``map_in_order`` is ``pool.map`` without its race on interruption.
 ``ClusterError`` is what a Dask executor (``sandbox.sweep.connect``) raises when its
 scheduler goes away, or no worker is connected for too long; the CLI prints it as one line.
-Floor: the bottom one (standard library only).
+Layer: the bottom one (standard library only).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ TrialResult (analysis.py, experiment.py) and EpisodeRecord objects, and build a
 display. Save with ``fig.savefig("fig07.png", dpi=150)``; in a notebook the figure shows
 when it is the cell's value.
 
-Rooms (every name is importable from ``sandbox.plots`` as well):
+Modules (every name is importable from ``sandbox.plots`` as well):
     common.py    footnotes, scale notes, the cover-rate band; the house style (colours,
                  scales, the paper's Table 2) is sandbox.style
     method.py    Figs 1-6: random motion (eq 14), extraction, generation (eqs 15-17), the

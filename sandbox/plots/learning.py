@@ -6,7 +6,7 @@ set, the success rate and the time to the goal of the training episodes in block
 success of the greedy policy at its evaluations, mean ± 1 sample std over seeds.
 ``SET_COLOURS``: one colour per action set (A's and A''s as in every other figure).
 It reads a ``Comparison``'s fields and imports nothing of ``sandbox.studies.downstream``, which draws
-with it (``downstream.run``): the two rooms share a floor, and the import goes one way.
+with it (``downstream.run``): the two modules share a layer, and the import goes one way.
 """
 
 from __future__ import annotations

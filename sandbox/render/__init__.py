@@ -7,7 +7,7 @@ This package only draws. It takes poses that the world (``world.py``) or a recor
 (``episodes.EpisodeRecord``, ``episodes.FromRest``) produced and never decides physics
 or algorithm behaviour.
 
-Rooms (every name is importable from ``sandbox.render`` as well):
+Modules (every name is importable from ``sandbox.render`` as well):
     palette.py  the colours (RGB 0..1), piece_colour (f_rnd / I_i, as in Fig 2b), drawn sizes
     view.py     the top-down view (WorldView, WheelBars), Figs 4a, 4b (environment_figure,
                 regions_figure), Fig 5 (frame_figure), RGB pictures (RgbRenderer, render_rgb)

@@ -2,7 +2,7 @@
 the world's pictures (Figs 4a, 4b, 5, GIFs).
 
 One definition each: ``view.py`` draws with them, ``movie.py`` builds its GIF palette from
-them, and ``sandbox.style`` (a floor above) re-exports the piece colours, so Fig 2b colours
+them, and ``sandbox.style`` (a layer above) re-exports the piece colours, so Fig 2b colours
 f_rnd and the extracted fragments I_i as the GIFs do (``piece_colour``). British spelling.
 """
 

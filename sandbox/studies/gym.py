@@ -4,7 +4,7 @@ Paper: "Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1 (the world) and
 section 2 (fragments, undiscovered sensor values).
 
-Only this module imports gymnasium; the core package never does. It sits on the plots floor:
+Only this module imports gymnasium; the core package never does. It sits on the studies shelf's second layer:
 it uses ``world.py`` (the physics, untouched), ``sandbox.render`` (the picture), ``tasks.py``
 (the task rules), ``actions.FragmentSet`` (the fragments of ``FragmentActions``) and
 ``episodes.cut_at_limit`` (the episode's limit cuts the last piece, as in every loop).

@@ -7,7 +7,7 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 The panels decide no physics and no algorithm behaviour: they build the paper's parameters,
 run ``experiment.run_trial`` (or read stored results) and draw what comes back.
 
-Rooms (every name below is importable from ``sandbox.widgets`` as well):
+Modules (every name below is importable from ``sandbox.widgets`` as well):
     snapshot.py    snapshot_bundle, show_panel, figure_png: the static picture of a panel
                    that an exported page (nbconvert, no kernel) shows
     experiment.py  ExperimentPanel (CONTROLS, UI_EMPTY): sliders for r_r (eq 17), l_u, w

@@ -21,9 +21,9 @@ with the reasons for each choice: docs/decisions.md, "Downstream learning".
 ``run_downstream`` (``python -m sandbox downstream --out figures``) runs the source trials
 (cached under ``runs/downstream/``), the comparison over seeds, and writes
 ``downstream_learning.png``, ``gif_downstream_policy.gif`` and ``gif_base_action_<k>.gif``.
-Every name of these rooms is re-exported here: ``from sandbox.studies.downstream import ...`` is the
+Every name of these modules is exported here: ``from sandbox.studies.downstream import ...`` is the
 import path (``FragmentSet``, the sets' type, is imported from ``sandbox.studies.actions``).
-Floor: with ``plots`` and ``gym`` (it uses experiment, episodes, actions, tasks, render, plots);
+Layer: the studies shelf's second, with ``gym`` (it uses experiment, episodes, actions, tasks, render, plots);
 the task rule is ``tasks.BoxToRegion`` and the greedy episode ``episodes.record_fragments``.
 """
 

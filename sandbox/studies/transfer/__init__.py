@@ -20,7 +20,7 @@ test to future work. The pre-registration, committed before any run: docs/transf
     study2.py   protocol 2 (docs/transfer.md, "Protocol 2"): sets by one rule, jobs, the pooled
                 endpoint per source seed, the pilot's sizes, the decision, run / status
 
-Floor: with reproduce and sweep (it uses store, verdicts, downstream, plots, render, gym).
+Layer: the top of the studies shelf (it uses store, verdicts, downstream, plots, render, gym).
 """
 
 from .tasks import BOX_TASKS, NOVELTY, TASKS, TransferTask, reachability

@@ -254,7 +254,7 @@ def equivalence_sources(sd: float, margin: float = 0.1, alpha: float = 0.025, k:
 
 # chi-square 20 % quantiles, df 1..9 (standard tables): the pilot sd's 80 % upper bound
 _CHI2_20 = (0.0642, 0.446, 1.005, 1.649, 2.343, 3.070, 3.822, 4.594, 5.380)
-MIN_SOURCES = 40  # the study's floor, whatever the pilot says
+MIN_SOURCES = 40  # the study's minimum, whatever the pilot says
 
 
 def sd_upper(sd: float, n: int) -> float:
