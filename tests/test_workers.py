@@ -151,15 +151,18 @@ def test_leaving_a_pool_by_an_exception_kills_its_workers_at_once():
 
 @linux
 def test_ctrl_c_gives_one_line_and_130_at_any_moment(tmp_path):
-    """Ctrl-C reaches the whole process group (a new session here): in-process and pool runs."""
+    """Ctrl-C reaches the whole process group (a new session here): in-process and pool runs,
+    at moments spread over the first 4 s (one in each eighth of [0.5, 4] s, its place in the
+    eighth and the order drawn), so that loading, starting workers and stepping are all hit."""
     rng = random.Random(161)
-    for i in range(20):
-        pool = i % 4 == 3
+    moments = [0.5 + (k + rng.random()) * 3.5 / 8 for k in range(8)]
+    rng.shuffle(moments)
+    for i, delay in enumerate(moments):
+        pool = i % 3 == 2
         size = ["--trials", "2", "--workers", "2"] if pool else ["--trials", "1", "--workers", "1"]
         cli = _start(CLI + ["run", "--algorithm", "A", "--resets", "100", "--steps-per-reset", "20000",
                             *size, "--out", str(tmp_path / f"out{i}")],
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
-        delay = rng.uniform(0.5, 4.0)
         try:
             time.sleep(delay)
             assert cli.poll() is None, "the run ended before the interrupt"
