@@ -15,6 +15,7 @@ robot time.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -120,10 +121,12 @@ def run_episode(env, q: np.ndarray, rng: np.random.Generator, epsilon: float, al
             return score, env.steps
 
 
-def tabular_run(env, params: BudgetParams, rng: np.random.Generator) -> tuple[TransferRun, np.ndarray]:
+def tabular_run(env, params: BudgetParams, rng: np.random.Generator,
+                evaluate: "Callable[[np.ndarray], float] | None" = None) -> tuple[TransferRun, np.ndarray]:
     """Train tabular SMDP Q-learning on ``env`` for ``params.budget_s`` of physics time (the
-    last episode cut at the budget); evaluate the greedy policy at each point. Returns the run
-    and the final Q table (n_states, n_actions)."""
+    last episode cut at the budget); evaluate the greedy policy at each point: ``evaluate(q)``
+    (default: the mean score of ``params.eval_episodes`` greedy episodes, drawn from ``rng``).
+    Returns the run and the final Q table (n_states, n_actions)."""
     if not isinstance(rng, np.random.Generator):
         raise TypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
     q = np.zeros((env.n_states, env.n_actions))
@@ -132,13 +135,14 @@ def tabular_run(env, params: BudgetParams, rng: np.random.Generator) -> tuple[Tr
     at, scores = np.zeros(len(points)), np.zeros(len(points))
     played, episodes, j = 0, 0, 0
 
-    def evaluate():
-        runs = [run_episode(env, q, rng, 0.0, None, params.gamma)[0] for _ in range(params.eval_episodes)]
-        return float(np.mean(runs))
+    if evaluate is None:
+        def evaluate(q):
+            runs = [run_episode(env, q, rng, 0.0, None, params.gamma)[0] for _ in range(params.eval_episodes)]
+            return float(np.mean(runs))
 
     while j < len(points):
         if played >= marks[j]:
-            at[j], scores[j] = played * DT, evaluate()
+            at[j], scores[j] = played * DT, evaluate(q)
             j += 1
             continue
         _, n = run_episode(env, q, rng, params.epsilon, params.alpha, params.gamma,

@@ -24,10 +24,10 @@ import numpy as np
 
 from ...algorithm import f_rnd
 from ...experiment import DEFAULT_SETTING, as_config, setting
-from ...limits import DT, check_int, check_real
+from ...limits import check_int, check_real
 from ...world import StartPose, World, WorldParams
 from .env import PoseGrid, PoseTask
-from .learner import BudgetParams, TransferRun, run_episode
+from .learner import BudgetParams, TransferRun, run_episode, tabular_run
 from .tasks import TransferTask
 
 __all__ = ["StartDistribution", "VariedPoseTask", "varied_run", "reachability", "START_TAG",
@@ -115,26 +115,13 @@ def varied_run(env: VariedPoseTask, params: BudgetParams, rng: np.random.Generat
     """``learner.tabular_run``'s schedule on a VariedPoseTask: train for ``budget_s`` of physics
     time; at each point play the greedy policy once from each of the env's evaluation starts
     (the score: their mean). All the learner's randomness from ``rng``."""
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError("rng must be a numpy.random.Generator (np.random.default_rng(seed))")
-    q = np.zeros((env.n_states, env.n_actions))
-    points = params.eval_points_s
-    marks = np.rint(points / DT).astype(np.int64)
-    at, scores = np.zeros(len(points)), np.zeros(len(points))
-    played, episodes, j = 0, 0, 0
-    while j < len(points):
-        if played >= marks[j]:
-            env.evaluating, env._next_eval = True, 0
-            runs = [run_episode(env, q, rng, 0.0, None, params.gamma)[0] for _ in env.eval_starts]
-            env.evaluating = False
-            at[j], scores[j] = played * DT, float(np.mean(runs))
-            j += 1
-            continue
-        _, n = run_episode(env, q, rng, params.epsilon, params.alpha, params.gamma,
-                           limit_steps=min(env.task.time_limit_steps, params.budget_steps - played))
-        played += n
-        episodes += 1
-    return TransferRun(points, at, scores, episodes)
+    def evaluate(q: np.ndarray) -> float:  # once from each evaluation start, in order
+        env.evaluating, env._next_eval = True, 0
+        runs = [run_episode(env, q, rng, 0.0, None, params.gamma)[0] for _ in env.eval_starts]
+        env.evaluating = False
+        return float(np.mean(runs))
+
+    return tabular_run(env, params, rng, evaluate)[0]
 
 
 def reachability(tasks: Sequence[TransferTask], starts: StartDistribution,
