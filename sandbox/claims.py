@@ -8,7 +8,7 @@ evaluate_claims     their verdicts (``verdicts.evaluate``), "undecided" where no
 lock_in             per-trial figures of lock-in (n(U_I), discards, the top lineage's share)
 
 The margins DELTA_* and THETA_SHARE are the protocol's, fixed before the data were seen.
-Which trials are run, and when, is the protocol's business (``fidelity.py``).
+Which trials are run, and when, is the protocol's business (``studies/protocols.py``).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ claims_map_figure     the seven claims' verdicts over the grid of open choices (
 calibration_figure    the world's calibration on Random alone (stage ``calibrate``): R1-R3
 lock_in_figure        per trial, the most played lineage's share of plays and n(U_I) (``claims``)
 
-Each takes the plain dicts that ``fidelity.run_claims`` writes (no trials, no physics: every
+Each takes the plain dicts that ``studies.protocols.run_claims`` writes (no trials, no physics: every
 number drawn is read from the dict) and returns a ``matplotlib.figure.Figure`` made without
 pyplot, in the house style (``sandbox.style``: its Okabe-Ito palette; plots' footnote).
 

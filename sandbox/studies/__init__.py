@@ -8,8 +8,9 @@ eqs 20-21, plots, render, panels, notebook helpers) never imports from here; the
 import the wing. The command line, the benchmark and the course pack (``cli``, ``parser``,
 ``bench``, ``export``) sit above both.
 
-    fidelity, protocol2, protocol3  the pre-registered claims protocols (docs/protocol.md,
-                                    docs/decisive-test.md)
+    protocols, protocol3            the pre-registered claims protocols 1-2 (one table of
+                                    stages) and 3 (docs/protocol.md, docs/decisive-test.md)
+    slider_grid_maker               the r_r x l_u grid the grid panel reads (docs/slider_grid.md)
     actions/                        the discovered base action set as a product: groups,
                                     names, its JSON (docs/actions.md)
     tasks, gym                      box tasks and the Gymnasium environment (docs/gym.md)
