@@ -338,8 +338,12 @@ def _stop_on_signal(client, started: list[int]):
         stopped.append(signum)
         process = getattr(getattr(getattr(client, "km", None), "provisioner", None), "process", None)
         if process is not None and process.poll() is None:
+            # the first signal ends the running cell with KeyboardInterrupt; a second one
+            # arriving while the kernel answers it could break that answer (the export then
+            # waited for it forever), so any later signal ends the kernel instead: nbclient
+            # sees a dead kernel and the export stops all the same
             with contextlib.suppress(OSError):
-                os.kill(process.pid, signal.SIGINT)  # the running cell ends with KeyboardInterrupt
+                os.kill(process.pid, signal.SIGINT if len(stopped) == 1 else signal.SIGKILL)
 
     def before_cell(cell, cell_index):
         if stopped:

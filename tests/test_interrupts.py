@@ -3,6 +3,7 @@ line of explanation, and no lock files or workers behind (issue 19, items 8 and 
 
 Each case runs the CLI as a real process, as a user would meet it."""
 
+import contextlib
 import os
 import re
 import shutil
@@ -302,7 +303,13 @@ def test_a_stopped_export_says_so_in_one_line_and_keeps_every_page(tmp_path, how
         for _ in range(3):
             os.killpg(process.pid, signal.SIGINT)
             time.sleep(0.1)
-    _, err = process.communicate(timeout=60)
+    try:
+        _, err = process.communicate(timeout=60)
+    except subprocess.TimeoutExpired:  # it hung: leave no export (nor its kernel) behind
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        pytest.fail(f"the export did not stop within 60 s of {how}")
     code, word = (143, "terminated") if how == "SIGTERM" else (130, "interrupted")
     assert process.returncode == code, err
     assert "Traceback" not in err and err.strip().splitlines()[-1] == (
