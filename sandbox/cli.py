@@ -228,15 +228,15 @@ def _transfer(args):
 def _transfer2(args):
     from .studies.transfer.study2 import plan2, run2, status2
     given = [name for name, on in (("--scale", args.scale != "paper"), ("--deep", args.deep),
-                                   ("--out", args.out is not None), ("--replace", args.replace)) if on]
+                                   ("--replace", args.replace)) if on]
     if args.status:
-        given += [name for name, on in (("--workers", args.workers is not None),
+        given += [name for name, on in (("--out", args.out is not None), ("--workers", args.workers is not None),
                                         ("--scheduler", args.scheduler is not None),
                                         ("--worker-timeout", args.worker_timeout is not None)) if on]
     if given:
         raise ValueError(f"{', '.join(given)} would do nothing with --protocol 2"
                          f"{' --status' if args.status else ''}: leave {'them' if len(given) > 1 else 'it'} out")
-    plan = plan2(args.store, workers=args.workers, pilot=args.pilot, status=args.status)
+    plan = plan2(args.store, args.out, workers=args.workers, pilot=args.pilot, status=args.status)
     if args.status:
         return lambda: print("\n".join(status2(plan)))
     executor = _executor(args)

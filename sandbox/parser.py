@@ -224,7 +224,8 @@ def build_parser() -> _Parser:
                     help="folder of the source trials and learning runs "
                          "(default: runs/transfer/ for paper, OUT/store for quick)")
     tr.add_argument("--out", type=_path, default=None,
-                    help="folder for transfer_* (default: figures/ for paper, runs/quick-transfer/ for quick)")
+                    help="folder for transfer_* (default: figures/ for paper, runs/quick-transfer/ for quick; "
+                         "--protocol 2: transfer2_* once all its source seeds are done, default figures/)")
     _cluster_options(tr)
 
     clm = _command(sub, "claims", help="the pre-registered protocol (docs/protocol.md): world "

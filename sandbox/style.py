@@ -41,7 +41,7 @@ __all__ = ["OKABE_ITO", "ALGORITHM_COLOURS", "RANDOM_PIECE_COLOUR", "FRAGMENT_CO
            "FLOWCHART_COLOURS", "TRAJECTORY_COLOUR", "PATH_COLOUR", "VERDICT_TEXT_COLOURS",
            "MISSING_COLOUR", "MISSING_HATCH_COLOUR", "ORIGINAL_COLOUR", "POINT_NUMBER_COLOUR",
            "GRID_PANEL_COLOURS", "WARNING_COLOURS", "NO_VERDICT_TINT", "SNAPSHOT_NOTE_COLOUR",
-           "INTERVAL_COLOUR", "ZERO_LINE_COLOUR",
+           "INTERVAL_COLOUR", "ZERO_LINE_COLOUR", "PAIRING_COLOUR", "UNIT_POINT_COLOUR",
            "HEATMAP_CMAP", "HEAT_GAMMA", "RR_CMAP", "PI_TICKS", "VERDICT_SYMBOLS",
            "PAPER", "PAPER_TABLE2", "PAPER_SCALE"]
 
@@ -110,6 +110,8 @@ NO_VERDICT_TINT = "#fff"  # the claims panel's table: a cell with no verdict
 SNAPSHOT_NOTE_COLOUR = "#666"  # the line under a panel's static picture
 INTERVAL_COLOUR = "C0"  # the seed lesson: the 95 % interval of each seed count
 ZERO_LINE_COLOUR = "0.5"  # the seed lesson: no effect
+PAIRING_COLOUR = "0.8"  # the line joining one source seed's values (transfer protocol 2)
+UNIT_POINT_COLOUR = "0.55"  # one source seed's difference (transfer protocol 2)
 
 # --------------------------------------------------------------------------- scales
 

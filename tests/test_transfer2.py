@@ -202,3 +202,48 @@ def test_the_equivalence_branch_reads_the_97_5_percent_interval():
     near, far = with_margin["comparisons"][1], with_margin["comparisons"][0]
     assert -0.1 < near["ci_low"] and near["ci_high"] < 0.1 and near["verdict"] == "fails"
     assert far["verdict"] == "undecided" and (far["ci_low"] < -0.1 or far["ci_high"] > 0.1)
+
+
+def _finished_doc(n=40, seed=3):
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(0.1, 0.5, n)
+    values = {"sources": list(range(7200, 7200 + n)), SETS2[0]: list(a),
+              SETS2[1]: list(a + rng.normal(0.05, 0.1, n)), SETS2[2]: list(a + rng.normal(-0.2, 0.1, n))}
+    return {**decide(values), "state": "done", "of": n}
+
+
+def test_the_verdict_files_are_the_decision_and_redraw_byte_identically(tmp_path):
+    from sandbox.manifest import read
+    from sandbox.studies.transfer.outputs2 import OUTPUTS2, write_outputs2
+    doc = _finished_doc()
+    said = []
+    first = write_outputs2(tmp_path / "one", doc, log=said.append)
+    second = write_outputs2(tmp_path / "two", doc, log=lambda *_: None)
+    assert [p.name for p in first] == list(OUTPUTS2)
+    assert json.loads(first[0].read_text()) == doc
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(first, second))
+    made = read(tmp_path / "one")
+    assert {made[name].kind for name in OUTPUTS2} == {"transfer-protocol2"}
+    # one sentence per comparison, in the one voice, the verdict first
+    assert [s.split(":")[0] for s in said] == [p["verdict"] for p in doc["comparisons"]]
+    assert doc["comparisons"][0]["verdict"] == "holds" and "transfers better" in said[0]
+
+
+def test_fails_says_behind_in_plain_words():
+    from sandbox.voice import say_transfer2
+    part = {"label": "A − A′", "verdict": "fails", "level": 0.975, "effect": -0.1, "ci_low": -0.15,
+            "ci_high": -0.05, "p_greater_holm": 1.0, "p_less_holm": 0.0002}
+    text = say_transfer2(part, 40).text
+    assert text.startswith("fails: A's set transfers worse than A′'s: it is behind")
+    assert "−0.100 AUC" in text and "97.5 % interval" in text
+
+
+def test_only_the_registered_study_writes_its_files_into_figures(tmp_path):
+    from sandbox.manifest import COMMITTED
+    from sandbox.studies.transfer.study2 import plan2
+    assert plan2(tmp_path / "store", tmp_path / "out").out == tmp_path / "out"
+    with pytest.raises(ValueError, match="--out"):  # a store elsewhere: not the documented study
+        plan2(tmp_path / "store", COMMITTED)
+    with pytest.raises(ValueError, match="--out would do nothing with --pilot"):
+        plan2(tmp_path / "store", tmp_path / "out", pilot=True)
+    assert plan2(tmp_path / "store", pilot=True).out is None

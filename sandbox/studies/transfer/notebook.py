@@ -60,12 +60,16 @@ def answer(doc: dict, label: str, learner: str = "tabular", metric: str = "auc")
 
 def protocol2_markdown(root: "str | os.PathLike", store: "str | os.PathLike | None" = None) -> str:
     """Protocol 2 (docs/transfer.md, "Protocol 2") as it stands, in the one voice: its verdicts
-    once every registered source seed is stored, else "running: n of N source seeds" (the
-    store's ``study/verdict.json``; default ``root/runs/transfer2``), else that it has not run
-    on this machine. Interim values decide nothing and are not shown as verdicts."""
+    from the committed ``root/figures/transfer2_verdict.json`` (``outputs2``); without it, from
+    the store's ``study/verdict.json`` (default ``root/runs/transfer2``) once every registered
+    source seed is stored, else "running: n of N source seeds", else that it has not run on
+    this machine. Interim values decide nothing and are not shown as verdicts."""
     from .study2 import PROTOCOL2
     total = len(PROTOCOL2.source_seeds)
+    committed = Path(root) / "figures" / "transfer2_verdict.json"
     path = Path(store if store is not None else Path(root) / "runs" / "transfer2") / "study" / "verdict.json"
+    if store is None and committed.exists():
+        path = committed
     if not path.exists() and (path.parent / "trials").is_dir():  # started, no source seed finished yet
         return say_transfer2_status(0, total) + "."
     if not path.exists():

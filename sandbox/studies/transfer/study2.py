@@ -27,13 +27,14 @@ import numpy as np
 from ...algorithm import f_rnd
 from ...files import atomic_write_text, remove_stale_tmp
 from ...limits import check_workers
-from ...manifest import STORE, may_write
+from ...manifest import COMMITTED, REPOSITORY, STORE, may_write, resolved
 from ...params import ExplorerParams
 from ...store import Store
 from ...verdicts import TestSpec, greater_family
 from ..actions import FragmentSet
 from ..downstream import kept_set
 from .learner import BudgetParams, TransferRun
+from .outputs2 import OUTPUTS2, producer2, write_outputs2
 from .records import LEARNING_RUNS, LearnJob
 from .sets import K, source_jobs
 from .tasks import BOX_TASKS, TransferTask
@@ -291,10 +292,14 @@ def pilot_summary(values: dict) -> dict:
 
 @dataclass(frozen=True)
 class Plan2:
+    """out: where the verdict's files go once every source seed is done (``outputs2``; None:
+    nowhere, the pilot's case)."""
+
     protocol: Protocol2
     store: Path
     workers: int | None
     pilot: bool
+    out: Path | None = None
 
     @property
     def seeds(self) -> tuple[int, ...]:
@@ -309,15 +314,29 @@ class Plan2:
         return self.store / ("pilot" if self.pilot else "study")
 
 
-def plan2(store=None, *, workers: int | None = None, pilot: bool = False, smoke: bool = False,
-          status: bool = False) -> Plan2:
-    """Validate before anything runs (ValueError naming the option)."""
+def plan2(store=None, out=None, *, workers: int | None = None, pilot: bool = False,
+          smoke: bool = False, status: bool = False) -> Plan2:
+    """Validate before anything runs (ValueError naming the option). The study's files
+    (``outputs2.OUTPUTS2``) go into ``out``, by default the committed figures/, which takes
+    them only from the registered study with its default store; the pilot writes none."""
     check_workers(workers, "--workers")
-    store = Path(store) if store is not None else Path("runs/transfer2")
+    default_store = REPOSITORY / "runs" / "transfer2"
+    store = Path(store) if store is not None else default_store
+    if pilot and out is not None:
+        raise ValueError("--out would do nothing with --pilot (the pilot decides nothing and writes "
+                         "no verdict files): leave it out")
     if not status:
         for part in ("trials", "runs"):
             may_write(store / ("pilot" if pilot else "study") / part, option="--store", producer=STORE)
-    return Plan2(SMOKE2 if smoke else PROTOCOL2, store, workers, bool(pilot))
+    target = None
+    if not pilot and not status:
+        target = Path(out) if out is not None else COMMITTED
+        documented = (not smoke and resolved(target) == resolved(COMMITTED)
+                      and resolved(store, "--store") == resolved(default_store))
+        may_write(target, producer=producer2(len(PROTOCOL2.source_seeds)), names=OUTPUTS2,
+                  documented=documented, replace=True,
+                  hint="`python -m sandbox transfer --protocol 2`, with its default --store")
+    return Plan2(SMOKE2 if smoke else PROTOCOL2, store, workers, bool(pilot), target)
 
 
 def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
@@ -340,6 +359,11 @@ def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
         doc = write_verdict(plan)
         log(f"source seed {s}: {time.perf_counter() - started:,.0f} s; {doc['n_sources']} of "
             f"{len(plan.seeds)} source seeds done")
+    if not plan.seeds:
+        doc = write_verdict(plan)
+    if plan.out is not None and "comparisons" in doc:
+        for path in write_outputs2(plan.out, doc, log):
+            log(f"wrote {path}")
     return doc
 
 
