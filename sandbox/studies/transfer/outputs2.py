@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -28,7 +29,7 @@ from ...voice import say_transfer2
 __all__ = ["OUTPUTS2", "producer2", "differences_figure", "write_outputs2"]
 
 OUTPUTS2 = ("transfer2_verdict.json", "transfer2_differences.png")
-_WORDS = {"holds": "holds: A ahead", "fails": "fails: A behind", "undecided": "undecided"}
+_WORDS = MappingProxyType({"holds": "holds: A ahead", "fails": "fails: A behind", "undecided": "undecided"})
 _COLOURS = (ALGORITHM_COLOURS["A"], ALGORITHM_COLOURS["A'"], ALGORITHM_COLOURS["Random"])  # SETS2's order
 
 
