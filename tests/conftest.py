@@ -18,6 +18,18 @@ import pytest
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 
 
+SHARED = ("quick_reproduction", "notebook_runs")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist's ``--dist loadgroup`` (the README's test command): every test that
+    reads a session fixture of ``SHARED`` goes to one worker, which makes it once; the other
+    tests spread over the workers."""
+    for item in items:
+        if set(SHARED) & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.xdist_group("shared"))
+
+
 @pytest.fixture(scope="session")
 def quick_reproduction(tmp_path_factory):
     """``reproduce --scale quick``, ``claims --scale quick`` and ``claims --protocol 2 --scale
