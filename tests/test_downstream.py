@@ -7,7 +7,8 @@ import pytest
 
 from sandbox.studies.actions import FragmentSet, measure_effect
 from sandbox.cli import main
-from sandbox.studies.downstream import (BoxTask, Comparison, LearnerParams, Outcome, TaskParams, compare,
+from sandbox.studies.env import Outcome
+from sandbox.studies.downstream import (BoxTask, Comparison, LearnerParams, TaskParams, compare,
                                 greedy_action, greedy_record, hand_designed_set, kept_set,
                                 q_learning, random_set, smdp_update)
 from sandbox.episodes import cut_at_limit, play_fragments, play_until

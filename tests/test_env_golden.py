@@ -182,3 +182,24 @@ def test_the_gymnasium_env_plays_as_it_did(fragments, kwargs, name):
             obs, info = env.reset(options={"forget_seen": bool(ends % 2)})
     assert ends > 0
     assert _digest(np.array(rows)) == GOLDEN[name]
+
+
+def test_the_tabular_studies_run_without_gymnasium():
+    """gymnasium is an optional extra: the one environment, the paper-sensor task and the pose
+    task import and play in a process where it cannot be imported."""
+    import subprocess
+    import sys
+    code = (
+        "import sys; sys.modules['gymnasium'] = None\n"
+        "import numpy as np\n"
+        "from sandbox.studies.env import TaskEnv\n"
+        "from sandbox.studies.downstream import BoxTask, TaskParams, hand_designed_set\n"
+        "from sandbox.studies.transfer.env import PoseTask\n"
+        "from sandbox.studies.transfer.tasks import NOVELTY\n"
+        "import sandbox.studies.transfer, sandbox.cli\n"
+        "hand = hand_designed_set()\n"
+        "for env in (BoxTask(TaskParams(), hand), PoseTask(NOVELTY, hand)):\n"
+        "    env.reset(); assert env.step(0).steps == 50\n"
+        "assert 'sandbox.studies.gym' not in sys.modules\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr

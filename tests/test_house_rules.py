@@ -48,7 +48,8 @@ FLOORS = (
     ("style", "plots"),
     ("reproduce", "sweep", "gifs", "widgets", "notebook"),
     # the studies shelf (sandbox/studies/): above the whole paper's wing, below the front doors
-    ("studies", "studies.actions", "studies.tasks", "studies.protocols", "studies.slider_grid_maker"),
+    ("studies", "studies.actions", "studies.tasks", "studies.env", "studies.protocols",
+     "studies.slider_grid_maker"),
     ("studies.gym", "studies.downstream", "studies.protocol3"),
     ("studies.transfer",),
     ("bench",),

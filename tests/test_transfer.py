@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from sandbox.cli import main
-from sandbox.studies.downstream import Outcome
+from sandbox.studies.env import Outcome, PoseGrid
 from sandbox.store import Store
-from sandbox.studies.transfer import (LEARNING_RUNS, BOX_TASKS, NOVELTY, BudgetParams, LearnJob, PoseGrid, PoseTask,
+from sandbox.studies.transfer import (LEARNING_RUNS, BOX_TASKS, NOVELTY, BudgetParams, LearnJob, PoseTask,
                               TransferRun, Values, hand_set, random_set_for,
                               read_part, recompute, tabular_run, verdict_doc)
 from sandbox.studies.transfer.learner import auc_of, run_episode

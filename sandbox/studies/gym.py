@@ -5,9 +5,10 @@ Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161, section 3.1 (the world
 section 2 (fragments, undiscovered sensor values).
 
 Only this module imports gymnasium; the core package never does. It sits on the studies shelf's second layer:
-it uses ``world.py`` (the physics, untouched), ``sandbox.render`` (the picture), ``tasks.py``
-(the task rules), ``actions.FragmentSet`` (the fragments of ``FragmentActions``) and
-``episodes.cut_at_limit`` (the episode's limit cuts the last piece, as in every loop).
+it is gymnasium's API around the one environment of every learner, ``env.TaskEnv`` (the world,
+its reset, the limit that cuts the last piece, the reward of ``tasks.py``'s rules), with
+``sandbox.render`` (the picture) and ``actions.FragmentSet`` (the fragments of
+``FragmentActions``).
 
 ``BoxPushEnv`` (registered as ``sandbox/BoxPush-v0`` on import of this module): the spaces,
 reset, episode end, reward and render are spelled out in its class docstring.
@@ -32,12 +33,12 @@ from gymnasium import spaces
 from gymnasium.utils import RecordConstructorArgs
 
 from .actions import FragmentSet
-from ..episodes import cut_at_limit
+from .env import TaskEnv
 from ..limits import (MAX_RENDER_PX, MAX_STEPS_PER_RESET, MAX_TRIAL_STEPS, check_bool, check_choice,
                      check_int, check_real)
 from ..render import RgbRenderer
-from .tasks import Novelty, box_to_region
-from ..world import World, WorldParams
+from .tasks import box_to_region
+from ..world import WorldParams
 
 __all__ = ["ENV_ID", "TASKS", "BoxPushEnv", "FragmentActions", "make_vector_env"]
 
@@ -116,12 +117,15 @@ class BoxPushEnv(gymnasium.Env):
         if task == "box_to_region":  # an index, not a bool or a string
             check_int("target_box", target_box, 0, params.n_boxes - 1)
             check_int("target_region", target_region, 1, params.n_regions)
-        self.world = World(params)
+        # the world, the limit and novelty's memory (kept over resets: the env's lifetime)
+        self._core = TaskEnv(params, novelty=task == "novelty", limit_steps=self.max_episode_steps,
+                             forget_on_reset=False)
+        self.world = self._core.world
         p = self.params = self.world.params
         # the task's rule (tasks.py): validated against the world for "box_to_region"
-        self._goal = (box_to_region(target_box, target_region, p, box_name="target_box",
-                                    region_name="target_region")
-                      if task == "box_to_region" else None)
+        self._goal = self._core.goal = (box_to_region(target_box, target_region, p, box_name="target_box",
+                                                      region_name="target_region")
+                                        if task == "box_to_region" else None)
         self.target_box, self.target_region = int(target_box), int(target_region)
         self.render_size = check_int("render_size", render_size, 16, MAX_RENDER_PX)  # px
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / (p.dt * self.frame_skip)}
@@ -135,7 +139,6 @@ class BoxPushEnv(gymnasium.Env):
             self.observation_space = spaces.Dict({"regions": regions, "pose": pose})
         else:
             self.observation_space = regions
-        self._novelty = Novelty()  # the novelty task's memory of s(t), this env's own
         self._renderer: RgbRenderer | None = None
 
     # ------------------------------------------------------------------ gymnasium API
@@ -154,14 +157,11 @@ class BoxPushEnv(gymnasium.Env):
         options = options or {}
         if "forget_seen" in options:
             check_bool("options['forget_seen']", options["forget_seen"])
-        self.world.reset()
-        if self.random_start:
-            robot = self.world.robot  # in the centre, the boxes at box_start_radius: no overlap
-            robot.angle = float(self.np_random.uniform(-self.heading_jitter, self.heading_jitter))
-            self.world.space.reindex_shapes_for_body(robot)
-        if options.get("forget_seen"):
-            self._novelty.forget()
-        self._novelty.see(self.world.sensors())  # s after a reset: never a discovery
+        # the robot in the centre, the boxes at box_start_radius: any heading leaves no overlap
+        heading = (float(self.np_random.uniform(-self.heading_jitter, self.heading_jitter))
+                   if self.random_start else None)
+        # s after a reset is seen, never a discovery
+        self._core.reset(heading=heading, forget=bool(options.get("forget_seen")))
         return self._obs(), self._info(0)
 
     def step(self, action):
@@ -179,13 +179,8 @@ class BoxPushEnv(gymnasium.Env):
         a = np.asarray(actions, dtype=np.float64)
         if a.ndim != 2 or a.shape[1] != 2:
             raise ValueError(f"actions must have shape (k, 2), got {a.shape}")
-        if self.max_episode_steps is not None:
-            a = cut_at_limit(a, self.world.steps, self.max_episode_steps)
-        sensors = self.world.run(a)
-        reward, terminated = self._score(sensors)
-        limit = self.max_episode_steps
-        truncated = limit is not None and self.world.steps >= limit
-        return self._obs(), reward, terminated, truncated, self._info(len(a))
+        sensors, reward, terminated, truncated = self._core.play(a)  # cut at max_episode_steps
+        return self._obs(), reward, terminated, truncated, self._info(len(sensors))
 
     def render(self):
         if self.render_mode is None:
@@ -202,15 +197,6 @@ class BoxPushEnv(gymnasium.Env):
         self._renderer = None
 
     # ------------------------------------------------------------------ helpers
-    def _score(self, sensors: np.ndarray) -> tuple[float, bool]:
-        """Reward and termination of a piece from its sensor values s(t), (k, n_boxes)."""
-        if self.task == "box_to_region":
-            hit = bool(np.any(self._goal.reached(sensors)))
-            return (1.0 if hit else 0.0), hit
-        if self.task == "novelty":
-            return float(self._novelty.reward(sensors)), False
-        return 0.0, False
-
     def _obs(self):
         regions = self.world.sensors() - 1  # 0-based: region r -> r - 1
         if not self.observe_pose:

@@ -7,7 +7,7 @@ compares four action sets (A's discovered set, A' kept, hand-designed, random f_
 box-pushing task with tabular SMDP Q-learning. The task, the state, the learner and the sets,
 with the reasons for each choice: docs/decisions.md, "Downstream learning".
 
-    task.py        TaskParams, Outcome, SmdpTask, BoxTask: box 1 into region 2 within 60 s
+    task.py        TaskParams, BoxTask (on ``env.TaskEnv``): box 1 into region 2 within 60 s
     learner.py     LearnerParams, smdp_update, greedy_action, q_learning, LearningRun
     sets.py        EmptyActionSet and the four sets (each an ``actions.FragmentSet``);
                    build_sets, turn_command
@@ -27,7 +27,7 @@ Layer: the studies shelf's second, with ``gym`` (it uses experiment, episodes, a
 the task rule is ``tasks.BoxToRegion`` and the greedy episode ``episodes.record_fragments``.
 """
 
-from .task import BoxTask, Outcome, SmdpTask, TaskParams
+from .task import BoxTask, TaskParams
 from .learner import LearnerParams, LearningRun, greedy_action, q_learning, smdp_update
 from .sets import (EmptyActionSet, build_sets, discovered_set, hand_designed_set, kept_set,
                    random_set, turn_command)
@@ -36,7 +36,7 @@ from .run import (DOWNSTREAM_SCALES, DownstreamPlan, DownstreamScale, _producer,
                   greedy_record, plan_downstream, run_downstream, source_trial)
 from .notebook import notebook_sets, sets_markdown, stored_tables
 
-__all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "Outcome", "SmdpTask", "BoxTask",
+__all__ = ["EmptyActionSet", "TaskParams", "LearnerParams", "BoxTask",
            "smdp_update", "greedy_action", "q_learning", "LearningRun", "turn_command",
            "hand_designed_set", "random_set", "discovered_set", "kept_set", "Comparison",
            "compare", "comparison_key", "results_table", "greedy_record", "DownstreamScale",

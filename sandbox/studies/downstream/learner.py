@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...limits import MAX_EPISODES, check_int, check_real
-from .task import Outcome, SmdpTask
+from ..env import Outcome, SmdpTask
 
 
 @dataclass(frozen=True)

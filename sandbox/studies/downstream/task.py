@@ -1,26 +1,23 @@
 """The downstream task: bring a box into a region on the paper's world, one whole fragment per action.
 
-``TaskParams`` (the task, validated), ``Outcome`` (what one action did), ``SmdpTask`` (what
-``learner.q_learning`` drives) and ``BoxTask`` (the task on ``world.World``). The state is the
+``TaskParams`` (the task, validated) and ``BoxTask`` (the task on the one environment,
+``env.TaskEnv``, which ``learner.q_learning`` drives). The state is the
 paper's sensor, the bin of s(t), optionally with the last action played; the robot's pose is
 hidden. The rule (box k's centre in region r) is ``tasks.BoxToRegion``, the one gym.py's
-``task="box_to_region"`` uses; a fragment is played by ``episodes.play_until``. Why this task
+``task="box_to_region"`` uses; a fragment is played by ``TaskEnv.step``. Why this task
 and this state: docs/decisions.md, "Downstream learning".
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from ...algorithm import bin_index
-from ...episodes import cut_at_limit, play_until
+from ..env import TaskEnv
 from ...experiment import DEFAULT_SETTING, setting
 from ...limits import check_bool, check_int, check_real
 from ..tasks import BoxToRegion, box_to_region, start_region
-from ...world import World, WorldParams
+from ...world import WorldParams
 
 if TYPE_CHECKING:
     from ..actions import FragmentSet
@@ -89,38 +86,10 @@ class TaskParams:
 
 # --------------------------------------------------------------------------- the task
 
-@dataclass(frozen=True)
-class Outcome:
-    """What one action (one whole fragment) did.
-
-    state: s' (bin 0..728) at its end; reward: R earned; duration: tau, s (the fake tasks of
-    the tests may use any unit); terminal: the goal was reached; truncated: the time limit
-    cut the episode; steps: physics steps played (up to the goal step if reached);
-    time_s: time since the reset at its end, s.
-    """
-
-    state: int
-    reward: float
-    duration: float
-    terminal: bool
-    truncated: bool
-    steps: int = 0
-    time_s: float = 0.0
-
-
-class SmdpTask(Protocol):
-    """What ``q_learning`` drives: a reset and a whole action at a time."""
-
-    n_states: int
-    n_actions: int
-
-    def reset(self) -> int: ...
-
-    def step(self, action: int) -> Outcome: ...
-
-
-class BoxTask:
-    """The box-pushing task on ``world.World``, one fragment of ``fragment_set`` per action.
+class BoxTask(TaskEnv):
+    """The box-pushing task on the one environment (``env.TaskEnv``), one fragment of
+    ``fragment_set`` per action: state "sensor" (or "sensor+last" with ``task.last_action``),
+    the goal rule ``task.goal``, R = goal_reward at the goal step minus time_cost per second.
 
     Args:
         task: the task's parameters.
@@ -131,42 +100,8 @@ class BoxTask:
     def __init__(self, task: TaskParams, fragment_set: FragmentSet, sample_every: int = 0):
         if not isinstance(task, TaskParams):
             raise TypeError("task must be a TaskParams")
+        super().__init__(task.world, fragment_set,
+                         state="sensor+last" if task.last_action else "sensor", goal=task.goal,
+                         limit_steps=task.time_limit_steps, goal_reward=task.goal_reward,
+                         time_cost=task.time_cost, sample_every=sample_every)
         self.task = task
-        self.fragment_set = fragment_set
-        self.world = World(task.world, sample_every=sample_every)
-        self.n_values = task.world.n_regions
-        self.n_bins = self.n_values ** task.world.n_boxes
-        self.n_actions = len(fragment_set)
-        self._memory = self.n_actions + 1 if task.last_action else 1
-        self.n_states = self.n_bins * self._memory
-        self.goal = task.goal
-        self.steps = 0  # physics steps since the reset
-        self.last_sensors = np.zeros((0, task.world.n_boxes), dtype=np.int64)
-
-    def success(self, sensors: np.ndarray) -> np.ndarray:
-        """Per row of s(t) (k, n_boxes) or one s(t) (n_boxes,): is the box in the goal region?"""
-        return self.goal.reached(sensors)
-
-    def state(self, sensors: np.ndarray, last: int = -1) -> int:
-        """The learner's state: bin b of s(t) (0..728), or b * (K + 1) + (last + 1) with the
-        last action played (-1: none since the reset) when ``task.last_action``."""
-        b = int(bin_index(np.asarray(sensors), self.n_values))
-        return b * self._memory + (last + 1 if self._memory > 1 else 0)
-
-    def reset(self) -> int:
-        """Reset the world; return the state of s(0)."""
-        self.steps = 0
-        return self.state(self.world.reset())
-
-    def step(self, action: int) -> Outcome:
-        """Play fragment ``action`` whole (cut at the time limit); stop the clock at the goal."""
-        t = self.task
-        actions = cut_at_limit(self.fragment_set.fragments[action], self.steps, t.time_limit_steps)
-        sensors, played, terminal = play_until(self.world, actions, self.goal.reached)
-        self.steps += played
-        self.last_sensors = sensors[:played]  # s(t) of the steps that count
-        tau = played * t.world.dt
-        reward = (t.goal_reward if terminal else 0.0) - t.time_cost * tau
-        truncated = not terminal and self.steps >= t.time_limit_steps
-        state = self.state(sensors[played - 1], action)
-        return Outcome(state, reward, tau, terminal, truncated, played, self.steps * t.world.dt)

@@ -7,7 +7,7 @@ test to future work. The pre-registration, committed before any run: docs/transf
 
     tasks.py    TransferTask, TASKS (four box-to-region tasks and novelty), reachability
     sets.py     the K = 8 sets: A's base action set, A' most played, random f_rnd, hand-designed
-    env.py      PoseGrid, PoseTask: the state sees the robot's cell and heading and the box regions
+    env.py      PoseTask (on ``studies.env.TaskEnv``): the state sees the robot's cell and heading and the box regions
     learner.py  BudgetParams, tabular SMDP Q-learning on a physics-time budget, TransferRun
     deep.py     SB3 DQN over FragmentActions and PPO on raw wheel control (extra "deep")
     records.py  LearnJob, LEARNING_RUNS: learning runs as entries of the one store (store.Store)
@@ -25,14 +25,13 @@ Layer: the top of the studies shelf (it uses store, verdicts, downstream, plots,
 
 from .tasks import BOX_TASKS, NOVELTY, TASKS, TransferTask, reachability
 from .sets import K, SET_NAMES, a_set, aprime_set, hand_set, random_set_for, source_jobs
-from .env import PoseGrid, PoseTask
+from .env import PoseTask
 from .learner import BudgetParams, TransferRun, auc_of, tabular_run
 from .records import LEARNING_RUNS, LearnJob
 from .table import Values, markdown, read_part, recompute, verdict_doc
 from .study import SCALES, TransferScale, plan_transfer, run_transfer, stored_status
 
 __all__ = ["TransferTask", "TASKS", "BOX_TASKS", "NOVELTY", "reachability", "K", "SET_NAMES",
-           "a_set", "aprime_set", "hand_set", "random_set_for", "source_jobs", "PoseGrid",
-           "PoseTask", "BudgetParams", "TransferRun", "auc_of", "tabular_run", "LearnJob",
+           "a_set", "aprime_set", "hand_set", "random_set_for", "source_jobs", "PoseTask", "BudgetParams", "TransferRun", "auc_of", "tabular_run", "LearnJob",
            "LEARNING_RUNS", "Values", "markdown", "read_part", "recompute", "verdict_doc", "SCALES",
            "TransferScale", "plan_transfer", "run_transfer", "stored_status"]

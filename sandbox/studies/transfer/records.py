@@ -22,7 +22,7 @@ import numpy as np
 from ..actions import FragmentSet
 from ...files import read_npz, reading
 from ...records import Kind
-from .env import PoseGrid
+from ..env import PoseGrid
 from .learner import BudgetParams, TransferRun
 from .tasks import TransferTask
 

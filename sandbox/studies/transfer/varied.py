@@ -26,7 +26,8 @@ from ...algorithm import f_rnd
 from ...experiment import DEFAULT_SETTING, as_config, setting
 from ...limits import check_int, check_real
 from ...world import StartPose, World, WorldParams
-from .env import PoseGrid, PoseTask
+from ..env import PoseGrid
+from .env import PoseTask
 from .learner import BudgetParams, TransferRun, run_episode, tabular_run
 from .tasks import TransferTask
 
@@ -87,28 +88,23 @@ def start_streams(learning_seed: int) -> tuple[np.random.Generator, np.random.Ge
 
 class VariedPoseTask(PoseTask):
     """A PoseTask whose training episodes start from ``starts.draw(train_rng)`` and whose
-    evaluation episodes (``evaluating = True``) cycle through ``eval_starts`` in order."""
+    evaluation episodes (``evaluating = True``) cycle through ``eval_starts`` in order: the
+    one environment's drawn start (``TaskEnv``'s ``starts``, played on ``World.reset_in_place``)."""
 
     def __init__(self, task: TransferTask, fragment_set, starts: StartDistribution,
                  train_rng: np.random.Generator, eval_starts: Sequence[StartPose],
                  grid: PoseGrid = PoseGrid(), params: WorldParams | None = None):
-        super().__init__(task, fragment_set, grid, params)
-        self.starts, self.train_rng, self.eval_starts = starts, train_rng, tuple(eval_starts)
+        super().__init__(task, fragment_set, grid, params, starts=self._next_start)
+        self.distribution, self.train_rng, self.eval_starts = starts, train_rng, tuple(eval_starts)
         self.evaluating, self._next_eval = False, 0
 
-    def reset(self, limit_steps: int | None = None) -> int:
-        self.steps = 0
-        self.limit = self.task.time_limit_steps if limit_steps is None else min(
-            self.task.time_limit_steps, check_int("limit_steps", limit_steps, 1))
+    def _next_start(self) -> StartPose:
+        """The next episode's start: the next evaluation start, or a fresh draw."""
         if self.evaluating:
             start = self.eval_starts[self._next_eval % len(self.eval_starts)]
             self._next_eval += 1
-        else:
-            start = self.starts.draw(self.train_rng, self.params)
-        s0 = self.world.reset_in_place(start)
-        self.novelty.forget()
-        self.novelty.see(s0)
-        return self.state(s0)
+            return start
+        return self.distribution.draw(self.train_rng, self.params)
 
 
 def varied_run(env: VariedPoseTask, params: BudgetParams, rng: np.random.Generator) -> TransferRun:
