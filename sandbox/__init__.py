@@ -20,7 +20,7 @@ cycle). The paper's wing:
     reproduce, sweep, gifs/, widgets/, notebook, claims_tables, lessons/
                                             section 3, grids, GIFs, panels, notebook helpers
 The studies shelf, ``studies/`` (beyond the paper; it imports the wing, never the reverse):
-    actions/, tasks, env, protocols, slider_grid_maker; gym, downstream/, protocol3; transfer/
+    actions/, tasks, env, protocols, slider_grid_maker; gym, protocol3; transfer/
 The front doors, above both:
     bench, export; cli, parser, __main__
 """

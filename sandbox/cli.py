@@ -159,7 +159,8 @@ def _from_store(files) -> bool:
 
 
 def _downstream(args):
-    from .studies.downstream import EmptyActionSet, plan_downstream, run_downstream
+    from .studies.transfer.downstream_run import plan_downstream, run_downstream
+    from .studies.transfer.sets import EmptyActionSet
     plan = plan_downstream(args.scale, args.out, args.cache, seeds=args.seeds, replace=args.replace,
                            episodes=args.episodes, workers=args.workers)
 

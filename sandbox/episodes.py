@@ -9,7 +9,7 @@ sensor values s(t) at once and draws the next when it ends; the reset cuts the l
 ``learn`` plays whole episodes unrecorded; ``from_rest`` plays one given actuator array from
 a fresh reset (the effect of a base action, its GIF). ``play_until`` plays one fragment and
 finds the goal step in it; ``play_fragments`` lets a policy (sec 5's learner reusing the base
-action set, downstream/) choose whole fragments until a goal or a time limit, and
+action set, studies/transfer/) choose whole fragments until a goal or a time limit, and
 ``record_fragments`` records that episode step by step, as an ``EpisodeRecord`` (the
 record ``experiment.record_episode`` makes too). ``start_state`` reads the reset state (Figs
 4a, 4b draw it) and ``first_pieces`` the first pieces of an explorer that has observed
@@ -114,8 +114,8 @@ def play_fragments(world: World, fragments: Sequence[np.ndarray], policy: Policy
     each; the last fragment is cut there). Returns (steps played up to the goal step, reached).
 
     One call of ``policy`` per fragment, in order: a policy drawing random numbers draws them
-    exactly as a learner stepping ``downstream.BoxTask`` would (sec 5: the base action set
-    reused as the actions of a learner)."""
+    exactly as a learner stepping ``studies.env.TaskEnv`` (the paper-sensor ``BoxTask``)
+    would (sec 5: the base action set reused as the actions of a learner)."""
     sensor, last, t = world.sensors(), -1, 0
     while t < steps:
         k = policy(sensor, last)

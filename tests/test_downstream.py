@@ -8,9 +8,11 @@ import pytest
 from sandbox.studies.actions import FragmentSet, measure_effect
 from sandbox.cli import main
 from sandbox.studies.env import Outcome
-from sandbox.studies.downstream import (BoxTask, Comparison, LearnerParams, TaskParams, compare,
-                                greedy_action, greedy_record, hand_designed_set, kept_set,
-                                q_learning, random_set, smdp_update)
+from sandbox.studies.transfer.downstream_run import greedy_record
+from sandbox.studies.transfer.learner import LearnerParams, greedy_action, q_learning, smdp_update
+from sandbox.studies.transfer.sensor_comparison import Comparison, compare
+from sandbox.studies.transfer.sensor_task import BoxTask, TaskParams
+from sandbox.studies.transfer.sets import hand_designed_set, kept_set, random_set
 from sandbox.episodes import cut_at_limit, play_fragments, play_until
 from sandbox.studies.tasks import BoxToRegion, Novelty, box_to_region, start_region
 from sandbox.world import World, WorldParams
@@ -346,7 +348,7 @@ def test_cli_unwritable_out(tmp_path, capsys):
 def test_a_second_run_reads_the_learning_runs_back_and_draws_the_same_bytes(tmp_path):
     """Same sets, task, learner and seeds: the stored comparison is reused, and what it draws
     is byte-identical; other seeds (another key) learn again; a damaged one is moved aside."""
-    from sandbox.studies.downstream import plan_downstream, run_downstream
+    from sandbox.studies.transfer.downstream_run import plan_downstream, run_downstream
     plan = plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=1, episodes=3, workers=1)
     said = []
     run_downstream(plan, log=said.append)

@@ -19,10 +19,11 @@ import numpy as np
 import pytest
 
 from sandbox.studies.actions import FragmentSet
-from sandbox.studies.downstream import (BoxTask, LearnerParams, TaskParams, compare,
-                                        hand_designed_set, random_set)
-from sandbox.studies.transfer.env import PoseTask
-from sandbox.studies.transfer.learner import BudgetParams, tabular_run
+from sandbox.studies.transfer.learner import BudgetParams, LearnerParams, tabular_run
+from sandbox.studies.transfer.pose_task import PoseTask
+from sandbox.studies.transfer.sensor_comparison import compare
+from sandbox.studies.transfer.sensor_task import BoxTask, TaskParams
+from sandbox.studies.transfer.sets import hand_designed_set, random_set
 from sandbox.studies.transfer.tasks import TransferTask
 from sandbox.studies.transfer.varied import StartDistribution, VariedPoseTask, varied_run
 
@@ -193,8 +194,9 @@ def test_the_tabular_studies_run_without_gymnasium():
         "import sys; sys.modules['gymnasium'] = None\n"
         "import numpy as np\n"
         "from sandbox.studies.env import TaskEnv\n"
-        "from sandbox.studies.downstream import BoxTask, TaskParams, hand_designed_set\n"
-        "from sandbox.studies.transfer.env import PoseTask\n"
+        "from sandbox.studies.transfer.sensor_task import BoxTask, TaskParams\n"
+        "from sandbox.studies.transfer.sets import hand_designed_set\n"
+        "from sandbox.studies.transfer.pose_task import PoseTask\n"
         "from sandbox.studies.transfer.tasks import NOVELTY\n"
         "import sandbox.studies.transfer, sandbox.cli\n"
         "hand = hand_designed_set()\n"

@@ -124,7 +124,7 @@ def test_the_downstream_panel_also_sends_a_picture_first(monkeypatch):
     import IPython.display
     import ipywidgets
 
-    from sandbox.studies.downstream.panel import DownstreamPanel
+    from sandbox.studies.transfer.sensor_panel import DownstreamPanel
 
     panel = DownstreamPanel([], autorun=False)
     panel.image.value = b"\x89PNG\r\n\x1a\n fake"

@@ -235,7 +235,7 @@ def test_a_run_folder_holds_one_run(clean):
 def test_every_documented_full_scale_command_may_still_write_figures(monkeypatch, tmp_path):
     """The guard lets each file's own maker through (MANIFEST's command at full scale, into
     its default folders), from any working folder; it creates nothing."""
-    from sandbox.studies.downstream import plan_downstream
+    from sandbox.studies.transfer.downstream_run import plan_downstream
     from sandbox.gifs import GifRequest, check_out
     from sandbox.manifest import COMMITTED, read
     from sandbox.studies.protocols import plan_protocol2

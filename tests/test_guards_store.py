@@ -1,7 +1,7 @@
 """Issue 28, the stores: the learning-run store locks its entries as the trial store does, a
 status query moves nothing, damaged/ never leads outside its store, and downstream deletes
 only the base-action GIFs a downstream run made (sandbox/studies/transfer/records.py, store.py,
-files.py, downstream/run.py, manifest.py)."""
+files.py, transfer/downstream_run.py, manifest.py)."""
 
 import json
 import os
@@ -105,9 +105,8 @@ def test_damaged_as_a_link_is_refused_and_nothing_moves(tmp_path):
 def test_downstream_deletes_only_the_base_action_gifs_a_downstream_run_made(tmp_path):
     """It deleted every gif_base_action_<k>.gif with k above its set's size, another
     command's and the user's own among them."""
-    from sandbox.studies.downstream import DOWNSTREAM_SCALES, _producer
-    from sandbox.studies.downstream.run import _base_action_gifs
-    from sandbox.studies.downstream.task import TaskParams
+    from sandbox.studies.transfer.downstream_run import DOWNSTREAM_SCALES, _base_action_gifs, _producer
+    from sandbox.studies.transfer.sensor_task import TaskParams
     names = [f"gif_base_action_{k}.gif" for k in (1, 2, 3)]
     for name in names:
         (tmp_path / name).write_bytes(b"GIF89a")

@@ -377,7 +377,7 @@ def test_fragment_actions_accept_fragment_objects_and_action_sets():
 
 def test_fragment_actions_take_the_fragment_set_downstream_learns_with():
     from sandbox.studies.actions import FragmentSet
-    from sandbox.studies.downstream import random_set
+    from sandbox.studies.transfer.sets import random_set
 
     assert type(random_set(2, np.random.default_rng(0))) is FragmentSet  # one type for gym and downstream
     fs = FragmentSet("two", ("short", "long"), fragments((7, 12)))

@@ -39,7 +39,7 @@ PACKAGE = ROOT / "sandbox"
 
 # --------------------------------------------------------------------------- floors
 
-# sandbox/__init__.py, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/studies/downstream/)
+# sandbox/__init__.py, bottom up. A subpackage (sandbox/plots/, sandbox/render/, sandbox/studies/transfer/)
 # is on the floor of its name; its modules may import each other.
 FLOORS = (
     ("world", "algorithm", "files"),
@@ -50,7 +50,7 @@ FLOORS = (
     # the studies shelf (sandbox/studies/): above the whole paper's wing, below the front doors
     ("studies", "studies.actions", "studies.tasks", "studies.env", "studies.protocols",
      "studies.slider_grid_maker"),
-    ("studies.gym", "studies.downstream", "studies.protocol3"),
+    ("studies.gym", "studies.protocol3"),
     ("studies.transfer",),
     ("bench",),
     ("cli", "parser"),

@@ -8,7 +8,7 @@ import pytest
 
 from sandbox import manifest
 from sandbox.cli import main
-from sandbox.studies.downstream import DOWNSTREAM_SCALES, _producer, plan_downstream
+from sandbox.studies.transfer.downstream_run import DOWNSTREAM_SCALES, _producer, plan_downstream
 from sandbox.studies.protocols import plan_claims
 from sandbox.gifs import GifRequest, check_out
 from sandbox.manifest import Producer

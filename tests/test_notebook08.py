@@ -10,11 +10,12 @@ import nbformat
 import numpy as np
 import pytest
 
-from sandbox.studies import downstream
 from sandbox.notebook import NOTEBOOK_SCALES, NotebookScale, find_repo_root
 from sandbox.studies.transfer import notebook as transfer_nb
-from sandbox.studies.downstream.panel import DownstreamPanel
-from sandbox.studies.downstream.panel import table_html
+from sandbox.studies.transfer import sensor_panel
+from sandbox.studies.transfer.sets import hand_designed_set, random_set
+from sandbox.studies.transfer.sensor_panel import DownstreamPanel
+from sandbox.studies.transfer.sensor_panel import table_html
 
 ROOT = find_repo_root()
 NB = nbformat.read(ROOT / "notebooks" / "08_downstream_learning.ipynb", as_version=4)
@@ -44,7 +45,7 @@ def test_every_answer_cell_shows_a_collapsed_answer():
 
 
 def test_the_results_table_is_html_not_raw_markdown():
-    fs = [downstream.hand_designed_set(), downstream.random_set(4, np.random.default_rng(0))]
+    fs = [hand_designed_set(), random_set(4, np.random.default_rng(0))]
     panel = DownstreamPanel(fs, episodes=5, seeds=1, workers=1)
     shown = panel.table.value
     assert "<table" in shown and "<th" in shown and "|---|" not in shown and "| " not in shown
@@ -65,13 +66,13 @@ def test_table_html_by_hand():
 def test_the_live_panel_opens_on_the_committed_figure_and_learns_only_on_run(monkeypatch):
     built = []
     with monkeypatch.context() as m:
-        m.setattr(downstream, "compare", lambda *a, **k: pytest.fail("learned at Run All"))
+        m.setattr(sensor_panel, "compare", lambda *a, **k: pytest.fail("learned at Run All"))
         panel = transfer_nb.live_panel(_full_scale())
     assert panel.comparison is None
     assert bytes(panel.image.value) == (ROOT / "figures" / "downstream_learning.png").read_bytes()
     assert "figures/downstream_learning.png" in panel.table.value and str(ROOT) not in panel.table.value
 
-    fs = [downstream.hand_designed_set()]
+    fs = [hand_designed_set()]
 
     def sets(quick, root, log=print):  # a missing cache: the source trials' log names absolute paths
         log(f"running the source trial A seed 0: 200 x 50000 steps (cached in {root}/runs/downstream/A.json) ...")

@@ -251,7 +251,8 @@ def test_two_processes_on_one_store_compute_each_entry_once(tmp_path):
 
 # ------------------------------------------------------------------ the downstream cache
 def test_a_damaged_downstream_source_trial_is_moved_aside_and_run_again(tmp_path, capsys):
-    from sandbox.studies.downstream import DownstreamScale, LearnerParams, source_trial
+    from sandbox.studies.transfer.downstream_run import DownstreamScale, source_trial
+    from sandbox.studies.transfer.learner import LearnerParams
     scale = DownstreamScale("tiny", 1, 300, seeds=1, source_seed=0,
                             learner=LearnerParams(episodes=1, eval_every=1, eval_episodes=0))
     first = source_trial("A", scale, tmp_path)
@@ -267,7 +268,7 @@ def test_a_damaged_downstream_source_trial_is_moved_aside_and_run_again(tmp_path
 
 
 def test_a_damaged_comparison_is_an_error_naming_the_file(tmp_path):
-    from sandbox.studies.downstream import Comparison
+    from sandbox.studies.transfer.sensor_comparison import Comparison
     z = np.zeros((1, 1, 2))
     c = Comparison(["set"], np.array([2]), np.array([0]), z, z, np.array([1, 2]), z, z, {}, {}, 0.5)
     c.save(tmp_path / "c")

@@ -23,7 +23,7 @@ import numpy as np
 from ...files import read_npz
 from ...lessons import Answer
 from ...voice import say_transfer, say_transfer2, say_transfer2_status
-from ..downstream.panel import DownstreamPanel
+from .sensor_panel import DownstreamPanel
 from .table import Values
 
 __all__ = ["load_results", "row", "answer", "protocol2_markdown", "ranking", "answer_or_hint", "ranking_markdown",
@@ -128,13 +128,14 @@ HINT = ("The transfer study's results are not committed yet: `python -m sandbox 
 
 
 def paper_sensor_sets(quick: bool, root: "str | os.PathLike", log=print):
-    """The four sets of the paper-sensor variant (``downstream.build_sets``) for notebook 08's
+    """The four sets of the paper-sensor variant (``sets.build_sets``) for notebook 08's
     live panel. Full scale: the paper-scale A and A' trials cached in ``root/runs/downstream``;
     when missing each is run first (about 1 min each on a free core) and ``log`` says so before
     it starts. Quick: two short trials in a temporary folder."""
     import tempfile
 
-    from ..downstream import DOWNSTREAM_SCALES, build_sets, source_trial
+    from .downstream_run import DOWNSTREAM_SCALES, source_trial
+    from .sets import build_sets
 
     sc = DOWNSTREAM_SCALES["quick" if quick else "paper"]
     with tempfile.TemporaryDirectory() as tmp:
@@ -183,7 +184,7 @@ def relative(path: "str | os.PathLike", root: "str | os.PathLike") -> str:
 
 
 def live_panel(scale, workers: int | None = None):
-    """Notebook 08's live panel (``studies.downstream.panel.DownstreamPanel``) on the paper-sensor variant's
+    """Notebook 08's live panel (``sensor_panel.DownstreamPanel``) on the paper-sensor variant's
     sets. Full scale: it opens on the committed ``downstream_learning.png`` and learns
     nothing until "run" is pressed; the first press builds the sets (running the two
     paper-scale source trials first when ``runs/downstream/`` does not cache them, about 2

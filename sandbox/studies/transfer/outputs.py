@@ -13,12 +13,12 @@ import json
 
 import numpy as np
 
-from ..downstream import greedy_action
+from .learner import greedy_action
 from ...episodes import record_fragments
 from ...experiment import Config
 from ...files import atomic_write, atomic_write_text, save_png
 from ...params import preset
-from .env import PoseTask
+from .pose_task import PoseTask
 from .figures import curves_figure, policy_gif
 from .learner import tabular_run
 from .table import Values, markdown, verdict_doc

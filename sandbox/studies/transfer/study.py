@@ -24,7 +24,7 @@ from ...manifest import STORE, Destinations, Producer, configuration, may_write
 from ...manifest import record as manifest_record
 from ...store import Store
 from ...verdicts import TestSpec
-from .env import PoseTask
+from .pose_task import PoseTask
 from .learner import BudgetParams, TransferRun, tabular_run
 from .records import LEARNING_RUNS, LearnJob
 from .sets import SET_NAMES, a_set, aprime_set, hand_set, random_set_for, source_jobs

@@ -32,7 +32,7 @@ from ...params import ExplorerParams
 from ...store import Store
 from ...verdicts import TestSpec, greater_family
 from ..actions import FragmentSet
-from ..downstream import kept_set
+from .sets import kept_set
 from .learner import BudgetParams, TransferRun
 from .records import LEARNING_RUNS, LearnJob
 from .sets import K, source_jobs

@@ -27,7 +27,7 @@ from ...experiment import DEFAULT_SETTING, as_config, setting
 from ...limits import check_int, check_real
 from ...world import StartPose, World, WorldParams
 from ..env import PoseGrid
-from .env import PoseTask
+from .pose_task import PoseTask
 from .learner import BudgetParams, TransferRun, run_episode, tabular_run
 from .tasks import TransferTask
 

@@ -1,5 +1,5 @@
-"""Notebook 08's live downstream panel: the discovered base action set reused by a Q-learner
-(section 5, ``sandbox.studies.downstream``), rerun and redrawn from the notebook.
+"""Notebook 08's live paper-sensor panel: the discovered base action set reused by a Q-learner
+(section 5, the transfer study's paper-sensor option), rerun and redrawn from the notebook.
 
 The panel can open on a stored picture without learning anything (``autorun=False`` with
 ``opening``): the sets may then be given as a function that builds them on the first press
@@ -18,15 +18,17 @@ from typing import Callable, Sequence
 import ipywidgets
 
 from ... import plots
-from .. import downstream
 from ..actions import FragmentSet
 from ...widgets.snapshot import show_panel
+from .learner import LearnerParams
+from .sensor_comparison import Comparison, compare, results_table
+from .sensor_task import TaskParams
 
 __all__ = ["DownstreamPanel", "table_html"]
 
 
 def table_html(markdown: str) -> str:
-    """Markdown text with pipe tables (``downstream.results_table``) as HTML: each table a
+    """Markdown text with pipe tables (``results_table``) as HTML: each table a
     ``<table>`` (its ``|---|`` row dropped, the first row the header), other lines paragraphs."""
     out, rows = [], []
 
@@ -55,15 +57,15 @@ def table_html(markdown: str) -> str:
 
 
 class DownstreamPanel:
-    """Notebook 08's live comparison (section 5's downstream learning, ``downstream``): pick
-    the state reading, the episodes and the seeds, press "run"; ``downstream.compare`` reruns
+    """Notebook 08's live comparison (section 5's downstream learning, the paper-sensor option): pick
+    the state reading, the episodes and the seeds, press "run"; ``compare`` reruns
     and its learning curves and table are redrawn (ipywidgets, PNG).
 
     Args:
         sets: the action sets, or a function of ``log`` (a callable taking one line of
             progress) that builds them, called on the first run.
         episodes, seeds, last_action: where the controls start.
-        workers: worker processes of ``downstream.compare``.
+        workers: worker processes of ``compare``.
         autorun: run once now.
         opening: (png bytes, HTML) shown until the first run (e.g. the committed figure).
     """
@@ -90,14 +92,14 @@ class DownstreamPanel:
         self.button.on_click(lambda _: self.rerun())
         self.widget = ipywidgets.VBox([self.state, self.episodes, self.seeds, self.button,
                                        self.progress, self.image, self.table])
-        self.comparison: downstream.Comparison | None = None
+        self.comparison: Comparison | None = None
         if autorun:
             self.rerun()
 
     def _log(self, line: str) -> None:
         self.progress.value = f"<i>{html.escape(line)}</i>"
 
-    def rerun(self) -> downstream.Comparison:
+    def rerun(self) -> Comparison:
         started = time.perf_counter()
         self.button.disabled = True
         try:
@@ -106,16 +108,16 @@ class DownstreamPanel:
             episodes, seeds = int(self.episodes.value), int(self.seeds.value)
             self._log(f"learning: {len(self.sets)} sets × {seeds} seed{'s' if seeds > 1 else ''} × "
                       f"{episodes} episodes of Q-learning…")
-            learner = downstream.LearnerParams(episodes=episodes, eval_every=max(1, episodes // 4),
+            learner = LearnerParams(episodes=episodes, eval_every=max(1, episodes // 4),
                                                eval_episodes=2)
-            task = downstream.TaskParams(last_action=bool(self.state.value))
-            self.comparison = downstream.compare(self.sets, task, learner, range(seeds), self.workers)
+            task = TaskParams(last_action=bool(self.state.value))
+            self.comparison = compare(self.sets, task, learner, range(seeds), self.workers)
             self._log("drawing the learning curves…")
             fig = plots.learning_figure(self.comparison, block=max(1, episodes // 10))
             buf = io.BytesIO()
             fig.savefig(buf, format="png", dpi=70)
             self.image.value = buf.getvalue()
-            self.table.value = table_html(downstream.results_table(self.comparison, last=max(1, episodes // 4)))
+            self.table.value = table_html(results_table(self.comparison, last=max(1, episodes // 4)))
         finally:
             self.button.disabled = False
         self.progress.value = f"learned again in {time.perf_counter() - started:.0f} s"

@@ -23,7 +23,7 @@ from ..actions import FragmentSet
 from ...files import atomic_write, atomic_write_text, read_json, read_npz, reading
 from ...workers import local_pool, map_in_order
 from .learner import LearnerParams, LearningRun, q_learning
-from .task import BoxTask, TaskParams, state_label
+from .sensor_task import BoxTask, TaskParams, state_label
 
 
 def _learn_job(fragment_set: FragmentSet, task: TaskParams, learner: LearnerParams,
@@ -73,6 +73,7 @@ class Comparison:
                   "eval_time_s": self.eval_time_s}
         arrays.update({f"q_{i}_{j}": q for i, row in enumerate(self.q) for j, q in enumerate(row)})
         atomic_write(path.with_name(path.name + ".npz"), lambda f: np.savez_compressed(f, **arrays))
+        # the format names the package it was first stored by: a stored key, kept as it is
         meta = {"format": "sandbox.studies.downstream.Comparison/1", "names": self.names, "task": self.task,
                 "learner": self.learner, "wall_time_s": self.wall_time_s, "key": self.key}
         return atomic_write_text(path.with_name(path.name + ".json"), json.dumps(meta, indent=1))

@@ -1,4 +1,4 @@
-"""The downstream task: bring a box into a region on the paper's world, one whole fragment per action.
+"""The paper-sensor task: bring a box into a region on the paper's world, one fragment per action.
 
 ``TaskParams`` (the task, validated) and ``BoxTask`` (the task on the one environment,
 ``env.TaskEnv``, which ``learner.q_learning`` drives). The state is the

@@ -9,8 +9,8 @@ from typing import Sequence
 
 from ..actions import BaseActionSet, FragmentSet
 from ...world import WorldParams
-from .comparison import Comparison, results_table
-from .run import DOWNSTREAM_SCALES, source_trial
+from .sensor_comparison import Comparison, results_table
+from .downstream_run import DOWNSTREAM_SCALES, source_trial
 from .sets import build_sets
 
 

@@ -33,10 +33,10 @@ from ...plots.learning import learning_figure
 from ...records import RUN_TRIALS, Entry, Job, Kind
 from ...store import Store
 from ...workers import local_pool
-from .comparison import Comparison, compare, comparison_key, results_table
+from .sensor_comparison import Comparison, compare, comparison_key, results_table
 from .learner import LearnerParams, greedy_action
 from .sets import build_sets
-from .task import BoxTask, TaskParams
+from .sensor_task import BoxTask, TaskParams
 
 
 def greedy_record(task: TaskParams, fragment_set: FragmentSet, q: np.ndarray,
@@ -218,6 +218,7 @@ def _comparisons(plan: DownstreamPlan, sets: list[FragmentSet], tasks: list[Task
     for task in tasks:
         stem = plan.cache / f"comparison_{sc.name}_{'last_action' if task.last_action else 'sensor'}"
         key = comparison_key(sets, task, sc.learner, range(sc.seeds))
+        # a stored key (the package's old name in it): kept as it is, so stored entries load
         entry = Entry(stem.name, {"format": "sandbox.studies.downstream.Comparison/1", "key": key})
         store = Store(plan.cache, _COMPARISONS, option="--cache")
         c = store.load(entry)
