@@ -14,12 +14,13 @@ its reset, the limit that cuts the last piece, the reward of ``tasks.py``'s rule
 reset, episode end, reward and render are spelled out in its class docstring.
 
 ``BoxPushEnv.play(actions)`` plays a whole piece (k, 2), one physics step per row, through one
-``World.run`` call (the fast path the explorer uses) and returns a step tuple.
+``World.run`` call (the fast path the explorer uses; ``TaskEnv.play``, which scores every step
+of the piece, the steps after the goal too) and returns a step tuple.
 
 ``FragmentActions(env, fragments)``: Discrete(K) actions, action k plays fragment k whole
 (l_k physics steps); reward summed over the piece, observation at its end, info["steps"] the
 physics steps played. ``fragments``: an ``actions.FragmentSet`` (the one fragment-set type,
-the one downstream/ learns with) or anything ``FragmentSet.of`` turns into one.
+the one the tabular learners of transfer/ learn with) or anything ``FragmentSet.of`` turns into one.
 """
 
 from __future__ import annotations
