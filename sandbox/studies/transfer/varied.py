@@ -24,7 +24,7 @@ import numpy as np
 
 from ...algorithm import f_rnd
 from ...experiment import DEFAULT_SETTING, as_config, setting
-from ...limits import check_int, check_real
+from ...limits import check_real
 from ...world import StartPose, World, WorldParams
 from ..env import PoseGrid
 from .pose_task import PoseTask
