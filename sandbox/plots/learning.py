@@ -1,12 +1,12 @@
 """The learning curves of the downstream comparison (section 5 of the paper leaves reusing the
-base action set to future work; ``sandbox.studies.downstream`` builds that step).
+base action set to future work; ``sandbox.studies.transfer``'s paper-sensor option builds that step).
 
-``learning_figure`` draws what ``downstream.compare`` returned (a ``Comparison``): per action
+``learning_figure`` draws what ``transfer.sensor_comparison.compare`` returned (a ``Comparison``): per action
 set, the success rate and the time to the goal of the training episodes in blocks, and the
 success of the greedy policy at its evaluations, mean ± 1 sample std over seeds.
 ``SET_COLOURS``: one colour per action set (A's and A''s as in every other figure).
-It reads a ``Comparison``'s fields and imports nothing of ``sandbox.studies.downstream``, which draws
-with it (``downstream.run``): the two modules share a layer, and the import goes one way.
+It reads a ``Comparison``'s fields and imports nothing of ``sandbox.studies.transfer``, which draws
+with it (``transfer.downstream_run``): the two modules share a layer, and the import goes one way.
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def learning_figure(comparisons, block: int = 20) -> Figure:
     (a) success rate and (b) time to goal of the training episodes, in blocks of ``block``
     episodes, (c) success rate of the greedy policy at its evaluations; mean ± 1 sample std
     over seeds (a band, not drawn for one seed; clipped by the axes). ``comparisons``: one
-    ``downstream.Comparison`` or a sequence of them."""
+    ``transfer.sensor_comparison.Comparison`` or a sequence of them."""
     comparisons = list(comparisons) if isinstance(comparisons, Iterable) else [comparisons]
     if not comparisons:
         raise ValueError("need at least one Comparison")

@@ -14,6 +14,7 @@ import the wing. The command line, the benchmark and the course pack (``cli``, `
     actions/                        the discovered base action set as a product: groups,
                                     names, its JSON (docs/actions.md)
     tasks, gym                      box tasks and the Gymnasium environment (docs/gym.md)
-    downstream/                     the discovered set reused by a Q-learner (docs/downstream.md)
-    transfer/                       the transfer study (docs/transfer.md)
+    env                             one environment over the world for every learner (TaskEnv)
+    transfer/                       the transfer study (docs/transfer.md) and its paper-sensor
+                                    option, the first downstream test (docs/downstream.md)
 """

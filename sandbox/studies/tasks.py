@@ -4,7 +4,7 @@ Paper: *Algorithm for Base Action Set Generation Focusing on Undiscovered Sensor
 Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161: section 3.1 (three boxes, nine
 regions numbered in keypad order, Fig 4b, the sensor value s(t) = the region of each box),
 section 2.4 (undiscovered sensor values) and section 5 (reusing the base action set in a
-learner: future work there, ``downstream/`` here).
+learner: future work there, ``transfer/`` here).
 
 ``BoxToRegion(box, region)``  reached when box ``box`` (0-based index) has its centre in region
                               ``region`` (1..9); ``reached(sensors)`` answers per row of s(t).
@@ -14,7 +14,7 @@ learner: future work there, ``downstream/`` here).
                               rows never seen before and remembers them. Its owner (an env)
                               keeps it: there is no module-level state.
 
-Used by ``gym.py`` (``task="box_to_region"``, ``task="novelty"``) and ``downstream/task.py``
+Used by ``gym.py`` (``task="box_to_region"``, ``task="novelty"``) and ``env.TaskEnv``
 (``BoxTask``: success, termination and the goal step).
 """
 

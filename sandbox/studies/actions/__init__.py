@@ -20,7 +20,7 @@ per step the left and right wheel command a_1, a_2 in [-1, 1]) with their use u_
 ``sets.py``: ``base_action_set(results)`` does all three for one or more ``TrialResult``; the
 result (``BaseActionSet``) saves to and loads from JSON exactly, actuator arrays included.
 ``FragmentSet`` is the one fragment-set type (named actuator arrays) that gym.py and
-downstream/ play; ``BaseActionSet.fragment_set()`` and ``FragmentSet.of`` make one.
+the transfer study's learners play; ``BaseActionSet.fragment_set()`` and ``FragmentSet.of`` make one.
 ``trials.py``: the trials read by ``python -m sandbox actions``, its output path; ``gif.py``: the GIF::
 
     python -m sandbox run --algorithm A --resets 20 --out runs/A

@@ -156,7 +156,7 @@ class BaseActionSet:
 
 @dataclass(frozen=True, eq=False)
 class FragmentSet:
-    """K named action fragments: action k of a learner (downstream/) or of gym's
+    """K named action fragments: action k of a learner (the transfer study's) or of gym's
     ``FragmentActions`` plays ``fragments[k]`` whole. Validated on creation.
 
     name: the set's label in tables and plots.

@@ -13,8 +13,8 @@ environment, ``studies.env.TaskEnv``; its paper-sensor option (the state is s(t)
     sensor_task.py      TaskParams, BoxTask: the paper's sensor s(t) (and the last action)
     learner.py          tabular SMDP Q-learning: q_learning over episodes (LearnerParams),
                         tabular_run over a physics-time budget (BudgetParams, TransferRun)
-    sensor_comparison.py, downstream_run.py, sensor_notebook.py, sensor_panel.py
-                        the paper-sensor comparison, its command, notebook 08's parts and panel
+    sensor_comparison.py, downstream_run.py, sensor_panel.py
+                        the paper-sensor comparison, its command, notebook 08's live panel
     deep.py             SB3 DQN over FragmentActions and PPO on raw control (extra "deep")
     records.py, table.py  learning runs in the one store; Values, the verdict table
     figures.py, outputs.py, study.py  curves and GIF; what the command writes; run_transfer

@@ -90,7 +90,7 @@ def _lengths_random(lengths, rng: np.random.Generator, explorer: ExplorerParams 
 
 def sets_for(a_summary, aprime_summary, source: int, k: int = K) -> dict[str, FragmentSet | None]:
     """The three sets of one source seed. A and A': the k most played fragments of the final
-    U_I (ties: more credit v_i, then lower id; ``downstream.kept_set``), the same rule for both.
+    U_I (ties: more credit v_i, then lower id; ``transfer.sets.kept_set``), the same rule for both.
     Random: one f_rnd fragment (eq 14) per member of A's set, of that member's length, from
     ``default_rng([29, 4, source])`` (A's set empty: k lengths uniform in [10, 50] from it).
     None: that trial kept no fragment (its values count as 0)."""
