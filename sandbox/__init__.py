@@ -5,10 +5,10 @@ Values", Applied Sciences 2019, 9(1), 161, doi:10.3390/app9010161.
 
 Layers, bottom up (tests/test_house_rules.py checks them: nothing imports upward, no import
 cycle). The paper's wing:
-    world, algorithm, params, readings, fragments, files, limits, manifest, workers, locks
+    world, algorithm, params, readings, fragments, files, limits, scales, manifest, workers, locks
                         physics (sec 3.1), the algorithm (sec 2) with Table 1, its
                         alternative readings and the fragment types, atomic writes, bounds
-                        and DT, MANIFEST.json, worker pools, lock files
+                        and DT, the scale tables, MANIFEST.json, worker pools, lock files
     experiment, episodes                    trials and their results; the one play loop
     analysis, motion, effects, verdicts, bootstrap, intervals, claims, records, store, render/
                         eqs 20-21 and summaries, what a fragment does to the robot,

@@ -270,6 +270,13 @@ def _export(args):
     return work
 
 
+def _scales(args):
+    from .parser import scale_tables
+    from .scales import lines, markdown
+    tables = scale_tables()
+    return lambda: print(markdown(tables) if args.markdown else "\n".join(lines(tables)))
+
+
 def _bench(args):
     from .bench import main as bench_main
     return lambda: bench_main(as_json=args.json, quick=args.quick)
@@ -282,7 +289,7 @@ _ON_INTERRUPT = MappingProxyType({
     "reproduce": _RESUMES, "sweep": _RESUMES, "claims": _RESUMES, "slider-grid": _RESUMES,
     "gif": "no GIF was written", "actions": "nothing was written",
     "downstream": "finished source trials are cached (run the same command again to resume)",
-    "bench": "nothing was written",
+    "bench": "nothing was written", "scales": "nothing was written",
     "export": "the pages written so far are kept (the same command writes them all again)",
     "transfer": "finished trials and learning runs are saved (run the same command again to resume)",
 })
@@ -292,7 +299,7 @@ _ON_INTERRUPT = MappingProxyType({
 _COMMANDS = MappingProxyType({
     "demo": _demo, "run": _run, "reproduce": _reproduce, "sweep": _sweep, "gif": _gif,
     "actions": _actions, "downstream": _downstream, "claims": _claims, "slider-grid": _slider_grid,
-    "transfer": _transfer, "bench": _bench,
+    "transfer": _transfer, "bench": _bench, "scales": _scales,
     "export": _export,
 })
 

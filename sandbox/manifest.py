@@ -16,7 +16,7 @@ import json
 import math
 import numbers
 import os
-from dataclasses import asdict, dataclass, is_dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable
@@ -24,14 +24,14 @@ from typing import Iterable
 from .files import atomic_write_text, check_path, why_unwritable
 from .limits import DT
 from .params import A_READING
+from .scales import RANKS, to_dict
 
-__all__ = ["MANIFEST", "SCALE_SIZES", "Destinations", "Producer", "configuration", "guard",
+__all__ = ["MANIFEST", "Destinations", "Producer", "configuration", "guard",
            "record", "read", "may_write", "resolved", "REPOSITORY", "COMMITTED", "STORE"]
 
 MANIFEST = "MANIFEST.json"
 REPOSITORY = Path(__file__).resolve().parent.parent  # default folders are relative to it
 COMMITTED = REPOSITORY / "figures"  # the repository's committed results
-SCALE_SIZES = MappingProxyType({"quick": 0, "medium": 1, "paper": 2})  # the size of a named scale
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ class Producer:
 
     @classmethod
     def of_scale(cls, kind: str, command: str, scale: str, config: dict | None = None) -> "Producer":
-        return cls(kind, command, f"{scale} scale", SCALE_SIZES[scale], config)
+        return cls(kind, command, f"{scale} scale", RANKS[scale], config)
 
     def differs_from(self, made: "Producer") -> str:
         """What of the configuration differs from ``made``'s, in words ('' if nothing, or if
@@ -88,12 +88,11 @@ def _short(value) -> str:
 
 def configuration(setting: str, scale: str, sizes) -> dict:
     """The effective configuration MANIFEST records for a file: the setting (world and eq 14
-    reading), A's reading (``params.A_READING``), the scale's name and its sizes (a frozen
-    dataclass such as ``ReproduceScale``, or a mapping: trials, episodes, steps, ...), as
-    JSON reads it back (tuples become lists), so that a recorded one compares equal."""
-    sizes = asdict(sizes) if is_dataclass(sizes) else dict(sizes)
+    reading), A's reading (``params.A_READING``), the scale's name and its sizes (a record of
+    a ``scales.ScaleTable`` such as ``ReproduceScale``, a GIF's request, or a mapping), as
+    JSON reads it back (``scales.to_dict``), so that a recorded one compares equal."""
     return json.loads(json.dumps({"setting": setting, "a_reading": dict(A_READING), "scale": scale,
-                                  "sizes": sizes}, sort_keys=True))
+                                  "sizes": to_dict(sizes)}, sort_keys=True))
 
 
 @dataclass(frozen=True)
@@ -386,7 +385,7 @@ def _recorded(target: Path, producer: Producer, names: list[str] | None, option:
 
 def _rank(made: Producer) -> int | None:
     scale = (made.config or {}).get("scale")
-    return SCALE_SIZES.get(scale) if isinstance(scale, str) else None
+    return RANKS.get(scale) if isinstance(scale, str) else None
 
 
 def _gif_sizes(sizes: dict) -> dict:

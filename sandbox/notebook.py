@@ -19,20 +19,19 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from types import MappingProxyType
 from typing import Mapping, Sequence
 
 import numpy as np
 
 from . import analysis, motion, voice
 from .params import A_READING, T_PRIME
-from .limits import check_choice
+from .scales import ScaleTable
 from .style import PAPER, PAPER_SCALE
 from .world import WorldParams
 
-__all__ = ["NotebookScale", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root",
+__all__ = ["NotebookScale", "NotebookSizes", "NOTEBOOK_SCALES", "notebook_scale", "find_repo_root",
            "PANEL_EPISODES", "compare_cover_rate", "compare_heatmaps", "compare_random_rate",
            "compare_discard", "compare_time_interval", "fragment_table", "peak_table",
            "calibration_table", "selection_table", "claims_table", "selection_table_2",
@@ -45,21 +44,15 @@ PANEL_EPISODES = 4  # of 50,000 steps: a live panel's move answers in 1-2 s (ben
 # --------------------------------------------------------------------------- scale switch
 
 @dataclass(frozen=True)
-class NotebookScale:
-    """How big the heavy cells of a notebook are.
+class NotebookSizes:
+    """How big the heavy cells of a notebook are (a scale of ``NOTEBOOK_SCALES``).
 
-    name: "paper" (the classroom: the paper's scale) or "quick" (the tests; ``SANDBOX_SCALE=quick``).
-    root: the repository (the folder holding pyproject.toml).
-    figures: the reproduction folder whose data/ and summary.json the figures are read from.
     panel_episodes, panel_steps: size of the ExperimentPanel's trial (episodes x steps).
     record_steps: steps of the recorded episode behind Figs 2, 5 and the animations.
     record_learned, record_steps_per_reset: episodes of learning (x steps) before it.
     anim_every: record steps per animation frame; anim_dpi: its resolution.
     """
 
-    name: str
-    root: Path
-    figures: Path
     panel_episodes: int
     panel_steps: int
     record_steps: int
@@ -67,6 +60,26 @@ class NotebookScale:
     record_steps_per_reset: int
     anim_every: int
     anim_dpi: float
+
+
+@dataclass(frozen=True)
+class NotebookScale(NotebookSizes):
+    """The sizes of a scale, and where the notebooks read from.
+
+    name: "paper" (the classroom: the paper's scale) or "quick" (the tests; ``SANDBOX_SCALE=quick``).
+    root: the repository (the folder holding pyproject.toml).
+    figures: the reproduction folder whose data/ and summary.json the figures are read from.
+    """
+
+    name: str
+    root: Path
+    figures: Path
+
+    @classmethod
+    def of(cls, name: str, root: Path, figures: Path) -> "NotebookScale":
+        """The scale ``name`` of ``NOTEBOOK_SCALES`` (ValueError naming SANDBOX_SCALE)."""
+        return cls(name=name, root=root, figures=figures,
+                   **asdict(NOTEBOOK_SCALES.pick(name, "SANDBOX_SCALE")))
 
     @property
     def quick(self) -> bool:
@@ -105,14 +118,12 @@ class NotebookScale:
                 f"of learning. Set `SANDBOX_SCALE=quick` for a small run.")
 
 
-NOTEBOOK_SCALES = MappingProxyType({
-    "paper": MappingProxyType(dict(panel_episodes=PANEL_EPISODES, panel_steps=50_000,
-                                   record_steps=1500, record_learned=10,
-                                   record_steps_per_reset=50_000, anim_every=6, anim_dpi=60)),
-    "quick": MappingProxyType(dict(panel_episodes=1, panel_steps=1000, record_steps=200,
-                                   record_learned=1, record_steps_per_reset=2000, anim_every=20,
-                                   anim_dpi=40)),
-})
+NOTEBOOK_SCALES = ScaleTable({
+    "paper": NotebookSizes(panel_episodes=PANEL_EPISODES, panel_steps=50_000, record_steps=1500,
+                           record_learned=10, record_steps_per_reset=50_000, anim_every=6, anim_dpi=60),
+    "quick": NotebookSizes(panel_episodes=1, panel_steps=1000, record_steps=200, record_learned=1,
+                           record_steps_per_reset=2000, anim_every=20, anim_dpi=40),
+}, about={"paper": "as in class, figures from the committed figures/", "quick": "every heavy cell small"})
 
 
 def find_repo_root(start: "str | Path | None" = None) -> Path:
@@ -131,13 +142,12 @@ def notebook_scale(environ: Mapping[str, str] | None = None,
     ``SANDBOX_FIGURES`` (default: ``<repo>/figures``). ``environ`` defaults to os.environ."""
     env = os.environ if environ is None else environ
     name = env.get("SANDBOX_SCALE", "").strip() or "paper"
-    check_choice("SANDBOX_SCALE", name, tuple(NOTEBOOK_SCALES))
     root = find_repo_root(start)
     figures = env.get("SANDBOX_FIGURES", "").strip()
     figures = Path(figures).expanduser() if figures else root / "figures"
     if not figures.is_absolute():
         figures = root / figures
-    return NotebookScale(name=name, root=root, figures=figures, **NOTEBOOK_SCALES[name])
+    return NotebookScale.of(name, root, figures)
 
 
 # --------------------------------------------------------------------------- paper vs ours

@@ -2,6 +2,10 @@
 their help and their ranges (argparse only; ``cli.py`` checks the values and delegates).
 
 An error in the options is one line, ``sandbox run: error: ...``, with exit code 2.
+
+``--scale``: the names and their words come from the command's ``scales.ScaleTable``
+(``scale_table``; every command's: ``SCALED``), read only when ``--help`` asks; a name not in
+it is refused by the table's one lookup (``ScaleTable.pick``) when the command is planned.
 """
 
 from __future__ import annotations
@@ -9,6 +13,7 @@ from __future__ import annotations
 import argparse
 import re
 from pathlib import Path
+from types import MappingProxyType
 
 from .params import PRESETS
 from .readings import DISCARD_READINGS
@@ -16,9 +21,43 @@ from .experiment import SETTINGS
 from .files import check_path
 from .workers import WORKER_TIMEOUT_S
 from .limits import (MAX_EPISODES, MAX_FRAGMENT_STEPS, MAX_GIF_FRAGMENTS, MAX_GIF_SECONDS,
-                     MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS)
+                     MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET, MAX_TRIALS,
+                     check_choice)
+from .scales import ScaleTable
 
-__all__ = ["build_parser", "Parser"]
+__all__ = ["build_parser", "Parser", "SCALED", "scale_table", "scale_tables"]
+
+# every command line with --scale, as `python -m sandbox scales` and docs/scales.md name it
+SCALED = ("reproduce", "claims", "claims --protocol 2", "claims --protocol 3", "slider-grid",
+          "downstream", "transfer", "export")
+
+
+def scale_table(command: str) -> ScaleTable:
+    """The scale table that ``command`` (one of ``SCALED``) reads, imported only when asked (the
+    export's is the notebooks' ``SANDBOX_SCALE``)."""
+    check_choice("command", command, SCALED)
+    if command == "reproduce":
+        from .reproduce import REPRODUCE_SCALES as table
+    elif command == "claims":
+        from .studies.protocols import FIDELITY_SCALES as table
+    elif command == "claims --protocol 2":
+        from .studies.protocols import PROTOCOL2_SCALES as table
+    elif command == "claims --protocol 3":
+        from .studies.protocol3 import PROTOCOL3_SCALES as table
+    elif command == "slider-grid":
+        from .studies.slider_grid_maker import GRID_SCALES as table
+    elif command == "downstream":
+        from .studies.downstream.run import DOWNSTREAM_SCALES as table
+    elif command == "transfer":
+        from .studies.transfer.study import SCALES as table
+    else:
+        from .notebook import NOTEBOOK_SCALES as table
+    return table
+
+
+def scale_tables() -> "MappingProxyType[str, ScaleTable]":
+    """Every command's scale table, in ``SCALED``'s order (this imports every study)."""
+    return MappingProxyType({command: scale_table(command) for command in SCALED})
 
 DESCRIPTION = "Command line of the base-action sandbox: python -m sandbox SUBCOMMAND [OPTIONS]."
 
@@ -29,12 +68,29 @@ class _Parser(argparse.ArgumentParser):
     not as an unknown option."""
 
     def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Help)
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(
             r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class _Help(argparse.HelpFormatter):
+    """Help whose ``--scale`` lists its command's scale table (``_scale_option``)."""
+
+    def _get_help_string(self, action):
+        command = getattr(action, "scale_table", None)
+        if command is None:
+            return super()._get_help_string(action)
+        listing = scale_table(command).listing().replace("%", "%%")
+        return f"{listing} (default %(default)s; every size: python -m sandbox scales)"
+
+
+def _scale_option(parser, command: str, default: str) -> None:
+    """``--scale NAME`` of ``command`` (one of ``SCALED``): its help lists the command's table."""
+    parser.add_argument("--scale", default=default, metavar="NAME", help="its sizes").scale_table = command
 
 
 def _path(text: str) -> Path:
@@ -110,8 +166,7 @@ def build_parser() -> _Parser:
     run.add_argument("--out", required=True, type=_path, help="folder for the results")
 
     rep = _command(sub, "reproduce", help="every figure and table of the paper (resumable)")
-    rep.add_argument("--scale", choices=("paper", "quick"), default="quick",
-                     help="paper: section 3's protocol (about 28 min on 2 cores); quick: the same, small (default)")
+    _scale_option(rep, "reproduce", "quick")
     rep.add_argument("--out", type=_path, default=None,
                      help="folder for figures, Table 2, summary.json and data/ "
                           "(default: figures/ for paper, runs/quick-figures/ for quick)")
@@ -189,8 +244,7 @@ def build_parser() -> _Parser:
 
     down = _command(sub, "downstream", help="the discovered set as the action set of a Q-learner "
                                              "(box 1 into region 2), against other sets")
-    down.add_argument("--scale", choices=("paper", "quick"), default="paper",
-                      help="paper: source trials of 200 x 1000 s (cached), 10 seeds; quick: a smoke test")
+    _scale_option(down, "downstream", "paper")
     down.add_argument("--seeds", type=int, default=None,
                       help=f"learning runs per action set, 1-{MAX_LEARNING_SEEDS:,} (default: paper 10, quick 2)")
     down.add_argument("--episodes", type=int, default=None,
@@ -211,9 +265,7 @@ def build_parser() -> _Parser:
                          "seed as the unit, starts that vary; docs/transfer.md, \"Protocol 2\"; resumable)")
     tr.add_argument("--pilot", action="store_true",
                     help="with --protocol 2: the pilot's source seeds (never the study's) into STORE/pilot/")
-    tr.add_argument("--scale", choices=("paper", "quick"), default="paper",
-                    help="paper: 5 tasks x 25 sets x 10 seeds (tabular; about 40 min on 2 free cores); "
-                         "quick: a smoke test")
+    _scale_option(tr, "transfer", "paper")
     tr.add_argument("--deep", action="store_true",
                     help="also the deep-learner subset (SB3 DQN, PPO on raw control; needs the deep extra)")
     tr.add_argument("--status", action="store_true",
@@ -230,8 +282,7 @@ def build_parser() -> _Parser:
     clm = _command(sub, "claims", help="the pre-registered protocol (docs/protocol.md): world "
                                         "calibrated on Random, discard reading, seven verdicts, "
                                         "claims map (resumable)")
-    clm.add_argument("--scale", choices=("medium", "quick"), default="quick",
-                     help="medium: the protocol's sizes (hours on 2 cores); quick: a smoke test")
+    _scale_option(clm, "claims", "quick")
     clm.add_argument("--until", choices=("calibrate", "select", "claims", "map"), default=None,
                      help="the last stage to run (default map: all)")
     clm.add_argument("--protocol", type=int, choices=(1, 2, 3), default=1,
@@ -251,9 +302,7 @@ def build_parser() -> _Parser:
 
     grid = _command(sub, "slider-grid", help="the stored r_r x l_u grid behind the notebooks' slider "
                                               "panel (docs/slider_grid.md; resumable)")
-    grid.add_argument("--scale", choices=("paper", "quick"), default="paper",
-                      help="paper: 46 cells x 10 seeds x 20 episodes (about 40 min on 2 cores); "
-                           "quick: a smoke test (default paper)")
+    _scale_option(grid, "slider-grid", "paper")
     grid.add_argument("--out", type=_path, default=None,
                       help="folder for slider_grid.npz/.json (default: figures/data/ for paper, "
                            "runs/quick-slider-grid/ for quick)")
@@ -265,12 +314,14 @@ def build_parser() -> _Parser:
 
     exp = _command(sub, "export", help="every notebook run top to bottom, as HTML pages that "
                                        "open offline, with an index: a course pack (docs/course_pack.md)")
-    exp.add_argument("--scale", choices=("paper", "quick"), default="paper",
-                     help="paper: as in class, figures from the committed figures/ (default); "
-                          "quick: every heavy cell small")
+    _scale_option(exp, "export", "paper")
     exp.add_argument("--out", type=_path, default=None,
                      help="folder for the pages and index.html (default: runs/course-pack/ of the "
                           "repository; never inside figures/)")
+
+    scl = _command(sub, "scales", help="every command's scales and their sizes, one line each "
+                                       "(docs/scales.md)")
+    scl.add_argument("--markdown", action="store_true", help="print docs/scales.md instead")
 
     bench = _command(sub, "bench", help="speed benchmark")
     bench.add_argument("--json", action="store_true", help="print one JSON object")

@@ -13,7 +13,6 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from pathlib import Path
-from types import MappingProxyType
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
@@ -26,12 +25,13 @@ from .experiment import (DEFAULT_SETTING, PRESET_LABELS, Config, TrialResult, re
                          run_trials, setting, validate_run_size)
 from .files import (atomic_write_text, provenance,
                     read_json_or_aside, remove_stale_tmp, save_png)
-from .limits import MAX_TRIALS, check_choice, check_int, check_seed, check_workers
+from .limits import MAX_TRIALS, check_int, check_seed, check_workers
 from .manifest import Destinations, Producer, configuration, may_write
 from .manifest import read as manifest_read
 from .manifest import record as manifest_record
 from .motion import peak_mass
 from .records import RUN_TRIALS, Job, Reader
+from .scales import ScaleTable
 from .world import WorldParams
 
 if TYPE_CHECKING:
@@ -196,12 +196,12 @@ class ReproduceScale:
     record_learned: int = 10  # episodes of learning before that recording
 
 
-REPRODUCE_SCALES = MappingProxyType({
+REPRODUCE_SCALES = ScaleTable({
     "paper": ReproduceScale("paper", trials=10, resets=200, steps_per_reset=50_000, study_trials=10,
                             study_resets=20),
     "quick": ReproduceScale("quick", trials=3, resets=4, steps_per_reset=5_000, study_trials=2,
                             study_resets=2, record_steps=1000, record_learned=2),
-})
+}, about={"paper": "section 3's protocol (about 28 min on 2 cores)", "quick": "the same, small"})
 # the trials live in OUT/data/trials
 FOLDERS = Destinations("reproduce", full="paper", out="figures", quick_out="runs/quick-figures")
 RANDOM_RATES = (0.1, 0.3, 0.5, 0.7)  # Fig 11-12; Random stands for r_r = 1.0
@@ -287,7 +287,7 @@ def check_reproduce(scale: str, out: "str | Path | None", workers: int | None,
     A setting other than the frozen one writes, by default, to a folder of its own
     (runs/figures-<setting>, runs/quick-figures-<setting>), and never over files that a
     reproduction of another setting made (MANIFEST.json)."""
-    check_choice("--scale", scale, tuple(REPRODUCE_SCALES))
+    REPRODUCE_SCALES.pick(scale)
     check_workers(workers)
     setting(setting_name)  # ValueError naming the settings
     maker = producer(scale, setting_name)

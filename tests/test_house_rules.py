@@ -61,7 +61,8 @@ PLACED = {
     "params": 0,          # Table 1 and the presets (ExplorerParams): limits and readings only
     "readings": 0,        # the open points' alternatives as named strategies: numpy only
     "fragments": 0,       # eqs 1-13 and the fragment types the explorer hands out: numpy only
-    "manifest": 0,        # MANIFEST.json guard, default folders by scale; imports files only
+    "manifest": 0,        # MANIFEST.json guard, default folders by scale; imports files and scales only
+    "scales": 0,          # the one scale table type, its lookup, listing and to_dict: limits only
     "workers": 0,         # local worker processes; standard library only
     "locks": 0,           # lock files of a results folder: files only
     "verdicts": 2,        # the claims' decision rules (tests, verdicts): numpy only, with analysis

@@ -21,7 +21,6 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 
@@ -29,10 +28,11 @@ from ..claims import evaluate_claims
 from ..files import atomic_write_text, provenance, read_json, remove_stale_tmp
 from .protocols import FIDELITY_SCALES, FrozenChoiceError, claims_stage, draw_claims_figures
 from .protocols import maker as claims_maker
-from ..limits import check_choice, check_workers
+from ..limits import check_workers
 from ..manifest import Destinations, Producer
 from ..manifest import record as manifest_record
 from ..params import A_READING
+from ..scales import ScaleTable
 from ..store import Store
 from ..verdicts import ORDERS, TestSpec, branch_verdicts, evaluate
 
@@ -51,10 +51,10 @@ class Protocol3Scale:
     claim_resets: int
 
 
-PROTOCOL3_SCALES = MappingProxyType({
+PROTOCOL3_SCALES = ScaleTable({
     "medium": Protocol3Scale("medium", 50_000, 100, 50),
     "quick": Protocol3Scale("quick", 2_000, 3, 5),
-})
+}, about={"medium": "the replication's sizes (100 trials per configuration)", "quick": "a smoke test"})
 CLAIM3_SEED0 = 9000  # seeds 9000-9099: used by no earlier run (docs/protocol.md, addendum 3)
 REGISTERED_ORDER = "holds_first"
 SETTING, READING = "seconds-symmetric-speed", "lifetime_rate"
@@ -151,15 +151,15 @@ def maker(scale: Protocol3Scale) -> Producer:
 def plan_protocol3(scale: str, out, store, workers: int | None = None,
                    replace: bool = False) -> Protocol3Plan:
     """Validate; claims.json with protocol 2 must be in ``out`` (both stay on record)."""
-    check_choice("--scale", scale, tuple(PROTOCOL3_SCALES))
+    sizes = PROTOCOL3_SCALES.pick(scale)
     check_workers(workers)
-    out, store = FOLDERS.resolve(scale, out, store, maker(PROTOCOL3_SCALES[scale]), replace)
+    out, store = FOLDERS.resolve(scale, out, store, maker(sizes), replace)
     path = out / "claims.json"
     if not path.exists() or "protocol_2" not in read_json(path):
         raise ValueError(f"--out {str(out)!r} holds no claims.json with protocol 2: protocol 3 "
                          f"replicates it (run `python -m sandbox claims --protocol 2 --scale {scale}` "
                          f"there first)")
-    return Protocol3Plan(PROTOCOL3_SCALES[scale], out, store, workers)
+    return Protocol3Plan(sizes, out, store, workers)
 
 
 def run_protocol3(plan: Protocol3Plan, executor: Executor | None = None) -> dict:

@@ -48,6 +48,7 @@ from ..manifest import record as manifest_record
 from ..motion import share_within
 from ..params import A_READING
 from ..records import Job
+from ..scales import ScaleTable
 from ..store import Store
 from ..world import WorldParams
 
@@ -88,14 +89,15 @@ class Protocol2Scale:
     map_trials: int  # per map cell (10, protocol 1's map seeds 3000-3009)
 
 
-FIDELITY_SCALES = MappingProxyType({
+_ABOUT = MappingProxyType({"medium": "the protocol's sizes (hours on 2 cores)", "quick": "a smoke test"})
+FIDELITY_SCALES = ScaleTable({
     "medium": FidelityScale("medium", 50_000, 10, 20, 10, 50, 30, 50, 10),
     "quick": FidelityScale("quick", 2_000, 2, 2, 2, 3, 3, 5, 2),
-})
-PROTOCOL2_SCALES = MappingProxyType({
+}, _ABOUT)
+PROTOCOL2_SCALES = ScaleTable({
     "medium": Protocol2Scale("medium", 50_000, 10, 200, 30, 50, 10),
     "quick": Protocol2Scale("quick", 2_000, 2, 12, 3, 5, 2),
-})
+}, _ABOUT)
 SCALES = MappingProxyType({1: FIDELITY_SCALES, 2: PROTOCOL2_SCALES})
 # first seeds: protocol 1's calibration, selection, claims (and map); protocol 2's selection, claims
 CALIBRATION_SEED0, SELECTION_SEED0, CLAIM_SEED0 = 1000, 2000, 3000
@@ -585,7 +587,7 @@ def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None"
     claims.json, which must be in ``out``; its ``--until calibrate`` (protocol 1's, done)
     runs its first stage."""
     names = stage_names(protocol)
-    check_choice("--scale", scale, tuple(SCALES[protocol]))
+    sizes = SCALES[protocol].pick(scale)
     check_choice("--until", until, names + (("calibrate",) if protocol == 2 else ()))
     check_workers(workers)
     out, store = folders(protocol).resolve(scale, out, store, maker(FIDELITY_SCALES[scale], protocol),
@@ -593,7 +595,7 @@ def plan_claims(scale: str, out: "str | Path | None", store: "str | Path | None"
     if protocol == 2 and not (out / "claims.json").exists():
         raise ValueError(f"--out {str(out)!r} holds no claims.json: protocol 2 adds to protocol 1's "
                          f"(run `python -m sandbox claims --scale {scale}` there first)")
-    return ClaimsPlan(protocol, SCALES[protocol][scale], out, store,
+    return ClaimsPlan(protocol, sizes, out, store,
                       names[0] if until not in names else until, workers)
 
 

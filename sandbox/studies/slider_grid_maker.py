@@ -24,9 +24,9 @@ import numpy as np
 from ..analysis import TrialSummary
 from ..bootstrap import bootstrap_diff, bootstrap_stat, percentile_ci
 from ..files import provenance, remove_stale_tmp
-from ..limits import check_choice
 from ..manifest import Destinations, Producer, configuration
 from ..manifest import record as manifest_record
+from ..scales import ScaleTable
 from ..slider_grid import GRID_FILE, Cell, GridScale, SliderGrid
 from ..sweep import SweepPlan, plan_sweep, run_sweep
 
@@ -37,11 +37,11 @@ _QUANTILES = (0.025, 0.975)  # the range where single trials fall
 
 FOLDERS = Destinations("slider-grid", full="paper", out="figures/data", quick_out="runs/quick-slider-grid",
                        store="runs/slider-grid")
-GRID_SCALES = MappingProxyType({
+GRID_SCALES = ScaleTable({
     "paper": GridScale(),
     "quick": GridScale("quick", r_r=(0.1, 0.3), l_u=(25, 50), seeds=(4000, 4001, 4002), resets=2,
                       steps_per_reset=2_000, n_times=21),
-})
+}, about={"paper": "46 cells x 10 seeds x 20 episodes (about 40 min on 2 cores)", "quick": "a smoke test"})
 
 
 def grid_plans(spec: GridScale, store: "str | Path", workers: int | None = None) -> tuple[SweepPlan, SweepPlan]:
@@ -94,9 +94,9 @@ def check_grid(scale: str, out=None, store=None, replace: bool = False) -> tuple
     """The spec and the folders of ``make_grid``; ValueError naming the option if one is bad
     or if ``out`` holds a grid of a larger scale or (unless ``replace``) of another
     configuration. Creates nothing."""
-    check_choice("--scale", scale, tuple(GRID_SCALES))
-    out, store = FOLDERS.resolve(scale, out, store, _maker(GRID_SCALES[scale]), replace)
-    return GRID_SCALES[scale], out, store
+    spec = GRID_SCALES.pick(scale)
+    out, store = FOLDERS.resolve(scale, out, store, _maker(spec), replace)
+    return spec, out, store
 
 
 def _maker(spec: GridScale) -> Producer:

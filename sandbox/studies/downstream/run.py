@@ -15,7 +15,6 @@ import os
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 
@@ -25,12 +24,13 @@ from ...episodes import EpisodeRecord, record_fragments
 from ...experiment import DEFAULT_SETTING, Config, TrialResult, as_config, run_trial
 from ...files import atomic_write, atomic_write_text, remove_stale_tmp
 from ...limits import (MAX_EPISODES, MAX_LEARNING_SEEDS, MAX_RESETS, MAX_SEED, MAX_STEPS_PER_RESET,
-                      check_choice, check_int, check_real, check_workers)
+                      check_int, check_real, check_workers)
 from ...manifest import Destinations, Producer, configuration
 from ...manifest import read as manifest_read
 from ...manifest import record as manifest_record
 from ...plots.learning import learning_figure
 from ...records import RUN_TRIALS, Entry, Job, Kind
+from ...scales import ScaleTable
 from ...store import Store
 from ...workers import local_pool
 from .comparison import Comparison, compare, comparison_key, results_table
@@ -96,7 +96,7 @@ class DownstreamScale:
 
 FOLDERS = Destinations("downstream", full="paper", out="figures", quick_out="runs/quick-downstream",
                        store="runs/downstream", quick_store="cache", store_option="--cache")
-DOWNSTREAM_SCALES = MappingProxyType({
+DOWNSTREAM_SCALES = ScaleTable({
     # paper: the source trials are seed 0 of the reproduction's (protocol 2's reading keeps a
     # set; under protocol 1's, base_rate, seeds 0-3 kept none and seed 4 was taken)
     "paper": DownstreamScale("paper", 200, 50_000, seeds=10, source_seed=0,
@@ -104,7 +104,7 @@ DOWNSTREAM_SCALES = MappingProxyType({
     # quick: seed 7 is a seed whose short A trial keeps fragments (most keep none that early)
     "quick": DownstreamScale("quick", 4, 10_000, seeds=2, source_seed=7, block=5, gif_dpi=40.0,
                              learner=LearnerParams(episodes=20, eval_every=10, eval_episodes=2)),
-})
+}, about={"paper": "source trials of 200 x 1000 s (cached), 10 seeds", "quick": "a smoke test"})
 
 
 def source_trial(algorithm: str, scale: DownstreamScale, cache: "str | os.PathLike",
@@ -162,8 +162,7 @@ def plan_downstream(scale: str = "paper", out=None, cache=None, *,
     and its range. ``out``/``cache`` default to figures/ and runs/downstream/ at paper scale,
     and to runs/quick-downstream/ (figures and cache) at any smaller scale: a quick run never
     writes into figures/."""
-    check_choice("--scale", scale, tuple(DOWNSTREAM_SCALES))
-    sc = DOWNSTREAM_SCALES[scale]
+    sc = DOWNSTREAM_SCALES.pick(scale)
     if seeds is not None:
         sc = dataclasses.replace(sc, seeds=check_int("--seeds", seeds, 1, MAX_LEARNING_SEEDS))
     if episodes is not None:

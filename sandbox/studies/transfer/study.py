@@ -13,15 +13,15 @@ import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 
 from ...experiment import DEFAULT_SETTING
 from ...files import remove_stale_tmp
-from ...limits import check_choice, check_workers
+from ...limits import check_workers
 from ...manifest import STORE, Destinations, Producer, configuration, may_write
 from ...manifest import record as manifest_record
+from ...scales import ScaleTable
 from ...store import Store
 from ...verdicts import TestSpec
 from .env import PoseTask
@@ -54,7 +54,7 @@ class TransferScale:
     gif_dpi: float = 60.0
 
 
-SCALES = MappingProxyType({
+SCALES = ScaleTable({
     "paper": TransferScale("paper", tuple(range(7000, 7008)), 200, 50_000, tuple(range(10)),
                            BudgetParams(), TASKS, ("box1-north",), tuple(range(7000, 7005)), gif_dpi=80.0),
     # quick: seeds whose 4 x 10,000-step A trial keeps fragments; two of everything
@@ -62,7 +62,8 @@ SCALES = MappingProxyType({
                            BudgetParams(budget_s=240.0, eval_every_s=120.0, eval_episodes=1),
                            (BOX_TASKS[0], NOVELTY), ("box1-north",), (2, 15),
                            TestSpec(n_boot=1000), gif_dpi=40.0),
-})
+}, about={"paper": "5 tasks x 25 sets x 10 seeds (tabular; about 40 min on 2 free cores)",
+          "quick": "a smoke test"})
 FOLDERS = Destinations("transfer", full="paper", out="figures", quick_out="runs/quick-transfer",
                        store="runs/transfer", quick_store="store", store_option="--store")
 
@@ -92,9 +93,8 @@ def plan_transfer(scale: str = "paper", out=None, store=None, *, deep: bool = Fa
     """Validate everything before anything runs or is created (ValueError naming the option;
     ImportError when --deep lacks the [deep] extra). A quick run never writes into figures/.
     ``status``: a read-only query (``stored_status``), so no folder needs to be writable."""
-    check_choice("--scale", scale, tuple(SCALES))
+    sc = SCALES.pick(scale)
     check_workers(workers, "--workers")
-    sc = SCALES[scale]
     if deep:
         from .deep import require_deep
         require_deep()
