@@ -371,7 +371,7 @@ def load_results(out: "str | Path" = "figures", scale: str | None = None) -> Sto
         raise FileNotFoundError(f"{summary_path} not found: run `python -m sandbox reproduce` first")
     summary = json.loads(summary_path.read_text())
     scale = scale or summary["scale"]
-    return _stored(REPRODUCE_SCALES[scale], Reader(out / "data" / "trials"), Choices.from_summary(summary))
+    return _stored(REPRODUCE_SCALES.pick(scale, "scale"), Reader(out / "data" / "trials"), Choices.from_summary(summary))
 
 
 def _stored(sc: ReproduceScale, store: Reader, choices: Choices) -> StoredResults:

@@ -321,7 +321,7 @@ def test_cli_at_a_tiny_scale_writes_the_figure_and_the_gifs(tmp_path, capsys):
     (["--seeds", "0"], "--seeds must be an integer in [1, 1,000], got 0"),
     (["--episodes", "-3"], "--episodes must be an integer in [1, 100,000]"),
     (["--workers", "0"], "--workers must be an integer in [1, "),
-    (["--scale", "huge"], "invalid choice: 'huge'"),
+    (["--scale", "huge"], "--scale must be one of paper, quick, got 'huge'"),
     (["--seeds", "many"], "invalid int value: 'many'"),
 ])
 def test_cli_bad_input_exits_2_with_one_line(tmp_path, capsys, args, must_name):

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sandbox.studies import downstream
-from sandbox.notebook import NOTEBOOK_SCALES, NotebookScale, find_repo_root
+from sandbox.notebook import NotebookScale, find_repo_root
 from sandbox.studies.transfer import notebook as transfer_nb
 from sandbox.studies.downstream.panel import DownstreamPanel
 from sandbox.studies.downstream.panel import table_html
@@ -21,7 +21,7 @@ NB = nbformat.read(ROOT / "notebooks" / "08_downstream_learning.ipynb", as_versi
 
 
 def _full_scale() -> NotebookScale:
-    return NotebookScale(name="paper", root=ROOT, figures=ROOT / "figures", **NOTEBOOK_SCALES["paper"])
+    return NotebookScale.of("paper", ROOT, ROOT / "figures")
 
 
 def test_every_answer_cell_shows_a_collapsed_answer():
