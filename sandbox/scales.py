@@ -13,9 +13,9 @@ sizes. Every command's table, one line per scale (``lines``, ``markdown``):
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 from types import MappingProxyType
-from typing import Iterator, Mapping
 
 from .limits import check_choice
 
