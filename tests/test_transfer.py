@@ -202,19 +202,9 @@ def test_the_store_keeps_a_run_and_moves_a_damaged_one_aside(tmp_path, capsys):
 @pytest.mark.parametrize("argv, words", [(["--workers", "0"], "--workers"),
                                          (["--scale", "huge"], "--scale")])
 def test_bad_options_are_one_line_and_exit_2(argv, words, capsys, tmp_path):
-    with pytest.raises(SystemExit) if "huge" in argv else _nothing():
-        code = main(["transfer", *argv, "--out", str(tmp_path / "o")])
-        assert code == 2
+    assert main(["transfer", *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert words in err[-1] and not (tmp_path / "o").exists()
-
-
-class _nothing:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
+    assert len(err) == 1 and words in err[0] and not (tmp_path / "o").exists()
 
 
 def test_sb3_check_env_passes_on_the_wrapped_environments():
