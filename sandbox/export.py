@@ -232,7 +232,7 @@ def plan_export(scale: str = "paper", out: "str | Path | None" = None,
                 figures: "str | Path | None" = None) -> ExportPlan:
     """Check the options (ValueError naming the option; nothing is created). ``out`` defaults to
     ``<repo>/runs/course-pack`` and may not lie inside ``figures/``; ``names`` picks notebooks."""
-    check_choice("--scale", scale, EXPORT_SCALES)
+    NOTEBOOK_SCALES.pick(scale)  # the one lookup: "--scale must be one of paper, quick, ..."
     root = find_repo_root(root)
     found = sorted((root / "notebooks").glob("*.ipynb"))
     if names is not None:
