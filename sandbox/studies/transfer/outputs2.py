@@ -20,8 +20,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ...files import atomic_write_text, save_png
-from ...manifest import SCALE_SIZES, Producer
+from ...manifest import Producer
 from ...manifest import record as manifest_record
+from ...scales import RANKS
 from ...style import (ALGORITHM_COLOURS, MARK_COLOUR, NOTE_COLOUR, PAIRING_COLOUR,
                       UNIT_POINT_COLOUR, ZERO_LINE_COLOUR)
 from ...voice import say_transfer2
@@ -36,7 +37,7 @@ _COLOURS = (ALGORITHM_COLOURS["A"], ALGORITHM_COLOURS["A'"], ALGORITHM_COLOURS["
 def producer2(n_sources: int) -> Producer:
     """The maker of protocol 2's files: the registered study, the paper's scale."""
     return Producer("transfer-protocol2", "python -m sandbox transfer --protocol 2", "paper scale",
-                    SCALE_SIZES["paper"], {"protocol": 2, "n_sources": int(n_sources)})
+                    RANKS["paper"], {"protocol": 2, "n_sources": int(n_sources)})
 
 
 def _jitter(n: int, width: float = 0.12) -> np.ndarray:
