@@ -65,7 +65,8 @@ def test_at_the_papers_size_the_readme_example_is_a_stored_trial():
 
 
 def test_the_readme_test_command_is_what_ci_runs():
-    """The README's second command is ``.ci/run``'s, which prints the 25 slowest tests."""
+    """The README's second command is ``.ci/run``'s: two workers (pytest-xdist; the tests of the
+    shared session fixtures on one of them, conftest.py), and the 25 slowest tests printed."""
     ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if "pytest" in line]
-    assert len(ci) == 1 and ci[0].endswith("python -m pytest -q --durations=25")
+    assert len(ci) == 1 and ci[0].endswith("python -m pytest -q -n 2 --dist loadgroup --durations=25")
     assert f"```bash\n{ci[0]}\n```" in (ROOT / "README.md").read_text()
