@@ -18,7 +18,7 @@ import pytest
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 
 
-SHARED = ("quick_reproduction", "notebook_runs")
+SHARED = ("quick_reproduction", "notebook_runs", "redrawn_reproduction")
 
 
 def pytest_collection_modifyitems(config, items):
@@ -46,6 +46,30 @@ def quick_reproduction(tmp_path_factory):
     result.protocol1_claims = json.loads((out / "claims.json").read_text())
     result.claims = run_protocol2(plan_protocol2("quick", out, None, workers=2))
     return result
+
+
+@pytest.fixture(scope="session")
+def redrawn_reproduction(quick_reproduction, tmp_path_factory):
+    """The quick reproduction copied and drawn again by ``python -m sandbox reproduce --scale
+    quick --out COPY`` in this process, once: ``out``, the exit ``code``, what it printed
+    (``stdout``, ``stderr``) and summary.json ``before`` and ``after`` (test_cli and
+    test_reproduce read it)."""
+    import contextlib
+    import io
+    import json
+    import shutil
+    from types import SimpleNamespace
+
+    from sandbox.cli import main
+
+    out = tmp_path_factory.mktemp("redrawn") / "figures"
+    shutil.copytree(quick_reproduction.out, out)
+    before = json.loads((out / "summary.json").read_text())
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        code = main(["reproduce", "--scale", "quick", "--out", str(out), "--workers", "1"])
+    return SimpleNamespace(out=out, code=code, stdout=stdout.getvalue(), stderr=stderr.getvalue(),
+                           before=before, after=json.loads((out / "summary.json").read_text()))
 
 
 class NotebookRuns:

@@ -100,10 +100,9 @@ def test_help_says_what_runs_not_how_the_code_is_split():
     assert "(default 200, the paper's)" in _help("run")
 
 
-def test_reproduce_prints_where_it_wrote_on_stdout(quick_reproduction, capsys):
-    assert main(["reproduce", "--scale", "quick", "--out", str(quick_reproduction.out), "--workers", "1"]) == 0
-    captured = capsys.readouterr()
-    assert captured.out.strip() == f"figures, Table 2 and summary.json written to {quick_reproduction.out}/"
+def test_reproduce_prints_where_it_wrote_on_stdout(redrawn_reproduction):
+    assert redrawn_reproduction.code == 0
+    assert redrawn_reproduction.stdout.strip() == f"figures, Table 2 and summary.json written to {redrawn_reproduction.out}/"
 
 
 def test_a_full_disk_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):

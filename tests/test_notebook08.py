@@ -28,9 +28,9 @@ def _full_scale() -> NotebookScale:
 def test_every_answer_cell_shows_a_collapsed_answer():
     results = transfer_nb.load_results(ROOT / "figures")
     cells = [c for c in NB.cells if "answer" in c.metadata.get("tags", [])]
-    assert len(cells) == 3
+    assert len(cells) == 4
     for k, cell in enumerate(cells, 1):
-        shown = eval(cell.source, {"transfer_nb": transfer_nb, "results": results})
+        shown = eval(cell.source, {"transfer_nb": transfer_nb, "results": results, "scale": _full_scale()})
         html = shown._repr_html_()
         assert html.startswith("<details><summary>") and "<details open" not in html
         assert html.endswith("</details>") and f"Answer to task {k}" in html
@@ -40,6 +40,9 @@ def test_every_answer_cell_shows_a_collapsed_answer():
     assert transfer_nb.task_answer("08.2", results).value[0] == transfer_nb.ranking(results[1], "box3-corner")[0][0]
     assert "**" not in transfer_nb.task_answer("08.3", results).text  # no Markdown left in an HTML list
     assert transfer_nb.task_answer("08.1", None).value is None
+    protocol2 = transfer_nb.task_answer("08.4", results, ROOT)
+    assert "**" not in protocol2.text and len(protocol2.lines) == 2  # one sentence per comparison
+    assert all(f" {verdict}: " in line for verdict, line in zip(protocol2.value, protocol2.lines))
     with pytest.raises(ValueError, match="task must be one of 08.1"):
         transfer_nb.task_answer("06.1", results)
 

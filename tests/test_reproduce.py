@@ -1,6 +1,7 @@
 """``reproduce --scale quick``: every paper item is written; an interrupted run resumes exactly."""
 
 import json
+import re
 from dataclasses import replace
 
 import pytest
@@ -109,14 +110,12 @@ def test_a_stored_trial_is_reused_only_for_the_same_job(tmp_path):
     assert job not in store
 
 
-def test_a_redraw_keeps_the_computing_time(tmp_path, uninterrupted):
-    import shutil
-    out = tmp_path / "copy"
-    shutil.copytree(uninterrupted.out, out)
-    before = json.loads((out / "summary.json").read_text())
-    again = reproduce("quick", out, workers=1)
-    assert again.computed == []
-    after = json.loads((out / "summary.json").read_text())
+def test_a_redraw_keeps_the_computing_time(redrawn_reproduction):
+    """Drawn again from a complete folder: no trial runs, and summary.json keeps the computing
+    time of the run that made the trials beside the redraw's own."""
+    before, after = redrawn_reproduction.before, redrawn_reproduction.after
+    told = redrawn_reproduction.stderr
+    assert redrawn_reproduction.code == 0 and " 0 to run" in told and not re.search(r"\b[1-9]\d* to run", told)
     assert after["wall_time_s"] == before["wall_time_s"] and "redraw_wall_time_s" in after
 
 

@@ -247,3 +247,24 @@ def test_only_the_registered_study_writes_its_files_into_figures(tmp_path):
     with pytest.raises(ValueError, match="--out would do nothing with --pilot"):
         plan2(tmp_path / "store", tmp_path / "out", pilot=True)
     assert plan2(tmp_path / "store", pilot=True).out is None
+
+
+def test_the_committed_verdict_is_what_an_independent_bootstrap_decides():
+    """figures/transfer2_verdict.json, the registered study's verdict, recomputed from its own
+    per-source-seed values by the plain-numpy bootstrap and Holm above (another seed, so the
+    p-values agree to Monte Carlo error, the words exactly)."""
+    from pathlib import Path
+    doc = json.loads((Path(__file__).resolve().parent.parent / "figures" / "transfer2_verdict.json").read_text())
+    assert doc["state"] == "done" and doc["n_sources"] == len(PROTOCOL2.source_seeds) == 40
+    assert doc["sources"] == list(PROTOCOL2.source_seeds)
+    values = doc["values"]
+    ours = [_plain_bootstrap(values[SETS2[0]], values[SETS2[i]]) for i in (2, 1)]
+    greater, less = _holm2([o[1] for o in ours]), _holm2([o[2] for o in ours])
+    for part, o, g, l in zip(doc["comparisons"], ours, greater, less):
+        assert part["effect"] == pytest.approx(o[0], abs=1e-12)
+        assert part["p_greater_holm"] == pytest.approx(g, abs=0.01)
+        assert part["p_less_holm"] == pytest.approx(l, abs=0.01)
+        assert part["verdict"] == ("holds" if g <= 0.025 else "fails" if l <= 0.025 else "undecided")
+    again = decide({"sources": doc["sources"], **values}, PROTOCOL2.spec)
+    assert [p["verdict"] for p in again["comparisons"]] == [p["verdict"] for p in doc["comparisons"]]
+    assert again["sentences"] == doc["sentences"]

@@ -150,19 +150,27 @@ def paper_sensor_sets(quick: bool, root: "str | os.PathLike", log=print):
 
 # ------------------------------------------------------------------ the tasks' answers, collapsed
 
-# "08.<N>": (kind, label or task) of the notebook's three tasks
+# "08.<N>": (kind, label or task) of the notebook's four tasks
 TASKS = MappingProxyType({"08.1": ("answer", "box1-north: A > random f_rnd"),
          "08.2": ("ranking", "box3-corner"),
-         "08.3": ("answer", "novelty: A vs hand-designed")})
+         "08.3": ("answer", "novelty: A vs hand-designed"),
+         "08.4": ("protocol2", "A − random f_rnd and A − A′, pooled over the box tasks")})
 
 
-def task_answer(task: str, results):
-    """The answer of notebook 08's task ``task`` ("08.1" .. "08.3") as a ``lessons.Answer``,
+def task_answer(task: str, results, root: "str | os.PathLike | None" = None):
+    """The answer of notebook 08's task ``task`` ("08.1" .. "08.4") as a ``lessons.Answer``,
     which shows collapsed ("click to show") as the answers of 06 and 09 do; its ``value`` is
-    the verdict (08.1, 08.3) or the sets best first (08.2), None with no committed results."""
+    the verdict (08.1, 08.3), the sets best first (08.2), protocol 2's two verdicts (08.4, read
+    from ``root/figures/transfer2_verdict.json``), None with no committed results."""
     if task not in TASKS:
         raise ValueError(f"task must be one of {', '.join(TASKS)}, got {task!r}")
     kind, what = TASKS[task]
+    if kind == "protocol2":
+        path = Path(root if root is not None else ".") / "figures" / "transfer2_verdict.json"
+        doc = json.loads(path.read_text()) if path.exists() else None
+        text = protocol2_markdown(root if root is not None else ".").replace("**", "")
+        lines = tuple(line.removeprefix("- ") for line in text.split("\n\n"))
+        return Answer(task, None if doc is None else [p["verdict"] for p in doc["comparisons"]], lines)
     if results is None:
         return Answer(task, None, (HINT.replace("`", ""),))
     if kind == "answer":
