@@ -189,7 +189,8 @@ def pooled_values(p: Protocol2, sets: dict, runs: Store, learning_seeds) -> dict
 
 def secondary_sentences(values: dict) -> list[str]:
     """P2.7's secondary analyses in the one voice (``voice.say``, paired description, 95 %
-    percentile bootstrap): per task and for the pooled final score, A − random f_rnd and A − A′."""
+    percentile bootstrap): per task and for the pooled final score, A − random f_rnd and A − A′,
+    each sentence led by what it compares ("auc box1-north: A − A′ — ...")."""
     from ...voice import say
     out = []
     sec = values["secondary"]
@@ -197,8 +198,9 @@ def secondary_sentences(values: dict) -> list[str]:
         for label, i, j in COMPARISONS:
             x, y = sec[SETS2[i]][key], sec[SETS2[j]][key]
             if len(x) >= 2:
-                out.append(say(x=x, y=y, paired=True, names=tuple(s.strip() for s in label.split("−")),
-                               what=key).text)
+                st = say(x=x, y=y, paired=True, names=tuple(s.strip() for s in label.split("−")), what=key)
+                # the unit here is the source seed, not a trial
+                out.append(f"{st.subject} — {st.text}".replace(" paired trials)", " source seeds, paired)"))
     return out
 
 
