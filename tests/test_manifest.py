@@ -73,7 +73,7 @@ def test_every_committed_figure_names_its_maker():
     files = {p.name for p in FIGURES.iterdir() if p.is_file() and p.name != manifest.MANIFEST}
     assert files == set(entries), files ^ set(entries)
     kinds = {made.kind for made in entries.values()}
-    assert kinds == {"reproduce", "claims", "downstream", "gif", "transfer"}
+    assert kinds == {"reproduce", "claims", "downstream", "gif", "transfer", "transfer-protocol2"}
     assert all(made.config is not None for made in entries.values())  # issue 19: each configuration
     assert not any("quick" in made.scale for made in entries.values())
     assert entries["summary.json"].command == "python -m sandbox reproduce --scale paper"
