@@ -348,7 +348,11 @@ def test_cli_unwritable_out(tmp_path, capsys):
 def test_a_second_run_reads_the_learning_runs_back_and_draws_the_same_bytes(tmp_path):
     """Same sets, task, learner and seeds: the stored comparison is reused, and what it draws
     is byte-identical; other seeds (another key) learn again; a damaged one is moved aside."""
-    from sandbox.studies.transfer.downstream_run import plan_downstream, run_downstream
+    from dataclasses import replace
+
+    from sandbox.studies.transfer.downstream_run import (_comparisons, _source_trials, plan_downstream,
+                                                         run_downstream)
+    from sandbox.studies.transfer.sets import build_sets
     plan = plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=1, episodes=3, workers=1)
     said = []
     run_downstream(plan, log=said.append)
@@ -358,15 +362,18 @@ def test_a_second_run_reads_the_learning_runs_back_and_draws_the_same_bytes(tmp_
     run_downstream(plan, log=said.append)
     assert sum(line.startswith("learning runs of state") for line in said) == 2  # both state readings
     assert {p.name: p.read_bytes() for p in (tmp_path / "out").glob("*.*") if p.suffix != ".json"} == first
+    # the cache alone from here (what run_downstream learns or reads back; drawing is checked above)
+    two = plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3, workers=1,
+                          replace=True)
+    sets, _ = build_sets(*_source_trials(two.scale, two.cache, 1, None), two.scale.random_seed, two.task.world)
+    tasks = [replace(two.task, last_action=False), replace(two.task, last_action=True)]
     said.clear()
-    run_downstream(plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3,
-                                   workers=1, replace=True), log=said.append)
+    _comparisons(two, sets, tasks, said.append)
     assert not any(line.startswith("learning runs of state") for line in said)  # two seeds: another key
     stem = tmp_path / "cache" / "comparison_quick_sensor"
     assert Comparison.load(stem).key and len(Comparison.load(stem).seeds) == 2
     stem.with_name(stem.name + ".npz").write_bytes(b"not a zip")
     said.clear()
-    run_downstream(plan_downstream("quick", tmp_path / "out", tmp_path / "cache", seeds=2, episodes=3,
-                                   workers=1, replace=True), log=said.append)
+    _comparisons(two, sets, tasks, said.append)
     assert sum(line.startswith("learning runs of state") for line in said) == 1  # the damaged one learned again
     assert list((tmp_path / "cache" / "damaged").glob("*comparison_quick_sensor.npz"))
