@@ -521,7 +521,7 @@ def say_transfer2(part: Mapping, n_sources: int) -> Statement:
             f"source seeds (Holm-adjusted one-sided {_p(part['p_greater_holm'])} for ahead, "
             f"{_p(part['p_less_holm'])} for behind)")
     head = {"holds": f"{x}'s set transfers better than {y}'s",
-            "fails": f"{x}'s set transfers worse than {y}'s: it is behind"}.get(
+            "fails": f"{x}'s set transfers worse than {y}'s (it is behind)"}.get(
         verdict, f"this size cannot tell whether {x}'s set transfers better than {y}'s")
     return Statement(f"transfer (protocol 2): {label_}", verdict, f"{head}: {told}", d, lo, hi, level,
                      registered=True, source="docs/transfer.md, Protocol 2")

@@ -234,7 +234,7 @@ def test_fails_says_behind_in_plain_words():
     part = {"label": "A − A′", "verdict": "fails", "level": 0.975, "effect": -0.1, "ci_low": -0.15,
             "ci_high": -0.05, "p_greater_holm": 1.0, "p_less_holm": 0.0002}
     text = say_transfer2(part, 40).text
-    assert text.startswith("fails: A's set transfers worse than A′'s: it is behind")
+    assert text.startswith("fails: A's set transfers worse than A′'s (it is behind): A − A′ = ")
     assert "−0.100 AUC" in text and "97.5 % interval" in text
 
 
