@@ -21,6 +21,7 @@ environment, ``studies.env.TaskEnv``; its paper-sensor option (the state is s(t)
     notebook.py         the answers of notebook 08's tasks, from the committed results
     varied.py           protocol 2's starts that vary, VariedPoseTask on the cheap reset
     study2.py           protocol 2 (docs/transfer.md, "Protocol 2"): sets, jobs, the decision
+    outputs2.py         its verdict's two committed files (transfer2_verdict.json, _differences.png)
 
 Layer: the top of the studies shelf (it uses store, verdicts, env, plots, render, gym).
 """
