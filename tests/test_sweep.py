@@ -40,10 +40,11 @@ def local_sweep(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def dask_client():
-    """A local Dask cluster of two single-threaded worker processes (about 1-2 s to start)."""
+    """A local Dask cluster of two single-threaded worker processes (about 1-2 s to start); its
+    dashboard on a free port, so a test running beside it on another xdist worker cannot collide."""
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address=":0") as cluster, \
             distributed.Client(cluster, set_as_default=False) as client:
         yield client
 
