@@ -215,10 +215,12 @@ def _finished_doc(n=40, seed=3):
 def test_the_verdict_files_are_the_decision_and_redraw_byte_identically(tmp_path):
     from sandbox.manifest import read
     from sandbox.studies.transfer.outputs2 import OUTPUTS2, write_outputs2
+    from sandbox.studies.transfer.study2 import COMPARISONS
     doc = _finished_doc()
     said = []
-    first = write_outputs2(tmp_path / "one", doc, log=said.append)
-    second = write_outputs2(tmp_path / "two", doc, log=lambda *_: None)
+    pairs = [(i, j) for _, i, j in COMPARISONS]
+    first = write_outputs2(tmp_path / "one", doc, pairs, log=said.append)
+    second = write_outputs2(tmp_path / "two", doc, pairs, log=lambda *_: None)
     assert [p.name for p in first] == list(OUTPUTS2)
     assert json.loads(first[0].read_text()) == doc
     assert all(a.read_bytes() == b.read_bytes() for a, b in zip(first, second))

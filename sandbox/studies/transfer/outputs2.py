@@ -45,9 +45,10 @@ def _jitter(n: int, width: float = 0.12) -> np.ndarray:
     return np.linspace(-width, width, n) if n > 1 else np.zeros(n)
 
 
-def differences_figure(doc: dict) -> Figure:
+def differences_figure(doc: dict, pairs) -> Figure:
     """The pooled endpoint per source seed and the two registered differences (``doc`` from
-    ``study2.decide``)."""
+    ``study2.decide``; ``pairs``: (x set, y set) indices into its values, one per comparison,
+    as ``study2.COMPARISONS`` orders them)."""
     names = list(doc["values"])
     values = np.array([doc["values"][k] for k in names])  # (3 sets, n sources)
     n = values.shape[1]
@@ -63,9 +64,7 @@ def differences_figure(doc: dict) -> Figure:
     left.set(ylabel="Y(s): mean AUC over the 3 box tasks", ylim=(-0.03, 1.03),
              title=f"each source seed's endpoint (n = {n}; bar: mean)")
     left.grid(alpha=0.3, axis="y")
-    for j, part in enumerate(doc["comparisons"]):
-        label = part["label"]
-        i, k = (0, 2) if "random" in label else (0, 1)
+    for j, (part, (i, k)) in enumerate(zip(doc["comparisons"], pairs, strict=True)):
         d = values[i] - values[k]
         right.scatter(j - 0.08 + _jitter(n), d, s=12, color=UNIT_POINT_COLOUR, zorder=2)
         right.errorbar(j + 0.25, part["effect"], yerr=[[part["effect"] - part["ci_low"]],
@@ -90,12 +89,12 @@ def differences_figure(doc: dict) -> Figure:
     return fig
 
 
-def write_outputs2(out: Path, doc: dict, log=print) -> list[Path]:
-    """Write OUTPUTS2 into ``out`` from a finished verdict ``doc`` and record them in its
-    MANIFEST.json; returns the paths."""
+def write_outputs2(out: Path, doc: dict, pairs, log=print) -> list[Path]:
+    """Write OUTPUTS2 into ``out`` from a finished verdict ``doc`` (``pairs`` as in
+    ``differences_figure``) and record them in its MANIFEST.json; returns the paths."""
     out.mkdir(parents=True, exist_ok=True)
     files = [atomic_write_text(out / OUTPUTS2[0], json.dumps(doc, indent=1) + "\n"),
-             save_png(differences_figure(doc), out / OUTPUTS2[1], dpi=100)]
+             save_png(differences_figure(doc, pairs), out / OUTPUTS2[1], dpi=100)]
     manifest_record(out, producer2(doc["n_sources"]), files)
     for part in doc["comparisons"]:
         log(say_transfer2(part, doc["n_sources"]).text)

@@ -32,11 +32,10 @@ from ...params import ExplorerParams
 from ...store import Store
 from ...verdicts import TestSpec, greater_family
 from ..actions import FragmentSet
-from .sets import kept_set
 from .learner import BudgetParams, TransferRun
 from .outputs2 import OUTPUTS2, producer2, write_outputs2
 from .records import LEARNING_RUNS, LearnJob
-from .sets import K, source_jobs
+from .sets import K, kept_set, source_jobs
 from .tasks import BOX_TASKS, TransferTask
 from .varied import START_TAG, StartDistribution, VariedPoseTask, start_streams, varied_run
 
@@ -364,7 +363,7 @@ def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
     if not plan.seeds:
         doc = write_verdict(plan)
     if plan.out is not None and "comparisons" in doc:
-        for path in write_outputs2(plan.out, doc, log):
+        for path in write_outputs2(plan.out, doc, [(i, j) for _, i, j in COMPARISONS], log):
             log(f"wrote {path}")
     return doc
 
