@@ -140,11 +140,34 @@ def test_leaving_a_pool_by_an_exception_kills_its_workers_at_once():
                 pool.submit(time.sleep, 60)
             sentinels = [process.sentinel for process in pool._processes.values()]
             raise KeyboardInterrupt
-    # the sentinels, not join(): the pool's own thread reaps the workers at the same time
-    while sentinels and time.monotonic() - started < 5:
+    assert sentinels and _all_ended_by(sentinels, started + 5)
+
+
+def test_have_exited_says_no_for_a_running_worker_and_yes_once_it_is_killed():
+    from sandbox.workers import have_exited
+    context = multiprocessing.get_context("fork")
+    process = context.Process(target=time.sleep, args=(60,))
+    process.start()
+    try:
+        assert not have_exited([process], timeout=0.0)
+        assert not have_exited([process], timeout=0.2)
+        process.kill()
+        assert have_exited([process], timeout=10.0)
+        assert have_exited([], timeout=0.0)
+    finally:
+        process.kill()
+        process.join()
+
+
+def _all_ended_by(sentinels: list, deadline: float) -> bool:
+    """Whether every worker's sentinel is readable (the worker has exited) by ``deadline``
+    (time.monotonic). The sentinels, not is_alive() or join(): the pool's own thread reaps
+    the workers at the same time, and the thread that loses that race is told "alive"."""
+    sentinels = list(sentinels)
+    while sentinels and time.monotonic() < deadline:
         for ended in multiprocessing.connection.wait(sentinels, timeout=0.1):
             sentinels.remove(ended)
-    assert not sentinels and time.monotonic() - started < 5
+    return not sentinels
 
 
 # ---------------------------------------------------------------- Ctrl-C
@@ -302,14 +325,14 @@ def test_a_worker_killed_while_sending_its_result_does_not_hang_the_exit(tmp_pat
 def test_pool_for_kills_its_own_pool_on_an_error_and_leaves_a_given_one_alone():
     """A failed block must not wait for a long trial; an executor handed in is the caller's."""
     from sandbox.workers import pool_for
-    started = time.perf_counter()
-    with pytest.raises(KeyError):
-        with pool_for(None, 1) as pool:
-            pool.submit(time.sleep, 60)
-            processes = list(pool._processes.values())
-            raise KeyError("a failed trial")
-    assert time.perf_counter() - started < 20  # not the 60 s of the running task
-    assert processes and not any(p.is_alive() for p in processes)
+    for _ in range(20):  # is_alive() said "alive" after this block in 23 of 200 tries
+        started = time.monotonic()
+        with pytest.raises(KeyError):
+            with pool_for(None, 1) as pool:
+                pool.submit(time.sleep, 60)
+                sentinels = [process.sentinel for process in pool._processes.values()]
+                raise KeyError("a failed trial")
+        assert sentinels and _all_ended_by(sentinels, started + 20)  # not the 60 s of the task
     with local_pool(1) as given:
         with pool_for(given, 1) as pool:
             assert pool is given
