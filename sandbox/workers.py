@@ -30,8 +30,8 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["local_pool", "pool_for", "stop_pool", "have_exited", "map_in_order", "interrupt_safely", "Terminated",
-           "ClusterError", "WORKER_TIMEOUT_S"]
+__all__ = ["local_pool", "pool_for", "stop_pool", "have_exited", "map_in_order", "interrupt_safely",
+           "Terminated", "ClusterError", "WORKER_TIMEOUT_S"]
 
 WORKER_TIMEOUT_S = 120.0  # s without a Dask worker before a run stops (--worker-timeout)
 _PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
