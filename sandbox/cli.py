@@ -1,6 +1,7 @@
 """Command line of the base-action sandbox: python -m sandbox SUBCOMMAND [OPTIONS].
 
-This module checks the parsed options and delegates (parser.py parses); each subcommand's work is in its own module.
+This module checks the parsed options and delegates (parser.py parses); each subcommand's
+work is in its own module.
 
 A mistake on the command line ends with exit code 2 and one line naming the parameter and
 its allowed range, never a traceback.

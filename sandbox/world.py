@@ -192,7 +192,6 @@ class StartPose:
     boxes: tuple[tuple[float, float], ...]
 
 
-
 class World:
     """The pymunk world. ``reset()`` rebuilds it at the start; ``run(actions)`` plays a piece.
 
@@ -313,7 +312,7 @@ class World:
             wheel.collide_bodies = False
             self.space.add(track, wheel)
             self._tracks.append(track)
-        self._joints = [c for c in self.space.constraints]  # build order: wheels, then boxes
+        self._joints = list(self.space.constraints)  # build order: wheels, then boxes
 
     def _add_boxes(self) -> None:
         p, static = self.params, self.space.static_body
@@ -509,4 +508,3 @@ class World:
 
     def _sample_array(self) -> np.ndarray:
         return np.array(self._samples, dtype=float).reshape(-1, 1 + self.params.n_boxes, 3)
-

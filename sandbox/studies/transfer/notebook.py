@@ -26,8 +26,8 @@ from ...voice import say_transfer, say_transfer2, say_transfer2_status
 from .sensor_panel import DownstreamPanel
 from .table import Values
 
-__all__ = ["load_results", "row", "answer", "protocol2_markdown", "ranking", "answer_or_hint", "ranking_markdown",
-           "sets_markdown", "status", "paper_sensor_sets", "HINT", "TASKS", "task_answer",
+__all__ = ["load_results", "row", "answer", "protocol2_markdown", "ranking", "answer_or_hint",
+           "ranking_markdown", "sets_markdown", "status", "paper_sensor_sets", "HINT", "TASKS", "task_answer",
            "live_panel", "relative"]
 
 

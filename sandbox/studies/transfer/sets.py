@@ -31,7 +31,7 @@ from ...world import WorldParams
 
 __all__ = ["K", "SET_NAMES", "RANDOM_TAG", "source_jobs", "a_set", "aprime_set",
            "random_set_for", "hand_set", "EmptyActionSet", "turn_command", "hand_designed_set",
-           "random_set", "discovered_set", "kept_set", "build_sets"]
+           "random_set", "f_rnd_set", "discovered_set", "kept_set", "build_sets"]
 
 K = 8  # members per set
 RANDOM_TAG = 21  # the random sets' generator: default_rng([RANDOM_TAG, source seed]) (issue 21)
@@ -156,10 +156,17 @@ def random_set(k: int, rng: np.random.Generator, explorer: ExplorerParams = Expl
     ``explorer`` (10-50 steps), n_k and the eq 14 setting of ``explorer``."""
     check_int("k", k, 1)
     lengths = [int(rng.integers(explorer.l_min, explorer.l_max + 1)) for _ in range(k)]
+    return f_rnd_set(lengths, rng, explorer)
+
+
+def f_rnd_set(lengths, rng: np.random.Generator, explorer: ExplorerParams = ExplorerParams(),
+              name: str = "random f_rnd") -> FragmentSet:
+    """One random Fourier fragment f_rnd (eq 14) per entry of ``lengths`` (steps), in order,
+    all from ``rng``, with n_k and the eq 14 setting of ``explorer``."""
+    lengths = [int(n) for n in lengths]
     frags = tuple(f_rnd(n, rng, n_k=explorer.n_k, time_base=explorer.time_base,
                         coefficients=explorer.coefficients, step_s=explorer.step_s) for n in lengths)
-    return FragmentSet("random f_rnd", tuple(f"f_rnd {i + 1} ({n} steps)" for i, n in enumerate(lengths)),
-                       frags)
+    return FragmentSet(name, tuple(f"f_rnd {i + 1} ({n} steps)" for i, n in enumerate(lengths)), frags)
 
 
 def discovered_set(action_set: BaseActionSet, name: str = "A (discovered)") -> FragmentSet:

@@ -24,23 +24,22 @@ from pathlib import Path
 
 import numpy as np
 
-from ...algorithm import f_rnd
 from ...files import atomic_write_text, remove_stale_tmp
 from ...limits import check_workers
 from ...manifest import COMMITTED, REPOSITORY, STORE, may_write, resolved
-from ...params import ExplorerParams
 from ...store import Store
 from ...verdicts import TestSpec, greater_family
 from ..actions import FragmentSet
 from .learner import BudgetParams, TransferRun
 from .outputs2 import OUTPUTS2, producer2, write_outputs2
 from .records import LEARNING_RUNS, LearnJob
-from .sets import K, kept_set, source_jobs
+from .sets import K, f_rnd_set, kept_set, source_jobs
 from .tasks import BOX_TASKS, TransferTask
 from .varied import START_TAG, StartDistribution, VariedPoseTask, start_streams, varied_run
 
-__all__ = ["sd_upper", "registered_size", "MIN_SOURCES", "Protocol2", "PROTOCOL2", "SMOKE2", "SETS2", "sets_for", "VariedJob", "learning_jobs",
-           "compute2", "pooled_values", "decide", "plan2", "run2", "status2", "Plan2"]
+__all__ = ["sd_upper", "registered_size", "MIN_SOURCES", "Protocol2", "PROTOCOL2", "SMOKE2", "SETS2",
+           "sets_for", "VariedJob", "learning_jobs", "compute2", "pooled_values", "decide", "plan2",
+           "run2", "status2", "Plan2"]
 
 SETS2 = ("A (most played)", "A' (most played)", "random f_rnd (A's lengths)")
 COMPARISONS = (("A − random f_rnd", 0, 2), ("A − A′", 0, 1))  # (label, x set, y set)
@@ -82,11 +81,6 @@ SMOKE2 = Protocol2("smoke", (2,), (15,), 4, 10_000, learning_seeds=(0, 1), pilot
                    spec=TestSpec(alpha=0.025, n_boot=1000))
 
 
-def _lengths_random(lengths, rng: np.random.Generator, explorer: ExplorerParams = ExplorerParams()):
-    return tuple(f_rnd(int(n), rng, n_k=explorer.n_k, time_base=explorer.time_base,
-                       coefficients=explorer.coefficients, step_s=explorer.step_s) for n in lengths)
-
-
 def sets_for(a_summary, aprime_summary, source: int, k: int = K) -> dict[str, FragmentSet | None]:
     """The three sets of one source seed. A and A': the k most played fragments of the final
     U_I (ties: more credit v_i, then lower id; ``transfer.sets.kept_set``), the same rule for both.
@@ -98,9 +92,7 @@ def sets_for(a_summary, aprime_summary, source: int, k: int = K) -> dict[str, Fr
     rng = np.random.default_rng([START_TAG, 4, int(source)])
     lengths = [len(f) for f in a.fragments] if a is not None else \
         [int(rng.integers(10, 51)) for _ in range(k)]
-    frags = _lengths_random(lengths, rng)
-    rnd = FragmentSet(SETS2[2], tuple(f"f_rnd {i + 1} ({n} steps)" for i, n in enumerate(lengths)), frags)
-    return {SETS2[0]: a, SETS2[1]: ap, SETS2[2]: rnd}
+    return {SETS2[0]: a, SETS2[1]: ap, SETS2[2]: f_rnd_set(lengths, rng, name=SETS2[2])}
 
 
 @dataclass(frozen=True)
@@ -137,7 +129,7 @@ def compute2(job: VariedJob) -> TransferRun:
     return run
 
 
-def _source_sets(p: Protocol2, trials: Store, seeds, read_only: bool = False) -> dict | None:
+def _source_sets(p: Protocol2, trials: Store, seeds, read_only: bool = False) -> dict:
     jobs = source_jobs(seeds, p.source_resets, p.source_steps)
     sets = {}
     for ja, jap in zip(jobs["A"], jobs["A'"]):
@@ -345,7 +337,7 @@ def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
     e.g. a Dask cluster's, else ``plan.workers`` local processes); after each seed the verdict
     file ``<store>/<pilot|study>/verdict.json`` is rewritten from every finished seed. Stop it
     at any time: the same command resumes."""
-    p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
+    p, folder = plan.protocol, plan.folder
     trials, runs = Store(folder / "trials"), Store(folder / "runs", LEARNING_RUNS)
     for part in (folder / "trials", folder / "runs"):
         remove_stale_tmp(part)
@@ -369,7 +361,7 @@ def run2(plan: Plan2, executor: Executor | None = None, log=print) -> dict:
 
 
 def write_verdict(plan: Plan2) -> dict:
-    p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
+    p, folder = plan.protocol, plan.folder
     sets = _source_sets(p, Store(folder / "trials"), plan.seeds, read_only=True)
     values = pooled_values(p, sets, Store(folder / "runs", LEARNING_RUNS), plan.learning_seeds)
     doc = status_doc(plan, values)
@@ -392,7 +384,7 @@ def status_doc(plan: Plan2, values: dict) -> dict:
 
 
 def status2(plan: Plan2) -> list[str]:
-    p, folder = plan.protocol, plan.store / ("pilot" if plan.pilot else "study")
+    p, folder = plan.protocol, plan.folder
     trials = Store(folder / "trials")
     jobs = source_jobs(plan.seeds, p.source_resets, p.source_steps)
     stored = sum(trials.load(j, read_only=True) is not None for js in jobs.values() for j in js)
